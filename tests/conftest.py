@@ -1,11 +1,5 @@
 """Shared fixtures: small meshes with known answers."""
 
-import os
-
-# Render off-screen through EGL before anything imports VTK (see ../shared/notes and README).
-os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-os.environ.setdefault("TPSKIN_VIEWER", "static")
-
 import numpy as np
 import pytest
 

@@ -72,10 +72,10 @@ def as_array(value, name, shape, *, dtype=np.float64, sizes=None, finite=True):
             if not np.all(np.isfinite(arr)) or np.any(arr != np.round(arr)):
                 bad = np.argwhere(~np.isfinite(arr) | (arr != np.round(arr)))[0]
                 raise ValueError(f"{name} must hold integers, got {arr[tuple(bad)]!r} at index {tuple(int(i) for i in bad)}")
-        return np.ascontiguousarray(arr, dtype=dtype)
+        return np.asarray(arr, dtype=dtype, order="C")
     if arr.dtype.kind not in "biuf":
         raise ValueError(f"{name} must be numeric, got dtype {arr.dtype}")
-    arr = np.ascontiguousarray(arr, dtype=dtype)
+    arr = np.asarray(arr, dtype=dtype, order="C")
     if finite and arr.size and not np.all(np.isfinite(arr)):
         bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
         raise ValueError(f"{name} must be finite, got {arr[bad]} at index {bad}")

@@ -40,7 +40,7 @@ class Mesh:
     (4, 4, dtype('float64'), dtype('int64'))
     >>> # the lecture's vertex[3*k+1]: the y coordinate of vertex k
     >>> k = 2
-    >>> float(tet.vertices.ravel()[3 * k + 1]) == tet.vertices[k, 1] == 1.0
+    >>> bool(tet.vertices.ravel()[3 * k + 1] == tet.vertices[k, 1] == 1.0)
     True
     """
 

@@ -1,3 +1,541 @@
-"""Placeholder: filled in by its issue."""
+"""Rotations and homogeneous 4x4 transforms: the lecture's *transformations matricielles*.
 
-__all__ = []
+The lecture starts the *Déformation* part with linear maps ``x' = M x``: the isometries
+(translations, symmetries, rotations, ``|det M| = 1``), the scalings ``diag(s1, s2, s3)`` and, above
+all, the rotation ``R(n, phi)`` about an axis ``n`` by an angle ``phi``, centred on a point ``x0``
+as ``x' = R (x - x0) + x0 = T R T^-1 x``.
+
+Conventions (see ``docs/conventions.md``): angles in radians, right-handed axes, points are rows and
+a 3x3 linear map is applied as ``points @ R.T``; a homogeneous transform ``M`` is a 4x4 matrix
+acting on columns ``[x, y, z, 1]``, with its translation in ``M[:3, 3]`` and last row
+``[0, 0, 0, 1]``, applied to row points as ``points @ M[:3, :3].T + M[:3, 3]``
+(:func:`apply_transform`); ``A @ B`` applies ``B`` first.
+"""
+
+from __future__ import annotations
+
+from functools import reduce
+
+import numpy as np
+
+from ._validate import as_array, as_points
+
+__all__ = [
+    "rotation_matrix",
+    "translation",
+    "scaling",
+    "reflection",
+    "rotation",
+    "homogeneous",
+    "compose",
+    "rigid_inverse",
+    "apply_transform",
+    "is_rotation",
+    "is_rigid",
+]
+
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+
+
+# --------------------------------------------------------------------------------------------------
+# private input checks shared with quaternions.py and deformers.py
+# --------------------------------------------------------------------------------------------------
+def _tail_text(tail, *, stack=True):
+    single = "(" + ", ".join(str(s) for s in tail) + (",)" if len(tail) == 1 else ")")
+    if not stack:
+        return single
+    return f"{single} or (..., {', '.join(str(s) for s in tail)})"
+
+
+def _as_stack(value, name, tail, *, stack=True):
+    """Return a float64 copy of ``value`` whose trailing dimensions are ``tail`` (leading ones are
+    free).
+
+    With ``stack=False`` no leading dimensions are allowed.  Non-finite values are rejected.
+    """
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            f"{name} must be an array of shape {_tail_text(tail, stack=stack)}: {exc}"
+        ) from None
+    shape = arr.shape
+    n = len(tail)
+    if arr.ndim < n or shape[arr.ndim - n :] != tuple(tail) or (not stack and arr.ndim != n):
+        raise ValueError(f"{name} must have shape {_tail_text(tail, stack=stack)}, got {shape}")
+    return as_array(arr, name, shape)
+
+
+def _as_scalars(value, name):
+    """Return a float64 copy of a scalar or an array of any shape, rejecting non-finite values."""
+    try:
+        shape = np.shape(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a number or an array of numbers: {exc}") from None
+    # reshape: np.ascontiguousarray (inside as_array) turns a 0-d array into shape (1,)
+    return as_array(value, name, shape).reshape(shape)
+
+
+def _unit(vectors, name):
+    """Normalise ``(..., 3)`` vectors, refusing zero vectors."""
+    norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    if np.any(norm == 0.0):
+        bad = tuple(int(i) for i in np.argwhere(norm[..., 0] == 0.0)[0])
+        where = f" (at index {bad})" if bad else ""
+        raise ValueError(f"{name} must be a non-zero vector, got {vectors[bad].tolist()}{where}")
+    return vectors / norm
+
+
+def _check_affine(M, name):
+    """``M`` is a float64 ``(..., 4, 4)`` array: check that every last row is ``[0, 0, 0, 1]``."""
+    ok = np.all(np.isclose(M[..., 3, :], _LAST_ROW, rtol=0.0, atol=1e-9), axis=-1)
+    if not np.all(ok):
+        bad = tuple(int(i) for i in np.argwhere(~ok)[0]) if M.ndim > 2 else ()
+        label = f"{name}[{', '.join(str(i) for i in bad)}]" if bad else name
+        raise ValueError(
+            f"{label} is not an affine transform: its last row is {M[bad][3].tolist()}, "
+            "expected [0, 0, 0, 1]"
+        )
+
+
+def _rotation_errors(R):
+    """Per matrix of a ``(..., 3, 3)`` stack: ``max |R^T R - I|`` and ``det R``."""
+    gram = np.swapaxes(R, -1, -2) @ R
+    ortho = np.max(np.abs(gram - np.eye(3)), axis=(-2, -1))
+    return ortho, np.linalg.det(R)
+
+
+def _require_rotation(R, name, *, atol=1e-6):
+    """Raise ``ValueError`` unless every ``(..., 3, 3)`` matrix of ``R`` is a rotation."""
+    ortho, det = _rotation_errors(R)
+    ok = (ortho <= atol) & (np.abs(det - 1.0) <= atol)
+    if not np.all(ok):
+        bad = tuple(int(i) for i in np.argwhere(~ok)[0]) if R.ndim > 2 else ()
+        label = f"{name}[{', '.join(str(i) for i in bad)}]" if bad else name
+        raise ValueError(
+            f"{label} must be a rotation (orthonormal with det = +1): "
+            f"max |R^T R - I| = {float(ortho[bad]):.3g}, det = {float(det[bad]):.6g}"
+        )
+
+
+# --------------------------------------------------------------------------------------------------
+# 3x3 rotations
+# --------------------------------------------------------------------------------------------------
+def rotation_matrix(axis, angle):
+    """The lecture's rotation matrix ``R(n, phi)`` about a unit axis ``n`` by an angle ``phi``.
+
+    Parameters
+    ----------
+    axis : array_like, shape (3,) or (..., 3)
+        Rotation axis through the origin; it is normalised, so ``[0, 0, 2]`` means ``z``.
+    angle : float or array_like
+        Angle in radians, counter-clockwise when the axis points at the viewer (right-hand rule).
+        ``axis[..., :]`` and ``angle`` broadcast together: one axis and ``k`` angles give ``k``
+        matrices, handy for a twist.
+
+    Returns
+    -------
+    R : ndarray, shape (3, 3) or broadcast(axis.shape[:-1], angle.shape) + (3, 3)
+        Rotation matrices (orthonormal, ``det R = +1``), applied to column vectors as ``x' = R x``
+        and to row points as ``points @ R.T``.
+
+    Raises
+    ------
+    ValueError
+        If ``axis`` does not end with 3 coordinates, is zero or non-finite, or ``angle`` is
+        non-finite.
+
+    See Also
+    --------
+    rotation : the same rotation as a 4x4 transform, optionally about a centre ``x0``.
+    tpskin.quaternion_from_axis_angle : the same rotation as a unit quaternion.
+
+    Notes
+    -----
+    With ``c = cos(phi)``, ``s = sin(phi)`` and ``C = 1 - c`` (Rodrigues' formula, as on the slide):
+
+    .. math::
+
+        R(n, \\phi) = \\begin{pmatrix}
+            c + n_x^2 C & n_x n_y C - n_z s & n_x n_z C + n_y s \\\\
+            n_x n_y C + n_z s & c + n_y^2 C & n_y n_z C - n_x s \\\\
+            n_x n_z C - n_y s & n_y n_z C + n_x s & c + n_z^2 C
+        \\end{pmatrix}
+        = c I + s [n]_\\times + C n n^T
+
+    The slide's bottom-left entry reads ``-n_x sin(phi) + n_x n_z (1 - cos(phi))``: a typo for
+    ``-n_y sin(phi)``, as the formula ``c I + s [n]x + C n n^T`` (and the antisymmetry of the
+    ``sin`` part) shows. ``R(n, 0)`` is exactly the identity. Conventions: ``docs/conventions.md``.
+
+    References
+    ----------
+    .. [1] O. Rodrigues, "Des lois géométriques qui régissent les déplacements d'un système solide
+       dans l'espace", Journal de Mathématiques Pures et Appliquées 5, 380-440, 1840.
+
+    Examples
+    --------
+    A third of a turn about the diagonal ``[1, 1, 1]`` cycles the axes x -> y -> z -> x:
+
+    >>> import numpy as np
+    >>> R = rotation_matrix([1, 1, 1], 2 * np.pi / 3)
+    >>> np.allclose(R @ [1, 0, 0], [0, 1, 0]), np.allclose(R @ [0, 1, 0], [0, 0, 1])
+    (True, True)
+    >>> np.allclose(R.T @ R, np.eye(3)), bool(np.isclose(np.linalg.det(R), 1.0))
+    (True, True)
+
+    A quarter turn about ``z`` sends ``x`` to ``y``; several angles give a stack:
+
+    >>> np.round(rotation_matrix([0, 0, 1], np.pi / 2) @ [1, 0, 0], 12) + 0.0
+    array([0., 1., 0.])
+    >>> rotation_matrix([1, 0, 0], np.linspace(0, np.pi, 5)).shape
+    (5, 3, 3)
+    """
+    n = _unit(_as_stack(axis, "axis", (3,)), "axis")
+    phi = _as_scalars(angle, "angle")
+    shape = np.broadcast_shapes(n.shape[:-1], phi.shape)
+    n = np.broadcast_to(n, shape + (3,))
+    phi = np.broadcast_to(phi, shape)
+    nx, ny, nz = n[..., 0], n[..., 1], n[..., 2]
+    c, s = np.cos(phi), np.sin(phi)
+    C = 1.0 - c
+    R = np.stack(
+        [
+            np.stack([c + nx * nx * C, nx * ny * C - nz * s, nx * nz * C + ny * s], axis=-1),
+            np.stack([nx * ny * C + nz * s, c + ny * ny * C, ny * nz * C - nx * s], axis=-1),
+            np.stack([nx * nz * C - ny * s, ny * nz * C + nx * s, c + nz * nz * C], axis=-1),
+        ],
+        axis=-2,
+    )
+    return R
+
+
+def is_rotation(R, *, atol=1e-6):
+    """Whether ``R`` is a rotation matrix: orthonormal (``R^T R = I``) with ``det R = +1``.
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3) or (..., 3, 3)
+    atol : float
+        Tolerance on every entry of ``R^T R - I`` and on ``det R - 1``.
+
+    Returns
+    -------
+    bool
+        ``True`` when every matrix of the stack is a rotation. A reflection (``det = -1``) is not.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> is_rotation(rotation_matrix([0, 1, 0], 0.3)), is_rotation(np.diag([1.0, 1.0, -1.0]))
+    (True, False)
+    """
+    R = _as_stack(R, "R", (3, 3))
+    ortho, det = _rotation_errors(R)
+    return bool(np.all(ortho <= atol) and np.all(np.abs(det - 1.0) <= atol))
+
+
+# --------------------------------------------------------------------------------------------------
+# homogeneous 4x4 transforms
+# --------------------------------------------------------------------------------------------------
+def homogeneous(R, t=None):
+    """Assemble the 4x4 transform ``[[R, t], [0, 0, 0, 1]]`` (``x' = R x + t``).
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3) or (..., 3, 3)
+        Linear part (a rotation, a scaling, ... anything 3x3).
+    t : array_like, shape (3,) or (..., 3), optional
+        Translation, zero by default; broadcasts with ``R``.
+
+    Returns
+    -------
+    M : ndarray, shape (4, 4) or (..., 4, 4)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> homogeneous(np.eye(3), [1, 2, 3])[:3, 3]
+    array([1., 2., 3.])
+    """
+    R = _as_stack(R, "R", (3, 3))
+    t = np.zeros(3) if t is None else _as_stack(t, "t", (3,))
+    shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
+    M = np.zeros(shape + (4, 4))
+    M[..., :3, :3] = R
+    M[..., :3, 3] = t
+    M[..., 3, 3] = 1.0
+    return M
+
+
+def translation(t):
+    """The 4x4 translation ``x' = x + t``.
+
+    Parameters
+    ----------
+    t : array_like, shape (3,)
+
+    Returns
+    -------
+    T : ndarray, shape (4, 4)
+
+    Examples
+    --------
+    >>> apply_transform(translation([1, 0, 0]), [[0.0, 2.0, 0.0]])
+    array([[1., 2., 0.]])
+    """
+    return homogeneous(np.eye(3), as_array(t, "t", (3,)))
+
+
+def scaling(s, *, center=None):
+    """The 4x4 scaling ``x' = diag(s1, s2, s3) x`` (the lecture's *homothéties*), optionally about a
+    centre.
+
+    Parameters
+    ----------
+    s : float or array_like, shape (3,)
+        One factor for all axes (uniform scaling) or one factor per axis.
+    center : array_like, shape (3,), optional
+        Fixed point of the scaling (the origin by default): ``x' = S (x - x0) + x0``.
+
+    Returns
+    -------
+    S : ndarray, shape (4, 4)
+
+    Notes
+    -----
+    ``det S = s1 s2 s3``: a scaling is an isometry only when every ``|s_i| = 1``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> S = scaling([2, 3, 4])
+    >>> bool(np.isclose(np.linalg.det(S[:3, :3]), 2 * 3 * 4))
+    True
+    >>> apply_transform(scaling(2, center=[1, 1, 1]), [[1.0, 1.0, 1.0], [2.0, 1.0, 1.0]])
+    array([[1., 1., 1.],
+           [3., 1., 1.]])
+    """
+    if np.ndim(s) == 0:
+        factors = np.full(3, float(_as_scalars(s, "s")))
+    else:
+        factors = as_array(s, "s", (3,))
+    return _centred(homogeneous(np.diag(factors)), center)
+
+
+def reflection(normal, point=None):
+    """The 4x4 symmetry through the plane with unit normal ``n`` passing through ``point``.
+
+    Parameters
+    ----------
+    normal : array_like, shape (3,)
+        Normal of the mirror plane (normalised here).
+    point : array_like, shape (3,), optional
+        A point of the plane, the origin by default.
+
+    Returns
+    -------
+    S : ndarray, shape (4, 4)
+        An isometry with ``det S[:3, :3] = -1``: it preserves lengths but turns the orientation (and
+        the faces' winding) inside out.
+
+    Notes
+    -----
+    ``x' = x - 2 ((x - p) . n) n``, that is ``x' = (I - 2 n n^T) x + 2 (p . n) n`` (a Householder
+    matrix).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> S = reflection([0, 0, 1], point=[0, 0, 1])
+    >>> apply_transform(S, [[1.0, 2.0, 3.0]])
+    array([[ 1.,  2., -1.]])
+    >>> float(np.linalg.det(S[:3, :3]))
+    -1.0
+    """
+    n = _unit(as_array(normal, "normal", (3,)), "normal")
+    p = np.zeros(3) if point is None else as_array(point, "point", (3,))
+    return homogeneous(np.eye(3) - 2.0 * np.outer(n, n), 2.0 * np.dot(p, n) * n)
+
+
+def rotation(axis, angle, center=None):
+    """The 4x4 rotation about the line through ``center`` along ``axis``: the lecture's
+    ``T R T^-1``.
+
+    Parameters
+    ----------
+    axis : array_like, shape (3,)
+        Direction of the rotation axis (normalised here).
+    angle : float or array_like
+        Angle in radians (right-hand rule); an array of angles gives a stack of transforms.
+    center : array_like, shape (3,), optional
+        A point of the axis (the lecture's ``x0``); the origin by default.
+
+    Returns
+    -------
+    M : ndarray, shape (4, 4) or angle.shape + (4, 4)
+
+    Notes
+    -----
+    "Ne pas oublier de centrer la rotation": ``x' = R (x - x0) + x0``, in matrix form
+    ``M = T R T^-1`` with ``T`` the translation by ``x0``, i.e. ``M = [[R, x0 - R x0], [0, 1]]``.
+    ``center`` stays fixed. Conventions: ``docs/conventions.md``.
+
+    Examples
+    --------
+    A half turn about the vertical line through ``(1, 0, 0)``: the centre stays, the origin goes to
+    ``(2, 0, 0)``.
+
+    >>> import numpy as np
+    >>> M = rotation([0, 0, 1], np.pi, center=[1, 0, 0])
+    >>> np.round(apply_transform(M, [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]), 12) + 0.0
+    array([[1., 0., 0.],
+           [2., 0., 0.]])
+    >>> T = translation([1, 0, 0])
+    >>> np.allclose(M, T @ rotation([0, 0, 1], np.pi) @ rigid_inverse(T))
+    True
+    """
+    return _centred(homogeneous(rotation_matrix(as_array(axis, "axis", (3,)), angle)), center)
+
+
+def _centred(M, center):
+    """``T(c) @ M @ T(-c)`` for a linear ``M`` (zero translation): keeps ``c`` fixed."""
+    if center is None:
+        return M
+    c = as_array(center, "center", (3,))
+    out = M.copy()
+    out[..., :3, 3] = c - M[..., :3, :3] @ c
+    return out
+
+
+def compose(*transforms):
+    """The product ``A @ B @ C ...`` of 4x4 transforms: the rightmost is applied first.
+
+    Parameters
+    ----------
+    *transforms : array_like, each of shape (4, 4) or (..., 4, 4)
+        Stacks broadcast like ``@``.
+
+    Returns
+    -------
+    M : ndarray, shape (4, 4) or (..., 4, 4)
+        The identity when called without arguments.
+
+    Notes
+    -----
+    ``compose(T, R, inv(T))`` is the lecture's centred rotation ``T R T^-1``: translate the centre
+    to the origin, rotate, translate back. See ``docs/conventions.md`` (composition).
+
+    Examples
+    --------
+    Translate then rotate is not rotate then translate:
+
+    >>> import numpy as np
+    >>> T, R = translation([1, 0, 0]), rotation([0, 0, 1], np.pi / 2)
+    >>> np.round(apply_transform(compose(R, T), [[0.0, 0.0, 0.0]]), 12) + 0.0
+    array([[0., 1., 0.]])
+    >>> np.round(apply_transform(compose(T, R), [[0.0, 0.0, 0.0]]), 12) + 0.0
+    array([[1., 0., 0.]])
+    """
+    mats = []
+    for i, M in enumerate(transforms):
+        M = _as_stack(M, f"transforms[{i}]", (4, 4))
+        _check_affine(M, f"transforms[{i}]")
+        mats.append(M)
+    if not mats:
+        return np.eye(4)
+    return reduce(np.matmul, mats)
+
+
+def is_rigid(M, *, atol=1e-6):
+    """Whether ``M`` is a rigid transform: a rotation plus a translation, last row ``[0, 0, 0, 1]``.
+
+    Parameters
+    ----------
+    M : array_like, shape (4, 4) or (..., 4, 4)
+    atol : float
+        Tolerance, as in :func:`is_rotation`.
+
+    Returns
+    -------
+    bool
+        ``True`` when every transform of the stack is rigid. Reflections and scalings are not.
+
+    Examples
+    --------
+    >>> is_rigid(rotation([1, 0, 0], 0.5, center=[0, 1, 2])), is_rigid(scaling(2.0))
+    (True, False)
+    """
+    M = _as_stack(M, "M", (4, 4))
+    last_row_ok = np.allclose(M[..., 3, :], _LAST_ROW, rtol=0.0, atol=atol)
+    return bool(last_row_ok and is_rotation(M[..., :3, :3], atol=atol))
+
+
+def rigid_inverse(M, *, atol=1e-6):
+    """Invert a rigid transform cheaply: ``[[R, t], [0, 1]]^-1 = [[R^T, -R^T t], [0, 1]]``.
+
+    Parameters
+    ----------
+    M : array_like, shape (4, 4) or (..., 4, 4)
+        Rigid transforms (rotation + translation), checked with :func:`is_rigid`.
+    atol : float
+        Tolerance of the rigidity check.
+
+    Returns
+    -------
+    M_inv : ndarray, same shape as ``M``
+
+    Raises
+    ------
+    ValueError
+        If ``M`` is not ``(..., 4, 4)``, its last row is not ``[0, 0, 0, 1]`` or its 3x3 part is not
+        a rotation. Use ``np.linalg.inv`` for general affine maps (scalings, shears).
+
+    Notes
+    -----
+    A rotation's inverse is its transpose (the lecture: "l'inversion est connue explicitement"), so
+    ``x = R^T (x' - t)``. This is how the bind pose ``T(0)^-1`` of skinning is usually computed.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> M = rotation([0, 1, 0], 0.7, center=[1, 2, 3])
+    >>> np.allclose(rigid_inverse(M) @ M, np.eye(4))
+    True
+    """
+    M = _as_stack(M, "M", (4, 4))
+    _check_affine(M, "M")
+    _require_rotation(M[..., :3, :3], "M[..., :3, :3]" if M.ndim > 2 else "M[:3, :3]", atol=atol)
+    Rt = np.swapaxes(M[..., :3, :3], -1, -2)
+    t = M[..., :3, 3]
+    return homogeneous(Rt, -(Rt @ t[..., None])[..., 0])
+
+
+def apply_transform(M, points):
+    """Apply a 4x4 affine transform to row points: ``points @ M[:3, :3].T + M[:3, 3]``.
+
+    Parameters
+    ----------
+    M : array_like, shape (4, 4)
+        Affine transform (last row ``[0, 0, 0, 1]``).
+    points : array_like, shape (n_points, 3)
+
+    Returns
+    -------
+    ndarray, shape (n_points, 3)
+        New array; ``points`` is not modified.
+
+    Notes
+    -----
+    For a column ``x``, ``M [x, 1]^T = [R x + t, 1]^T``; for rows, ``x'^T = x^T R^T + t^T``.
+    See ``docs/conventions.md``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> apply_transform(homogeneous(2 * np.eye(3), [0, 0, 1]), [[1.0, 1.0, 1.0]])
+    array([[2., 2., 3.]])
+    """
+    M = as_array(M, "M", (4, 4))
+    _check_affine(M, "M")
+    pts = as_points(points, "points", count="n_points")
+    return pts @ M[:3, :3].T + M[:3, 3]

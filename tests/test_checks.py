@@ -1,0 +1,99 @@
+"""The exercise checks: friendly, deterministic lines; the reference takes over until everything passes."""
+
+import re
+
+import numpy as np
+import pytest
+
+import tpskin.checks as checks
+from tpskin.checks import Mismatch, check, compare
+
+
+def reference(a, b, c):
+    a, b, c = (np.asarray(p, dtype=float) for p in (a, b, c))
+    return 0.5 * float(np.linalg.norm(np.cross(b - a, c - a)))
+
+
+def test_unfinished_exercise_says_not_done_and_returns_reference(capsys):
+    def triangle_area(a, b, c):
+        raise NotImplementedError
+
+    used = check("triangle_area", triangle_area)
+    out = capsys.readouterr().out
+    assert "⏳ triangle_area: not done yet" in out
+    assert used is not triangle_area and used([0, 0, 0], [1, 0, 0], [0, 1, 0]) == 0.5
+
+
+def test_missing_function_is_reported_not_raised(capsys):
+    used = check("triangle_area", namespace={})
+    assert "not found — run the exercise cell above first" in capsys.readouterr().out
+    assert callable(used)
+
+
+def test_wrong_answer_names_case_expected_and_got(capsys):
+    check("triangle_area", lambda a, b, c: 2 * reference(a, b, c))
+    out = capsys.readouterr().out
+    assert "❌ triangle_area — right triangle in the xy-plane: result: expected 0.5, got 1" in out
+    assert "of 4 checks pass" in out
+
+
+def test_exception_reports_type_and_line(capsys):
+    def triangle_area(a, b, c):
+        x = 1
+        return x / 0
+
+    check("triangle_area", triangle_area)
+    out = capsys.readouterr().out
+    assert "raised ZeroDivisionError: division by zero (line 3 of triangle_area)" in out
+
+
+def test_endless_loop_is_stopped(capsys, monkeypatch):
+    monkeypatch.setattr(checks, "CASE_TIME_LIMIT", 0.2)
+
+    def triangle_area(a, b, c):
+        while True:
+            pass
+
+    check("triangle_area", triangle_area)
+    assert "still running after 0.2 s" in capsys.readouterr().out
+
+
+def test_passing_exercise_returns_student_function(capsys):
+    def triangle_area(a, b, c):
+        return reference(a, b, c)
+
+    assert check("triangle_area", triangle_area) is triangle_area
+    assert "🎉 triangle_area: all 4 checks pass." in capsys.readouterr().out
+
+
+def test_student_cannot_change_reference_inputs(capsys):
+    def triangle_area(a, b, c):
+        a = np.asarray(a, dtype=float)
+        if isinstance(b, list):
+            b.append(99)  # mutating an input must not break the comparison
+        return reference(a, b[:3], c)
+
+    check("triangle_area", triangle_area)
+    assert "🎉" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("expected", "got", "message"),
+    [
+        (np.zeros((4, 3)), np.zeros((4, 4)), "expected shape (4, 3), got shape (4, 4)"),
+        (np.array([[0, 1, 2]]), np.array([[0, 2, 1]]), "at index (0, 1): expected 1, got 2"),
+        (np.ones(3), np.array([1.0, np.nan, 1.0]), "NaN at index (1,)"),
+        ([1, 2], [1, 2, 3], "expected length 2, got length 3"),
+        (0.5, "a string", "expected 0.5"),
+    ],
+)
+def test_compare_says_where(expected, got, message):
+    with pytest.raises(Mismatch, match=re.escape(message)):
+        compare(expected, got)
+
+
+def test_every_registered_exercise_reference_passes_its_own_cases():
+    for name, ex in checks.exercises().items():
+        results = checks.run_cases(ex, ex.reference)
+        assert results, f"{name} has no cases"
+        assert all(status == checks.PASS for status, _, _ in results), (name, results)

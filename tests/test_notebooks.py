@@ -1,0 +1,77 @@
+"""The workbook's notebooks: the instructor's sources pass nbval; the student edition runs to the end."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+from tpskin.edition import CHECK_MARK, is_check_cell, make_student_edition, notebook_paths
+
+ROOT = Path(__file__).resolve().parents[1]
+SOURCES = notebook_paths(ROOT / "notebooks")
+IDS = [p.stem for p in SOURCES]
+
+
+def test_workbook_has_its_notebooks():
+    names = [p.name for p in SOURCES]
+    for expected in ("00-start-here.ipynb", "01-surfaces-and-off.ipynb", "02-normals.ipynb"):
+        assert expected in names
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=IDS)
+def test_source_check_cells_store_passing_outputs(path):
+    """Grading compares against these outputs: every check cell must hold a fully passing result."""
+    nb = nbformat.read(path, as_version=4)
+    checks = [c for c in nb.cells if is_check_cell(c)]
+    for cell in checks:
+        text = "".join(o.get("text", "") for o in cell.outputs if o.get("output_type") == "stream")
+        assert "checks pass." in text and "🎉" in text, f"{path.name}: check cell without passing output:\n{cell.source}"
+        assert cell.execution_count is not None
+        assert cell.metadata.get("editable") is False and cell.metadata.get("deletable") is False
+    for cell in nb.cells:
+        if cell.cell_type == "code" and not is_check_cell(cell):
+            assert not cell.outputs, f"{path.name}: stored outputs outside check cells (keep the repo lean)"
+
+
+@pytest.mark.notebooks
+@pytest.mark.parametrize("path", SOURCES, ids=IDS)
+def test_source_notebook_passes_nbval(path, tmp_path):
+    """What an instructor runs: nbval re-runs the notebook and compares the check cells' outputs."""
+    result = subprocess.run(
+        [sys.executable, "-m", "pytest", "--nbval-lax", "--nbval-cell-timeout=900", "-q",
+         "-p", "no:cacheprovider", "-o", "addopts=", "-o", "filterwarnings=", "--rootdir", str(tmp_path),
+         str(path)],
+        capture_output=True, text=True, cwd=tmp_path, timeout=1800,
+    )
+    assert result.returncode == 0, result.stdout[-6000:] + result.stderr[-3000:]
+    assert " passed" in result.stdout
+
+
+@pytest.fixture(scope="module")
+def student_edition(tmp_path_factory):
+    out = tmp_path_factory.mktemp("student")
+    return make_student_edition(ROOT / "notebooks", out)
+
+
+@pytest.mark.notebooks
+@pytest.mark.parametrize("index", range(len(SOURCES)), ids=IDS)
+def test_student_edition_runs_to_the_end(student_edition, index):
+    """Solutions removed, every check says 'not done yet', and every cell after them still runs."""
+    path = student_edition[index]
+    nb = nbformat.read(path, as_version=4)
+    text_all = "".join("".join(c.source) for c in nb.cells)
+    assert "### BEGIN SOLUTION" not in text_all
+    if CHECK_MARK in text_all:
+        assert 'raise NotImplementedError("not done yet")' in text_all
+    NotebookClient(nb, timeout=900, kernel_name="python3",
+                   resources={"metadata": {"path": str(path.parent)}}).execute()
+    checks = [c for c in nb.cells if is_check_cell(c)]
+    for cell in checks:
+        out = "".join(o.get("text", "") for o in cell.outputs if o.get("output_type") == "stream")
+        assert "not done yet" in out, f"{path.name}: check cell output:\n{out}"
+        assert "✅" not in out and "🎉" not in out
+    errors = [o for c in nb.cells for o in c.get("outputs", []) if o.get("output_type") == "error"]
+    assert not errors, errors

@@ -1,0 +1,117 @@
+"""The viewer renders real pictures off-screen and updates meshes in place."""
+
+import threading
+
+import numpy as np
+import pytest
+
+from tpskin import Mesh, viewer
+from tpskin.viewer import Figure, _MainLoopScheduler
+
+
+def _colours(image):
+    return len(np.unique(image.reshape(-1, 3), axis=0))
+
+
+@pytest.fixture
+def cube():
+    from tpskin import assets
+
+    return assets.cube()
+
+
+def test_cube_renders_off_screen_to_a_real_picture(cube):
+    fig = Figure(window_size=(320, 240))
+    fig.add_mesh(cube, edges=True)
+    image = fig.image()
+    fig.close()
+    assert image.shape == (240, 320, 3) and image.dtype == np.uint8
+    assert _colours(image) > 10, "the picture is blank or a single colour"
+    background = np.all(image == 255, axis=2)
+    assert 0.05 < 1 - background.mean() < 0.95, "the cube should cover part of the picture, not all or nothing"
+
+
+def test_update_moves_points_in_place_without_new_actors(cube):
+    fig = Figure(window_size=(200, 150))
+    name = fig.add_mesh(cube, shading="smooth", normals="faces")
+    before = fig.image()
+    actors = dict(fig.plotter.actors)
+    poly = fig._layers[name].poly
+    fig.update(name, cube.vertices * [1.0, 1.0, 2.5])
+    after = fig.image()
+    assert fig.plotter.actors.keys() == actors.keys(), "update must not add actors"
+    assert fig._layers[name].poly is poly
+    np.testing.assert_allclose(poly.points, cube.vertices * [1.0, 1.0, 2.5])
+    assert not np.array_equal(before, after)
+    fig.close()
+
+
+def test_update_rejects_wrong_counts_and_nan(cube):
+    fig = Figure(window_size=(100, 100))
+    fig.add_mesh(cube, name="cube")
+    with pytest.raises(ValueError, match="has 8 points"):
+        fig.update("cube", np.zeros((7, 3)))
+    with pytest.raises(ValueError, match="NaN"):
+        fig.update("cube", np.full((8, 3), np.nan))
+    with pytest.raises(KeyError, match="no layer named 'arm'"):
+        fig.update("arm", cube.vertices)
+    fig.close()
+
+
+def test_closed_figure_says_so(cube):
+    fig = Figure(window_size=(100, 100))
+    fig.add_mesh(cube)
+    fig.close()
+    fig.close()  # closing twice is harmless
+    with pytest.raises(RuntimeError, match="closed"):
+        fig.image()
+
+
+def test_interact_callback_moves_mesh_and_reports_errors(cube):
+    fig = Figure(window_size=(100, 100))
+    fig.add_mesh(cube, name="cube")
+
+    def stretch(height=1.0):
+        if height < 0:
+            raise ValueError("negative height")
+        return cube.vertices * [1, 1, height]
+
+    inter = viewer.interact(fig, stretch, height=(0.0, 3.0, 1.0))
+    inter.update(height=2.0)
+    np.testing.assert_allclose(fig._layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 2.0)
+    inter.sliders["height"].min = -1.0
+    inter.update(height=-1.0)
+    assert inter.error == "ValueError: negative height"
+    np.testing.assert_allclose(fig._layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 2.0)
+    fig.close()
+
+
+def test_scheduler_merges_bursts_and_runs_on_the_loop_thread():
+    import asyncio
+
+    seen = []
+
+    async def main():
+        sched = _MainLoopScheduler(lambda values: seen.append((threading.current_thread().name, values)))
+
+        def burst():
+            for k in range(50):
+                sched.submit({"angle": k})
+
+        t = threading.Thread(target=burst, name="comm-thread")
+        t.start()
+        t.join()
+        await asyncio.sleep(0.05)
+
+    asyncio.run(main())
+    assert seen, "no update ran"
+    assert all(name == threading.main_thread().name for name, _ in seen)
+    assert seen[-1][1] == {"angle": 49}, "the last value must be the one drawn"
+    assert len(seen) < 50, "a burst must be merged, not replayed"
+
+
+def test_mesh_round_trips_through_pyvista(cube):
+    poly = cube.to_pyvista()
+    back = Mesh.from_pyvista(poly)
+    np.testing.assert_array_equal(back.vertices, cube.vertices)
+    np.testing.assert_array_equal(back.faces, cube.faces)

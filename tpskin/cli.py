@@ -1,0 +1,135 @@
+"""The ``tpskin`` command.
+
+``tpskin lab``
+    Open the student workbook in JupyterLab. The first launch writes the student edition into a working
+    folder (``work/`` next to the kit's notebooks); later launches only add notebooks that are new in the
+    kit, so a student's work is never overwritten.
+``tpskin release OUTDIR``
+    Write the student edition (solutions replaced by stubs, outputs cleared) into OUTDIR.
+``tpskin refresh NOTEBOOK ...``
+    (Instructors) run source notebooks and store the check cells' outputs that grading compares.
+``tpskin doctor``
+    Say what this installation can do (versions, rendering, live views).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+__all__ = ["main", "kit_root", "configure_jupyterlab"]
+
+
+def kit_root() -> Path:
+    """The folder holding ``notebooks/`` and ``assets/`` (the repository of an editable install)."""
+    return Path(__file__).resolve().parents[1]
+
+
+def configure_jupyterlab(prefix=None) -> Path:
+    """Make JupyterLab deliver widget messages on the kernel's main thread.
+
+    JupyterLab 4.6 handles widget messages on a kernel side thread ("comms over subshells"), where
+    rendering VTK crashes the kernel. tpskin's viewer already hands rendering to the main thread; this
+    setting (in ``<prefix>/share/jupyter/lab/settings/overrides.json``, merged with what is there) is a
+    second line of defence that also protects other code the students write.
+    """
+    prefix = Path(prefix or sys.prefix)
+    path = prefix / "share" / "jupyter" / "lab" / "settings" / "overrides.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    settings = {}
+    if path.exists():
+        try:
+            settings = json.loads(path.read_text(encoding="utf-8") or "{}")
+        except json.JSONDecodeError as exc:
+            raise SystemExit(f"tpskin: {path} is not valid JSON ({exc}); fix or remove it") from None
+    section = settings.setdefault("@jupyterlab/apputils-extension:kernels-settings", {})
+    if section.get("commsOverSubshells") != "disabled":
+        section["commsOverSubshells"] = "disabled"
+        path.write_text(json.dumps(settings, indent=2) + "\n", encoding="utf-8")
+    return path
+
+
+def _cmd_release(args):
+    from .edition import make_student_edition
+
+    written = make_student_edition(args.source, args.outdir, only_missing=args.only_missing, force=args.force)
+    for p in written:
+        print(f"wrote {p}")
+    if not written:
+        print(f"{args.outdir} is up to date: nothing to add")
+    return 0
+
+
+def _cmd_lab(args, extra):
+    from .edition import make_student_edition
+
+    source = kit_root() / "notebooks"
+    workdir = Path(args.workdir) if args.workdir else kit_root() / "work"
+    added = make_student_edition(source, workdir, only_missing=True)
+    if added:
+        print(f"tpskin: your working folder {workdir} now has " + ", ".join(p.name for p in added))
+    else:
+        print(f"tpskin: opening your working folder {workdir} (your notebooks are kept as you left them)")
+    configure_jupyterlab()
+    first = "00-start-here.ipynb"
+    cmd = [sys.executable, "-m", "jupyter", "lab", *extra]
+    if (workdir / first).exists() and not any(a.endswith(".ipynb") for a in extra):
+        cmd.append(first)
+    if args.dry_run:
+        print("would run:", " ".join(cmd), "in", workdir)
+        return 0
+    os.chdir(workdir)
+    os.execv(sys.executable, cmd)
+    return 0  # pragma: no cover
+
+
+def _cmd_refresh(args):
+    from .edition import refresh_outputs
+
+    for path in args.notebooks:
+        print(f"running {path} ...", flush=True)
+        refresh_outputs(path, timeout=args.timeout)
+    return 0
+
+
+def _cmd_doctor(args):
+    from .doctor import report
+
+    print(report())
+    return 0
+
+
+def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(prog="tpskin", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("lab", help="open the student workbook in JupyterLab (extra arguments go to jupyter lab)")
+    p.add_argument("--workdir", help="working folder (default: work/ in the kit)")
+    p.add_argument("--dry-run", action="store_true", help="prepare the folder, print the command, don't start")
+
+    p = sub.add_parser("release", help="write the student edition into OUTDIR")
+    p.add_argument("outdir")
+    p.add_argument("--source", default=str(kit_root() / "notebooks"), help="source notebooks (default: the kit's)")
+    p.add_argument("--only-missing", action="store_true", help="add only notebooks OUTDIR does not have")
+    p.add_argument("--force", action="store_true", help="overwrite notebooks already in OUTDIR")
+
+    p = sub.add_parser("refresh", help="(instructors) run source notebooks and store the check outputs")
+    p.add_argument("notebooks", nargs="+")
+    p.add_argument("--timeout", type=int, default=600)
+
+    sub.add_parser("doctor", help="check this installation")
+
+    args, extra = parser.parse_known_args(argv)
+    if extra and args.command != "lab":
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    if args.command == "lab":
+        return _cmd_lab(args, extra)
+    return {"release": _cmd_release, "refresh": _cmd_refresh, "doctor": _cmd_doctor}[args.command](args)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,134 @@
+"""What this installation can do: versions, off-screen rendering, live views (`tpskin doctor`, 00-start-here)."""
+
+from __future__ import annotations
+
+import importlib
+import json
+import platform
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = ["Finding", "diagnose", "report"]
+
+REQUIRED = {  # module name -> (distribution, minimum version)
+    "numpy": ("numpy", "1.24"),
+    "scipy": ("scipy", "1.10"),
+    "pyvista": ("pyvista", "0.44"),
+    "vtk": ("vtk", "9.2"),
+    "ipywidgets": ("ipywidgets", "8.1"),
+    "trame": ("trame", "3.6"),
+    "trame_vtk": ("trame-vtk", "2.8"),
+    "trame_pyvista": ("trame-pyvista", "0.2"),
+    "jupyterlab": ("jupyterlab", "4.2"),
+    "nbval": ("nbval", "0.11"),
+}
+
+
+@dataclass
+class Finding:
+    ok: bool
+    what: str
+    detail: str
+    fix: str = ""
+
+    def __str__(self):
+        mark = "✅" if self.ok else "❌"
+        text = f"{mark} {self.what}: {self.detail}"
+        return text + (f"\n   → {self.fix}" if self.fix and not self.ok else "")
+
+
+def _version_tuple(text):
+    parts = []
+    for piece in text.split("."):
+        digits = "".join(ch for ch in piece if ch.isdigit())
+        if not digits:
+            break
+        parts.append(int(digits))
+    return tuple(parts)
+
+
+def _versions():
+    from importlib.metadata import PackageNotFoundError, version
+
+    found = []
+    for module, (dist, minimum) in REQUIRED.items():
+        try:
+            importlib.import_module(module)
+            have = version(dist)
+        except (ImportError, PackageNotFoundError) as exc:
+            found.append(Finding(False, dist, f"missing ({exc.__class__.__name__})",
+                                 "run ./workbook again (it installs what is missing), or pip install -e ."))
+            continue
+        ok = _version_tuple(have) >= _version_tuple(minimum)
+        found.append(Finding(ok, dist, have if ok else f"{have} is older than {minimum}",
+                             f"pip install --upgrade '{dist}>={minimum}'"))
+    return found
+
+
+def _rendering():
+    try:
+        from .viewer import Figure
+        from .mesh import Mesh
+
+        tet = Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 1, 3], [0, 3, 2], [0, 2, 1], [1, 2, 3]])
+        fig = Figure(window_size=(120, 90))
+        fig.add_mesh(tet)
+        image = fig.image()
+        fig.close()
+        import numpy as np
+
+        colours = len(np.unique(image.reshape(-1, 3), axis=0))
+        if colours < 3:
+            return Finding(False, "off-screen rendering", f"the test picture has {colours} colour(s)",
+                           "on Linux without a screen install EGL and Mesa: apt-get install libegl1 libgl1-mesa-dri")
+        import vtk
+
+        window = type(vtk.vtkRenderWindow()).__name__
+        return Finding(True, "off-screen rendering", f"works ({window}, {colours} colours in the test picture)")
+    except Exception as exc:  # the point of a doctor is to report, not crash
+        return Finding(False, "off-screen rendering", f"failed: {type(exc).__name__}: {exc}",
+                       "on Linux without a screen install EGL and Mesa: apt-get install libegl1 libgl1-mesa-dri")
+
+
+def _jupyterlab_setting():
+    path = Path(sys.prefix) / "share" / "jupyter" / "lab" / "settings" / "overrides.json"
+    try:
+        settings = json.loads(path.read_text(encoding="utf-8"))
+        value = settings["@jupyterlab/apputils-extension:kernels-settings"]["commsOverSubshells"]
+    except (OSError, KeyError, json.JSONDecodeError):
+        value = None
+    if value == "disabled":
+        return Finding(True, "JupyterLab widget messages", "handled on the kernel's main thread")
+    # Not a problem: tpskin's viewer hands rendering to the main thread itself. `tpskin lab` sets it.
+    return Finding(True, "JupyterLab widget messages",
+                   "JupyterLab's default (a side thread); tpskin's viewer renders on the main thread anyway")
+
+
+def diagnose():
+    """Every finding, as a list of `Finding`."""
+    from .viewer import display_mode
+
+    findings = [Finding(sys.version_info >= (3, 10), "Python", platform.python_version(),
+                        "install Python 3.10 or newer")]
+    findings += _versions()
+    findings.append(_rendering())
+    findings.append(_jupyterlab_setting())
+    mode = display_mode()
+    explain = {
+        "live": "live 3D views (pyvista's trame backend): drag to rotate, sliders move the mesh",
+        "image": "pictures that sliders re-render (no trame backend here)",
+        "static": "static pictures (no browser: a script, a test run, or TPSKIN_VIEWER=static)",
+    }[mode]
+    findings.append(Finding(True, "display mode", f"{mode} — {explain}"))
+    return findings
+
+
+def report():
+    """A readable report of `diagnose`, ending with what to do if anything is wrong."""
+    findings = diagnose()
+    lines = [str(f) for f in findings]
+    bad = [f for f in findings if not f.ok]
+    lines.append("All good: you are ready for the lab." if not bad else
+                 f"{len(bad)} problem(s) above: follow the → hints, then restart the kernel.")
+    return "\n".join(lines)
