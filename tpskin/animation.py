@@ -1,3 +1,377 @@
-"""Placeholder: filled in by its issue."""
+"""Keyframe animation: the rotation angles of the skeleton as functions of time.
 
-__all__ = []
+The lecture: *Animation = les angles des rotations de M dépendent du temps*. An animation channel is
+a list of key times and key values (a COLLADA ``<animation>`` stores them in two ``<float_array>``);
+between keys the value is interpolated (`interpolate_keyframes`, or the `Keyframes` object), angles
+linearly and whole orientations as quaternions with slerp. `parse_collada_animation` reads a
+channel.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ._validate import as_array
+from .quaternions import quaternion_normalize, quaternion_slerp
+
+__all__ = [
+    "Keyframes",
+    "interpolate_keyframes",
+    "parse_collada_animation",
+    "read_collada_animation",
+]
+
+KINDS = ("linear", "step", "cubic", "slerp")
+
+#: The channel shown in the lecture, as a COLLADA fragment (the elbow's rotation about y). The
+#: lecture's excerpt is truncated: both arrays declare ``count="134"`` but list 28 times and 26
+#: angles, so ``parse_collada_animation(LECTURE_ELBOW_ROTATE_Y)`` raises and ``strict=False`` keeps
+#: the first 26 keys.
+LECTURE_ELBOW_ROTATE_Y = """\
+<animation id="ele_R_elbow_rotateY">
+  <source id="ele_R_elbow_rotateY_ele_R_elbow_rotateY_ANGLE-input">
+    <float_array id="ele_R_elbow_rotateY_ele_R_elbow_rotateY_ANGLE-input-array" count="134">
+      0.040000 0.080000 0.120000 0.160000 0.200000 0.240000 0.280000 0.320000 0.360000
+      0.400000 0.440000 0.480000 0.520000 0.560000 0.600000 0.640000 0.680000 0.720000
+      0.760000 0.800000 0.840000 0.880000 0.920000 0.960000 1.000000 1.040000 1.080000
+      1.120000
+    </float_array>
+  </source>
+  <source id="ele_R_elbow_rotateY_ele_R_elbow_rotateY_ANGLE-output">
+    <float_array id="ele_R_elbow_rotateY_ele_R_elbow_rotateY_ANGLE-output-array" count="134">
+      0 -0.072670 -0.223444 -0.389830 -0.549435 -0.692583 -0.812962 -0.905247 -0.964565
+      -0.985765 -0.985721 -0.985668 -0.985607 -0.985540 -0.961561 -0.887361 -0.755854
+      -0.560878 -0.285142 -0.201935 -0.173549 -0.175789 -0.182313 -0.192826 -0.207032
+      -0.224636
+    </float_array>
+  </source>
+</animation>
+"""
+
+
+# ----------------------------------------------------------------------------------------------
+# interpolation
+# ----------------------------------------------------------------------------------------------
+
+
+def _as_keys(times, values, kind):
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+    times = as_array(times, "times", ("n_keys",))
+    if len(times) == 0:
+        raise ValueError("times must hold at least one key, got an empty array")
+    steps = np.diff(times)
+    if np.any(steps <= 0):
+        i = int(np.flatnonzero(steps <= 0)[0])
+        raise ValueError(
+            f"times must increase strictly, got times[{i}] = {times[i]} >= "
+            f"times[{i + 1}] = {times[i + 1]}"
+        )
+    try:
+        values = np.array(values, dtype=np.float64, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"values must be a numeric array of shape (n_keys, ...): {exc}") from None
+    if values.ndim == 0 or len(values) != len(times):
+        raise ValueError(
+            f"values must have shape (n_keys, ...) with n_keys = {len(times)} (one value per key "
+            f"time), got {values.shape}"
+        )
+    if not np.all(np.isfinite(values)):
+        raise ValueError("values must be finite")
+    if kind == "slerp":
+        if values.shape[1:] != (4,):
+            raise ValueError(
+                "slerp keyframes must be quaternions of shape (n_keys, 4) [w, x, y, z], "
+                f"got {values.shape}"
+            )
+        if np.any(np.linalg.norm(values, axis=1) < 1e-12):
+            raise ValueError("slerp keyframes must be non-zero quaternions")
+        values = quaternion_normalize(values)
+    return times, values
+
+
+def interpolate_keyframes(times, values, t, *, kind="linear"):
+    """Value of an animation channel at time(s) ``t``, constant before the first and after the last.
+
+    Parameters
+    ----------
+    times : array_like, shape (n_keys,)
+        Strictly increasing key times (seconds).
+    values : array_like, shape (n_keys, ...)
+        One value per key: angles ``(n_keys,)``, positions ``(n_keys, 3)``, quaternions ``(n_keys,
+        4)``...
+    t : float or array_like
+        Query time(s).
+    kind : {"linear", "step", "cubic", "slerp"}, optional
+        ``"linear"``: straight line between neighbouring keys (COLLADA ``LINEAR``); ``"step"``: the
+        value of the last key at or before ``t`` (``STEP``); ``"cubic"``: a natural cubic spline
+        through all keys (C2, may overshoot); ``"slerp"``: unit quaternions ``[w, x, y, z]``
+        interpolated along the great circle (`tpskin.quaternion_slerp`), the short way.
+
+    Returns
+    -------
+    ndarray, shape ``np.shape(t) + values.shape[1:]``
+
+    Raises
+    ------
+    ValueError
+        For unsorted times, a value count that differs from the time count, or an unknown ``kind``.
+
+    Notes
+    -----
+    With ``t_k <= t < t_{k+1}`` and ``u = (t - t_k) / (t_{k+1} - t_k)``, linear interpolation is ``v
+    = (1 - u) v_k + u v_{k+1}``, and slerp is ``q = sin((1 - u) Omega) / sin Omega q_k + sin(u
+    Omega) / sin Omega q_{k+1}`` with ``cos Omega = q_k . q_{k+1}``. Interpolating rotation
+    *matrices* linearly would not give rotations (the lecture's ``R1 + R2 != R``); interpolating
+    angles about one fixed axis, or quaternions, does.
+
+    Examples
+    --------
+    >>> interpolate_keyframes([0.0, 1.0, 2.0], [0.0, 10.0, 0.0], [-1.0, 0.25, 1.5, 9.0]).tolist()
+    [0.0, 2.5, 5.0, 0.0]
+    >>> interpolate_keyframes([0.0, 1.0], [0.0, 10.0], 0.99, kind="step").tolist()
+    0.0
+    """
+    times, values = _as_keys(times, values, kind)
+    t = np.array(t, dtype=np.float64, copy=True)
+    if not np.all(np.isfinite(t)):
+        raise ValueError("t must be finite")
+    shape = t.shape
+    t = np.clip(t.ravel(), times[0], times[-1])
+    n_keys = len(times)
+    if n_keys == 1:
+        return np.broadcast_to(values[0], shape + values.shape[1:]).copy()
+    if kind == "cubic":
+        out = CubicSpline(times, values, axis=0, bc_type="natural")(t)
+        return out.reshape(shape + values.shape[1:])
+    k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, n_keys - 1)
+    if kind == "step":
+        return values[k].reshape(shape + values.shape[1:])
+    k = np.minimum(k, n_keys - 2)
+    u = (t - times[k]) / (times[k + 1] - times[k])
+    if kind == "slerp":
+        out = quaternion_slerp(values[k], values[k + 1], u)
+    else:
+        u = u.reshape((-1,) + (1,) * (values.ndim - 1))
+        out = (1.0 - u) * values[k] + u * values[k + 1]
+    return np.asarray(out, dtype=np.float64).reshape(shape + values.shape[1:])
+
+
+@dataclass(frozen=True, eq=False)
+class Keyframes:
+    """An animation channel: key times, key values and how to interpolate between them.
+
+    Parameters
+    ----------
+    times : array_like, shape (n_keys,)
+        Strictly increasing.
+    values : array_like, shape (n_keys, ...)
+    kind : {"linear", "step", "cubic", "slerp"}, optional
+        See `interpolate_keyframes`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> elbow = Keyframes([0.0, 1.0], np.radians([0.0, 90.0]))
+    >>> round(float(np.degrees(elbow(0.5))), 9), elbow.duration
+    (45.0, 1.0)
+    """
+
+    times: np.ndarray
+    values: np.ndarray
+    kind: str = "linear"
+
+    def __post_init__(self):
+        times, values = _as_keys(self.times, self.values, self.kind)
+        times.flags.writeable = False
+        values.flags.writeable = False
+        object.__setattr__(self, "times", times)
+        object.__setattr__(self, "values", values)
+
+    @property
+    def n_keys(self) -> int:
+        return len(self.times)
+
+    @property
+    def start(self) -> float:
+        return float(self.times[0])
+
+    @property
+    def end(self) -> float:
+        return float(self.times[-1])
+
+    @property
+    def duration(self) -> float:
+        return self.end - self.start
+
+    def __call__(self, t):
+        """The interpolated value at time(s) ``t`` (clamped to ``[start, end]``)."""
+        return interpolate_keyframes(self.times, self.values, t, kind=self.kind)
+
+    def __repr__(self) -> str:
+        span = f"t in [{self.start:g}, {self.end:g}]"
+        return f"Keyframes({self.n_keys} keys, {span}, kind={self.kind!r})"
+
+
+# ----------------------------------------------------------------------------------------------
+# COLLADA
+# ----------------------------------------------------------------------------------------------
+
+
+def _local(tag):
+    return tag.rsplit("}", 1)[-1]
+
+
+def _children(element, name):
+    return [c for c in element if _local(c.tag) == name]
+
+
+def _read_source(source, strict):
+    """The numbers of a ``<source>``, reshaped by its accessor's stride."""
+    sid = source.get("id", "?")
+    arrays = _children(source, "float_array")
+    if len(arrays) != 1:
+        raise ValueError(f"<source id={sid!r}> must hold one <float_array>, found {len(arrays)}")
+    array = arrays[0]
+    aid = array.get("id", "?")
+    text = (array.text or "").split()
+    try:
+        numbers = np.array([float(x) for x in text], dtype=np.float64)
+    except ValueError as exc:
+        raise ValueError(f"<float_array id={aid!r}> holds a non-number: {exc}") from None
+    declared = array.get("count")
+    if declared is not None and int(declared) != len(numbers) and strict:
+        raise ValueError(
+            f"<float_array id={aid!r}> declares count={declared} but lists {len(numbers)} numbers "
+            f"(a truncated file?); pass strict=False to use the {len(numbers)} numbers given"
+        )
+    stride = 1
+    accessors = [
+        a for tc in _children(source, "technique_common") for a in _children(tc, "accessor")
+    ]
+    if accessors:
+        stride = int(accessors[0].get("stride", "1"))
+        records = accessors[0].get("count")
+        if records is not None and int(records) * stride != len(numbers) and strict:
+            raise ValueError(
+                f"<accessor> of <source id={sid!r}> declares count={records} x stride={stride} = "
+                f"{int(records) * stride} numbers, the array lists {len(numbers)}; "
+                "pass strict=False to use them"
+            )
+    if len(numbers) % stride:
+        if strict:
+            raise ValueError(
+                f"<source id={sid!r}>: {len(numbers)} numbers is not a multiple of stride {stride}"
+            )
+        numbers = numbers[: len(numbers) - len(numbers) % stride]
+    return numbers if stride == 1 else numbers.reshape(-1, stride)
+
+
+def parse_collada_animation(text, animation_id=None, *, strict=True):
+    """Key times and values of a COLLADA ``<animation>`` channel.
+
+    Parameters
+    ----------
+    text : str or bytes
+        A COLLADA document, or just an ``<animation>`` element such as the lecture's excerpt
+        (`LECTURE_ELBOW_ROTATE_Y`). XML namespaces are ignored.
+    animation_id : str, optional
+        The ``id`` of the ``<animation>`` to read; optional when only one animation holds data.
+    strict : bool, optional
+        When True (default), a ``<float_array>`` whose ``count`` attribute differs from the numbers
+        it lists, or input and output arrays of different lengths, raise ``ValueError``. When False,
+        the numbers that are there are used and both arrays are cut to the shorter one.
+
+    Returns
+    -------
+    times : ndarray, shape (n_keys,)
+        The sampler's ``INPUT`` (seconds).
+    values : ndarray, shape (n_keys,) or (n_keys, stride)
+        The sampler's ``OUTPUT``, as stored (for an ``ANGLE`` target, COLLADA specifies degrees; the
+        lecture's values look like radians, so no conversion is made here).
+
+    Raises
+    ------
+    ValueError
+        For malformed XML, a missing or ambiguous animation, missing sources, or (strict) counts
+        that do not match.
+
+    Notes
+    -----
+    The arrays are found through the ``<sampler>``'s ``<input semantic="INPUT" | "OUTPUT"
+    source="#id">``. Without a sampler (the lecture's excerpt), the ``<source>`` whose id ends in
+    ``input`` gives the times and the one ending in ``output`` the values.
+
+    Examples
+    --------
+    >>> times, angles = parse_collada_animation(LECTURE_ELBOW_ROTATE_Y, strict=False)
+    >>> len(times), float(times[0]), float(angles.min())
+    (26, 0.04, -0.985765)
+    """
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise ValueError(f"not valid XML: {exc}") from None
+    animations = [e for e in root.iter() if _local(e.tag) == "animation"]
+    with_data = [a for a in animations if _children(a, "source")]
+    if animation_id is not None:
+        chosen = [a for a in animations if a.get("id") == animation_id]
+        if not chosen:
+            ids = [a.get("id") for a in animations]
+            raise ValueError(f"no <animation id={animation_id!r}>; the document has {ids}")
+        animation = chosen[0]
+    elif len(with_data) == 1:
+        animation = with_data[0]
+    elif not with_data:
+        raise ValueError("the document holds no <animation> with <source> data")
+    else:
+        ids = [a.get("id") for a in with_data]
+        raise ValueError(f"several animations hold data, choose one with animation_id=: {ids}")
+
+    sources = {s.get("id"): s for s in _children(animation, "source")}
+    name = animation.get("id", "?")
+    samplers = _children(animation, "sampler")
+    if samplers:
+        refs = {
+            i.get("semantic"): (i.get("source") or "").lstrip("#")
+            for i in _children(samplers[0], "input")
+        }
+        missing = [k for k in ("INPUT", "OUTPUT") if refs.get(k) not in sources]
+        if missing:
+            raise ValueError(f"<animation id={name!r}>: the sampler's {missing} source is missing")
+        input_source, output_source = sources[refs["INPUT"]], sources[refs["OUTPUT"]]
+    else:
+        ins = [s for sid, s in sources.items() if sid and sid.lower().endswith("input")]
+        outs = [s for sid, s in sources.items() if sid and sid.lower().endswith("output")]
+        if len(ins) != 1 or len(outs) != 1:
+            raise ValueError(
+                f"<animation id={name!r}> has no <sampler> and not exactly one source id ending in "
+                f"'input' and one in 'output' (sources: {list(sources)})"
+            )
+        input_source, output_source = ins[0], outs[0]
+    times = _read_source(input_source, strict)
+    values = _read_source(output_source, strict)
+    if times.ndim != 1:
+        raise ValueError(
+            f"<animation id={name!r}>: the INPUT (times) must have stride 1, "
+            f"got shape {times.shape}"
+        )
+    if len(times) != len(values):
+        if strict:
+            raise ValueError(
+                f"<animation id={name!r}> lists {len(times)} times but {len(values)} values; "
+                "pass strict=False to keep the keys that have both"
+            )
+        n = min(len(times), len(values))
+        times, values = times[:n], values[:n]
+    return times, values
+
+
+def read_collada_animation(path, animation_id=None, *, strict=True):
+    """`parse_collada_animation` on the file at ``path`` (a ``.dae``)."""
+    return parse_collada_animation(Path(path).read_bytes(), animation_id, strict=strict)

@@ -1,3 +1,484 @@
-"""Placeholder: filled in by its issue."""
+"""Skinning: move the mesh with the skeleton (the lecture's *skinning rigide* and *skinning lisse*).
 
-__all__ = []
+Every function takes bind-pose ``vertices`` ``(n_vertices, 3)``, ``weights`` (dense
+``(n_vertices, n_bones)`` or the pair ``(bone_indices, bone_weights)``, see
+`tpskin.validate_weights`) and the skinning transforms ``T_i(t) T_i(0)^-1`` ``(n_bones, 4, 4)`` of
+`tpskin.skinning_transforms`, and returns new arrays:
+
+* `rigid_skinning`: each vertex follows one bone, ``x(t) = T_E(i)(t) T_E(i)(0)^-1 x(0)``;
+* `linear_blend_skinning`: ``x = (sum_i w_i M_i) x0`` (fast; the elbow collapses, the wrist twists
+  into a candy wrapper, because ``R1 + R2`` is not a rotation);
+* `dual_quaternion_skinning`: blend unit dual quaternions instead of matrices (the lecture's fix).
+
+`enclosed_volume` and `ring_radius` turn those artefacts into numbers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._validate import as_array, as_faces, as_points, as_transforms
+from .quaternions import (
+    dual_quaternion_from_transform,
+    dual_quaternion_normalize,
+    quaternion_to_matrix,
+)
+from .skeleton import _check_rigid
+from .weights import validate_weights
+
+__all__ = [
+    "rigid_skinning",
+    "linear_blend_skinning",
+    "dual_quaternion_skinning",
+    "enclosed_volume",
+    "ring_radius",
+]
+
+
+# ----------------------------------------------------------------------------------------------
+# helpers
+# ----------------------------------------------------------------------------------------------
+
+
+def _transform_normals(linear, normals):
+    """Apply the cofactor ``det(A) A^-T`` of each ``(n, 3, 3)`` map to its normal, then normalise.
+
+    The cofactor is the exact rule for oriented normals, ``(A u) x (A v) = cof(A) (u x v)``; it
+    equals the inverse transpose up to the positive factor ``det A`` and needs no inverse. A map
+    that flattens the surface to a line gives a zero vector, returned as zeros.
+    """
+    c1, c2, c3 = linear[:, :, 0], linear[:, :, 1], linear[:, :, 2]
+    out = (
+        normals[:, 0:1] * np.cross(c2, c3)
+        + normals[:, 1:2] * np.cross(c3, c1)
+        + normals[:, 2:3] * np.cross(c1, c2)
+    )
+    return _unit(out)
+
+
+def _unit(vectors):
+    norm = np.linalg.norm(vectors, axis=1, keepdims=True)
+    return np.divide(vectors, norm, out=np.zeros_like(vectors), where=norm > 0)
+
+
+def _apply_per_vertex(linear, translation, points):
+    """``points[v] @ linear[v].T + translation[v]`` for every vertex."""
+    return np.einsum("vij,vj->vi", linear, points) + translation
+
+
+def _inputs(vertices, weights, transforms, normals):
+    transforms = as_transforms(transforms)
+    vertices = as_points(vertices)
+    weights = validate_weights(weights, n_vertices=len(vertices), n_bones=len(transforms))
+    if normals is not None:
+        normals = as_points(normals, "normals", sizes={"n_vertices": len(vertices)})
+    return vertices, weights, transforms, normals
+
+
+def _blend_matrices(weights, transforms):
+    """``sum_i w_i M_i`` per vertex, shape (n_vertices, 3, 4) (the last row is [0, 0, 0, 1])."""
+    top = transforms[:, :3, :]
+    if isinstance(weights, tuple):
+        idx, w = weights
+        return np.einsum("vk,vkij->vij", w, top[idx])
+    return np.einsum("vb,bij->vij", weights, top)
+
+
+# ----------------------------------------------------------------------------------------------
+# rigid skinning
+# ----------------------------------------------------------------------------------------------
+
+
+def rigid_skinning(vertices, labels_or_weights, transforms, *, normals=None):
+    """Rigid skinning: every vertex follows exactly one bone.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n_vertices, 3)
+        Bind-pose positions ``x(0)``.
+    labels_or_weights : array_like
+        Either the bone of each vertex, int ``(n_vertices,)`` (the lecture's
+        ``bone_dependency(k_vertex)``, `tpskin.nearest_bone`), or weights in either layout, in which
+        case each vertex follows its largest-weight bone.
+    transforms : array_like, shape (n_bones, 4, 4)
+        Skinning transforms ``T_i(t) T_i(0)^-1``.
+    normals : array_like, shape (n_vertices, 3), optional
+        Bind-pose normals, to be moved too.
+
+    Returns
+    -------
+    deformed : ndarray, shape (n_vertices, 3)
+    deformed_normals : ndarray, shape (n_vertices, 3)
+        Unit normals, returned only when ``normals`` is given.
+
+    Notes
+    -----
+    .. math:: x_i(t) = T_{E(i)}(t)\\, T_{E(i)}(0)^{-1}\\, x_i(0)
+
+    The pieces move rigidly, so the surface tears open (the lecture's *discontinuités*) where
+    neighbouring vertices follow different bones.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> shift = np.eye(4)
+    >>> shift[:3, 3] = [0, 0, 1]
+    >>> rigid_skinning([[0, 0, 0], [2, 0, 0]], [0, 1], np.stack([np.eye(4), shift])).tolist()
+    [[0.0, 0.0, 0.0], [2.0, 0.0, 1.0]]
+    """
+    transforms = as_transforms(transforms)
+    vertices = as_points(vertices)
+    n_vertices, n_bones = len(vertices), len(transforms)
+    if not isinstance(labels_or_weights, tuple) and np.ndim(labels_or_weights) == 1:
+        labels = as_array(
+            labels_or_weights,
+            "labels",
+            ("n_vertices",),
+            dtype=np.int64,
+            sizes={"n_vertices": n_vertices},
+        )
+        bad = np.flatnonzero((labels < 0) | (labels >= n_bones))
+        if len(bad):
+            raise ValueError(
+                f"labels[{bad[0]}] = {labels[bad[0]]} is not a bone: expected "
+                f"0 <= label < n_bones = {n_bones}"
+            )
+    else:
+        weights = validate_weights(labels_or_weights, n_vertices=n_vertices, n_bones=n_bones)
+        if isinstance(weights, tuple):
+            idx, w = weights
+            labels = idx[np.arange(n_vertices), np.argmax(w, axis=1)]
+        else:
+            labels = np.argmax(weights, axis=1)
+    moved = transforms[labels]
+    deformed = _apply_per_vertex(moved[:, :3, :3], moved[:, :3, 3], vertices)
+    if normals is None:
+        return deformed
+    normals = as_points(normals, "normals", sizes={"n_vertices": n_vertices})
+    return deformed, _transform_normals(moved[:, :3, :3], normals)
+
+
+def _rigid_skinning_loop(vertices, labels, transforms):
+    """The lecture's loop, vertex by vertex: ``deformed_mesh(k) = T * B * mesh(k)``."""
+    deformed = []
+    for k_vertex in range(len(vertices)):
+        bone_dependency = labels[k_vertex]
+        tb = transforms[bone_dependency]  # T(t) * T(0)^-1, already multiplied
+        x = tb @ np.append(vertices[k_vertex], 1.0)
+        deformed.append(x[:3])
+    return np.array(deformed, dtype=np.float64).reshape(len(vertices), 3)
+
+
+# ----------------------------------------------------------------------------------------------
+# linear blend skinning
+# ----------------------------------------------------------------------------------------------
+
+
+def linear_blend_skinning(vertices, weights, transforms, *, normals=None):
+    """Linear blend skinning (*skinning lisse*): blend the bones' matrices with the weights.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n_vertices, 3)
+        Bind-pose positions.
+    weights : array_like (n_vertices, n_bones), or tuple (bone_indices, bone_weights)
+        Dense weights, or the pair of two ``(n_vertices, k)`` arrays; non-negative, each row summing
+        to 1.
+    transforms : array_like, shape (n_bones, 4, 4)
+        Skinning transforms ``T_i(t) T_i(0)^-1`` (any affine maps).
+    normals : array_like, shape (n_vertices, 3), optional
+        Bind-pose normals, to be moved too.
+
+    Returns
+    -------
+    deformed : ndarray, shape (n_vertices, 3)
+    deformed_normals : ndarray, shape (n_vertices, 3)
+        Unit normals, returned only when ``normals`` is given.
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape (named with the expected counts), negative weights or a row that does not
+        sum to 1.
+
+    Notes
+    -----
+    .. math:: x = \\Big(\\sum_i \\omega_i M_i\\Big) x_0, \\qquad
+              n \\propto \\operatorname{cof}\\Big(\\sum_i \\omega_i R_i\\Big) n_0
+
+    where ``R_i`` is the 3x3 part of ``M_i`` and ``cof(A) = det(A) A^-T`` (the inverse transpose up
+    to a positive factor) maps normals. A sum of rotations is not a rotation (the lecture's
+    ``R1 + R2 != R``): half way between the identity and a rotation by ``theta``, the blend
+    ``(I + R) / 2`` scales the plane perpendicular to the rotation axis by ``cos(theta / 2)``, which
+    is the collapsing elbow and the candy-wrapper twist. `_linear_blend_skinning_loop` is the
+    lecture's ``for k_vertex ... D += weight * M`` loop.
+
+    References
+    ----------
+    N. Magnenat-Thalmann, R. Laperrière and D. Thalmann, "Joint-dependent local deformations for
+    hand animation and object grasping", Proceedings of Graphics Interface, 1988.
+
+    Examples
+    --------
+    Half way between the identity and a half turn about z, a point at distance 1 from the axis
+    collapses onto the axis:
+
+    >>> import numpy as np
+    >>> half_turn = np.diag([-1.0, -1.0, 1.0, 1.0])
+    >>> linear_blend_skinning([[1, 0, 0]], [[0.5, 0.5]], np.stack([np.eye(4), half_turn])).tolist()
+    [[0.0, 0.0, 0.0]]
+    """
+    vertices, weights, transforms, normals = _inputs(vertices, weights, transforms, normals)
+    blended = _blend_matrices(weights, transforms)
+    deformed = _apply_per_vertex(blended[:, :, :3], blended[:, :, 3], vertices)
+    if normals is None:
+        return deformed
+    return deformed, _transform_normals(blended[:, :, :3], normals)
+
+
+def _dependency_lists(weights, n_bones):
+    """The lecture's ``bone_dependencies`` / ``skinning_weights``: lists of non-zero pairs."""
+    if isinstance(weights, tuple):
+        idx, w = weights
+    else:
+        idx = np.tile(np.arange(n_bones), (len(weights), 1))
+        w = weights
+    pairs = zip(idx, w, strict=True)
+    bone_dependencies = [[int(b) for b, x in zip(bi, wi, strict=True) if x > 0] for bi, wi in pairs]
+    skinning_weights = [[float(x) for x in wi if x > 0] for wi in w]
+    return bone_dependencies, skinning_weights
+
+
+def _linear_blend_skinning_loop(vertices, weights, transforms):
+    """Reference loop for `linear_blend_skinning`, line by line the lecture's C++."""
+    vertices, weights, transforms, _ = _inputs(vertices, weights, transforms, None)
+    bone_dependencies, skinning_weights = _dependency_lists(weights, len(transforms))
+    deformed_mesh = []
+    for k_vertex in range(len(vertices)):
+        n_dep = len(bone_dependencies[k_vertex])
+        d = np.zeros((4, 4))
+        for k_dep in range(n_dep):
+            k_bone = bone_dependencies[k_vertex][k_dep]
+            weight = skinning_weights[k_vertex][k_dep]
+            d += weight * transforms[k_bone]
+        deformed_mesh.append((d @ np.append(vertices[k_vertex], 1.0))[:3])
+    return np.array(deformed_mesh, dtype=np.float64).reshape(len(vertices), 3)
+
+
+# ----------------------------------------------------------------------------------------------
+# dual quaternion skinning
+# ----------------------------------------------------------------------------------------------
+
+
+def _as_bone_dual_quaternions(transforms):
+    """Rigid ``(n_bones, 4, 4)`` transforms, or ``(n_bones, 8)`` dual quaternions, as unit ones."""
+    try:
+        arr = np.array(transforms, dtype=np.float64, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            f"transforms must be an array of shape (n_bones, 4, 4) or (n_bones, 8): {exc}"
+        ) from None
+    if arr.ndim == 2 and arr.shape[1] == 8:
+        dq = as_array(arr, "transforms", ("n_bones", 8))
+        small = np.flatnonzero(np.linalg.norm(dq[:, :4], axis=1) < 1e-12)
+        if len(small):
+            raise ValueError(
+                f"transforms[{small[0]}] is not a dual quaternion of a rigid motion: its real "
+                "part is 0"
+            )
+        return dual_quaternion_normalize(dq)
+    if arr.ndim != 3 or arr.shape[1:] != (4, 4):
+        raise ValueError(
+            "transforms must have shape (n_bones, 4, 4) (or (n_bones, 8) dual quaternions), "
+            f"got {arr.shape}"
+        )
+    mats = as_transforms(arr)
+    _check_rigid(mats, "transforms")
+    return dual_quaternion_from_transform(mats)
+
+
+def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None):
+    """Dual quaternion skinning (Kavan et al. 2008): blend rigid motions as unit dual quaternions.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n_vertices, 3)
+        Bind-pose positions.
+    weights : array_like (n_vertices, n_bones), or tuple (bone_indices, bone_weights)
+        As in `linear_blend_skinning`.
+    transforms : array_like, shape (n_bones, 4, 4) or (n_bones, 8)
+        Rigid skinning transforms ``T_i(t) T_i(0)^-1``, or directly their dual quaternions
+        ``[real (w, x, y, z), dual (w, x, y, z)]`` (``tpskin.dual_quaternion_from_transform``).
+    normals : array_like, shape (n_vertices, 3), optional
+        Bind-pose normals, rotated by the blended rotation.
+
+    Returns
+    -------
+    deformed : ndarray, shape (n_vertices, 3)
+    deformed_normals : ndarray, shape (n_vertices, 3)
+        Unit normals, only when ``normals`` is given.
+
+    Raises
+    ------
+    ValueError
+        For wrong shapes or weights, or a transform that is not rigid (scaling or shearing has no
+        dual quaternion): the message names the bone.
+
+    Notes
+    -----
+    Each bone's motion is the unit dual quaternion ``q_i = r_i + eps d_i``, ``d_i = 0.5 t_i r_i``.
+    For a vertex with weights ``w_i``,
+
+    .. math:: b = \\sum_i w_i s_i q_i, \\qquad c = b / \\|b_0\\|,
+              \\qquad x = R(c_0)\\, x_0 + 2\\, \\mathrm{vec}(c_\\varepsilon c_0^*),
+
+    with ``b_0`` the real part. ``q`` and ``-q`` are the same motion, so before summing each ``q_i``
+    is flipped (``s_i = -1``) when its real part points away from the vertex's most influential bone
+    (``r_i . r_pivot < 0``): the blend then takes the short way round. The normalised blend is again
+    a rigid motion (a rotation about a moving axis plus a translation, the lecture's *axe de
+    rotation qui se translate*), so joints keep their thickness; normals are rotated by ``R(c_0)``.
+
+    References
+    ----------
+    L. Kavan, S. Collins, J. Zara and C. O'Sullivan, "Geometric skinning with approximate dual
+    quaternion blending", ACM Transactions on Graphics 27(4), 2008.
+
+    Examples
+    --------
+    Half way between the identity and a rotation by 90 degrees about z: a rotation by 45 degrees,
+    the point stays at distance 1 from the axis (linear blending would give 0.707):
+
+    >>> import numpy as np
+    >>> quarter = np.array([[0.0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+    >>> x = dual_quaternion_skinning([[1, 0, 0]], [[0.5, 0.5]], np.stack([np.eye(4), quarter]))
+    >>> np.round(x, 6).tolist(), round(float(np.linalg.norm(x)), 12)
+    ([[0.707107, 0.707107, 0.0]], 1.0)
+    """
+    vertices = as_points(vertices)
+    dq = _as_bone_dual_quaternions(transforms)
+    n_vertices, n_bones = len(vertices), len(dq)
+    weights = validate_weights(weights, n_vertices=n_vertices, n_bones=n_bones)
+    if normals is not None:
+        normals = as_points(normals, "normals", sizes={"n_vertices": n_vertices})
+
+    if isinstance(weights, tuple):
+        idx, w = weights
+    else:
+        idx, w = np.tile(np.arange(n_bones), (n_vertices, 1)), weights
+    rows = np.arange(n_vertices)
+    pivot = dq[
+        idx[rows, np.argmax(w, axis=1)], :4
+    ]  # (n_vertices, 4): the real part of the main bone
+    if isinstance(weights, tuple):
+        signs = np.where(np.einsum("vkj,vj->vk", dq[idx, :4], pivot) < 0, -1.0, 1.0)
+        blended = np.einsum("vk,vkj->vj", w * signs, dq[idx])
+    else:  # dense: avoid the (n_vertices, n_bones, 8) gather
+        signs = np.where(pivot @ dq[:, :4].T < 0, -1.0, 1.0)
+        blended = (w * signs) @ dq
+
+    # the blend's real part has a positive dot product with the pivot, so its norm is never 0
+    norm = np.linalg.norm(blended[:, :4], axis=1, keepdims=True)
+    real, dual = blended[:, :4] / norm, blended[:, 4:] / norm
+    rotation = quaternion_to_matrix(real)
+    # translation = vector part of 2 * dual * conj(real)
+    w0, v0, we, ve = real[:, :1], real[:, 1:], dual[:, :1], dual[:, 1:]
+    translation = 2.0 * (w0 * ve - we * v0 + np.cross(v0, ve))
+    deformed = _apply_per_vertex(rotation, translation, vertices)
+    if normals is None:
+        return deformed
+    return deformed, _unit(np.einsum("vij,vj->vi", rotation, normals))
+
+
+# ----------------------------------------------------------------------------------------------
+# metrics: the artefacts as numbers
+# ----------------------------------------------------------------------------------------------
+
+
+def enclosed_volume(vertices, faces):
+    """Volume enclosed by a closed, consistently oriented triangle mesh (divergence theorem).
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n_vertices, 3)
+    faces : array_like, shape (n_faces, 3)
+        Counter-clockwise seen from outside; the mesh must be closed for the result to be a volume.
+
+    Returns
+    -------
+    float
+        Positive for outward-facing triangles, negative when they all face inwards.
+
+    Notes
+    -----
+    Summing the signed volumes of the tetrahedra formed by the origin and each triangle,
+
+    .. math:: V = \\frac{1}{6} \\sum_{(a, b, c)} a \\cdot (b \\times c),
+
+    which is ``(1/3) \\oint x \\cdot n\\, dA`` (divergence theorem with ``div x = 3``): the origin's
+    position cancels out on a closed surface. Skinning that preserves volume keeps this number.
+
+    Examples
+    --------
+    The lecture's tetrahedron (0,0,0), (1,0,0), (0,1,0), (0,0,1) has volume 1/6:
+
+    >>> v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    >>> round(enclosed_volume(v, [[0, 1, 3], [0, 3, 2], [0, 2, 1], [1, 2, 3]]) * 6, 12)
+    1.0
+    """
+    vertices = as_points(vertices)
+    faces = as_faces(faces, len(vertices))
+    a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]
+    return float(np.einsum("ij,ij->", a, np.cross(b, c)) / 6.0)
+
+
+def ring_radius(vertices, ring, *, center, axis=None):
+    """Mean distance of a ring of vertices to a joint (a point) or to a bone's axis (a line).
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n_vertices, 3)
+        A (deformed) mesh.
+    ring : array_like of int, shape (n_ring,)
+        Indices of the vertices around the joint (e.g. those in the elbow's plane in the bind pose).
+    center : array_like, shape (3,)
+        The joint's position (in the same pose as ``vertices``).
+    axis : array_like, shape (3,), optional
+        A direction: measure the distance to the line through ``center`` along ``axis`` instead of
+        the distance to the point ``center``.
+
+    Returns
+    -------
+    float
+        The mean distance; the tube's radius in the bind pose. A *collapsing elbow* makes it shrink
+        under linear blend skinning (``r cos(theta/2)`` in the joint's plane, half way between the
+        bones); a *candy wrapper* twist makes the distance to the axis shrink.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 8, endpoint=False)
+    >>> circle = np.stack([np.zeros(8), 0.2 * np.cos(t), 0.2 * np.sin(t)], axis=1) + [1, 0, 0]
+    >>> round(ring_radius(circle, np.arange(8), center=[1, 0, 0]), 12)
+    0.2
+    >>> round(ring_radius(circle + [0.5, 0, 0], np.arange(8), center=[0, 0, 0], axis=[1, 0, 0]), 12)
+    0.2
+    """
+    vertices = as_points(vertices)
+    ring = as_array(ring, "ring", ("n_ring",), dtype=np.int64)
+    bad = np.flatnonzero((ring < 0) | (ring >= len(vertices)))
+    if len(bad) or len(ring) == 0:
+        what = (
+            f"ring[{bad[0]}] = {ring[bad[0]]} is not a vertex index"
+            if len(bad)
+            else "ring is empty"
+        )
+        raise ValueError(f"{what}: expected indices 0 <= i < n_vertices = {len(vertices)}")
+    offsets = vertices[ring] - as_array(center, "center", (3,))
+    if axis is not None:
+        axis = as_array(axis, "axis", (3,))
+        length = np.linalg.norm(axis)
+        if length == 0:
+            raise ValueError("axis must be a non-zero direction, got [0, 0, 0]")
+        axis = axis / length
+        offsets = offsets - np.outer(offsets @ axis, axis)
+    return float(np.linalg.norm(offsets, axis=1).mean())

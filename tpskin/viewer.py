@@ -165,7 +165,7 @@ class Figure:
                                   window_size=self.window_size)
         self.plotter.set_background(background)
         if title:
-            self.plotter.add_text(title, font_size=10, color="black")
+            self.plotter.add_text(title, position="lower_left", font_size=10, color="black")  # the live toolbar covers the top
         self._layers: dict[str, _Layer] = {}
         self._camera_set = False
         self._image_widget = None

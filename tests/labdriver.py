@@ -1,0 +1,171 @@
+"""Drive a real JupyterLab in headless Chromium (Debian's, through Playwright; no browser download).
+
+Used by tests/test_browser.py and benchmarks/bench_live.py. See ../shared/notes for why it is done this way:
+`?reset` so that no restored workspace gets in the way, kernel status read from the notebook's own session,
+JupyterLab commands started without awaiting their promise.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import secrets
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+
+CHROMIUM_FLAGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+]
+
+
+def find_chromium() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class JupyterLab:
+    """A JupyterLab server on a free local port, serving ``root``; stopped on exit."""
+
+    def __init__(self, root, *, log_path=None, env=None):
+        self.root = Path(root)
+        self.port = free_port()
+        self.token = secrets.token_hex(12)
+        self.log_path = Path(log_path) if log_path else self.root / "jupyterlab.log"
+        self.env = {**os.environ, **(env or {})}
+        self.env.pop("TPSKIN_VIEWER", None)  # the point is the live view
+        self.process = None
+
+    @property
+    def url(self):
+        return f"http://127.0.0.1:{self.port}"
+
+    def __enter__(self):
+        settings = self.root / ".lab-settings"
+        workspaces = self.root / ".lab-workspaces"
+        settings.mkdir(exist_ok=True)
+        workspaces.mkdir(exist_ok=True)
+        # no "news" pop-up over the views
+        (settings / "@jupyterlab").mkdir(exist_ok=True)
+        (settings / "@jupyterlab" / "apputils-extension").mkdir(exist_ok=True)
+        (settings / "@jupyterlab" / "apputils-extension" / "notification.jupyterlab-settings").write_text(
+            '{"fetchNews": "false", "checkForUpdates": false}')
+        self._log = open(self.log_path, "w")
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--ip", "127.0.0.1", f"--port={self.port}",
+             "--allow-root", f"--ServerApp.token={self.token}", "--LabApp.expose_app_in_browser=True",
+             f"--ServerApp.root_dir={self.root}", f"--LabApp.user_settings_dir={settings}",
+             f"--LabApp.workspaces_dir={workspaces}", "--ServerApp.open_browser=False"],
+            stdout=self._log, stderr=subprocess.STDOUT, env=self.env, cwd=self.root,
+        )
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline:
+            if self.process.poll() is not None:
+                raise RuntimeError(f"JupyterLab exited early; see {self.log_path}:\n{self.log_path.read_text()[-3000:]}")
+            with contextlib.suppress(OSError):
+                urllib.request.urlopen(f"{self.url}/api/status?token={self.token}", timeout=2)
+                return self
+            time.sleep(0.5)
+        raise RuntimeError(f"JupyterLab did not answer within 90 s; see {self.log_path}")
+
+    def __exit__(self, *exc):
+        if self.process is not None and self.process.poll() is None:
+            self.process.terminate()
+            try:
+                self.process.wait(20)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait(10)
+        self._log.close()
+
+    def notebook_url(self, relpath):
+        return f"{self.url}/lab/tree/{relpath}?reset&token={self.token}"
+
+
+@contextlib.contextmanager
+def chromium(executable=None):
+    from playwright.sync_api import sync_playwright
+
+    executable = executable or find_chromium()
+    if executable is None:
+        raise RuntimeError("no Chromium found (Debian: apt-get install chromium)")
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=executable, args=CHROMIUM_FLAGS)
+        try:
+            yield browser
+        finally:
+            browser.close()
+
+
+def wait_until(predicate, timeout, interval=0.25, what="condition"):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value is not None and value is not False:
+            return value
+        time.sleep(interval)
+    raise TimeoutError(f"timed out after {timeout} s waiting for {what}")
+
+
+def kernel_status(page):
+    """The kernel status of the current notebook's own session ('idle', 'busy', ... or None)."""
+    return page.evaluate(
+        """() => {
+            const w = window.jupyterapp && window.jupyterapp.shell.currentWidget;
+            const k = w && w.sessionContext && w.sessionContext.session && w.sessionContext.session.kernel;
+            return k ? k.status : null;
+        }"""
+    )
+
+
+def run_all_cells(page, timeout=600):
+    """Run every cell and wait until the kernel is idle with no cell left queued or running."""
+    wait_until(lambda: kernel_status(page) == "idle", 120, what="the notebook's kernel to start")
+    page.evaluate("() => { window.jupyterapp.commands.execute('notebook:run-all-cells'); }")
+    time.sleep(1.0)
+
+    def finished():
+        if kernel_status(page) != "idle":
+            return False
+        prompts = page.locator(".jp-CodeCell .jp-InputPrompt").all_inner_texts()
+        return not any("*" in p for p in prompts)
+
+    wait_until(finished, timeout, interval=0.5, what="all cells to finish")
+
+
+def open_notebook(page, lab, relpath):
+    page.goto(lab.notebook_url(relpath))
+    page.wait_for_selector(".jp-NotebookPanel .jp-Notebook", timeout=60000)
+
+
+def element_pixels(locator) -> np.ndarray:
+    """A screenshot of one element as an (h, w, 3) uint8 array."""
+    import io
+
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(locator.screenshot())).convert("RGB"))
+
+
+def n_colours(image) -> int:
+    return len(np.unique(image.reshape(-1, 3), axis=0))
+
+
+def errors_in_outputs(page) -> list[str]:
+    return page.locator(".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']").all_inner_texts()

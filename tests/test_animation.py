@@ -1,0 +1,251 @@
+"""Keyframes and COLLADA channels: interpolation with clamping, slerp against scipy, the lecture's
+(truncated) ``ele_R_elbow_rotateY`` channel, and an animation driving the skeleton."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation, Slerp
+
+from tpskin import (
+    Keyframes,
+    Skeleton,
+    interpolate_keyframes,
+    parse_collada_animation,
+    read_collada_animation,
+)
+from tpskin.animation import LECTURE_ELBOW_ROTATE_Y
+from tpskin.quaternions import quaternion_from_axis_angle, quaternion_to_matrix
+from tpskin.rotations import rotation_matrix
+
+# ------------------------------------------------------------------------------ interpolation
+
+
+def test_linear_interpolation_hits_the_keys_and_clamps_at_the_ends():
+    times, values = [0.0, 1.0, 3.0], [0.0, 2.0, -2.0]
+    np.testing.assert_allclose(interpolate_keyframes(times, values, times), values)
+    np.testing.assert_allclose(
+        interpolate_keyframes(times, values, [0.5, 2.0, 2.5]), [1.0, 0.0, -1.0]
+    )
+    np.testing.assert_allclose(interpolate_keyframes(times, values, [-5.0, 10.0]), [0.0, -2.0])
+    assert interpolate_keyframes(times, values, 0.5).shape == ()
+
+
+def test_vector_values_and_query_shapes():
+    times = [0.0, 2.0]
+    values = [[0.0, 0.0, 0.0], [2.0, 4.0, 6.0]]
+    out = interpolate_keyframes(times, values, np.array([[0.5, 1.0], [1.5, 2.0]]))
+    assert out.shape == (2, 2, 3)
+    np.testing.assert_allclose(out[0, 1], [1.0, 2.0, 3.0])
+
+
+def test_step_holds_the_previous_key():
+    times, values = [0.0, 1.0, 2.0], [5.0, 7.0, 9.0]
+    np.testing.assert_allclose(
+        interpolate_keyframes(times, values, [-1, 0, 0.99, 1.0, 1.5, 3], kind="step"),
+        [5, 5, 5, 7, 7, 9],
+    )
+
+
+def test_cubic_passes_through_the_keys_and_reproduces_lines():
+    times = np.array([0.0, 0.5, 1.5, 2.0, 3.0])
+    t = np.linspace(0, 3, 31)
+    np.testing.assert_allclose(
+        interpolate_keyframes(times, 2 * times + 1, t, kind="cubic"), 2 * t + 1, atol=1e-12
+    )
+    values = np.sin(times)
+    np.testing.assert_allclose(
+        interpolate_keyframes(times, values, times, kind="cubic"), values, atol=1e-12
+    )
+    np.testing.assert_allclose(
+        interpolate_keyframes(times, values, [-1.0, 9.0], kind="cubic"), values[[0, -1]]
+    )
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(-1e3, 1e3), min_size=2, max_size=8, unique=True), st.floats(-2e3, 2e3))
+def test_linear_interpolation_stays_between_neighbouring_keys(times, t):
+    times = np.sort(np.array(times))
+    if np.any(np.diff(times) < 1e-6):
+        return
+    values = np.cos(times)
+    v = interpolate_keyframes(times, values, t)
+    k = np.clip(np.searchsorted(times, t) - 1, 0, len(times) - 2)
+    if t <= times[0]:
+        assert v == values[0]
+    elif t >= times[-1]:
+        assert v == values[-1]
+    else:
+        lo, hi = sorted((values[k], values[k + 1]))
+        assert lo - 1e-12 <= v <= hi + 1e-12
+
+
+def test_slerp_keyframes_match_scipy():
+    rng = np.random.default_rng(0)
+    times = np.array([0.0, 0.4, 1.0, 2.5])
+    rotations = Rotation.random(4, random_state=rng)
+    quats = rotations.as_quat(scalar_first=True)
+    quats[1] *= -1  # the same rotation: the interpolation must not care
+    t = np.linspace(-0.5, 3.0, 37)
+    ours = interpolate_keyframes(times, quats, t, kind="slerp")
+    theirs = Slerp(times, rotations)(np.clip(t, times[0], times[-1])).as_matrix()
+    np.testing.assert_allclose(quaternion_to_matrix(ours), theirs, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(ours, axis=1), 1.0)
+
+
+def test_slerp_turns_at_constant_speed():
+    quarter = quaternion_from_axis_angle([0, 0, 1], np.pi / 2)
+    frames = Keyframes([0.0, 1.0], [[1.0, 0, 0, 0], quarter], kind="slerp")
+    np.testing.assert_allclose(
+        frames(0.25), quaternion_from_axis_angle([0, 0, 1], np.pi / 8), atol=1e-12
+    )
+
+
+def test_keyframes_object():
+    k = Keyframes([1.0, 2.0, 4.0], [0.0, 1.0, 0.0])
+    assert (k.n_keys, k.start, k.end, k.duration) == (3, 1.0, 4.0, 3.0)
+    np.testing.assert_allclose(k([0.0, 1.5, 3.0, 5.0]), [0.0, 0.5, 0.5, 0.0])
+    assert "3 keys" in repr(k)
+    times = np.array([0.0, 1.0])
+    k = Keyframes(times, [1.0, 2.0])
+    times[1] = 5.0  # the keyframes hold a copy
+    assert k.end == 1.0
+
+
+def test_keyframe_errors_are_clear():
+    with pytest.raises(
+        ValueError, match=r"times must increase strictly, got times\[1\] = 1.0 >= times\[2\] = 1.0"
+    ):
+        interpolate_keyframes([0.0, 1.0, 1.0], [0, 1, 2], 0.5)
+    with pytest.raises(ValueError, match=r"values must have shape \(n_keys, ...\) with n_keys = 3"):
+        interpolate_keyframes([0.0, 1.0, 2.0], [0, 1], 0.5)
+    with pytest.raises(ValueError, match="kind must be one of"):
+        interpolate_keyframes([0.0, 1.0], [0, 1], 0.5, kind="bezier")
+    with pytest.raises(
+        ValueError, match=r"slerp keyframes must be quaternions of shape \(n_keys, 4\)"
+    ):
+        interpolate_keyframes([0.0, 1.0], [[0, 1, 0], [1, 0, 0]], 0.5, kind="slerp")
+
+
+# ------------------------------------------------------------------------------ COLLADA
+
+TIMES_IN_LECTURE = 28  # what the lecture's excerpt lists (it declares count="134")
+ANGLES_IN_LECTURE = 26
+
+
+def test_lecture_excerpt_is_truncated_and_strict_parsing_says_so():
+    with pytest.raises(ValueError, match=r"declares count=134 but lists 28 numbers.*strict=False"):
+        parse_collada_animation(LECTURE_ELBOW_ROTATE_Y)
+
+
+def test_lecture_excerpt_with_strict_false_keeps_the_keys_that_are_there():
+    times, angles = parse_collada_animation(LECTURE_ELBOW_ROTATE_Y, strict=False)
+    assert len(times) == len(angles) == min(TIMES_IN_LECTURE, ANGLES_IN_LECTURE)
+    np.testing.assert_allclose(times, 0.04 * np.arange(1, 27), atol=1e-12)  # 25 frames per second
+    assert angles[0] == 0.0 and angles[1] == -0.072670 and angles[-1] == -0.224636
+    assert angles.min() == -0.985765
+    # the same channel by its id
+    t2, a2 = parse_collada_animation(LECTURE_ELBOW_ROTATE_Y, "ele_R_elbow_rotateY", strict=False)
+    np.testing.assert_array_equal(t2, times)
+    np.testing.assert_array_equal(a2, angles)
+
+
+def _document(n_out=4, out_count=None, stride=1, extra_animation=False):
+    ns = "http://www.collada.org/2005/11/COLLADASchema"
+    out_values = " ".join(str(0.5 * i) for i in range(n_out * stride))
+    out_count = n_out * stride if out_count is None else out_count
+    extra = (
+        '<animation id="other">'
+        '<source id="o-input"><float_array id="o-in-a" count="1">0</float_array></source>'
+        '<source id="o-output"><float_array id="o-out-a" count="1">1</float_array></source>'
+        "</animation>"
+        if extra_animation
+        else ""
+    )
+    return f"""<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="{ns}" version="1.4.1">
+  <library_animations>
+    <animation id="elbow-anim">
+      <source id="elbow-time">
+        <float_array id="elbow-time-array" count="4">0 0.5 1 2</float_array>
+        <technique_common>
+          <accessor source="#elbow-time-array" count="4" stride="1"/>
+        </technique_common>
+      </source>
+      <source id="elbow-angle">
+        <float_array id="elbow-angle-array" count="{out_count}">{out_values}</float_array>
+        <technique_common>
+          <accessor source="#elbow-angle-array" count="{n_out}" stride="{stride}"/>
+        </technique_common>
+      </source>
+      <source id="elbow-interp">
+        <Name_array id="elbow-interp-array" count="4">LINEAR LINEAR LINEAR LINEAR</Name_array>
+      </source>
+      <sampler id="elbow-sampler">
+        <input semantic="INPUT" source="#elbow-time"/>
+        <input semantic="OUTPUT" source="#elbow-angle"/>
+        <input semantic="INTERPOLATION" source="#elbow-interp"/>
+      </sampler>
+      <channel source="#elbow-sampler" target="elbow/rotateY.ANGLE"/>
+    </animation>
+    {extra}
+  </library_animations>
+</COLLADA>
+"""
+
+
+def test_full_collada_document_with_namespace_and_sampler(tmp_path):
+    times, values = parse_collada_animation(_document())
+    np.testing.assert_array_equal(times, [0, 0.5, 1, 2])
+    np.testing.assert_array_equal(values, [0, 0.5, 1.0, 1.5])
+    path = tmp_path / "elbow.dae"
+    path.write_text(_document())
+    t2, v2 = read_collada_animation(path)
+    np.testing.assert_array_equal(t2, times)
+    np.testing.assert_array_equal(v2, values)
+
+
+def test_matrix_channels_are_reshaped_by_the_accessor_stride():
+    times, values = parse_collada_animation(_document(stride=16))
+    assert values.shape == (4, 16)
+    np.testing.assert_array_equal(values[1], 0.5 * np.arange(16, 32))
+
+
+def test_collada_errors():
+    with pytest.raises(ValueError, match="lists 4 times but 3 values"):
+        parse_collada_animation(_document(n_out=3))
+    times, values = parse_collada_animation(_document(n_out=3), strict=False)
+    assert len(times) == len(values) == 3
+    with pytest.raises(ValueError, match="declares count=9 but lists 4 numbers"):
+        parse_collada_animation(_document(out_count=9))
+    with pytest.raises(ValueError, match=r"several animations.*\['elbow-anim', 'other'\]"):
+        parse_collada_animation(_document(extra_animation=True))
+    times, _ = parse_collada_animation(_document(extra_animation=True), "other")
+    np.testing.assert_array_equal(times, [0.0])
+    with pytest.raises(ValueError, match="no <animation id='nope'>"):
+        parse_collada_animation(_document(), "nope")
+    with pytest.raises(ValueError, match="not valid XML"):
+        parse_collada_animation("<animation><source>")
+    with pytest.raises(ValueError, match="no <animation> with <source> data"):
+        parse_collada_animation("<COLLADA/>")
+
+
+# ------------------------------------------------------------------------------ the whole pipeline
+
+
+def test_the_lecture_channel_drives_the_elbow():
+    times, angles = parse_collada_animation(LECTURE_ELBOW_ROTATE_Y, strict=False)
+    elbow = Keyframes(times, angles)
+    skeleton = Skeleton.from_joints(
+        ["upper", "fore"], [-1, 0], [[0, 0, 0], [1, 0, 0]], tips={"fore": [2, 0, 0]}
+    )
+    t = np.linspace(0.0, 1.2, 13)  # beyond both ends: clamped to the first and last keys
+    a = elbow(t)
+    rots = np.stack([np.broadcast_to(np.eye(3), (13, 3, 3)), rotation_matrix([0, 1, 0], a)], axis=1)
+    world = skeleton.pose(rots)  # one pose per frame: (13, 2, 4, 4)
+    tips = world[:, 1] @ np.array([1.0, 0, 0, 1])  # the forearm's tail, 1 along its local x
+    # a rotation by a about y sends x to (cos a, 0, -sin a)
+    np.testing.assert_allclose(
+        tips[:, :3], np.stack([1 + np.cos(a), 0 * a, -np.sin(a)], axis=1), atol=1e-12
+    )
+    assert a[0] == angles[0] and a[-1] == angles[-1]
