@@ -9,6 +9,7 @@ dependencies:
   # numerics
   - numpy>=1.24
   - scipy>=1.10
+  - numba>=0.59
   # rendering and live views
   - pyvista>=0.44
   - trame>=3.6

@@ -110,3 +110,19 @@ def test_configure_jupyterlab_merges_settings(tmp_path):
     settings = json.loads(path.read_text())
     assert settings["@jupyterlab/apputils-extension:themes"]["theme"] == "JupyterLab Dark"
     assert settings["@jupyterlab/apputils-extension:kernels-settings"]["commsOverSubshells"] == "disabled"
+
+
+def test_release_refuses_to_overwrite_with_a_clear_message(tmp_path, capsys):
+    out = tmp_path / "student"
+    assert main(["release", str(out)]) == 0
+    assert main(["release", str(out)]) == 2
+    assert "refusing to overwrite" in capsys.readouterr().err
+    assert main(["release", str(out), "--only-missing"]) == 0
+
+
+def test_doctor_reports_every_part(capsys):
+    assert main(["doctor"]) == 0
+    out = capsys.readouterr().out
+    for part in ("Python", "numpy", "pyvista", "off-screen rendering", "display mode"):
+        assert part in out
+    assert "off-screen rendering: works" in out

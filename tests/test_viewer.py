@@ -115,3 +115,25 @@ def test_mesh_round_trips_through_pyvista(cube):
     back = Mesh.from_pyvista(poly)
     np.testing.assert_array_equal(back.vertices, cube.vertices)
     np.testing.assert_array_equal(back.faces, cube.faces)
+
+
+def test_side_by_side_views_frame_what_each_view_shows():
+    from tpskin import assets
+
+    ball = assets.icosphere(2)
+    fig = Figure(window_size=(400, 200), n_views=2, titles=["left", "right"])
+    fig.add_mesh(ball, at=0)
+    fig.add_mesh(ball.with_vertices(ball.vertices + [3.0, 0.0, 0.0]), at=1)  # only in the right view
+    image = fig.image()
+    fig.close()
+    left, right = image[:, :200], image[:, 200:]
+    for half in (left, right):
+        assert (np.any(half < 200, axis=2)).mean() > 0.02, "a view is empty: the shared camera misses its mesh"
+    with pytest.raises(ValueError, match="at must be a view index"):
+        Figure(n_views=2).add_mesh(ball, at=2)
+
+
+def test_static_show_in_a_script_displays_nothing_and_does_not_fail(cube):
+    fig = viewer.show(cube, window_size=(120, 90))
+    assert isinstance(fig, Figure)
+    fig.close()

@@ -126,9 +126,15 @@ def main(argv=None):
     args, extra = parser.parse_known_args(argv)
     if extra and args.command != "lab":
         parser.error(f"unrecognized arguments: {' '.join(extra)}")
-    if args.command == "lab":
-        return _cmd_lab(args, extra)
-    return {"release": _cmd_release, "refresh": _cmd_refresh, "doctor": _cmd_doctor}[args.command](args)
+    from .edition import EditionError
+
+    try:
+        if args.command == "lab":
+            return _cmd_lab(args, extra)
+        return {"release": _cmd_release, "refresh": _cmd_refresh, "doctor": _cmd_doctor}[args.command](args)
+    except EditionError as exc:
+        print(f"tpskin {args.command}: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -51,6 +51,15 @@ def _in_kernel() -> bool:
     return shell is not None and getattr(shell, "kernel", None) is not None
 
 
+def _execution_count():
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return None
+    shell = get_ipython()
+    return None if shell is None else shell.execution_count
+
+
 def _trame_available() -> bool:
     try:
         import trame_pyvista  # noqa: F401  (registers pyvista's trame backends)
@@ -154,18 +163,31 @@ class Figure:
     >>> fig.close()
     """
 
-    def __init__(self, *, window_size=(600, 400), title=None, background="white"):
+    def __init__(self, *, window_size=(600, 400), title=None, background="white", n_views=1, titles=None,
+                 link_views=True):
         import pyvista as pv
 
         _prepare_offscreen()
         self.mode = display_mode()
         self.window_size = tuple(int(s) for s in window_size)
+        if int(n_views) < 1:
+            raise ValueError(f"n_views must be at least 1, got {n_views}")
+        self.n_views = int(n_views)
         off_screen = self.mode != "live"
         self.plotter = pv.Plotter(off_screen=off_screen, notebook=self.mode == "live",
-                                  window_size=self.window_size)
+                                  window_size=self.window_size, shape=(1, self.n_views), border=False)
         self.plotter.set_background(background)
-        if title:
-            self.plotter.add_text(title, position="lower_left", font_size=10, color="black")  # the live toolbar covers the top
+        titles = list(titles) if titles is not None else [title] + [None] * (self.n_views - 1)
+        if len(titles) != self.n_views:
+            raise ValueError(f"titles must have one entry per view ({self.n_views}), got {len(titles)}")
+        for k, text in enumerate(titles):
+            if text:
+                self.plotter.subplot(0, k)
+                # lower left: the live view's toolbar covers the top
+                self.plotter.add_text(text, position="lower_left", font_size=10, color="black")
+        self._linked = bool(link_views)
+        if self.n_views > 1 and link_views:
+            self.plotter.link_views()
         self._layers: dict[str, _Layer] = {}
         self._camera_set = False
         self._image_widget = None
@@ -175,7 +197,7 @@ class Figure:
     # ------------------------------------------------------------------ drawing
     def add_mesh(self, mesh, faces=None, *, name=None, color="#e8c07d", edges=True, shading="flat",
                  scalars=None, cmap="viridis", clim=None, opacity=1.0, normals=None,
-                 normals_scale=None, show_scalar_bar=False):
+                 normals_scale=None, show_scalar_bar=False, at=0):
         """Draw a triangle mesh.
 
         Parameters
@@ -193,6 +215,8 @@ class Figure:
             Per-vertex values drawn with ``cmap`` (e.g. skinning weights), or RGB colours in [0, 1].
         normals : {None, "faces", "vertices"}
             Draw normals as arrows at face centres or at vertices.
+        at : int
+            Which view of a figure made with ``n_views > 1`` (0 is the leftmost).
 
         Returns
         -------
@@ -207,6 +231,7 @@ class Figure:
             raise ValueError(f"normals must be None, 'faces' or 'vertices', got {normals!r}")
         vertices, faces = _as_vertices_faces(mesh, faces)
         name = self._new_name(name, "mesh")
+        self._select_view(at)
         poly = pv.PolyData.from_regular_faces(vertices.copy(), faces)
         kwargs = {}
         if scalars is not None:
@@ -225,7 +250,8 @@ class Figure:
         if smooth:
             self._set_point_normals(poly, vertices, faces)
         actor = self.plotter.add_mesh(poly, show_edges=edges, edge_color="#404040", line_width=1,
-                                      opacity=opacity, smooth_shading=False, name=name, **kwargs)
+                                      opacity=opacity, smooth_shading=False, name=name, ambient=0.3,
+                                      diffuse=0.75, specular=0.15, **kwargs)
         if not smooth:
             actor.prop.interpolation = "flat"
         glyph = None
@@ -237,19 +263,33 @@ class Figure:
         self._layers[name] = _Layer("mesh", poly, actor, smooth=smooth, normals_glyph=glyph, faces=faces)
         return name
 
-    def add_points(self, points, *, name=None, color="#2c3e50", size=12.0):
+    def add_points(self, points, *, name=None, color="#2c3e50", size=12.0, at=0):
         """Draw points as spheres (joints, a rotation centre, ...)."""
         import pyvista as pv
 
         pts = as_points(points, "points", count="n_points")
         name = self._new_name(name, "points")
+        self._select_view(at)
         poly = pv.PolyData(pts.copy())
         actor = self.plotter.add_mesh(poly, color=color, point_size=size, render_points_as_spheres=True,
                                       name=name)
         self._layers[name] = _Layer("points", poly, actor)
         return name
 
-    def add_lines(self, segments, *, name=None, color="#2c3e50", width=4.0):
+    def add_labels(self, points, labels=None, *, name=None, size=14, at=0):
+        """Write text next to points (by default their indices: vertex numbers of a small mesh)."""
+        pts = as_points(points, "points", count="n_points")
+        labels = [str(k) for k in range(len(pts))] if labels is None else [str(t) for t in labels]
+        if len(labels) != len(pts):
+            raise ValueError(f"labels must have one entry per point ({len(pts)}), got {len(labels)}")
+        name = self._new_name(name, "labels")
+        self._select_view(at)
+        actor = self.plotter.add_point_labels(pts, labels, font_size=size, point_size=1, shape_opacity=0.6,
+                                              always_visible=True, name=name)
+        self._layers[name] = _Layer("labels", None, actor)
+        return name
+
+    def add_lines(self, segments, *, name=None, color="#2c3e50", width=4.0, at=0):
         """Draw segments, shape (n_segments, 2, 3) (bones, axes, ...)."""
         import pyvista as pv
 
@@ -257,12 +297,18 @@ class Figure:
         if segs.ndim != 3 or segs.shape[1:] != (2, 3):
             raise ValueError(f"segments must have shape (n_segments, 2, 3), got {segs.shape}")
         name = self._new_name(name, "lines")
+        self._select_view(at)
         n = len(segs)
         lines = np.column_stack([np.full(n, 2), 2 * np.arange(n), 2 * np.arange(n) + 1]).ravel()
         poly = pv.PolyData(segs.reshape(-1, 3).copy(), lines=lines)
         actor = self.plotter.add_mesh(poly, color=color, line_width=width, name=name)
         self._layers[name] = _Layer("lines", poly, actor)
         return name
+
+    def _select_view(self, at):
+        if not 0 <= int(at) < self.n_views:
+            raise ValueError(f"at must be a view index in [0, {self.n_views}), got {at}")
+        self.plotter.subplot(0, int(at))
 
     def _new_name(self, name, base):
         if name is None:
@@ -309,6 +355,8 @@ class Figure:
             New per-vertex values for a mesh drawn with ``scalars``.
         """
         layer = self._layer(name)
+        if layer.poly is None:
+            raise ValueError(f"{name!r} is a text layer; it cannot be moved")
         new = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         if new.shape != layer.poly.points.shape:
             raise ValueError(f"{name!r} has {layer.poly.n_points} points, got an array of shape {np.shape(points)}")
@@ -345,25 +393,48 @@ class Figure:
     # ------------------------------------------------------------------ output
     def _ensure_camera(self):
         if not self._camera_set:
-            self.plotter.view_isometric()
-            self.plotter.reset_camera()
-            self._camera_set = True
+            self.set_view("oblique")
 
-    def set_view(self, view="isometric", *, zoom=1.0):
-        """Place the camera: ``"isometric"``, ``"xy"``, ``"xz"``, ``"yz"`` (and their negatives ``"-xy"``...)."""
+    def set_view(self, view="oblique", *, zoom=1.0):
+        """Place the camera.
+
+        ``"oblique"`` (the default: from the front right, a little above, z up), ``"isometric"``, or a
+        plane ``"xy"``, ``"xz"``, ``"yz"`` (looking along the third axis; ``"-xz"`` from the other side).
+        ``zoom`` > 1 comes closer.
+        """
         self._check_open()
         negative = view.startswith("-")
         plane = view.lstrip("-")
-        if plane == "isometric":
-            self.plotter.view_isometric(negative=negative)
-        elif plane in ("xy", "xz", "yz", "yx", "zx", "zy"):
-            getattr(self.plotter, f"view_{plane}")(negative=negative)
-        else:
-            raise ValueError(f"view must be 'isometric', 'xy', 'xz', 'yz' (optionally '-'), got {view!r}")
-        self.plotter.reset_camera()
-        if zoom != 1.0:
-            self.plotter.camera.zoom(zoom)
+        if plane not in ("oblique", "isometric", "xy", "xz", "yz", "yx", "zx", "zy"):
+            raise ValueError(f"view must be 'oblique', 'isometric', 'xy', 'xz', 'yz' (optionally '-'), got {view!r}")
+        for k in range(self.n_views):
+            self.plotter.subplot(0, k)
+            if plane == "oblique":
+                sign = -1.0 if negative else 1.0
+                self.plotter.camera_position = [(sign * 1.0, sign * -2.2, 1.3), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)]
+            elif plane == "isometric":
+                self.plotter.view_isometric(negative=negative)
+            else:
+                getattr(self.plotter, f"view_{plane}")(negative=negative)
+            if self.n_views > 1 and self._linked:  # one shared camera: fit it to what every view shows
+                self.plotter.renderer.reset_camera(bounds=self._union_bounds())
+            else:
+                self.plotter.reset_camera()
+            self.plotter.camera.zoom(0.9 * zoom)  # a margin around the bounds
+            if self.n_views > 1 and self._linked:
+                break
         self._camera_set = True
+
+    def _union_bounds(self):
+        boxes = []
+        for renderer in self.plotter.renderers:
+            b = np.asarray(renderer.ComputeVisiblePropBounds(), dtype=float)
+            if np.all(np.isfinite(b)) and b[1] >= b[0]:
+                boxes.append(b)
+        if not boxes:
+            return (-1.0, 1.0, -1.0, 1.0, -1.0, 1.0)
+        boxes = np.array(boxes)
+        return tuple(np.ravel(np.column_stack([boxes[:, 0::2].min(axis=0), boxes[:, 1::2].max(axis=0)])))
 
     def image(self) -> np.ndarray:
         """Render off-screen and return the picture, shape (height, width, 3) uint8."""
@@ -409,6 +480,7 @@ class Figure:
         In a plain script (no kernel) nothing is displayed; use `screenshot` or `image` instead.
         """
         self._check_open()
+        self._shown_in = _execution_count()
         if self.mode == "static":
             if _in_kernel():
                 from IPython.display import Image, display
@@ -421,7 +493,9 @@ class Figure:
         return None
 
     def _ipython_display_(self):
-        self.show()
+        # `viewer.show(mesh)` at the end of a cell returns the figure it has just displayed: don't show it twice
+        if getattr(self, "_shown_in", None) is None or self._shown_in != _execution_count():
+            self.show()
 
     def close(self):
         """Free the render window (and, when live, the figure's trame view)."""
@@ -449,7 +523,7 @@ def show(mesh, faces=None, **kwargs):
     Returns the `Figure`, so it can be updated later.
     """
     fig_kwargs = {k: kwargs.pop(k) for k in ("window_size", "title") if k in kwargs}
-    view = kwargs.pop("view", "isometric")
+    view = kwargs.pop("view", "oblique")
     fig = Figure(**fig_kwargs)
     fig.add_mesh(mesh, faces, **kwargs)
     fig.set_view(view)
