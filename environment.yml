@@ -16,6 +16,7 @@ dependencies:
   - trame-vtk>=2.8
   - trame-vuetify>=2.7
   - ipywidgets>=8.1
+  - matplotlib>=3.7
   # the workbook
   - jupyterlab>=4.2
   - ipykernel>=6.29

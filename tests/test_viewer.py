@@ -137,3 +137,21 @@ def test_static_show_in_a_script_displays_nothing_and_does_not_fail(cube):
     fig = viewer.show(cube, window_size=(120, 90))
     assert isinstance(fig, Figure)
     fig.close()
+
+
+def test_interact_can_recolour_and_look_at_frames_a_close_up(cube):
+    fig = Figure(window_size=(160, 120))
+    fig.add_mesh(cube, name="cube", scalars=cube.vertices[:, 2])
+
+    def colour_by(axis=2):
+        return {"cube": {"scalars": cube.vertices[:, int(axis)]}}
+
+    inter = viewer.interact(fig, colour_by, axis=(0, 2, 2))
+    inter.update(axis=0)
+    np.testing.assert_allclose(fig._layers["cube"].poly.point_data["values"], cube.vertices[:, 0])
+    fig.look_at(cube.vertices[7], direction=(-1.0, -1.0, -1.0), distance=0.8)
+    close = fig.image()
+    assert _colours(close) > 5
+    with pytest.raises(ValueError, match="direction must be a non-zero vector"):
+        fig.look_at([0, 0, 0], direction=(0, 0, 0))
+    fig.close()

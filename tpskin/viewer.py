@@ -34,7 +34,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from ._validate import as_faces, as_points
+from ._validate import as_array, as_faces, as_points
 from .mesh import Mesh
 
 __all__ = ["Figure", "display_mode", "interact", "show"]
@@ -425,6 +425,32 @@ class Figure:
                 break
         self._camera_set = True
 
+    def look_at(self, center, *, direction=(0.0, -1.0, 0.0), distance=None, up=(0.0, 0.0, 1.0)):
+        """Point the camera at ``center`` from ``center - distance * direction`` (a close-up on a joint).
+
+        ``direction`` is where the camera looks (default: along +y, i.e. the xz plane seen from the front);
+        ``distance`` defaults to the size of what is drawn.
+        """
+        self._check_open()
+        center = as_array(center, "center", (3,))
+        direction = as_array(direction, "direction", (3,))
+        norm = float(np.linalg.norm(direction))
+        if norm == 0.0:
+            raise ValueError("direction must be a non-zero vector")
+        if distance is None:
+            b = np.asarray(self._union_bounds()).reshape(3, 2)
+            distance = 2.0 * float(np.linalg.norm(b[:, 1] - b[:, 0]) or 1.0)
+        if not distance > 0:
+            raise ValueError(f"distance must be positive, got {distance}")
+        position = center - float(distance) * direction / norm
+        for k in range(self.n_views):
+            self.plotter.subplot(0, k)
+            self.plotter.camera_position = [tuple(position), tuple(center), tuple(float(u) for u in up)]
+            self.plotter.renderer.ResetCameraClippingRange()
+            if self.n_views > 1 and self._linked:
+                break
+        self._camera_set = True
+
     def _union_bounds(self):
         boxes = []
         for renderer in self.plotter.renderers:
@@ -629,8 +655,17 @@ class Interactive:
             result = self.callback(**values)
             if not isinstance(result, Mapping):
                 result = {self.target: result}
-            for name, points in result.items():
-                self.figure.update(name, points, render=False)
+            for name, value in result.items():
+                if isinstance(value, Mapping):  # {"points": ..., "scalars": ...}
+                    unknown = set(value) - {"points", "scalars"}
+                    if unknown:
+                        raise ValueError(f"layer {name!r}: unknown keys {sorted(unknown)}; use 'points' and 'scalars'")
+                    points = value.get("points")
+                    if points is None:
+                        points = self.figure._layer(name).poly.points
+                    self.figure.update(name, points, scalars=value.get("scalars"), render=False)
+                else:
+                    self.figure.update(name, value, render=False)
             self.figure.render()
             self.error = None
             text = ""
@@ -679,7 +714,8 @@ def interact(figure_or_mesh, callback: Callable, *, target=None, play=None, inte
         The figure to animate (its layer ``target`` is updated), or a mesh to draw in a new figure.
     callback : callable
         Called with every slider's value as keyword arguments; returns the new vertices of ``target``
-        (an (n_vertices, 3) array) or a dict ``{layer name: new points}`` to move several layers.
+        (an (n_vertices, 3) array) or a dict ``{layer name: new points}`` to move several layers; a value
+        may also be a dict ``{"points": ..., "scalars": ...}`` to recolour a layer drawn with ``scalars``.
     target : str, optional
         The layer moved when ``callback`` returns an array; defaults to the figure's first layer.
     play : str, optional
