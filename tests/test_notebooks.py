@@ -75,3 +75,15 @@ def test_student_edition_runs_to_the_end(student_edition, index):
         assert "✅" not in out and "🎉" not in out
     errors = [o for c in nb.cells for o in c.get("outputs", []) if o.get("output_type") == "error"]
     assert not errors, errors
+
+
+def test_links_between_notebooks_resolve():
+    import re
+
+    names = {p.name for p in SOURCES}
+    for path in SOURCES:
+        nb = nbformat.read(path, as_version=4)
+        for cell in nb.cells:
+            if cell.cell_type == "markdown":
+                for target in re.findall(r"\]\(([^)#]+\.ipynb)", cell.source):
+                    assert target in names, f"{path.name} links to {target}, which does not exist"
