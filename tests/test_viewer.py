@@ -155,3 +155,18 @@ def test_interact_can_recolour_and_look_at_frames_a_close_up(cube):
     with pytest.raises(ValueError, match="direction must be a non-zero vector"):
         fig.look_at([0, 0, 0], direction=(0, 0, 0))
     fig.close()
+
+
+def test_smooth_shading_interpolates_and_flat_does_not():
+    from tpskin import assets
+
+    ball = assets.icosphere(1)
+    pictures = {}
+    for shading in ("flat", "smooth"):
+        fig = Figure(window_size=(160, 160))
+        name = fig.add_mesh(ball, shading=shading, edges=False)
+        assert fig._layers[name].actor.prop.interpolation.name.lower() == ("flat" if shading == "flat" else "gouraud")
+        pictures[shading] = fig.image()
+        fig.close()
+    # a flat-shaded icosphere has few distinct colours (one per face), a smooth one many gradients
+    assert _colours(pictures["smooth"]) > 2 * _colours(pictures["flat"])

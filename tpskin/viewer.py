@@ -252,8 +252,8 @@ class Figure:
         actor = self.plotter.add_mesh(poly, show_edges=edges, edge_color="#404040", line_width=1,
                                       opacity=opacity, smooth_shading=False, name=name, ambient=0.3,
                                       diffuse=0.75, specular=0.15, **kwargs)
-        if not smooth:
-            actor.prop.interpolation = "flat"
+        # pyvista's smooth_shading=False sets flat interpolation; our smooth layers bring their own normals
+        actor.prop.interpolation = "gouraud" if smooth else "flat"
         glyph = None
         if normals is not None:
             scale = normals_scale or 0.1 * float(np.ptp(vertices, axis=0).max() or 1.0)
