@@ -8,6 +8,8 @@
     Write the student edition (solutions replaced by stubs, outputs cleared) into OUTDIR.
 ``tpskin refresh NOTEBOOK ...``
     (Instructors) run source notebooks and store the check cells' outputs that grading compares.
+``tpskin grade SUBMISSIONS``
+    (Instructors) grade ``SUBMISSIONS/<student>/NN-topic.ipynb`` with nbval; prints a table (``--csv`` too).
 ``tpskin doctor``
     Say what this installation can do (versions, rendering, live views).
 """
@@ -95,6 +97,19 @@ def _cmd_refresh(args):
     return 0
 
 
+def _cmd_grade(args):
+    from .grading import format_table, grade_folder, write_csv
+
+    grades = grade_folder(args.submissions, args.source, cell_timeout=args.cell_timeout,
+                          notebook_timeout=args.notebook_timeout, notebooks=args.notebook or None,
+                          progress=lambda text: print(text, file=sys.stderr, flush=True))
+    print(format_table(grades))
+    if args.csv:
+        write_csv(grades, args.csv)
+        print(f"wrote {args.csv}")
+    return 0
+
+
 def _cmd_doctor(args):
     from .doctor import report
 
@@ -121,6 +136,14 @@ def main(argv=None):
     p.add_argument("notebooks", nargs="+")
     p.add_argument("--timeout", type=int, default=600)
 
+    p = sub.add_parser("grade", help="(instructors) grade a folder of submissions with nbval")
+    p.add_argument("submissions", help="a folder with one sub-folder of notebooks per student")
+    p.add_argument("--source", default=str(kit_root() / "notebooks"), help="source notebooks (default: the kit's)")
+    p.add_argument("--notebook", action="append", help="grade only this notebook (repeatable)")
+    p.add_argument("--csv", help="also write one row per student, notebook and exercise to this CSV file")
+    p.add_argument("--cell-timeout", type=int, default=60, help="seconds a cell may run (default 60)")
+    p.add_argument("--notebook-timeout", type=int, default=900, help="seconds a notebook may run (default 900)")
+
     sub.add_parser("doctor", help="check this installation")
 
     args, extra = parser.parse_known_args(argv)
@@ -131,7 +154,8 @@ def main(argv=None):
     try:
         if args.command == "lab":
             return _cmd_lab(args, extra)
-        return {"release": _cmd_release, "refresh": _cmd_refresh, "doctor": _cmd_doctor}[args.command](args)
+        commands = {"release": _cmd_release, "refresh": _cmd_refresh, "grade": _cmd_grade, "doctor": _cmd_doctor}
+        return commands[args.command](args)
     except EditionError as exc:
         print(f"tpskin {args.command}: {exc}", file=sys.stderr)
         return 2
