@@ -1,3 +1,1048 @@
-"""Placeholder: filled in by its issue."""
+"""The OFF file format: the lecture's mesh files, read strictly and written exactly.
 
-__all__ = []
+An OFF file (Geomview's *Object File Format*) is plain text: a header keyword, the counts, one
+vertex per line, then one face per line, each face given as its number of vertices followed by
+their indices (counted from 0)::
+
+    OFF              # comments run from '#' to the end of the line
+    8 6 12           # n_vertices n_faces n_edges (the edge count is informative only)
+    0 0 0            # vertex 0: x y z
+    ...
+    4 0 1 4 2        # face 0: a quad on vertices 0, 1, 4, 2
+    ...
+
+Variants add data after ``x y z``, announced by prefixes of the keyword, in this order on the
+line: ``N`` a normal ``nx ny nz``, ``C`` a colour ``r g b [a]``, ``ST`` texture coordinates
+``s t`` (``NOFF``, ``COFF``, ``CNOFF``, ``STOFF``, ...). A face may end with its colour
+``r g b [a]``. Colours are integers 0-255 or floats (usually 0-1); tpskin keeps them as written:
+int64 when every component of the block (vertex or face colours) is written as an integer,
+float64 otherwise.
+
+`read_off` rejects with an `OFFError` naming the file, the line and what it expected, rather than
+returning a silently wrong mesh. `write_off` writes every float with Python's shortest round-trip
+``repr``, so that writing then reading gives back bit-identical arrays.
+
+See ``docs/conventions.md`` for the array conventions.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import warnings
+from dataclasses import dataclass
+from itertools import repeat
+from pathlib import Path
+
+import numpy as np
+
+from ._validate import as_array, as_faces, as_points
+from .mesh import Mesh
+
+__all__ = ["OFFError", "read_off", "read_off_text", "write_off", "format_off"]
+
+
+class OFFError(ValueError):
+    """A malformed OFF file.
+
+    The message reads ``<file>, line <n>: <what was expected, what was found>``.
+
+    Attributes
+    ----------
+    path : str
+        The file name as given (``"<text>"`` for `read_off_text`).
+    line : int or None
+        The 1-based line number of the problem (``None`` when it concerns the whole file).
+    reason : str
+        The message without the location.
+    """
+
+    def __init__(self, path, line, reason):
+        self.path = str(path)
+        self.line = line
+        self.reason = reason
+        where = self.path if line is None else f"{self.path}, line {line}"
+        super().__init__(f"{where}: {reason}")
+
+    def __reduce__(self):
+        return (type(self), (self.path, self.line, self.reason))
+
+
+# ------------------------------------------------------------------------------------------------
+# Reading
+
+
+def read_off(path) -> Mesh:
+    """Read an OFF, COFF, NOFF, STOFF, ... file into a `Mesh`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to read (ASCII OFF; UTF-8 comments and a byte-order mark are fine).
+
+    Returns
+    -------
+    Mesh
+        ``vertices`` (n_vertices, 3) float64 and ``faces`` (n_faces, 3) int64, where polygons
+        with more than three vertices are split into a fan of triangles ``(p0, p_i, p_i+1)``,
+        which keeps their orientation. When the file has such polygons, ``polygons`` holds every
+        face as written (a list of int64 arrays, one per face of the file) and
+        ``extras["face_to_polygon"]`` the polygon each triangle comes from; otherwise
+        ``polygons`` is ``None``. Also filled when the file has them: ``vertex_colors``
+        (n_vertices, 3 or 4), ``face_colors`` (n_polygons, 3 or 4), ``extras["normals"]``
+        (n_vertices, 3), ``extras["texture_coords"]`` (n_vertices, 2). ``extras["keyword"]`` is
+        the header keyword and ``extras["n_edges"]`` the edge count the file declares (not
+        checked; ``None`` when absent).
+
+    Raises
+    ------
+    OFFError
+        For anything but a well-formed ASCII OFF file: no or unknown header, binary OFF, counts
+        that do not match the file (missing or extra lines) or that the file is too small to
+        hold, a line with the wrong number of values, a token that is not a number, NaN or
+        infinite values, faces of fewer than 3 vertices, vertex indices out of range. The message
+        names the file and the line.
+    OSError
+        When the file cannot be read.
+
+    See Also
+    --------
+    read_off_text : the same from a string.
+    write_off : the inverse.
+
+    Notes
+    -----
+    What is accepted: comments (``#`` to the end of the line) and blank lines anywhere, CRLF or
+    CR line ends, tabs, the counts on the header line (``OFF 8 6 12``, also ModelNet's
+    ``OFF8 6 12``), a missing or wrong edge count, scientific notation, a UTF-8 byte-order mark.
+    Each vertex and each face must sit on one line, all vertices having the same number of values
+    and all faces the same number of colour components (0, 3 or 4). A face of size ``k`` must
+    list exactly ``k`` indices before its colour, so that ``3 0 1 2 3`` (a quad declared as a
+    triangle) is an error; Geomview's single colour-map index after a face is therefore not
+    supported, nor are ``4OFF``, ``nOFF`` and ``OFF BINARY``.
+
+    The lecture reads OFF with a loop of ``fscanf`` calls (after the header and the counts)::
+
+        while(k_vertex<N_vertex)
+        {
+            fscanf(fid,"%f %f %f",X,X+1,X+2);
+            add_vertex(X[0],X[1],X[2]);
+            k_vertex++;
+        }
+        for(k_poly=0;k_poly<N_poly;k_poly++)
+        {
+            fscanf(fid,"%d",&size_poly);
+            std::vector v_poly;
+            for(k=0;k<size_poly;k++)
+            {
+                fscanf(fid,"%d",&temp);
+                v_poly.push_back(temp);
+            }
+            add_polygon(v_poly);
+        }
+
+    That loop reads a stream of numbers and ignores lines: a comment, or a colour after a face,
+    shifts every following number into the wrong slot, and unchecked return values turn a truncated
+    file into garbage. This reader checks every line, and says which one is wrong. It has two paths that
+    give identical results: a vectorised one for well-formed files (numpy parses the file's bytes
+    in a few blocks, with counts that prove the line structure), and a plain line-by-line loop,
+    the reference, which runs when the file is irregular and raises the error with its line.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = pathlib.Path(folder.name) / "tet.off"
+    >>> _ = path.write_text("OFF\\n4 4 6\\n0 0 0\\n1 0 0\\n0 1 0\\n0 0 1\\n"
+    ...                     "3 0 1 3\\n3 0 3 2\\n3 0 2 1\\n3 1 2 3\\n")
+    >>> tet = read_off(path)
+    >>> tet
+    Mesh(4 vertices, 4 triangles)
+    >>> tet.faces[3].tolist()
+    [1, 2, 3]
+    >>> folder.cleanup()
+    """
+    return _parse(Path(path).read_bytes(), os.fspath(path))
+
+
+def read_off_text(text, *, name="<text>") -> Mesh:
+    """Parse the contents of an OFF file given as a string (or bytes).
+
+    Parameters
+    ----------
+    text : str or bytes
+        The whole file.
+    name : str
+        What error messages call the file.
+
+    Returns
+    -------
+    Mesh
+        As for `read_off`.
+
+    Raises
+    ------
+    OFFError
+        As for `read_off`.
+
+    Examples
+    --------
+    The lecture's cube: six quads, so twelve triangles, and Euler's V - E + F = 2.
+
+    >>> cube = read_off_text('''OFF
+    ... 8 6 12
+    ... 0 0 0
+    ... 1 0 0
+    ... 0 1 0
+    ... 0 0 1
+    ... 1 1 0
+    ... 1 0 1
+    ... 0 1 1
+    ... 1 1 1
+    ... 4 0 1 4 2
+    ... 4 1 5 7 4
+    ... 4 3 6 7 5
+    ... 4 2 6 3 0
+    ... 4 2 4 7 6
+    ... 4 0 3 5 1
+    ... ''', name="cube.off")
+    >>> cube
+    Mesh(8 vertices, 12 triangles, 6 polygons)
+    >>> cube.polygons[0].tolist(), cube.faces[:2].tolist()
+    ([0, 1, 4, 2], [[0, 1, 4], [0, 4, 2]])
+    >>> cube.n_vertices - cube.extras["n_edges"] + len(cube.polygons)
+    2
+    >>> read_off_text("OFF\\n3 1 0\\n0 0 0\\n1 0\\n", name="bad.off")
+    Traceback (most recent call last):
+    ...
+    tpskin.off.OFFError: bad.off, line 4: expected 3 vertex coordinates, got 2 ('1 0')
+    """
+    if isinstance(text, str):
+        text = text.encode("utf-8")
+    elif not isinstance(text, bytes | bytearray | memoryview):
+        raise TypeError(f"text must be str or bytes, got {type(text).__name__}")
+    return _parse(bytes(text), str(name))
+
+
+@dataclass(frozen=True)
+class _Header:
+    """What the header says; ``body_start``/``body_line`` locate the line after the counts."""
+
+    keyword: str
+    normals: bool
+    colors: bool
+    texture: bool
+    n_vertices: int
+    n_faces: int
+    n_edges: int | None
+    counts_line: int
+    body_start: int
+    body_line: int
+
+    @property
+    def vertex_sizes(self) -> tuple:
+        """The allowed numbers of values on a vertex line."""
+        base = 3 + 3 * self.normals + 2 * self.texture
+        return (base + 3, base + 4) if self.colors else (base,)
+
+    def n_vertex_colors(self, k: int) -> int:
+        return k - 3 - 3 * self.normals - 2 * self.texture if self.colors else 0
+
+    def layout(self, k=None) -> str:
+        """Names of the values on a vertex line, e.g. ``x y z nx ny nz r g b [a]``."""
+        names = ["x", "y", "z"]
+        if self.normals:
+            names += ["nx", "ny", "nz"]
+        if self.colors:
+            rgba = ["r", "g", "b", "a"]
+            names += rgba[:3] + ["[a]"] if k is None else rgba[: self.n_vertex_colors(k)]
+        if self.texture:
+            names += ["s", "t"]
+        return " ".join(names)
+
+
+_BOM = b"\xef\xbb\xbf"
+_LINE_END = re.compile(rb"\r\n|\r|\n")  # the line ends of bytes.splitlines
+_KEYWORD = re.compile(rb"([A-Za-z0-9]*?)OFF(\d*)")
+_UINT = re.compile(rb"\+?\d+")
+_INT = re.compile(rb"[+-]?\d+")
+_FLOAT = re.compile(rb"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_NON_FINITE = {b"nan", b"inf", b"infinity"}
+
+
+def _tokens(line: bytes) -> list:
+    return line.split(b"#", 1)[0].split()
+
+
+def _show(line: bytes, limit: int = 60) -> str:
+    """The data part of a line, for an error message."""
+    text = line.split(b"#", 1)[0].strip().decode("utf-8", "backslashreplace")
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _lines(data: bytes, start: int = 0, line: int = 1):
+    """Yield ``(line_number, content, offset_of_next_line)`` from byte offset ``start``."""
+    pos = start
+    while pos < len(data):
+        end = _LINE_END.search(data, pos)
+        stop, nxt = (end.start(), end.end()) if end else (len(data), len(data))
+        yield line, data[pos:stop], nxt
+        pos = nxt
+        line += 1
+
+
+def _read_header(data: bytes, name: str) -> _Header:
+    """Parse the keyword line and the counts, checking that the file is big enough to hold them."""
+    lines = _lines(data)
+    first = _next_data_line(lines)
+    if first is None:
+        what = "is empty" if not data.strip() else "has only comments"
+        last = max(1, len(data.splitlines()))
+        raise OFFError(
+            name, last, f"the file {what}: expected an OFF header ('OFF' and the counts)"
+        )
+    line, content, tokens, offset = first
+
+    keyword = _KEYWORD.fullmatch(tokens[0])
+    flags = _keyword_flags(keyword[1]) if keyword else None
+    if flags is None:
+        if _FLOAT.fullmatch(tokens[0]):
+            reason = f"expected the header keyword 'OFF' before the counts, got {_show(content)!r}"
+        else:
+            reason = (
+                "expected an OFF header ('OFF', 'COFF', 'NOFF', 'CNOFF', 'STOFF', ...), "
+                f"got {tokens[0].decode('utf-8', 'backslashreplace')!r}"
+            )
+        raise OFFError(name, line, reason)
+    if b"4" in flags or b"n" in flags:
+        raise OFFError(
+            name,
+            line,
+            f"{tokens[0].decode()!r} files have 4 or n coordinates per vertex: tpskin reads "
+            "3-D meshes",
+        )
+    rest = ([keyword[2]] if keyword[2] else []) + tokens[1:]
+    if rest and rest[0].upper() == b"BINARY":
+        raise OFFError(
+            name,
+            line,
+            "binary OFF is not supported: convert it to ASCII OFF (MeshLab, trimesh, ...)",
+        )
+
+    counts_line, counts_content = line, content
+    if not rest:
+        counts = _next_data_line(lines)
+        if counts is None:
+            raise OFFError(
+                name,
+                max(line, len(data.splitlines())),
+                "the file ends after the header: expected the counts 'n_vertices n_faces n_edges'",
+            )
+        counts_line, counts_content, rest, offset = counts
+    if not 2 <= len(rest) <= 3 or not all(_UINT.fullmatch(t) for t in rest):
+        raise OFFError(
+            name,
+            counts_line,
+            "expected the counts 'n_vertices n_faces n_edges' (non-negative integers), "
+            f"got {_show(counts_content)!r}",
+        )
+    n_vertices, n_faces = int(rest[0]), int(rest[1])
+    header = _Header(
+        keyword=tokens[0][: len(tokens[0]) - len(keyword[2])].decode(),
+        normals=b"N" in flags,
+        colors=b"C" in flags,
+        texture=b"ST" in flags,
+        n_vertices=n_vertices,
+        n_faces=n_faces,
+        n_edges=int(rest[2]) if len(rest) == 3 else None,
+        counts_line=counts_line,
+        body_start=offset,
+        body_line=counts_line + 1,
+    )
+    # Each of the n_vertices + n_faces lines needs at least one character and a line end: a damaged
+    # count (10**12 vertices in a 1 kB file) fails here at once, before anything is allocated.
+    needed = 2 * (n_vertices + n_faces) - 1
+    available = len(data) - offset
+    if n_vertices + n_faces and needed > available:
+        raise OFFError(
+            name,
+            counts_line,
+            f"the counts declare {n_vertices} vertices and {n_faces} faces, one line each, which "
+            f"need at least {needed} bytes, but only {available} bytes follow: the file is "
+            "truncated or the counts are wrong",
+        )
+    return header
+
+
+def _next_data_line(lines):
+    """The next ``(line, content, tokens, offset_after)`` with data in it, or None at the end."""
+    for line, content, offset in lines:
+        tokens = _tokens(content)
+        if tokens:
+            return line, content, tokens, offset
+    return None
+
+
+def _keyword_flags(prefix: bytes):
+    """The prefixes in ``prefix`` (``b"CN"`` -> ``{b"C", b"N"}``), None if it is not valid."""
+    flags, i = set(), 0
+    while i < len(prefix):
+        for p in (b"ST", b"C", b"N", b"4", b"n"):
+            if prefix.startswith(p, i) and p not in flags:
+                flags.add(p)
+                i += len(p)
+                break
+        else:
+            return None
+    return flags
+
+
+def _parse(data: bytes, name: str, *, fast: bool = True) -> Mesh:
+    """Parse a whole file: the header, then the body by the fast path if it can, else carefully."""
+    if data.startswith(_BOM):
+        data = data[len(_BOM) :]
+    header = _read_header(data, name)
+    if fast:
+        mesh = _parse_body_fast(data, header)
+        if mesh is not None:
+            return mesh
+    return _parse_body_careful(data, header, name)
+
+
+# ------------------------------------------------------------------------------------------------
+# The careful path: one line at a time, the reference that the fast path must agree with.
+
+
+def _parse_body_careful(data: bytes, h: _Header, name: str) -> Mesh:
+    """Read vertices and faces line by line, raising `OFFError` at the first line that is wrong."""
+    n_vertices, n_faces = h.n_vertices, h.n_faces
+    rows, first_vertex_line, k = [], None, None
+    vertex_float_color = False
+    polygons, faces, face_to_polygon = [], [], []
+    face_colors, first_face_line, n_face_colors = [], None, None
+    face_float_color = False
+    line = h.body_line - 1
+    for line, content in enumerate(data[h.body_start :].splitlines(), start=h.body_line):
+        tokens = _tokens(content)
+        if not tokens:
+            continue
+        if len(rows) < n_vertices:
+            if k is None and len(tokens) in h.vertex_sizes:
+                k, first_vertex_line = len(tokens), line
+                names = [_VALUE_NAMES.get(n, "") + n for n in h.layout(k).split()]
+                first_color, n_vertex_colors = 3 + 3 * h.normals, h.n_vertex_colors(k)
+            if len(tokens) != k:
+                raise OFFError(
+                    name, line, _vertex_count_reason(h, tokens, content, k, first_vertex_line)
+                )
+            rows.append(_floats(tokens, names, name, line, content))
+            if n_vertex_colors:
+                colors = tokens[first_color : first_color + n_vertex_colors]
+                vertex_float_color |= _check_colors(colors, name, line, content)
+        elif len(polygons) < n_faces:
+            size, indices, n_colors = _face_tokens(tokens, content, h, name, line)
+            if n_face_colors is None:
+                n_face_colors, first_face_line = n_colors, line
+            elif n_colors != n_face_colors:
+                raise OFFError(
+                    name,
+                    line,
+                    f"this face has {n_colors} colour components after its {size} indices, the "
+                    f"face on line {first_face_line} has {n_face_colors}: all faces need the same "
+                    "number (0, 3 or 4), or one of them declares the wrong number of vertices "
+                    f"({_show(content)!r})",
+                )
+            if n_colors:
+                face_float_color |= _check_colors(tokens[1 + size :], name, line, content)
+                face_colors.append([float(t) for t in tokens[1 + size :]])
+            # the fan (p0, p_i, p_i+1): a quad (a, b, c, d) gives (a, b, c) and (a, c, d)
+            for i in range(1, size - 1):
+                faces.append([indices[0], indices[i], indices[i + 1]])
+                face_to_polygon.append(len(polygons))
+            polygons.append(indices)
+        else:
+            raise OFFError(
+                name,
+                line,
+                f"unexpected data after the last of the {n_faces} faces declared on line "
+                f"{h.counts_line} ({_show(content)!r}): the counts must match the file",
+            )
+    if len(rows) < n_vertices:
+        raise OFFError(
+            name,
+            line,
+            f"the file ends after {len(rows)} of the {n_vertices} vertices declared on line "
+            f"{h.counts_line}",
+        )
+    if len(polygons) < n_faces:
+        raise OFFError(
+            name,
+            line,
+            f"the file ends after {len(polygons)} of the {n_faces} faces declared on line "
+            f"{h.counts_line}",
+        )
+    values = np.array(rows, dtype=np.float64).reshape(n_vertices, k or h.vertex_sizes[0])
+    all_triangles = all(len(p) == 3 for p in polygons)
+    return _assemble(
+        h,
+        values,
+        vertex_float_color,
+        np.array(faces, dtype=np.int64).reshape(-1, 3),
+        None if all_triangles else [np.array(p, dtype=np.int64) for p in polygons],
+        None if all_triangles else np.array(face_to_polygon, dtype=np.int64),
+        np.array(face_colors, dtype=np.float64) if n_face_colors else None,
+        face_float_color,
+    )
+
+
+def _vertex_count_reason(h: _Header, tokens, content, k, first_line) -> str:
+    got = f"got {len(tokens)} ({_show(content)!r})"
+    if _INT.fullmatch(tokens[0]) and int(tokens[0]) == len(tokens) - 1 >= 3:
+        got += f"; a face? line {h.counts_line} declares {h.n_vertices} vertices"
+    elif h.vertex_sizes == (3,) and len(tokens) in (6, 7):
+        got += "; colours? the header would then say COFF"
+    if h.vertex_sizes == (3,):
+        return f"expected 3 vertex coordinates, {got}"
+    if k is None:
+        sizes = " or ".join(str(s) for s in h.vertex_sizes)
+        return f"expected {sizes} numbers per vertex ({h.layout()}) in a {h.keyword} file, {got}"
+    return f"expected {k} numbers per vertex ({h.layout(k)}) as on line {first_line}, {got}"
+
+
+_VALUE_NAMES = {"x": "coordinate ", "y": "coordinate ", "z": "coordinate "}
+_VALUE_NAMES.update(dict.fromkeys(["nx", "ny", "nz"], "normal component "))
+_VALUE_NAMES.update(dict.fromkeys(["r", "g", "b", "a"], "colour component "))
+_VALUE_NAMES.update(dict.fromkeys(["s", "t"], "texture coordinate "))
+
+
+def _floats(tokens, names, name, line, content) -> list:
+    """The tokens as floats, or `OFFError` about the first that is not a finite number."""
+    if all(map(_FLOAT.fullmatch, tokens)):
+        values = list(map(float, tokens))
+        if all(map(math.isfinite, values)):
+            return values
+    return [_float(t, what, name, line, content) for t, what in zip(tokens, names, strict=True)]
+
+
+def _float(token: bytes, what: str, name: str, line: int, content: bytes) -> float:
+    """``float(token)`` for a decimal number that is finite as a float64; `OFFError` otherwise."""
+    shown = token.decode("utf-8", "backslashreplace")
+    if _FLOAT.fullmatch(token):
+        value = float(token)
+        if math.isfinite(value):
+            return value
+        raise OFFError(
+            name,
+            line,
+            f"{what} must be finite, got {shown!r}, which overflows float64 ({_show(content)!r})",
+        )
+    if token.lower().lstrip(b"+-") in _NON_FINITE:
+        raise OFFError(name, line, f"{what} must be finite, got {shown!r} ({_show(content)!r})")
+    raise OFFError(name, line, f"expected a number for {what}, got {shown!r} ({_show(content)!r})")
+
+
+def _check_colors(tokens, name, line, content) -> bool:
+    """Check colour components; True when one is written as a float (the block is then float)."""
+    is_float = False
+    for t in tokens:
+        value = _float(t, "a colour component", name, line, content)
+        if _INT.fullmatch(t):
+            if not 0 <= value <= 255:
+                raise OFFError(
+                    name,
+                    line,
+                    f"integer colour components must be in 0..255, got {t.decode()} "
+                    f"({_show(content)!r})",
+                )
+        else:
+            is_float = True
+    return is_float
+
+
+def _face_tokens(tokens, content, h: _Header, name: str, line: int):
+    """Split a face line into its size, its vertex indices and its number of colour components."""
+    n_vertices = h.n_vertices
+    hint = ""
+    if len(tokens) in h.vertex_sizes and all(map(_FLOAT.fullmatch, tokens)):
+        hint = f"; a vertex? line {h.counts_line} declares {n_vertices} vertices"
+    if not _INT.fullmatch(tokens[0]):
+        raise OFFError(
+            name,
+            line,
+            f"expected a face: its number of vertices (an integer >= 3), then its vertex indices, "
+            f"got {_show(content)!r}{hint}",
+        )
+    size = int(tokens[0])
+    if size < 3:
+        raise OFFError(
+            name, line, f"a face needs at least 3 vertices, got {size} ({_show(content)!r}){hint}"
+        )
+    n_after = len(tokens) - 1
+    if n_after < size:
+        raise OFFError(
+            name,
+            line,
+            f"the face declares {size} vertices but lists {n_after} indices ({_show(content)!r})",
+        )
+    n_colors = n_after - size
+    if n_colors not in (0, 3, 4):
+        raise OFFError(
+            name,
+            line,
+            f"the face declares {size} vertices but {n_after} numbers follow ({_show(content)!r}); "
+            f"expected {size} indices, optionally followed by a colour r g b [a]",
+        )
+    written = tokens[1 : 1 + size]
+    if all(map(_INT.fullmatch, written)):
+        indices = list(map(int, written))
+        if 0 <= min(indices) and max(indices) < n_vertices:
+            return size, indices, n_colors
+    indices = []
+    for t in written:  # find the first bad index and say what is wrong with it
+        if not _INT.fullmatch(t):
+            raise OFFError(
+                name,
+                line,
+                "expected integer vertex indices, "
+                f"got {t.decode('utf-8', 'backslashreplace')!r} ({_show(content)!r})",
+            )
+        index = int(t)
+        if index < 0:
+            raise OFFError(
+                name,
+                line,
+                f"negative vertex index {index} ({_show(content)!r}): OFF indices count from 0",
+            )
+        if index >= n_vertices:
+            raise OFFError(
+                name,
+                line,
+                f"vertex index {index} is out of range: line {h.counts_line} declares "
+                f"{n_vertices} vertices, numbered 0 to {n_vertices - 1} ({_show(content)!r})",
+            )
+        indices.append(index)
+    return size, indices, n_colors
+
+
+# ------------------------------------------------------------------------------------------------
+# The fast path: the body as a few numpy blocks. It never raises on a bad file: it returns None
+# and the careful path finds the line.
+
+_COMMENT = re.compile(rb"#[^\n]*")
+_INDENT = re.compile(rb"(?m)^[ \t]+")
+_BLANK_LINES = re.compile(rb"\n{2,}")
+# marks a token by whether it is written as a float: '-1.5e3' -> '0010100' > 0, '255' -> '000' == 0
+_FLOAT_MARKS = bytes.maketrans(b"0123456789+-.eE", b"000000000000111")
+
+
+def _fromstring(text: bytes, dtype):
+    """``np.fromstring(text, sep=" ")``, or None when some token is not a number of that dtype.
+
+    (Never with ``count``: numpy 2.4 then pads a short text with uninitialised memory, silently.)
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # older numpy warns (DeprecationWarning) where 2.x raises
+        try:
+            return np.fromstring(text, dtype=dtype, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+
+
+def _parse_body_fast(data: bytes, h: _Header) -> Mesh | None:
+    """Vectorised reader of the body of a regular file (the lines after the counts, from byte
+    ``h.body_start``); None if irregular. Byte positions below count from the body's start."""
+    n_vertices, n_faces = h.n_vertices, h.n_faces
+    # Normalise to '\n' line ends, no comments, no blank lines: then line i of the body is data
+    # line i, vertices first, then faces. Only then is the body copied.
+    start = h.body_start
+    if data.find(b"\r", start) >= 0 or data.find(b"#", start) >= 0:
+        body = data[start:].replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+        data, start = _COMMENT.sub(b"", body), 0
+    buf, newlines, regular = _line_ends(data, start)
+    if not regular:
+        data = _BLANK_LINES.sub(b"\n", _INDENT.sub(b"", data[start:])).lstrip(b"\n")
+        start = 0
+        buf, newlines, regular = _line_ends(data, start)
+        if not regular:
+            return None  # lines of control characters, say: let the careful path judge
+    size = len(data) - start
+    if not size:
+        return _empty(h) if n_vertices == n_faces == 0 else None
+    if len(newlines) + (not data.endswith(b"\n")) != n_vertices + n_faces or n_vertices == 0:
+        return None  # lines missing or extra; or faces without vertices, all out of range
+    starts = _token_starts(buf)
+
+    # Vertices: k values per line, k read from the first line.
+    split = int(newlines[n_vertices - 1]) if n_vertices <= len(newlines) else size
+    k = len(data[start : start + (newlines[0] if len(newlines) else size)].split())
+    n_vertex_tokens = n_vertices * k
+    if k not in h.vertex_sizes or not _lines_hold(starts, newlines, 0, 0, n_vertices, k):
+        return None
+    values = _fromstring(data[start : start + split], np.float64)
+    if values is None or values.size != n_vertex_tokens:
+        return None
+    values = values.reshape(n_vertices, k)
+    if not np.isfinite(values).all():
+        return None
+    vertex_float_color = False
+    n_colors = h.n_vertex_colors(k)
+    if n_colors:
+        first = 3 + 3 * h.normals
+        marks = _fromstring(data[start : start + split].translate(_FLOAT_MARKS), np.int64)
+        if marks is None or marks.size != n_vertex_tokens:
+            return None
+        written_as_float = marks.reshape(n_vertices, k)[:, first : first + n_colors] > 0
+        vertex_float_color = bool(written_as_float.any())
+        colors = values[:, first : first + n_colors]
+        if np.any(~written_as_float & ((colors < 0) | (colors > 255))):
+            return None  # integer components must be in 0..255, as _check_colors says
+    if n_faces == 0:
+        if len(starts) != n_vertex_tokens:
+            return None
+        no_faces = np.zeros((0, 3), np.int64)
+        return _assemble(h, values, vertex_float_color, no_faces, None, None, None, False)
+
+    # Faces: integers only (float colours go the careful way). Triangles, the common case, have
+    # the same number of tokens on every line and parse as one block [3, a, b, c, colour...].
+    tokens = _fromstring(data[start + split + 1 :], np.int64)
+    if tokens is None or tokens.size != len(starts) - n_vertex_tokens:
+        return None
+    end = start + (newlines[n_vertices] if n_faces > 1 else size)
+    k = len(data[start + split + 1 : end].split())
+    if (
+        tokens[0] == 3
+        and tokens.size == n_faces * k
+        and _lines_hold(starts, newlines, n_vertex_tokens, n_vertices, n_faces, k)
+    ):
+        rows = tokens.reshape(n_faces, k)
+        sizes = rows[:, 0]
+        if np.any(sizes != 3) or k - 4 not in (0, 3, 4):
+            return None
+        faces, colors = rows[:, 1:4], rows[:, 4:]
+        polygons = face_to_polygon = None
+        indices = faces
+    else:  # polygons: line j is tokens first[j]:first[j + 1]
+        line_starts = newlines[n_vertices - 1 : n_vertices + n_faces - 1] + 1
+        first = np.searchsorted(starts, line_starts) - n_vertex_tokens
+        if first[0] != 0:
+            return None
+        sizes = tokens[first]
+        n_face_colors = np.diff(np.append(first, tokens.size)) - 1 - sizes
+        c = int(n_face_colors[0])
+        if c not in (0, 3, 4) or np.any(n_face_colors != c) or np.any(sizes < 3):
+            return None
+        keep = np.ones(tokens.size, dtype=bool)
+        keep[first] = False
+        color_at = (np.append(first[1:], tokens.size) - c)[:, None] + np.arange(c)
+        keep[color_at] = False
+        indices = tokens[keep]
+        colors = tokens[color_at]
+        faces, face_to_polygon = _fan_triangulate(indices, sizes)
+        polygons = np.split(indices, np.cumsum(sizes)[:-1])
+    if indices.view(np.uint64).max() >= n_vertices:  # negative indices wrap to huge ones
+        return None
+    if colors.shape[1] == 0:
+        colors = None
+    elif not _in_byte_range(colors):
+        return None
+    return _assemble(h, values, vertex_float_color, faces, polygons, face_to_polygon, colors, False)
+
+
+def _lines_hold(starts, newlines, first_token, first_line, n_lines, k) -> bool:
+    """Whether the ``n_lines`` data lines from ``first_line`` on hold ``k`` tokens each, the
+    first of them being token ``first_token``.
+
+    Line ``first_line + i`` starts with token ``t = first_token + i * k`` when the newline that
+    ends the line before it lies between the starts of tokens ``t - 1`` and ``t``; and the last
+    line ends before token ``first_token + n_lines * k``, if there is one.
+    """
+    i0 = 1 if first_line == 0 else 0
+    stop = first_token + n_lines * k
+    if len(starts) < stop:
+        return False
+    newline = newlines[first_line + i0 - 1 : first_line + n_lines - 1]
+    first = starts[first_token + i0 * k : stop : k]
+    previous = starts[first_token + i0 * k - 1 : stop - 1 : k]
+    if not len(first) == len(previous) == len(newline) == n_lines - i0:
+        return False
+    last = first_line + n_lines - 1  # the index of the newline that ends the block, if any
+    if len(starts) > stop and (last >= len(newlines) or starts[stop] < newlines[last]):
+        return False
+    return bool(np.all(previous < newline) and np.all(first > newline))
+
+
+def _line_ends(data: bytes, start: int):
+    """The bytes from ``start`` on as an array (no copy), the positions of their newlines, and
+    whether no line is blank or starts with whitespace."""
+    buf = np.frombuffer(data, dtype=np.uint8)[start:]
+    newlines = np.flatnonzero(buf == ord("\n"))
+    after = buf[newlines[:-1] + 1 if data.endswith(b"\n") else newlines + 1]
+    regular = not (len(buf) and buf[0] <= ord(" ")) and not np.any(after <= ord(" "))
+    return buf, newlines, regular
+
+
+def _token_starts(buf):
+    """The positions of the first bytes of the tokens: non-space bytes after a space, or first."""
+    in_token = buf > ord(" ")
+    token_start = np.empty_like(in_token)
+    token_start[0] = in_token[0]
+    np.greater(in_token[1:], in_token[:-1], out=token_start[1:])  # True after False
+    return np.flatnonzero(token_start)
+
+
+def _in_byte_range(values) -> bool:
+    return bool(np.all((values >= 0) & (values <= 255)))
+
+
+def _fan_triangulate(flat, sizes):
+    """Vectorised fan triangulation of polygons stored end to end in ``flat``, of sizes ``sizes``.
+
+    Polygon ``(p0, ..., p_{k-1})`` gives the triangles ``(p0, p_i, p_{i+1})``, ``i = 1 .. k-2``
+    (the loop in `_parse_body_careful`). Returns the triangles and the polygon of each.
+    """
+    starts = np.cumsum(sizes) - sizes
+    n_triangles = sizes - 2
+    polygon = np.repeat(np.arange(len(sizes)), n_triangles)
+    first = starts[polygon]
+    i = np.arange(len(polygon)) - (np.cumsum(n_triangles) - n_triangles)[polygon] + 1
+    return np.stack([flat[first], flat[first + i], flat[first + i + 1]], axis=1), polygon
+
+
+def _empty(h: _Header) -> Mesh:
+    return _assemble(
+        h,
+        np.zeros((0, h.vertex_sizes[0])),
+        False,
+        np.zeros((0, 3), np.int64),
+        None,
+        None,
+        None,
+        False,
+    )
+
+
+def _assemble(
+    h, values, vertex_float_color, faces, polygons, face_to_polygon, face_values, face_float_color
+):
+    """Build the `Mesh` from the parsed blocks; both paths end here."""
+    k = values.shape[1]
+    extras = {"keyword": h.keyword, "n_edges": h.n_edges}
+    column = 3
+    if h.normals:
+        extras["normals"] = values[:, 3:6].copy()
+        column = 6
+    vertex_colors = None
+    if h.colors:
+        colors = values[:, column : column + h.n_vertex_colors(k)]
+        vertex_colors = colors.copy() if vertex_float_color else colors.astype(np.int64)
+    if h.texture:
+        extras["texture_coords"] = values[:, k - 2 :].copy()
+    face_colors = None
+    if face_values is not None:
+        face_colors = np.asarray(
+            face_values, dtype=np.float64 if face_float_color else np.int64
+        ).copy()
+    if polygons is not None:
+        extras["face_to_polygon"] = face_to_polygon
+    return Mesh(values[:, :3], faces, polygons, face_colors, vertex_colors, extras)
+
+
+# ------------------------------------------------------------------------------------------------
+# Writing
+
+
+def format_off(
+    mesh, *, triangulate=False, colors=True, normals=False, texture_coords=False, comment=None
+) -> str:
+    """The text of the OFF file `write_off` writes.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    triangulate, colors, normals, texture_coords, comment
+        As for `write_off`.
+
+    Returns
+    -------
+    str
+        The whole file, ``\\n`` line ends.
+
+    Examples
+    --------
+    >>> tri = Mesh([[0, 0, 0], [0.1, 0, 0], [0, 1e-300, -0.0]], [[0, 1, 2]])
+    >>> print(format_off(tri), end="")
+    OFF
+    3 1 3
+    0.0 0.0 0.0
+    0.1 0.0 0.0
+    0.0 1e-300 -0.0
+    3 0 1 2
+    """
+    if not isinstance(mesh, Mesh):
+        raise TypeError(f"mesh must be a tpskin.Mesh, got {type(mesh).__name__}")
+    vertices = as_points(mesh.vertices, "mesh.vertices")
+    n_vertices = len(vertices)
+    if mesh.polygons is not None and not triangulate:
+        polygons = [
+            as_array(p, f"mesh.polygons[{i}]", ("size",), dtype=np.int64)
+            for i, p in enumerate(mesh.polygons)
+        ]
+        sizes = np.array([len(p) for p in polygons], dtype=np.int64)
+        if len(sizes) and sizes.min() < 3:
+            i = int(np.argmin(sizes))
+            raise ValueError(f"mesh.polygons[{i}] must have at least 3 vertices, got {sizes[i]}")
+        flat = np.concatenate(polygons) if polygons else np.zeros(0, np.int64)
+        bad = np.flatnonzero((flat < 0) | (flat >= n_vertices))
+        if len(bad):
+            j = int(np.searchsorted(np.cumsum(sizes), bad[0], side="right"))
+            raise ValueError(
+                f"mesh.polygons[{j}] holds {flat[bad[0]]}, which is not a vertex index: expected "
+                f"0 <= index < n_vertices = {n_vertices}"
+            )
+    else:
+        faces = as_faces(mesh.faces, n_vertices, "mesh.faces")
+        sizes = np.full(len(faces), 3, dtype=np.int64)
+        flat = faces.ravel()
+    n_polygons = len(sizes)
+
+    blocks = [(vertices, "%r")]  # '%r' % x is repr(x): the shortest string that reads back as x
+    keyword = "OFF"
+    if normals:
+        blocks.append((_extra(mesh, "normals", 3), "%r"))
+        keyword = "N" + keyword
+    if colors and mesh.vertex_colors is not None:
+        blocks.append(_colors(mesh.vertex_colors, "mesh.vertex_colors", n_vertices, "n_vertices"))
+        keyword = "C" + keyword
+    if texture_coords:
+        blocks.append((_extra(mesh, "texture_coords", 2), "%r"))
+        keyword = "ST" + keyword
+    face_colors = None
+    if colors and mesh.face_colors is not None:
+        what = "n_polygons" if mesh.polygons is not None and not triangulate else "n_faces"
+        face_colors = _colors(mesh.face_colors, "mesh.face_colors", n_polygons, what)
+
+    lines = [keyword]
+    if comment is not None:
+        lines += ["# " + c for c in str(comment).splitlines()]
+    lines.append(f"{n_vertices} {n_polygons} {_count_edges(flat, sizes, n_vertices)}")
+    row = " ".join(" ".join([fmt] * a.shape[1]) for a, fmt in blocks)
+    columns = [a.tolist() for a, _ in blocks]
+    rows = columns[0] if len(columns) == 1 else map(sum, zip(*columns, strict=True), repeat([]))
+    lines += [row % tuple(r) for r in rows]
+    if n_polygons and np.all(sizes == sizes[0]):  # faces of one size: rows of one array
+        k = int(sizes[0])
+        face_row = f"{k} " + " ".join(["%d"] * k)
+        face_lines = [face_row % tuple(r) for r in flat.reshape(n_polygons, k).tolist()]
+    else:
+        polygons = np.split(flat, np.cumsum(sizes)[:-1]) if n_polygons else []
+        face_lines = [f"{len(p)} " + " ".join(map(str, p.tolist())) for p in polygons]
+    if face_colors is not None:
+        array, fmt = face_colors
+        fmt = " " + " ".join([fmt] * array.shape[1])
+        face_lines = [f + fmt % tuple(c) for f, c in zip(face_lines, array.tolist(), strict=True)]
+    return "\n".join(lines + face_lines) + "\n"
+
+
+def write_off(
+    path, mesh, *, triangulate=False, colors=True, normals=False, texture_coords=False, comment=None
+):
+    """Write a `Mesh` as an ASCII OFF file that `read_off` reads back bit for bit.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    mesh : Mesh
+    triangulate : bool
+        Write ``mesh.faces`` (triangles) even when ``mesh.polygons`` is set. By default the
+        polygons are written when present, so that the lecture's cube stays six quads.
+    colors : bool
+        Write ``mesh.vertex_colors`` (the keyword becomes COFF) and ``mesh.face_colors`` when
+        present. Integer colours are written as integers (they must be in 0..255), float colours
+        as floats.
+    normals : bool
+        Write ``mesh.extras["normals"]`` (n_vertices, 3) after each vertex (NOFF). Off by default
+        because normals read with a file go stale when the vertices move.
+    texture_coords : bool
+        Write ``mesh.extras["texture_coords"]`` (n_vertices, 2) (STOFF).
+    comment : str, optional
+        Written as ``#`` lines after the header keyword.
+
+    Raises
+    ------
+    ValueError
+        When the mesh's arrays do not have the expected shapes, or a polygon has fewer than 3
+        vertices or an index out of range, or ``face_colors`` does not have one row per written
+        face.
+
+    Notes
+    -----
+    Floats are written with ``repr``, the shortest decimal string that converts back to the same
+    float64 (at most 17 significant digits; ``0.1`` stays ``0.1``), where a fixed ``%.6f`` would
+    lose the low bits; ``-0.0`` keeps its sign. The edge count is computed (the number of
+    distinct undirected edges of the written faces), so the lecture's cube says 12.
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, pathlib
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = pathlib.Path(folder.name) / "tri.off"
+    >>> tri = Mesh([[0.1, 0.2, 0.3], [1 / 3, 2e-308, -0.0], [np.pi, 1e300, 5e-324]], [[0, 1, 2]])
+    >>> write_off(path, tri)
+    >>> again = read_off(path)
+    >>> bool(np.all(again.vertices.view(np.uint64) == tri.vertices.view(np.uint64)))
+    True
+    >>> folder.cleanup()
+    """
+    text = format_off(
+        mesh,
+        triangulate=triangulate,
+        colors=colors,
+        normals=normals,
+        texture_coords=texture_coords,
+        comment=comment,
+    )
+    Path(path).write_text(text, encoding="utf-8", newline="\n")
+
+
+def _extra(mesh, key, width):
+    if key not in mesh.extras:
+        raise ValueError(f'mesh.extras["{key}"] is needed to write {key}, but the mesh has none')
+    return as_array(
+        mesh.extras[key],
+        f'mesh.extras["{key}"]',
+        ("n_vertices", width),
+        sizes={"n_vertices": mesh.n_vertices},
+    )
+
+
+def _colors(value, name, n, count):
+    """Validate colours: (array, '%d') for integers in 0..255, (array, '%r') for floats."""
+    array = np.asarray(value)
+    if array.ndim != 2 or array.shape[0] != n or array.shape[1] not in (3, 4):
+        raise ValueError(
+            f"{name} must have shape ({count}, 3) or ({count}, 4) = ({n}, 3 or 4), "
+            f"got {array.shape}"
+        )
+    if array.dtype.kind in "iu":
+        array = as_array(array, name, (n, array.shape[1]), dtype=np.int64)
+        if array.size and (array.min() < 0 or array.max() > 255):
+            raise ValueError(
+                f"{name} holds integers, which must be in 0..255, got {array.min()}..{array.max()}"
+            )
+        return array, "%d"
+    if array.dtype.kind != "f":
+        raise ValueError(f"{name} must hold integers 0..255 or floats, got dtype {array.dtype}")
+    return as_array(array, name, (n, array.shape[1])), "%r"
+
+
+def _count_edges(flat, sizes, n_vertices) -> int:
+    """The number of distinct undirected edges of polygons stored end to end in ``flat``."""
+    if not len(flat):
+        return 0
+    starts = np.cumsum(sizes) - sizes
+    successor = np.arange(1, len(flat) + 1)
+    successor[starts + sizes - 1] = starts  # the last corner of each polygon joins its first
+    a, b = flat, flat[successor]
+    keys = np.sort(np.minimum(a, b) * n_vertices + np.maximum(a, b))  # one key per edge {a, b}
+    return 1 + int(np.count_nonzero(keys[1:] != keys[:-1]))
