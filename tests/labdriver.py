@@ -94,6 +94,17 @@ class JupyterLab:
                 self.process.wait(10)
         self._log.close()
 
+    def shutdown_kernels(self):
+        """Stop every kernel (each notebook's kernel holds a render window and a trame server)."""
+        import json
+
+        with urllib.request.urlopen(f"{self.url}/api/kernels?token={self.token}", timeout=10) as r:
+            kernels = json.loads(r.read())
+        for kernel in kernels:
+            req = urllib.request.Request(f"{self.url}/api/kernels/{kernel['id']}?token={self.token}", method="DELETE")
+            with contextlib.suppress(OSError):
+                urllib.request.urlopen(req, timeout=30)
+
     def notebook_url(self, relpath):
         return f"{self.url}/lab/tree/{relpath}?reset&token={self.token}"
 

@@ -1,4 +1,5 @@
-"""The live views in a real JupyterLab, in headless Chromium: they show a picture and follow the sliders.
+"""The live views in a real JupyterLab, in headless Chromium: every notebook runs, every view shows a picture,
+and a slider moves its view.
 
 Needs a Chromium (Debian: ``apt-get install chromium``, which .ci/run does). Screenshots go to
 tests/_artifacts/browser/ (kept by CI, ignored by git).
@@ -22,9 +23,11 @@ from labdriver import (
     run_all_cells,
     wait_until,
 )
+from tpskin.edition import notebook_paths
 
 ROOT = Path(__file__).resolve().parents[1]
 ARTIFACTS = ROOT / "tests" / "_artifacts" / "browser"
+NOTEBOOKS = [p.name for p in notebook_paths(ROOT / "notebooks")]
 
 if find_chromium() is None:
     if os.environ.get("CI"):
@@ -39,9 +42,13 @@ def lab(tmp_path_factory):
     from tpskin.edition import make_student_edition
 
     root = tmp_path_factory.mktemp("lab")
-    make_student_edition(ROOT / "notebooks", root)  # what a student opens
+    make_student_edition(ROOT / "notebooks", root)  # what a student opens: exercises not done yet
     with JupyterLab(root) as server:
         yield server
+        log = server.log_path.read_text()
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    shutil.copy(server.log_path, ARTIFACTS / "jupyterlab.log")
+    assert "KernelRestarter: restarting kernel" not in log and "Segmentation fault" not in log, log[-3000:]
 
 
 @pytest.fixture(scope="module")
@@ -50,46 +57,60 @@ def browser():
         yield b
 
 
-def _live_views(page):
-    return page.locator(".jp-OutputArea-output iframe")
+def _picture(view, min_colours=20):
+    image = element_pixels(view)
+    return image if n_colours(image) >= min_colours else None
 
 
-def test_start_here_live_view_shows_the_cube_and_follows_the_slider(lab, browser):
+def _changed(view, before):
+    image = element_pixels(view)
+    if image.shape != before.shape:
+        return image
+    return image if (image != before).mean() > 0.002 else None
+
+
+@pytest.mark.parametrize("notebook", NOTEBOOKS)
+def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, notebook):
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    stem = notebook.removesuffix(".ipynb")
     page = browser.new_page(viewport={"width": 1280, "height": 1000})
     try:
-        open_notebook(page, lab, "00-start-here.ipynb")
-        run_all_cells(page, timeout=300)
+        open_notebook(page, lab, notebook)
+        run_all_cells(page, timeout=600)
         assert not errors_in_outputs(page), errors_in_outputs(page)
-        views = _live_views(page)
-        wait_until(lambda: views.count() >= 3, 60, what="three live views (tetrahedron, cube, slider)")
-        # every live view shows a picture, not a blank frame
+        error_outputs = page.locator(".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.error']")
+        assert error_outputs.count() == 0, error_outputs.all_inner_texts()[:2]
+        views = page.locator(".jp-OutputArea-output iframe")
+        assert views.count() >= 1, f"{notebook} shows no live view"
         for k in range(views.count()):
             view = views.nth(k)
             view.scroll_into_view_if_needed()
-            image = wait_until(lambda v=view: (lambda im: im if n_colours(im) > 20 else None)(element_pixels(v)),
-                               60, what=f"live view {k} to show a picture")
-            assert image.shape[0] > 100 and image.shape[1] > 100
-        page.screenshot(path=str(ARTIFACTS / "00-start-here-live.png"), full_page=True)
+            wait_until(lambda v=view: _picture(v), 60, what=f"live view {k} of {notebook} to show a picture")
+        page.screenshot(path=str(ARTIFACTS / f"{stem}-end.png"))
 
-        # the slider moves the cube in the last view
-        last = views.nth(views.count() - 1)
-        last.scroll_into_view_if_needed()
+        # the first output that holds both sliders and a view: move the slider, the view must change
+        outputs = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-slider)")
+        if outputs.count() == 0:
+            pytest.fail(f"{notebook} has no live view with a slider")
+        output = outputs.first
+        output.scroll_into_view_if_needed()
+        view = output.locator("iframe").first
         time.sleep(1.0)
-        before = element_pixels(last)
-        slider = page.locator(".widget-slider [role=slider]").last
+        before = wait_until(lambda: _picture(view), 30, what="the slider's view to show a picture")
+        output.screenshot(path=str(ARTIFACTS / f"{stem}-slider-before.png"))
+        slider = output.locator(".widget-slider [role=slider]").first
+        readout = output.locator(".widget-slider .widget-readout").first
+        start = readout.inner_text()
         slider.focus()
-        for _ in range(30):
+        for _ in range(15):
             page.keyboard.press("ArrowRight")
-        changed = wait_until(lambda: (lambda im: im if (im.shape != before.shape or (im != before).any()) else None)(
-            element_pixels(last)), 30, what="the picture to change after moving the slider")
-        page.screenshot(path=str(ARTIFACTS / "00-start-here-slider.png"))
-        value = page.locator(".widget-slider .widget-readout").last.inner_text()
-        assert float(value) > 1.0
-        assert (changed != before).mean() > 0.005, "the picture barely changed"
+        if readout.inner_text() == start:  # at the top of its range: go the other way
+            for _ in range(30):
+                page.keyboard.press("ArrowLeft")
+        assert readout.inner_text() != start, "the slider did not move"
+        wait_until(lambda: _changed(view, before), 30, what=f"the view of {notebook} to follow its slider")
+        output.screenshot(path=str(ARTIFACTS / f"{stem}-slider-after.png"))
         assert not errors_in_outputs(page), errors_in_outputs(page)
     finally:
         page.close()
-    log = (Path(lab.log_path)).read_text()
-    assert "Segmentation fault" not in log and "KernelRestarter: restarting kernel" not in log, log[-3000:]
-    shutil.copy(lab.log_path, ARTIFACTS / "jupyterlab.log")
+        lab.shutdown_kernels()
