@@ -170,3 +170,27 @@ def test_smooth_shading_interpolates_and_flat_does_not():
         fig.close()
     # a flat-shaded icosphere has few distinct colours (one per face), a smooth one many gradients
     assert _colours(pictures["smooth"]) > 2 * _colours(pictures["flat"])
+
+
+def test_jupyterhub_prefix_routes_live_views_through_the_proxy(monkeypatch):
+    import pyvista as pv
+
+    from tpskin.viewer import _behind_jupyterhub
+
+    theme = pv.global_theme.trame
+    before = (theme.server_proxy_enabled, theme.server_proxy_prefix)
+    monkeypatch.delenv("PYVISTA_TRAME_SERVER_PROXY_PREFIX", raising=False)
+    monkeypatch.setenv("JUPYTERHUB_SERVICE_PREFIX", "/user/alice/")
+    try:
+        _behind_jupyterhub()
+        assert theme.server_proxy_enabled and theme.server_proxy_prefix == "/user/alice/proxy/"
+    finally:
+        theme.server_proxy_enabled, theme.server_proxy_prefix = before
+
+
+def test_display_mode_can_be_forced_and_rejects_typos(monkeypatch):
+    monkeypatch.setenv("TPSKIN_VIEWER", "image")
+    assert viewer.display_mode() == "image"
+    monkeypatch.setenv("TPSKIN_VIEWER", "lvie")
+    with pytest.raises(ValueError, match="TPSKIN_VIEWER must be one of"):
+        viewer.display_mode()

@@ -113,6 +113,21 @@ def _no_wasm_download() -> None:
         os.environ["VTK_WASM_DIR_OVERRIDE"] = folder
 
 
+def _behind_jupyterhub() -> None:
+    """On JupyterHub the browser is not on the kernel's machine: reach trame through jupyter-server-proxy.
+
+    JupyterHub sets ``JUPYTERHUB_SERVICE_PREFIX`` (``/user/<name>/``); the live view's address then goes
+    through ``<prefix>proxy/<port>``. An explicit ``PYVISTA_TRAME_SERVER_PROXY_PREFIX`` wins (docs/live-views.md).
+    """
+    prefix = os.environ.get("JUPYTERHUB_SERVICE_PREFIX")
+    if not prefix or os.environ.get("PYVISTA_TRAME_SERVER_PROXY_PREFIX"):
+        return
+    import pyvista as pv
+
+    pv.global_theme.trame.server_proxy_enabled = True
+    pv.global_theme.trame.server_proxy_prefix = prefix.rstrip("/") + "/proxy/"
+
+
 def _as_vertices_faces(mesh, faces=None):
     if isinstance(mesh, Mesh):
         if faces is not None:
@@ -490,6 +505,7 @@ class Figure:
             return self._view
         if self.mode == "live":
             _no_wasm_download()
+            _behind_jupyterhub()
             with contextlib.redirect_stdout(io.StringIO()):  # trame-vtklocal prints where its files are
                 self._view = self.plotter.show(jupyter_backend="trame", return_viewer=True)
         else:
