@@ -34,6 +34,23 @@ _TINY = 1e-12
 # long contiguous array; and faces go in blocks whose temporaries stay in the processor's cache.
 _BLOCK = 1 << 13
 
+#: From this many faces on, area-weighted vertex normals run on a compiled kernel when numba is
+#: installed (``tpskin/_normal_kernels.py``; ``TPSKIN_KERNELS=numpy`` keeps the numpy version).
+KERNEL_MIN_FACES = 50_000
+
+
+def _area_kernel(n_faces):
+    """The compiled area-weighted kernel, or None (small mesh, no numba, or TPSKIN_KERNELS=numpy)."""
+    import os
+
+    if n_faces < KERNEL_MIN_FACES or os.environ.get("TPSKIN_KERNELS", "").strip().lower() == "numpy":
+        return None
+    try:
+        from ._normal_kernels import area_vertex_normals
+    except ImportError:
+        return None
+    return area_vertex_normals
+
 
 def _inputs(vertices, faces):
     vertices = as_points(vertices, "vertices")
@@ -288,6 +305,8 @@ def vertex_normals(vertices, faces, weighting="uniform"):
     """
     _check_weighting(weighting)
     vertices, faces = _inputs(vertices, faces)
+    if weighting == "area" and (kernel := _area_kernel(len(faces))) is not None:
+        return kernel(vertices, faces, _TINY)
     if weighting == "area":
         # (b - a) x (c - a) is the unit normal times twice the area: sum it as it is
         weight, vectors, _, _ = _face_geometry(vertices, faces, unit=False)
