@@ -21,8 +21,14 @@ from pathlib import Path
 import numpy as np
 
 CHROMIUM_FLAGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
 ]
 
 
@@ -64,20 +70,39 @@ class JupyterLab:
         # no "news" pop-up over the views
         (settings / "@jupyterlab").mkdir(exist_ok=True)
         (settings / "@jupyterlab" / "apputils-extension").mkdir(exist_ok=True)
-        (settings / "@jupyterlab" / "apputils-extension" / "notification.jupyterlab-settings").write_text(
-            '{"fetchNews": "false", "checkForUpdates": false}')
+        (
+            settings / "@jupyterlab" / "apputils-extension" / "notification.jupyterlab-settings"
+        ).write_text('{"fetchNews": "false", "checkForUpdates": false}')
         self._log = open(self.log_path, "w")
         self.process = subprocess.Popen(
-            [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--ip", "127.0.0.1", f"--port={self.port}",
-             "--allow-root", f"--ServerApp.token={self.token}", "--LabApp.expose_app_in_browser=True",
-             f"--ServerApp.root_dir={self.root}", f"--LabApp.user_settings_dir={settings}",
-             f"--LabApp.workspaces_dir={workspaces}", "--ServerApp.open_browser=False"],
-            stdout=self._log, stderr=subprocess.STDOUT, env=self.env, cwd=self.root,
+            [
+                sys.executable,
+                "-m",
+                "jupyter",
+                "lab",
+                "--no-browser",
+                "--ip",
+                "127.0.0.1",
+                f"--port={self.port}",
+                "--allow-root",
+                f"--ServerApp.token={self.token}",
+                "--LabApp.expose_app_in_browser=True",
+                f"--ServerApp.root_dir={self.root}",
+                f"--LabApp.user_settings_dir={settings}",
+                f"--LabApp.workspaces_dir={workspaces}",
+                "--ServerApp.open_browser=False",
+            ],
+            stdout=self._log,
+            stderr=subprocess.STDOUT,
+            env=self.env,
+            cwd=self.root,
         )
         deadline = time.monotonic() + 90
         while time.monotonic() < deadline:
             if self.process.poll() is not None:
-                raise RuntimeError(f"JupyterLab exited early; see {self.log_path}:\n{self.log_path.read_text()[-3000:]}")
+                raise RuntimeError(
+                    f"JupyterLab exited early; see {self.log_path}:\n{self.log_path.read_text()[-3000:]}"
+                )
             with contextlib.suppress(OSError):
                 urllib.request.urlopen(f"{self.url}/api/status?token={self.token}", timeout=2)
                 return self
@@ -101,7 +126,9 @@ class JupyterLab:
         with urllib.request.urlopen(f"{self.url}/api/kernels?token={self.token}", timeout=10) as r:
             kernels = json.loads(r.read())
         for kernel in kernels:
-            req = urllib.request.Request(f"{self.url}/api/kernels/{kernel['id']}?token={self.token}", method="DELETE")
+            req = urllib.request.Request(
+                f"{self.url}/api/kernels/{kernel['id']}?token={self.token}", method="DELETE"
+            )
             with contextlib.suppress(OSError):
                 urllib.request.urlopen(req, timeout=30)
 
@@ -179,4 +206,6 @@ def n_colours(image) -> int:
 
 
 def errors_in_outputs(page) -> list[str]:
-    return page.locator(".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']").all_inner_texts()
+    return page.locator(
+        ".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']"
+    ).all_inner_texts()

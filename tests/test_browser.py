@@ -11,7 +11,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from labdriver import (
     JupyterLab,
     chromium,
@@ -23,6 +22,7 @@ from labdriver import (
     run_all_cells,
     wait_until,
 )
+
 from tpskin.edition import notebook_paths
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,8 +31,12 @@ NOTEBOOKS = [p.name for p in notebook_paths(ROOT / "notebooks")]
 
 if find_chromium() is None:
     if os.environ.get("CI"):
-        raise RuntimeError("CI must have Chromium for the browser tests: .ci/run installs Debian's chromium")
-    pytest.skip("no Chromium on this machine (Debian: apt-get install chromium)", allow_module_level=True)
+        raise RuntimeError(
+            "CI must have Chromium for the browser tests: .ci/run installs Debian's chromium"
+        )
+    pytest.skip(
+        "no Chromium on this machine (Debian: apt-get install chromium)", allow_module_level=True
+    )
 
 pytestmark = pytest.mark.browser
 
@@ -48,7 +52,9 @@ def lab(tmp_path_factory):
         log = server.log_path.read_text()
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     shutil.copy(server.log_path, ARTIFACTS / "jupyterlab.log")
-    assert "KernelRestarter: restarting kernel" not in log and "Segmentation fault" not in log, log[-3000:]
+    assert "KernelRestarter: restarting kernel" not in log and "Segmentation fault" not in log, log[
+        -3000:
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -78,14 +84,20 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
         open_notebook(page, lab, notebook)
         run_all_cells(page, timeout=600)
         assert not errors_in_outputs(page), errors_in_outputs(page)
-        error_outputs = page.locator(".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.error']")
+        error_outputs = page.locator(
+            ".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.error']"
+        )
         assert error_outputs.count() == 0, error_outputs.all_inner_texts()[:2]
         views = page.locator(".jp-OutputArea-output iframe")
         assert views.count() >= 1, f"{notebook} shows no live view"
         for k in range(views.count()):
             view = views.nth(k)
             view.scroll_into_view_if_needed()
-            wait_until(lambda v=view: _picture(v), 60, what=f"live view {k} of {notebook} to show a picture")
+            wait_until(
+                lambda v=view: _picture(v),
+                60,
+                what=f"live view {k} of {notebook} to show a picture",
+            )
         page.screenshot(path=str(ARTIFACTS / f"{stem}-end.png"))
 
         # the first output that holds both sliders and a view: move the slider, the view must change
@@ -108,7 +120,9 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
             for _ in range(30):
                 page.keyboard.press("ArrowLeft")
         assert readout.inner_text() != start, "the slider did not move"
-        wait_until(lambda: _changed(view, before), 30, what=f"the view of {notebook} to follow its slider")
+        wait_until(
+            lambda: _changed(view, before), 30, what=f"the view of {notebook} to follow its slider"
+        )
         output.screenshot(path=str(ARTIFACTS / f"{stem}-slider-after.png"))
         assert not errors_in_outputs(page), errors_in_outputs(page)
     finally:

@@ -29,7 +29,9 @@ def test_solution_replaced_by_stub_keeping_hints():
     assert '    raise NotImplementedError("not done yet")' in out
     assert out.startswith("import numpy as np") and out.rstrip().endswith("x = 1")
     namespace = {}
-    exec(compile(out, "stub", "exec"), namespace)  # the stub defines the function without running it
+    exec(
+        compile(out, "stub", "exec"), namespace
+    )  # the stub defines the function without running it
     with pytest.raises(NotImplementedError):
         namespace["area"](0, 0, 0)
 
@@ -37,10 +39,19 @@ def test_solution_replaced_by_stub_keeping_hints():
 @pytest.mark.parametrize(
     ("source", "message"),
     [
-        ("### BEGIN SOLUTION\nx = 1\n### END SOLUTION\n", "line 1: a solution block must be inside a function"),
-        ("def f():\n    ### BEGIN SOLUTION\n    return 1\n", "line 2: ### BEGIN SOLUTION is never closed"),
+        (
+            "### BEGIN SOLUTION\nx = 1\n### END SOLUTION\n",
+            "line 1: a solution block must be inside a function",
+        ),
+        (
+            "def f():\n    ### BEGIN SOLUTION\n    return 1\n",
+            "line 2: ### BEGIN SOLUTION is never closed",
+        ),
         ("def f():\n    return 1\n    ### END SOLUTION\n", "line 3: ### END SOLUTION without"),
-        ("def f():\n    ### BEGIN SOLUTION\n    ### BEGIN SOLUTION\n", "line 3: ### BEGIN SOLUTION inside another"),
+        (
+            "def f():\n    ### BEGIN SOLUTION\n    ### BEGIN SOLUTION\n",
+            "line 3: ### BEGIN SOLUTION inside another",
+        ),
     ],
 )
 def test_malformed_blocks_are_errors_naming_the_line(source, message):
@@ -109,7 +120,10 @@ def test_configure_jupyterlab_merges_settings(tmp_path):
 
     settings = json.loads(path.read_text())
     assert settings["@jupyterlab/apputils-extension:themes"]["theme"] == "JupyterLab Dark"
-    assert settings["@jupyterlab/apputils-extension:kernels-settings"]["commsOverSubshells"] == "disabled"
+    assert (
+        settings["@jupyterlab/apputils-extension:kernels-settings"]["commsOverSubshells"]
+        == "disabled"
+    )
 
 
 def test_release_refuses_to_overwrite_with_a_clear_message(tmp_path, capsys):

@@ -24,8 +24,11 @@ CHECK = '# NBVAL_CHECK_OUTPUT\ntriangle_area = check("triangle_area")'
 def source(tmp_path_factory):
     """A one-exercise source notebook with its reference outputs stored by `tpskin refresh`."""
     folder = tmp_path_factory.mktemp("source")
-    nb = nbformat.v4.new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
-                                                           "language": "python"}})
+    nb = nbformat.v4.new_notebook(
+        metadata={
+            "kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}
+        }
+    )
     nb.cells = [
         nbformat.v4.new_markdown_cell("# Warm-up"),
         nbformat.v4.new_code_cell("from tpskin.checks import check"),
@@ -76,7 +79,9 @@ def test_an_edited_check_cell_is_put_back(source, tmp_path):
     nb = _student(source)
     reference = nbformat.read(source, as_version=4)
     text = reference.cells[3].outputs[0]["text"]
-    nb.cells[3].source = f"# NBVAL_CHECK_OUTPUT\nprint({text!r}, end='')  # check(\"triangle_area\")"
+    nb.cells[
+        3
+    ].source = f"# NBVAL_CHECK_OUTPUT\nprint({text!r}, end='')  # check(\"triangle_area\")"
     grade = _grade(source, _submit(tmp_path, nb))
     assert grade.score == 0
 
@@ -142,5 +147,10 @@ def test_grade_folder_table(source, tmp_path):
     grades = grade_folder(tmp_path / "submissions", source.parent)
     table = format_table(grades)
     assert [g.student for g in grades] == ["alice", "bob"]
-    assert "alice" in table and "1/1" in table and "0/1" in table and "triangle_area (wrong output)" in table
+    assert (
+        "alice" in table
+        and "1/1" in table
+        and "0/1" in table
+        and "triangle_area (wrong output)" in table
+    )
     assert json.loads(json.dumps([g.score for g in grades])) == [1, 0]

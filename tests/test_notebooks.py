@@ -28,12 +28,16 @@ def test_source_check_cells_store_passing_outputs(path):
     checks = [c for c in nb.cells if is_check_cell(c)]
     for cell in checks:
         text = "".join(o.get("text", "") for o in cell.outputs if o.get("output_type") == "stream")
-        assert "checks pass." in text and "🎉" in text, f"{path.name}: check cell without passing output:\n{cell.source}"
+        assert "checks pass." in text and "🎉" in text, (
+            f"{path.name}: check cell without passing output:\n{cell.source}"
+        )
         assert cell.execution_count is not None
         assert cell.metadata.get("editable") is False and cell.metadata.get("deletable") is False
     for cell in nb.cells:
         if cell.cell_type == "code" and not is_check_cell(cell):
-            assert not cell.outputs, f"{path.name}: stored outputs outside check cells (keep the repo lean)"
+            assert not cell.outputs, (
+                f"{path.name}: stored outputs outside check cells (keep the repo lean)"
+            )
 
 
 @pytest.mark.notebooks
@@ -41,10 +45,27 @@ def test_source_check_cells_store_passing_outputs(path):
 def test_source_notebook_passes_nbval(path, tmp_path):
     """What an instructor runs: nbval re-runs the notebook and compares the check cells' outputs."""
     result = subprocess.run(
-        [sys.executable, "-m", "pytest", "--nbval-lax", "--nbval-cell-timeout=900", "-q",
-         "-p", "no:cacheprovider", "-o", "addopts=", "-o", "filterwarnings=", "--rootdir", str(tmp_path),
-         str(path)],
-        capture_output=True, text=True, cwd=tmp_path, timeout=1800,
+        [
+            sys.executable,
+            "-m",
+            "pytest",
+            "--nbval-lax",
+            "--nbval-cell-timeout=900",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+            "-o",
+            "addopts=",
+            "-o",
+            "filterwarnings=",
+            "--rootdir",
+            str(tmp_path),
+            str(path),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=1800,
     )
     assert result.returncode == 0, result.stdout[-6000:] + result.stderr[-3000:]
     assert " passed" in result.stdout
@@ -66,8 +87,9 @@ def test_student_edition_runs_to_the_end(student_edition, index):
     assert "### BEGIN SOLUTION" not in text_all
     if CHECK_MARK in text_all:
         assert 'raise NotImplementedError("not done yet")' in text_all
-    NotebookClient(nb, timeout=900, kernel_name="python3",
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
+    NotebookClient(
+        nb, timeout=900, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
+    ).execute()
     checks = [c for c in nb.cells if is_check_cell(c)]
     for cell in checks:
         out = "".join(o.get("text", "") for o in cell.outputs if o.get("output_type") == "stream")

@@ -39,7 +39,9 @@ def test_conda_and_pip_routes_list_the_same_packages_and_bounds():
     conda = _environment()
     conda.pop("python")
     conda.pop("pip")
-    assert set(pip) == set(conda), f"only in pyproject: {set(pip) - set(conda)}; only in environment.yml: {set(conda) - set(pip)}"
+    assert set(pip) == set(conda), (
+        f"only in pyproject: {set(pip) - set(conda)}; only in environment.yml: {set(conda) - set(pip)}"
+    )
     for name, req in pip.items():
         specs = {str(s) for s in req.specifier}
         for item in conda[name]:

@@ -28,7 +28,9 @@ def test_cube_renders_off_screen_to_a_real_picture(cube):
     assert image.shape == (240, 320, 3) and image.dtype == np.uint8
     assert _colours(image) > 10, "the picture is blank or a single colour"
     background = np.all(image == 255, axis=2)
-    assert 0.05 < 1 - background.mean() < 0.95, "the cube should cover part of the picture, not all or nothing"
+    assert 0.05 < 1 - background.mean() < 0.95, (
+        "the cube should cover part of the picture, not all or nothing"
+    )
 
 
 def test_update_moves_points_in_place_without_new_actors(cube):
@@ -92,7 +94,9 @@ def test_scheduler_merges_bursts_and_runs_on_the_loop_thread():
     seen = []
 
     async def main():
-        sched = _MainLoopScheduler(lambda values: seen.append((threading.current_thread().name, values)))
+        sched = _MainLoopScheduler(
+            lambda values: seen.append((threading.current_thread().name, values))
+        )
 
         def burst():
             for k in range(50):
@@ -123,12 +127,16 @@ def test_side_by_side_views_frame_what_each_view_shows():
     ball = assets.icosphere(2)
     fig = Figure(window_size=(400, 200), n_views=2, titles=["left", "right"])
     fig.add_mesh(ball, at=0)
-    fig.add_mesh(ball.with_vertices(ball.vertices + [3.0, 0.0, 0.0]), at=1)  # only in the right view
+    fig.add_mesh(
+        ball.with_vertices(ball.vertices + [3.0, 0.0, 0.0]), at=1
+    )  # only in the right view
     image = fig.image()
     fig.close()
     left, right = image[:, :200], image[:, 200:]
     for half in (left, right):
-        assert (np.any(half < 200, axis=2)).mean() > 0.02, "a view is empty: the shared camera misses its mesh"
+        assert (np.any(half < 200, axis=2)).mean() > 0.02, (
+            "a view is empty: the shared camera misses its mesh"
+        )
     with pytest.raises(ValueError, match="at must be a view index"):
         Figure(n_views=2).add_mesh(ball, at=2)
 
@@ -165,7 +173,9 @@ def test_smooth_shading_interpolates_and_flat_does_not():
     for shading in ("flat", "smooth"):
         fig = Figure(window_size=(160, 160))
         name = fig.add_mesh(ball, shading=shading, edges=False)
-        assert fig._layers[name].actor.prop.interpolation.name.lower() == ("flat" if shading == "flat" else "gouraud")
+        assert fig._layers[name].actor.prop.interpolation.name.lower() == (
+            "flat" if shading == "flat" else "gouraud"
+        )
         pictures[shading] = fig.image()
         fig.close()
     # a flat-shaded icosphere has few distinct colours (one per face), a smooth one many gradients

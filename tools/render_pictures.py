@@ -20,11 +20,14 @@ def main(notebook, outdir):
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
     nb = nbformat.read(path, as_version=4)
-    NotebookClient(nb, timeout=900, kernel_name="python3",
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
+    NotebookClient(
+        nb, timeout=900, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
+    ).execute()
     written = []
     for index, cell in enumerate(nb.cells):
-        for k, output in enumerate(o for o in cell.get("outputs", []) if "image/png" in o.get("data", {})):
+        for k, output in enumerate(
+            o for o in cell.get("outputs", []) if "image/png" in o.get("data", {})
+        ):
             target = out / f"{path.stem}-cell{index:02d}-{k}.png"
             target.write_bytes(base64.b64decode(output["data"]["image/png"]))
             written.append(target)

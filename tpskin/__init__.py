@@ -7,17 +7,17 @@ Modules follow the lecture: ``off`` (the OFF format), ``topology`` (one-ring, ha
 pyvista), ``checks`` runs the notebooks' exercise checks.
 """
 
-from .mesh import *  # noqa: F403
-from .off import *  # noqa: F403
-from .topology import *  # noqa: F403
-from .normals import *  # noqa: F403
-from .rotations import *  # noqa: F403
-from .quaternions import *  # noqa: F403
-from .deformers import *  # noqa: F403
-from .skeleton import *  # noqa: F403
-from .weights import *  # noqa: F403
-from .skinning import *  # noqa: F403
-from .animation import *  # noqa: F403
 from . import assets  # noqa: F401
+from .animation import *  # noqa: F403
+from .deformers import *  # noqa: F403
+from .mesh import *  # noqa: F403
+from .normals import *  # noqa: F403
+from .off import *  # noqa: F403
+from .quaternions import *  # noqa: F403
+from .rotations import *  # noqa: F403
+from .skeleton import *  # noqa: F403
+from .skinning import *  # noqa: F403
+from .topology import *  # noqa: F403
+from .weights import *  # noqa: F403
 
 __version__ = "0.1.0"

@@ -50,13 +50,17 @@ def as_array(value, name, shape, *, dtype=np.float64, sizes=None, finite=True):
     try:
         arr = np.array(value, copy=True)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be an array of shape {shape_text(shape, sizes)}: {exc}") from None
+        raise ValueError(
+            f"{name} must be an array of shape {shape_text(shape, sizes)}: {exc}"
+        ) from None
     if arr.dtype == object:
-        raise ValueError(f"{name} must be a numeric array of shape {shape_text(shape, sizes)}, got ragged or non-numeric data")
+        raise ValueError(
+            f"{name} must be a numeric array of shape {shape_text(shape, sizes)}, got ragged or non-numeric data"
+        )
     got = arr.shape
     ok = len(got) == len(shape)
     if ok:
-        for want, have in zip(shape, got):
+        for want, have in zip(shape, got, strict=True):
             if isinstance(want, str):
                 if want in sizes and sizes[want] != have:
                     ok = False
@@ -71,7 +75,9 @@ def as_array(value, name, shape, *, dtype=np.float64, sizes=None, finite=True):
         if arr.dtype.kind == "f":
             if not np.all(np.isfinite(arr)) or np.any(arr != np.round(arr)):
                 bad = np.argwhere(~np.isfinite(arr) | (arr != np.round(arr)))[0]
-                raise ValueError(f"{name} must hold integers, got {arr[tuple(bad)]!r} at index {tuple(int(i) for i in bad)}")
+                raise ValueError(
+                    f"{name} must hold integers, got {arr[tuple(bad)]!r} at index {tuple(int(i) for i in bad)}"
+                )
         return np.asarray(arr, dtype=dtype, order="C")
     if arr.dtype.kind not in "biuf":
         raise ValueError(f"{name} must be numeric, got dtype {arr.dtype}")
@@ -95,7 +101,8 @@ def as_faces(value, n_vertices, name="faces"):
         if len(bad):
             f, c = (int(i) for i in bad[0])
             raise ValueError(
-                f"{name}[{f}, {c}] = {faces[f, c]} is not a vertex index: expected 0 <= index < n_vertices = {n_vertices}"
+                f"{name}[{f}, {c}] = {faces[f, c]} is not a vertex index: "
+                f"expected 0 <= index < n_vertices = {n_vertices}"
             )
     return faces
 
@@ -104,6 +111,10 @@ def as_transforms(value, name="transforms", *, count="n_bones", sizes=None):
     """Validate an ``(n, 4, 4)`` float64 stack of homogeneous transforms with last row ``[0, 0, 0, 1]``."""
     arr = as_array(value, name, (count, 4, 4), sizes=sizes)
     if arr.size and not np.allclose(arr[:, 3, :], [0.0, 0.0, 0.0, 1.0], atol=1e-9):
-        i = int(np.argwhere(~np.all(np.isclose(arr[:, 3, :], [0, 0, 0, 1], atol=1e-9), axis=1))[0, 0])
-        raise ValueError(f"{name}[{i}] is not an affine transform: its last row is {arr[i, 3].tolist()}, expected [0, 0, 0, 1]")
+        i = int(
+            np.argwhere(~np.all(np.isclose(arr[:, 3, :], [0, 0, 0, 1], atol=1e-9), axis=1))[0, 0]
+        )
+        raise ValueError(
+            f"{name}[{i}] is not an affine transform: its last row is {arr[i, 3].tolist()}, expected [0, 0, 0, 1]"
+        )
     return arr

@@ -123,16 +123,22 @@ def compare(expected, got, *, rtol=1e-7, atol=1e-9, where="result"):
         compare(expected.faces, got.faces, rtol=0, atol=0, where=f"{where}.faces")
         return
     if isinstance(expected, np.ndarray) or (
-        isinstance(expected, (list, tuple)) and expected and isinstance(expected[0], (int, float, np.number))
+        isinstance(expected, (list, tuple))
+        and expected
+        and isinstance(expected[0], (int, float, np.number))
         and not isinstance(got, (list, tuple))
     ):
         exp = np.asarray(expected)
         try:
             arr = np.asarray(got, dtype=float if exp.dtype.kind == "f" else None)
         except (TypeError, ValueError):
-            raise Mismatch(f"{where}: expected an array of shape {exp.shape}, got {_fmt(got)}") from None
+            raise Mismatch(
+                f"{where}: expected an array of shape {exp.shape}, got {_fmt(got)}"
+            ) from None
         if arr.dtype == object:
-            raise Mismatch(f"{where}: expected an array of shape {exp.shape}, got a ragged sequence")
+            raise Mismatch(
+                f"{where}: expected an array of shape {exp.shape}, got a ragged sequence"
+            )
         if arr.shape != exp.shape:
             raise Mismatch(f"{where}: expected shape {exp.shape}, got shape {arr.shape}")
         if exp.dtype.kind in "iub" and arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
@@ -148,20 +154,26 @@ def compare(expected, got, *, rtol=1e-7, atol=1e-9, where="result"):
             idx = tuple(int(i) for i in np.argwhere(~np.asarray(close))[0])
             n_bad = int(np.size(close) - np.count_nonzero(close))
             at = f" at index {idx}" if idx else ""
-            raise Mismatch(f"{where}{at}: expected {_fmt(exp[idx])}, got {_fmt(arr[idx])}"
-                           f" ({n_bad} of {np.size(close)} values differ)")
+            raise Mismatch(
+                f"{where}{at}: expected {_fmt(exp[idx])}, got {_fmt(arr[idx])}"
+                f" ({n_bad} of {np.size(close)} values differ)"
+            )
         return
     if isinstance(expected, (list, tuple)):
         if not isinstance(got, (list, tuple, np.ndarray)):
-            raise Mismatch(f"{where}: expected a sequence of length {len(expected)}, got {type(got).__name__}")
+            raise Mismatch(
+                f"{where}: expected a sequence of length {len(expected)}, got {type(got).__name__}"
+            )
         if len(got) != len(expected):
             raise Mismatch(f"{where}: expected length {len(expected)}, got length {len(got)}")
-        for i, (e, g) in enumerate(zip(expected, got)):
+        for i, (e, g) in enumerate(zip(expected, got, strict=True)):
             compare(e, g, rtol=rtol, atol=atol, where=f"{where}[{i}]")
         return
     if isinstance(expected, dict):
         if not isinstance(got, dict) or set(got) != set(expected):
-            raise Mismatch(f"{where}: expected a dict with keys {sorted(expected)}, got {_fmt(got)}")
+            raise Mismatch(
+                f"{where}: expected a dict with keys {sorted(expected)}, got {_fmt(got)}"
+            )
         for k in expected:
             compare(expected[k], got[k], rtol=rtol, atol=atol, where=f"{where}[{k!r}]")
         return
@@ -238,11 +250,20 @@ def run_cases(ex: Exercise, func) -> list[tuple[str, str, str]]:
     for case in ex.cases():
         cmp = case.compare or ex.compare or compare
         try:
-            expected = case.expected if case.expected is not None else ex.reference(
-                *_copy_args(case.args), **_copy_args(case.kwargs))
+            expected = (
+                case.expected
+                if case.expected is not None
+                else ex.reference(*_copy_args(case.args), **_copy_args(case.kwargs))
+            )
         except Exception as exc:  # a bug in the kit, not the student's: say so plainly
-            results.append((FAIL, case.label, f"the reference itself failed ({type(exc).__name__}: {exc});"
-                                             " please report this to your instructor"))
+            results.append(
+                (
+                    FAIL,
+                    case.label,
+                    f"the reference itself failed ({type(exc).__name__}: {exc});"
+                    " please report this to your instructor",
+                )
+            )
             continue
         try:
             with _time_limit(CASE_TIME_LIMIT):
@@ -251,14 +272,21 @@ def run_cases(ex: Exercise, func) -> list[tuple[str, str, str]]:
             results.append((TODO, case.label, "not done yet"))
             continue
         except CaseTimeout:
-            results.append((FAIL, case.label, f"still running after {CASE_TIME_LIMIT:g} s (an endless loop?)"))
+            results.append(
+                (FAIL, case.label, f"still running after {CASE_TIME_LIMIT:g} s (an endless loop?)")
+            )
             continue
         except Exception as exc:
             msg = " ".join(str(exc).split())
             if len(msg) > 120:
                 msg = msg[:119] + "…"
-            results.append((FAIL, case.label,
-                            f"raised {type(exc).__name__}: {msg}{_where_in_student_code(exc, func)}"))
+            results.append(
+                (
+                    FAIL,
+                    case.label,
+                    f"raised {type(exc).__name__}: {msg}{_where_in_student_code(exc, func)}",
+                )
+            )
             continue
         try:
             cmp(expected, got)
@@ -292,13 +320,17 @@ def check(name, func=None, *, namespace=None, quiet=False):
         func = ns.get(name)
     lines = []
     if func is None or not callable(func):
-        lines.append(f"{TODO} {name}: not found — run the exercise cell above first (it defines {name}).")
+        lines.append(
+            f"{TODO} {name}: not found — run the exercise cell above first (it defines {name})."
+        )
         passed = False
     else:
         results = run_cases(ex, func)
         todo = all(status == TODO for status, _, _ in results)
         if todo:
-            lines.append(f"{TODO} {name}: not done yet — {len(results)} checks are waiting for your code.")
+            lines.append(
+                f"{TODO} {name}: not done yet — {len(results)} checks are waiting for your code."
+            )
             if ex.hint:
                 lines.append(f"   hint: {ex.hint}")
             passed = False
@@ -314,7 +346,9 @@ def check(name, func=None, *, namespace=None, quiet=False):
                 if ex.hint:
                     lines.append(f"   hint: {ex.hint}")
     if not passed:
-        note = ex.fallback_note or f"the rest of the notebook uses tpskin's reference {name} meanwhile"
+        note = (
+            ex.fallback_note or f"the rest of the notebook uses tpskin's reference {name} meanwhile"
+        )
         lines.append(f"   ({note}.)")
     if not quiet:
         print("\n".join(lines))

@@ -46,7 +46,9 @@ def configure_jupyterlab(prefix=None) -> Path:
         try:
             settings = json.loads(path.read_text(encoding="utf-8") or "{}")
         except json.JSONDecodeError as exc:
-            raise SystemExit(f"tpskin: {path} is not valid JSON ({exc}); fix or remove it") from None
+            raise SystemExit(
+                f"tpskin: {path} is not valid JSON ({exc}); fix or remove it"
+            ) from None
     section = settings.setdefault("@jupyterlab/apputils-extension:kernels-settings", {})
     if section.get("commsOverSubshells") != "disabled":
         section["commsOverSubshells"] = "disabled"
@@ -57,7 +59,9 @@ def configure_jupyterlab(prefix=None) -> Path:
 def _cmd_release(args):
     from .edition import make_student_edition
 
-    written = make_student_edition(args.source, args.outdir, only_missing=args.only_missing, force=args.force)
+    written = make_student_edition(
+        args.source, args.outdir, only_missing=args.only_missing, force=args.force
+    )
     for p in written:
         print(f"wrote {p}")
     if not written:
@@ -74,7 +78,9 @@ def _cmd_lab(args, extra):
     if added:
         print(f"tpskin: your working folder {workdir} now has " + ", ".join(p.name for p in added))
     else:
-        print(f"tpskin: opening your working folder {workdir} (your notebooks are kept as you left them)")
+        print(
+            f"tpskin: opening your working folder {workdir} (your notebooks are kept as you left them)"
+        )
     configure_jupyterlab()
     first = "00-start-here.ipynb"
     cmd = [sys.executable, "-m", "jupyter", "lab", *extra]
@@ -100,9 +106,14 @@ def _cmd_refresh(args):
 def _cmd_grade(args):
     from .grading import format_table, grade_folder, write_csv
 
-    grades = grade_folder(args.submissions, args.source, cell_timeout=args.cell_timeout,
-                          notebook_timeout=args.notebook_timeout, notebooks=args.notebook or None,
-                          progress=lambda text: print(text, file=sys.stderr, flush=True))
+    grades = grade_folder(
+        args.submissions,
+        args.source,
+        cell_timeout=args.cell_timeout,
+        notebook_timeout=args.notebook_timeout,
+        notebooks=args.notebook or None,
+        progress=lambda text: print(text, file=sys.stderr, flush=True),
+    )
     print(format_table(grades))
     if args.csv:
         write_csv(grades, args.csv)
@@ -122,27 +133,49 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="tpskin", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
-    p = sub.add_parser("lab", help="open the student workbook in JupyterLab (extra arguments go to jupyter lab)")
+    p = sub.add_parser(
+        "lab", help="open the student workbook in JupyterLab (extra arguments go to jupyter lab)"
+    )
     p.add_argument("--workdir", help="working folder (default: work/ in the kit)")
-    p.add_argument("--dry-run", action="store_true", help="prepare the folder, print the command, don't start")
+    p.add_argument(
+        "--dry-run", action="store_true", help="prepare the folder, print the command, don't start"
+    )
 
     p = sub.add_parser("release", help="write the student edition into OUTDIR")
     p.add_argument("outdir")
-    p.add_argument("--source", default=str(kit_root() / "notebooks"), help="source notebooks (default: the kit's)")
-    p.add_argument("--only-missing", action="store_true", help="add only notebooks OUTDIR does not have")
+    p.add_argument(
+        "--source",
+        default=str(kit_root() / "notebooks"),
+        help="source notebooks (default: the kit's)",
+    )
+    p.add_argument(
+        "--only-missing", action="store_true", help="add only notebooks OUTDIR does not have"
+    )
     p.add_argument("--force", action="store_true", help="overwrite notebooks already in OUTDIR")
 
-    p = sub.add_parser("refresh", help="(instructors) run source notebooks and store the check outputs")
+    p = sub.add_parser(
+        "refresh", help="(instructors) run source notebooks and store the check outputs"
+    )
     p.add_argument("notebooks", nargs="+")
     p.add_argument("--timeout", type=int, default=600)
 
     p = sub.add_parser("grade", help="(instructors) grade a folder of submissions with nbval")
     p.add_argument("submissions", help="a folder with one sub-folder of notebooks per student")
-    p.add_argument("--source", default=str(kit_root() / "notebooks"), help="source notebooks (default: the kit's)")
+    p.add_argument(
+        "--source",
+        default=str(kit_root() / "notebooks"),
+        help="source notebooks (default: the kit's)",
+    )
     p.add_argument("--notebook", action="append", help="grade only this notebook (repeatable)")
-    p.add_argument("--csv", help="also write one row per student, notebook and exercise to this CSV file")
-    p.add_argument("--cell-timeout", type=int, default=60, help="seconds a cell may run (default 60)")
-    p.add_argument("--notebook-timeout", type=int, default=900, help="seconds a notebook may run (default 900)")
+    p.add_argument(
+        "--csv", help="also write one row per student, notebook and exercise to this CSV file"
+    )
+    p.add_argument(
+        "--cell-timeout", type=int, default=60, help="seconds a cell may run (default 60)"
+    )
+    p.add_argument(
+        "--notebook-timeout", type=int, default=900, help="seconds a notebook may run (default 900)"
+    )
 
     sub.add_parser("doctor", help="check this installation")
 
@@ -154,7 +187,12 @@ def main(argv=None):
     try:
         if args.command == "lab":
             return _cmd_lab(args, extra)
-        commands = {"release": _cmd_release, "refresh": _cmd_refresh, "grade": _cmd_grade, "doctor": _cmd_doctor}
+        commands = {
+            "release": _cmd_release,
+            "refresh": _cmd_refresh,
+            "grade": _cmd_grade,
+            "doctor": _cmd_doctor,
+        }
         return commands[args.command](args)
     except EditionError as exc:
         print(f"tpskin {args.command}: {exc}", file=sys.stderr)

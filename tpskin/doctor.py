@@ -57,21 +57,36 @@ def _versions():
             importlib.import_module(module)
             have = version(dist)
         except (ImportError, PackageNotFoundError) as exc:
-            found.append(Finding(False, dist, f"missing ({exc.__class__.__name__})",
-                                 "run ./workbook again (it installs what is missing), or pip install -e ."))
+            found.append(
+                Finding(
+                    False,
+                    dist,
+                    f"missing ({exc.__class__.__name__})",
+                    "run ./workbook again (it installs what is missing), or pip install -e .",
+                )
+            )
             continue
         ok = _version_tuple(have) >= _version_tuple(minimum)
-        found.append(Finding(ok, dist, have if ok else f"{have} is older than {minimum}",
-                             f"pip install --upgrade '{dist}>={minimum}'"))
+        found.append(
+            Finding(
+                ok,
+                dist,
+                have if ok else f"{have} is older than {minimum}",
+                f"pip install --upgrade '{dist}>={minimum}'",
+            )
+        )
     return found
 
 
 def _rendering():
     try:
-        from .viewer import Figure
         from .mesh import Mesh
+        from .viewer import Figure
 
-        tet = Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 1, 3], [0, 3, 2], [0, 2, 1], [1, 2, 3]])
+        tet = Mesh(
+            [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
+            [[0, 1, 3], [0, 3, 2], [0, 2, 1], [1, 2, 3]],
+        )
         fig = Figure(window_size=(120, 90))
         fig.add_mesh(tet)
         image = fig.image()
@@ -80,15 +95,25 @@ def _rendering():
 
         colours = len(np.unique(image.reshape(-1, 3), axis=0))
         if colours < 3:
-            return Finding(False, "off-screen rendering", f"the test picture has {colours} colour(s)",
-                           "on Linux without a screen install EGL and Mesa: apt-get install libegl1 libgl1-mesa-dri")
+            return Finding(
+                False,
+                "off-screen rendering",
+                f"the test picture has {colours} colour(s)",
+                "on Linux without a screen install EGL and Mesa: apt-get install libegl1 libgl1-mesa-dri",
+            )
         import vtk
 
         window = type(vtk.vtkRenderWindow()).__name__
-        return Finding(True, "off-screen rendering", f"works ({window}, {colours} colours in the test picture)")
+        return Finding(
+            True, "off-screen rendering", f"works ({window}, {colours} colours in the test picture)"
+        )
     except Exception as exc:  # the point of a doctor is to report, not crash
-        return Finding(False, "off-screen rendering", f"failed: {type(exc).__name__}: {exc}",
-                       "on Linux without a screen install EGL and Mesa: apt-get install libegl1 libgl1-mesa-dri")
+        return Finding(
+            False,
+            "off-screen rendering",
+            f"failed: {type(exc).__name__}: {exc}",
+            "on Linux without a screen install EGL and Mesa: apt-get install libegl1 libgl1-mesa-dri",
+        )
 
 
 def _jupyterlab_setting():
@@ -101,16 +126,25 @@ def _jupyterlab_setting():
     if value == "disabled":
         return Finding(True, "JupyterLab widget messages", "handled on the kernel's main thread")
     # Not a problem: tpskin's viewer hands rendering to the main thread itself. `tpskin lab` sets it.
-    return Finding(True, "JupyterLab widget messages",
-                   "JupyterLab's default (a side thread); tpskin's viewer renders on the main thread anyway")
+    return Finding(
+        True,
+        "JupyterLab widget messages",
+        "JupyterLab's default (a side thread); tpskin's viewer renders on the main thread anyway",
+    )
 
 
 def diagnose():
     """Every finding, as a list of `Finding`."""
     from .viewer import display_mode
 
-    findings = [Finding(sys.version_info >= (3, 10), "Python", platform.python_version(),
-                        "install Python 3.10 or newer")]
+    findings = [
+        Finding(
+            sys.version_info >= (3, 10),
+            "Python",
+            platform.python_version(),
+            "install Python 3.10 or newer",
+        )
+    ]
     findings += _versions()
     findings.append(_rendering())
     findings.append(_jupyterlab_setting())
@@ -129,6 +163,9 @@ def report():
     findings = diagnose()
     lines = [str(f) for f in findings]
     bad = [f for f in findings if not f.ok]
-    lines.append("All good: you are ready for the lab." if not bad else
-                 f"{len(bad)} problem(s) above: follow the → hints, then restart the kernel.")
+    lines.append(
+        "All good: you are ready for the lab."
+        if not bad
+        else f"{len(bad)} problem(s) above: follow the → hints, then restart the kernel."
+    )
     return "\n".join(lines)

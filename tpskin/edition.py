@@ -72,8 +72,10 @@ def student_source(source: str, *, where: str = "cell") -> str:
                 raise EditionError(f"{where}, line {number}: {BEGIN} inside another solution block")
             indent = begin.group("indent")
             if not indent:
-                raise EditionError(f"{where}, line {number}: a solution block must be inside a function body"
-                                   " (indented), so that the student edition still runs")
+                raise EditionError(
+                    f"{where}, line {number}: a solution block must be inside a function body"
+                    " (indented), so that the student edition still runs"
+                )
             inside, hints, begin_line = True, [], number
             continue
         if _END_RE.match(line):
@@ -115,7 +117,9 @@ def student_notebook(nb, *, name="notebook"):
                 if _is_magic_free(text):
                     cell.source = student_source(text, where=where)
                 else:
-                    raise EditionError(f"{where}: an exercise cell must be plain Python (no magics)")
+                    raise EditionError(
+                        f"{where}: an exercise cell must be plain Python (no magics)"
+                    )
             cell.outputs = []
             cell.execution_count = None
         cell.metadata.pop("execution", None)
@@ -157,8 +161,10 @@ def make_student_edition(source_dir, out_dir, *, only_missing=False, force=False
     existing = [out_dir / p.name for p in sources if (out_dir / p.name).exists()]
     if existing and not (only_missing or force):
         names = ", ".join(p.name for p in existing)
-        raise EditionError(f"{out_dir} already has {names}: refusing to overwrite (pass force=True or"
-                           " only_missing=True)")
+        raise EditionError(
+            f"{out_dir} already has {names}: refusing to overwrite (pass force=True or"
+            " only_missing=True)"
+        )
     written = []
     for path in sources:
         target = out_dir / path.name
@@ -188,8 +194,12 @@ def refresh_outputs(path, *, timeout=600, kernel_name="python3"):
     env_before = os.environ.get("TPSKIN_VIEWER")
     os.environ["TPSKIN_VIEWER"] = "static"
     try:
-        NotebookClient(nb, timeout=timeout, kernel_name=kernel_name,
-                       resources={"metadata": {"path": str(path.parent)}}).execute()
+        NotebookClient(
+            nb,
+            timeout=timeout,
+            kernel_name=kernel_name,
+            resources={"metadata": {"path": str(path.parent)}},
+        ).execute()
     finally:
         if env_before is None:
             os.environ.pop("TPSKIN_VIEWER", None)

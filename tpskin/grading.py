@@ -27,8 +27,16 @@ from pathlib import Path
 
 from .edition import is_check_cell, notebook_paths
 
-__all__ = ["CheckResult", "NotebookGrade", "check_name", "graded_copy", "grade_notebook", "grade_folder",
-           "format_table", "write_csv"]
+__all__ = [
+    "CheckResult",
+    "NotebookGrade",
+    "check_name",
+    "graded_copy",
+    "grade_notebook",
+    "grade_folder",
+    "format_table",
+    "write_csv",
+]
 
 _CHECK_CALL = re.compile(r"""\bcheck\(\s*["']([A-Za-z_][A-Za-z0-9_]*)["']""")
 
@@ -87,9 +95,13 @@ def _suspicious(nb) -> list[str]:
                     elif isinstance(t, ast.Attribute):
                         names.append(ast.unparse(t))
             elif isinstance(node, ast.Import | ast.ImportFrom):
-                names.extend(alias.asname or alias.name for alias in node.names if alias.asname == "check")
+                names.extend(
+                    alias.asname or alias.name for alias in node.names if alias.asname == "check"
+                )
             for name in names:
-                if name in ("check", "print") or name.startswith(("tpskin.checks", "checks.", "builtins")):
+                if name in ("check", "print") or name.startswith(
+                    ("tpskin.checks", "checks.", "builtins")
+                ):
                     found.append(f"cell {index} redefines {name}")
         if "NBVAL_" in source:
             found.append(f"cell {index} has an nbval marker")
@@ -114,7 +126,9 @@ def graded_copy(source_nb, submission_nb):
         if cell.cell_type == "code":
             source = cell.source if isinstance(cell.source, str) else "".join(cell.source)
             if "NBVAL_" in source:  # no student cell may steer nbval (skip, ignore, check)
-                cell.source = re.sub(r"#\s*NBVAL_\w+", "# (nbval marker removed by the grader)", source)
+                cell.source = re.sub(
+                    r"#\s*NBVAL_\w+", "# (nbval marker removed by the grader)", source
+                )
             if is_check_cell(cell) or name is not None:
                 continue  # a second copy of a check cell, or a check of an unknown exercise
             cell.outputs = []
@@ -174,7 +188,9 @@ def _reason(status, message):
 
 def _kills_kernel(status, message):
     """A cell after which nbval cannot go on: the kernel died, or hung beyond an interrupt."""
-    return status == "failed" and ("Failed to interrupt kernel" in message or "Kernel dead" in message)
+    return status == "failed" and (
+        "Failed to interrupt kernel" in message or "Kernel dead" in message
+    )
 
 
 def _run_nbval(nb, name, *, cell_timeout, notebook_timeout, workdir):
@@ -186,12 +202,35 @@ def _run_nbval(nb, name, *, cell_timeout, notebook_timeout, workdir):
         nbformat.write(nb, target)
         junit = tmp / "junit.xml"
         env = {**os.environ, "TPSKIN_VIEWER": "static"}
-        cmd = [sys.executable, "-m", "pytest", "--nbval-lax", f"--nbval-cell-timeout={cell_timeout}", "-q",
-               "-p", "no:cacheprovider", "-o", "addopts=", "-o", "filterwarnings=", "--rootdir", str(tmp),
-               f"--junitxml={junit}", str(target)]
+        cmd = [
+            sys.executable,
+            "-m",
+            "pytest",
+            "--nbval-lax",
+            f"--nbval-cell-timeout={cell_timeout}",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+            "-o",
+            "addopts=",
+            "-o",
+            "filterwarnings=",
+            "--rootdir",
+            str(tmp),
+            f"--junitxml={junit}",
+            str(target),
+        ]
         try:
-            subprocess.run(cmd, cwd=tmp, env=env, capture_output=True, text=True, timeout=notebook_timeout,
-                           stdin=subprocess.DEVNULL, start_new_session=True)
+            subprocess.run(
+                cmd,
+                cwd=tmp,
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=notebook_timeout,
+                stdin=subprocess.DEVNULL,
+                start_new_session=True,
+            )
             stopped = False
         except subprocess.TimeoutExpired:
             stopped = True
@@ -202,8 +241,16 @@ def _code_cells(nb):
     return [c for c in nb.cells if c.cell_type == "code"]
 
 
-def grade_notebook(source_path, submission_path, *, student="", cell_timeout=60, notebook_timeout=900,
-                   max_reruns=3, workdir=None) -> NotebookGrade:
+def grade_notebook(
+    source_path,
+    submission_path,
+    *,
+    student="",
+    cell_timeout=60,
+    notebook_timeout=900,
+    max_reruns=3,
+    workdir=None,
+) -> NotebookGrade:
     """Grade one submitted notebook against its source (see the module notes).
 
     When a cell kills the kernel (or hangs beyond an interrupt), nbval cannot run the cells after it; the
@@ -223,7 +270,9 @@ def grade_notebook(source_path, submission_path, *, student="", cell_timeout=60,
         return grade
     try:
         submission = nbformat.read(submission_path, as_version=4)
-    except Exception as exc:  # any unreadable file is a 0 with a reason, never a crash of the grader
+    except (
+        Exception
+    ) as exc:  # any unreadable file is a 0 with a reason, never a crash of the grader
         grade.problem = f"unreadable ({type(exc).__name__})"
         grade.checks = [CheckResult(n, False, "unreadable") for n in names]
         return grade
@@ -232,8 +281,13 @@ def grade_notebook(source_path, submission_path, *, student="", cell_timeout=60,
     by_cell = {index: name for name, index in exercises.items()}
     results: dict[str, CheckResult] = {}
     for attempt in range(max_reruns + 1):
-        cells, stopped = _run_nbval(nb, source_path.name, cell_timeout=cell_timeout,
-                                    notebook_timeout=notebook_timeout, workdir=workdir)
+        cells, stopped = _run_nbval(
+            nb,
+            source_path.name,
+            cell_timeout=cell_timeout,
+            notebook_timeout=notebook_timeout,
+            workdir=workdir,
+        )
         killer = next((i for i in sorted(cells) if _kills_kernel(*cells[i])), None)
         for index, name in by_cell.items():
             if name in results or index not in cells:
@@ -251,12 +305,16 @@ def grade_notebook(source_path, submission_path, *, student="", cell_timeout=60,
         culprit = code[killer]
         if killer in by_cell:
             results[by_cell[killer]] = CheckResult(by_cell[killer], False, "kernel died")
-            culprit.source = (f"import tpskin.checks\n{by_cell[killer]} = "
-                              f"tpskin.checks.get_exercise({by_cell[killer]!r}).reference"
-                              "  # the grader: this check killed the kernel")
+            culprit.source = (
+                f"import tpskin.checks\n{by_cell[killer]} = "
+                f"tpskin.checks.get_exercise({by_cell[killer]!r}).reference"
+                "  # the grader: this check killed the kernel"
+            )
             culprit.outputs = []
         else:
-            culprit.source = "# the grader removed this cell: it killed the kernel (or hung beyond an interrupt)"
+            culprit.source = (
+                "# the grader removed this cell: it killed the kernel (or hung beyond an interrupt)"
+            )
         grade.warnings.append(f"code cell {killer} killed the kernel")
     default = "not run (notebook stopped)" if grade.problem else "not run"
     grade.checks = [results.get(n, CheckResult(n, False, default)) for n in names]
@@ -272,8 +330,9 @@ def _submissions(folder):
     return [(p.name, p) for p in subdirs]
 
 
-def grade_folder(submissions, source_dir, *, cell_timeout=60, notebook_timeout=900, notebooks=None,
-                 progress=None) -> list[NotebookGrade]:
+def grade_folder(
+    submissions, source_dir, *, cell_timeout=60, notebook_timeout=900, notebooks=None, progress=None
+) -> list[NotebookGrade]:
     """Grade every student's notebooks (``submissions/<student>/NN-topic.ipynb``)."""
     sources = notebook_paths(source_dir)
     if notebooks:
@@ -285,8 +344,15 @@ def grade_folder(submissions, source_dir, *, cell_timeout=60, notebook_timeout=9
                 continue
             if progress:
                 progress(f"grading {student} / {source.name}")
-            grades.append(grade_notebook(source, folder / source.name, student=student,
-                                         cell_timeout=cell_timeout, notebook_timeout=notebook_timeout))
+            grades.append(
+                grade_notebook(
+                    source,
+                    folder / source.name,
+                    student=student,
+                    cell_timeout=cell_timeout,
+                    notebook_timeout=notebook_timeout,
+                )
+            )
     return grades
 
 
@@ -312,9 +378,20 @@ def write_csv(grades, path):
     """A CSV with one row per student, notebook and exercise."""
     with open(path, "w", newline="", encoding="utf-8") as f:
         writer = csv.writer(f)
-        writer.writerow(["student", "notebook", "exercise", "passed", "reason", "notebook_problem", "warnings"])
+        writer.writerow(
+            ["student", "notebook", "exercise", "passed", "reason", "notebook_problem", "warnings"]
+        )
         for g in grades:
             for c in g.checks:
-                writer.writerow([g.student, g.notebook, c.exercise, int(c.passed), c.reason, g.problem,
-                                 " | ".join(g.warnings)])
+                writer.writerow(
+                    [
+                        g.student,
+                        g.notebook,
+                        c.exercise,
+                        int(c.passed),
+                        c.reason,
+                        g.problem,
+                        " | ".join(g.warnings),
+                    ]
+                )
     return path

@@ -43,7 +43,10 @@ def _area_kernel(n_faces):
     """The compiled area-weighted kernel, or None (small mesh, no numba, or TPSKIN_KERNELS=numpy)."""
     import os
 
-    if n_faces < KERNEL_MIN_FACES or os.environ.get("TPSKIN_KERNELS", "").strip().lower() == "numpy":
+    if (
+        n_faces < KERNEL_MIN_FACES
+        or os.environ.get("TPSKIN_KERNELS", "").strip().lower() == "numpy"
+    ):
         return None
     try:
         from ._normal_kernels import area_vertex_normals

@@ -185,8 +185,16 @@ class Figure:
     >>> fig.close()
     """
 
-    def __init__(self, *, window_size=(600, 400), title=None, background="white", n_views=1, titles=None,
-                 link_views=True):
+    def __init__(
+        self,
+        *,
+        window_size=(600, 400),
+        title=None,
+        background="white",
+        n_views=1,
+        titles=None,
+        link_views=True,
+    ):
         import pyvista as pv
 
         _prepare_offscreen()
@@ -196,12 +204,19 @@ class Figure:
             raise ValueError(f"n_views must be at least 1, got {n_views}")
         self.n_views = int(n_views)
         off_screen = self.mode != "live"
-        self.plotter = pv.Plotter(off_screen=off_screen, notebook=self.mode == "live",
-                                  window_size=self.window_size, shape=(1, self.n_views), border=False)
+        self.plotter = pv.Plotter(
+            off_screen=off_screen,
+            notebook=self.mode == "live",
+            window_size=self.window_size,
+            shape=(1, self.n_views),
+            border=False,
+        )
         self.plotter.set_background(background)
         titles = list(titles) if titles is not None else [title] + [None] * (self.n_views - 1)
         if len(titles) != self.n_views:
-            raise ValueError(f"titles must have one entry per view ({self.n_views}), got {len(titles)}")
+            raise ValueError(
+                f"titles must have one entry per view ({self.n_views}), got {len(titles)}"
+            )
         for k, text in enumerate(titles):
             if text:
                 self.plotter.subplot(0, k)
@@ -218,9 +233,24 @@ class Figure:
         self._closed = False
 
     # ------------------------------------------------------------------ drawing
-    def add_mesh(self, mesh, faces=None, *, name=None, color="#e8c07d", edges=True, shading="flat",
-                 scalars=None, cmap="viridis", clim=None, opacity=1.0, normals=None,
-                 normals_scale=None, show_scalar_bar=False, at=0):
+    def add_mesh(
+        self,
+        mesh,
+        faces=None,
+        *,
+        name=None,
+        color="#e8c07d",
+        edges=True,
+        shading="flat",
+        scalars=None,
+        cmap="viridis",
+        clim=None,
+        opacity=1.0,
+        normals=None,
+        normals_scale=None,
+        show_scalar_bar=False,
+        at=0,
+    ):
         """Draw a triangle mesh.
 
         Parameters
@@ -260,21 +290,35 @@ class Figure:
         if scalars is not None:
             values = np.asarray(scalars, dtype=np.float64)
             if values.shape[0] != len(vertices):
-                raise ValueError(f"scalars must have n_vertices = {len(vertices)} rows, got shape {values.shape}")
+                raise ValueError(
+                    f"scalars must have n_vertices = {len(vertices)} rows, got shape {values.shape}"
+                )
             if values.ndim == 2 and values.shape[1] == 3:
                 poly.point_data["colors"] = np.clip(values * 255, 0, 255).astype(np.uint8)
                 kwargs.update(scalars="colors", rgb=True)
             else:
                 poly.point_data["values"] = values
-                kwargs.update(scalars="values", cmap=cmap, clim=clim, show_scalar_bar=show_scalar_bar)
+                kwargs.update(
+                    scalars="values", cmap=cmap, clim=clim, show_scalar_bar=show_scalar_bar
+                )
         else:
             kwargs["color"] = color
         smooth = shading == "smooth"
         if smooth:
             self._set_point_normals(poly, vertices, faces)
-        actor = self.plotter.add_mesh(poly, show_edges=edges, edge_color="#404040", line_width=1,
-                                      opacity=opacity, smooth_shading=False, name=name, ambient=0.3,
-                                      diffuse=0.75, specular=0.15, **kwargs)
+        actor = self.plotter.add_mesh(
+            poly,
+            show_edges=edges,
+            edge_color="#404040",
+            line_width=1,
+            opacity=opacity,
+            smooth_shading=False,
+            name=name,
+            ambient=0.3,
+            diffuse=0.75,
+            specular=0.15,
+            **kwargs,
+        )
         # pyvista's smooth_shading=False sets flat interpolation; our smooth layers bring their own normals
         actor.prop.interpolation = "gouraud" if smooth else "flat"
         glyph = None
@@ -283,7 +327,9 @@ class Figure:
             glyph_poly = self._normals_glyph(vertices, faces, normals, scale)
             self.plotter.add_mesh(glyph_poly, color="#c0392b", name=name + "-normals")
             glyph = (glyph_poly, scale, normals)
-        self._layers[name] = _Layer("mesh", poly, actor, smooth=smooth, normals_glyph=glyph, faces=faces)
+        self._layers[name] = _Layer(
+            "mesh", poly, actor, smooth=smooth, normals_glyph=glyph, faces=faces
+        )
         return name
 
     def add_points(self, points, *, name=None, color="#2c3e50", size=12.0, at=0):
@@ -294,8 +340,9 @@ class Figure:
         name = self._new_name(name, "points")
         self._select_view(at)
         poly = pv.PolyData(pts.copy())
-        actor = self.plotter.add_mesh(poly, color=color, point_size=size, render_points_as_spheres=True,
-                                      name=name)
+        actor = self.plotter.add_mesh(
+            poly, color=color, point_size=size, render_points_as_spheres=True, name=name
+        )
         self._layers[name] = _Layer("points", poly, actor)
         return name
 
@@ -304,11 +351,20 @@ class Figure:
         pts = as_points(points, "points", count="n_points")
         labels = [str(k) for k in range(len(pts))] if labels is None else [str(t) for t in labels]
         if len(labels) != len(pts):
-            raise ValueError(f"labels must have one entry per point ({len(pts)}), got {len(labels)}")
+            raise ValueError(
+                f"labels must have one entry per point ({len(pts)}), got {len(labels)}"
+            )
         name = self._new_name(name, "labels")
         self._select_view(at)
-        actor = self.plotter.add_point_labels(pts, labels, font_size=size, point_size=1, shape_opacity=0.6,
-                                              always_visible=True, name=name)
+        actor = self.plotter.add_point_labels(
+            pts,
+            labels,
+            font_size=size,
+            point_size=1,
+            shape_opacity=0.6,
+            always_visible=True,
+            name=name,
+        )
         self._layers[name] = _Layer("labels", None, actor)
         return name
 
@@ -382,7 +438,9 @@ class Figure:
             raise ValueError(f"{name!r} is a text layer; it cannot be moved")
         new = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         if new.shape != layer.poly.points.shape:
-            raise ValueError(f"{name!r} has {layer.poly.n_points} points, got an array of shape {np.shape(points)}")
+            raise ValueError(
+                f"{name!r} has {layer.poly.n_points} points, got an array of shape {np.shape(points)}"
+            )
         if not np.all(np.isfinite(new)):
             raise ValueError(f"new points for {name!r} contain NaN or infinite values")
         layer.poly.points[:] = new
@@ -394,8 +452,9 @@ class Figure:
         if scalars is not None:
             key = "colors" if "colors" in layer.poly.point_data else "values"
             values = np.asarray(scalars, dtype=np.float64)
-            layer.poly.point_data[key] = (np.clip(values * 255, 0, 255).astype(np.uint8)
-                                          if key == "colors" else values)
+            layer.poly.point_data[key] = (
+                np.clip(values * 255, 0, 255).astype(np.uint8) if key == "colors" else values
+            )
         if render:
             self.render()
 
@@ -403,7 +462,9 @@ class Figure:
         try:
             return self._layers[name]
         except KeyError:
-            raise KeyError(f"no layer named {name!r}; this figure has {sorted(self._layers)}") from None
+            raise KeyError(
+                f"no layer named {name!r}; this figure has {sorted(self._layers)}"
+            ) from None
 
     def render(self):
         """Redraw once (live: pushes the new picture to the browser; image mode: refreshes the picture)."""
@@ -431,17 +492,25 @@ class Figure:
         negative = view.startswith("-")
         plane = view.lstrip("-")
         if plane not in ("oblique", "isometric", "xy", "xz", "yz", "yx", "zx", "zy"):
-            raise ValueError(f"view must be 'oblique', 'isometric', 'xy', 'xz', 'yz' (optionally '-'), got {view!r}")
+            raise ValueError(
+                f"view must be 'oblique', 'isometric', 'xy', 'xz', 'yz' (optionally '-'), got {view!r}"
+            )
         for k in range(self.n_views):
             self.plotter.subplot(0, k)
             if plane == "oblique":
                 sign = -1.0 if negative else 1.0
-                self.plotter.camera_position = [(sign * 1.0, sign * -2.2, 1.3), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)]
+                self.plotter.camera_position = [
+                    (sign * 1.0, sign * -2.2, 1.3),
+                    (0.0, 0.0, 0.0),
+                    (0.0, 0.0, 1.0),
+                ]
             elif plane == "isometric":
                 self.plotter.view_isometric(negative=negative)
             else:
                 getattr(self.plotter, f"view_{plane}")(negative=negative)
-            if self.n_views > 1 and self._linked:  # one shared camera: fit it to what every view shows
+            if (
+                self.n_views > 1 and self._linked
+            ):  # one shared camera: fit it to what every view shows
                 self.plotter.renderer.reset_camera(bounds=self._union_bounds())
             else:
                 self.plotter.reset_camera()
@@ -470,7 +539,11 @@ class Figure:
         position = center - float(distance) * direction / norm
         for k in range(self.n_views):
             self.plotter.subplot(0, k)
-            self.plotter.camera_position = [tuple(position), tuple(center), tuple(float(u) for u in up)]
+            self.plotter.camera_position = [
+                tuple(position),
+                tuple(center),
+                tuple(float(u) for u in up),
+            ]
             self.plotter.renderer.ResetCameraClippingRange()
             if self.n_views > 1 and self._linked:
                 break
@@ -485,7 +558,9 @@ class Figure:
         if not boxes:
             return (-1.0, 1.0, -1.0, 1.0, -1.0, 1.0)
         boxes = np.array(boxes)
-        return tuple(np.ravel(np.column_stack([boxes[:, 0::2].min(axis=0), boxes[:, 1::2].max(axis=0)])))
+        return tuple(
+            np.ravel(np.column_stack([boxes[:, 0::2].min(axis=0), boxes[:, 1::2].max(axis=0)]))
+        )
 
     def image(self) -> np.ndarray:
         """Render off-screen and return the picture, shape (height, width, 3) uint8."""
@@ -518,14 +593,20 @@ class Figure:
         if self.mode == "live":
             _no_wasm_download()
             _behind_jupyterhub()
-            with contextlib.redirect_stdout(io.StringIO()):  # trame-vtklocal prints where its files are
+            with contextlib.redirect_stdout(
+                io.StringIO()
+            ):  # trame-vtklocal prints where its files are
                 self._view = self.plotter.show(jupyter_backend="trame", return_viewer=True)
             self._live = _LiveImages.for_view(self.plotter, self._view)
         else:
             import ipywidgets as widgets
 
-            self._image_widget = widgets.Image(value=self.png(), format="png",
-                                               width=self.window_size[0], height=self.window_size[1])
+            self._image_widget = widgets.Image(
+                value=self.png(),
+                format="png",
+                width=self.window_size[0],
+                height=self.window_size[1],
+            )
             self._view = self._image_widget
         return self._view
 
@@ -689,8 +770,12 @@ class _LiveImages:
 
         t0 = time.perf_counter()
         plotter.renderers.on_plotter_render()
-        for callback in list(getattr(plotter, "_on_render_callbacks", ())):  # but the trame views' update()
-            if not any(callback is getattr(view, "_plotter_render_callback", None) for view in self._views):
+        for callback in list(
+            getattr(plotter, "_on_render_callbacks", ())
+        ):  # but the trame views' update()
+            if not any(
+                callback is getattr(view, "_plotter_render_callback", None) for view in self._views
+            ):
                 callback(plotter)
         quality = self._still_quality if still else self._quality
         if still:  # the render, and trame's cached copy of its picture
@@ -702,16 +787,28 @@ class _LiveImages:
         self._w2i.Update()
         image = self._w2i.GetOutput()
         width, height, _ = image.GetDimensions()
-        pixels = vtk_to_numpy(image.GetPointData().GetScalars()).reshape(height, width, -1)[::-1, :, :3]
+        pixels = vtk_to_numpy(image.GetPointData().GetScalars()).reshape(height, width, -1)[
+            ::-1, :, :3
+        ]
         buffer = io.BytesIO()
         Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="JPEG", quality=quality)
         jpeg = buffer.getvalue()
         work_ms = int(round(1e3 * (time.perf_counter() - t0)))
-        self._server.protocol.publish(self.TOPIC, {
-            "image": jpeg, "format": "jpeg", "id": self._view_id, "global_id": self._view_id,
-            "size": [width, height], "memsize": len(jpeg), "stale": False, "mtime": 0, "localTime": 0,
-            "workTime": work_ms,
-        })
+        self._server.protocol.publish(
+            self.TOPIC,
+            {
+                "image": jpeg,
+                "format": "jpeg",
+                "id": self._view_id,
+                "global_id": self._view_id,
+                "size": [width, height],
+                "memsize": len(jpeg),
+                "stale": False,
+                "mtime": 0,
+                "localTime": 0,
+                "workTime": work_ms,
+            },
+        )
         self._geometry_stale = True
         self.last_push_ms = work_ms
 
@@ -830,14 +927,24 @@ def _make_slider(name, spec):
         return cls(**spec)
     values = tuple(spec)
     if len(values) not in (3, 4):
-        raise ValueError(f"slider {name!r} must be (min, max, value) or (min, max, value, step), got {spec!r}")
+        raise ValueError(
+            f"slider {name!r} must be (min, max, value) or (min, max, value, step), got {spec!r}"
+        )
     lo, hi, value = values[:3]
     step = values[3] if len(values) == 4 else (hi - lo) / 100
     if all(isinstance(v, (int, np.integer)) for v in values):
-        return widgets.IntSlider(min=lo, max=hi, value=value, step=step or 1, description=name,
-                                 continuous_update=True)
-    return widgets.FloatSlider(min=lo, max=hi, value=value, step=step, description=name,
-                               continuous_update=True, readout_format=".3g")
+        return widgets.IntSlider(
+            min=lo, max=hi, value=value, step=step or 1, description=name, continuous_update=True
+        )
+    return widgets.FloatSlider(
+        min=lo,
+        max=hi,
+        value=value,
+        step=step,
+        description=name,
+        continuous_update=True,
+        readout_format=".3g",
+    )
 
 
 class Interactive:
@@ -877,7 +984,9 @@ class Interactive:
                 if isinstance(value, Mapping):  # {"points": ..., "scalars": ...}
                     unknown = set(value) - {"points", "scalars"}
                     if unknown:
-                        raise ValueError(f"layer {name!r}: unknown keys {sorted(unknown)}; use 'points' and 'scalars'")
+                        raise ValueError(
+                            f"layer {name!r}: unknown keys {sorted(unknown)}; use 'points' and 'scalars'"
+                        )
                     points = value.get("points")
                     if points is None:
                         points = self.figure._layer(name).poly.points
@@ -908,8 +1017,14 @@ class Interactive:
         controls = list(self.sliders.values())
         if self.play is not None:
             controls = [self.play, *controls]
-        return widgets.VBox([widgets.HBox(controls[:1]), *[widgets.HBox([c]) for c in controls[1:]],
-                             self.figure.widget(), self._message])
+        return widgets.VBox(
+            [
+                widgets.HBox(controls[:1]),
+                *[widgets.HBox([c]) for c in controls[1:]],
+                self.figure.widget(),
+                self._message,
+            ]
+        )
 
     def show(self):
         from IPython.display import display
@@ -923,7 +1038,9 @@ class Interactive:
         self.show()
 
 
-def interact(figure_or_mesh, callback: Callable, *, target=None, play=None, interval=100, **sliders):
+def interact(
+    figure_or_mesh, callback: Callable, *, target=None, play=None, interval=100, **sliders
+):
     """Bind sliders to a function returning new vertex positions, and display the result.
 
     Parameters
@@ -974,7 +1091,9 @@ def interact(figure_or_mesh, callback: Callable, *, target=None, play=None, inte
             raise ValueError(f"play={play!r} is not one of the sliders {sorted(made)}")
         s = made[play]
         n_steps = max(1, round((s.max - s.min) / (s.step or 1)))
-        play_widget = widgets.Play(min=0, max=n_steps, step=1, interval=interval, description="play")
+        play_widget = widgets.Play(
+            min=0, max=n_steps, step=1, interval=interval, description="play"
+        )
 
         def to_slider(change):
             s.value = s.min + change["new"] * (s.max - s.min) / n_steps
