@@ -73,6 +73,12 @@ class JupyterLab:
         (
             settings / "@jupyterlab" / "apputils-extension" / "notification.jupyterlab-settings"
         ).write_text('{"fetchNews": "false", "checkForUpdates": false}')
+        # JupyterLab 4.6's default: widget messages on a kernel side thread, the case that crashes a kernel
+        # rendering VTK in a slider callback. Set here so the tests exercise it whatever the environment's
+        # overrides.json (which `tpskin lab` sets to "disabled") says.
+        (
+            settings / "@jupyterlab" / "apputils-extension" / "kernels-settings.jupyterlab-settings"
+        ).write_text('{"commsOverSubshells": "perCommTarget"}')
         self._log = open(self.log_path, "w")
         self.process = subprocess.Popen(
             [
@@ -185,6 +191,26 @@ def run_all_cells(page, timeout=600):
         return not any("*" in p for p in prompts)
 
     wait_until(finished, timeout, interval=0.5, what="all cells to finish")
+
+
+def kernel_output(page, code, timeout_ms=30000):
+    """Run ``code`` in the current notebook's kernel (not in a cell) and return what it printed."""
+    return page.evaluate(
+        """async ([code, timeoutMs]) => {
+            const w = window.jupyterapp.shell.currentWidget;
+            const kernel = w.sessionContext.session.kernel;
+            let out = "";
+            const future = kernel.requestExecute({code: code, silent: false, store_history: false});
+            future.onIOPub = (msg) => {
+                if (msg.header.msg_type === "stream") { out += msg.content.text; }
+                if (msg.header.msg_type === "error") { out += "ERROR " + msg.content.evalue; }
+            };
+            const timer = new Promise((resolve) => setTimeout(() => resolve("timeout"), timeoutMs));
+            await Promise.race([future.done, timer]);
+            return out;
+        }""",
+        [code, timeout_ms],
+    )
 
 
 def open_notebook(page, lab, relpath):

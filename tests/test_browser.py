@@ -5,6 +5,7 @@ Needs a Chromium (Debian: ``apt-get install chromium``, which .ci/run does). Scr
 tests/_artifacts/browser/ (kept by CI, ignored by git).
 """
 
+import json
 import os
 import shutil
 import time
@@ -17,6 +18,7 @@ from labdriver import (
     element_pixels,
     errors_in_outputs,
     find_chromium,
+    kernel_output,
     n_colours,
     open_notebook,
     run_all_cells,
@@ -125,6 +127,19 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
         )
         output.screenshot(path=str(ARTIFACTS / f"{stem}-slider-after.png"))
         assert not errors_in_outputs(page), errors_in_outputs(page)
+        # JupyterLab 4.6 delivered the slider's messages on a kernel side thread; every update ran on
+        # the main thread (rendering VTK on the side thread is what crashes kernels)
+        report = json.loads(
+            kernel_output(
+                page, "import json, tpskin.viewer as v; print(json.dumps(v.thread_report()))"
+            )
+        )
+        assert sum(report["arrived"].values()) >= 1, report
+        assert set(report["updated"]) == {"MainThread"}, report
+        if notebook == NOTEBOOKS[0]:
+            assert "subshell" in report["arrived"], (
+                f"messages did not come on a side thread: {report}"
+            )
     finally:
         page.close()
         lab.shutdown_kernels()

@@ -81,7 +81,6 @@ def _cmd_lab(args, extra):
         print(
             f"tpskin: opening your working folder {workdir} (your notebooks are kept as you left them)"
         )
-    configure_jupyterlab()
     first = "00-start-here.ipynb"
     cmd = [sys.executable, "-m", "jupyter", "lab", *extra]
     if (workdir / first).exists() and not any(a.endswith(".ipynb") for a in extra):
@@ -89,6 +88,7 @@ def _cmd_lab(args, extra):
     if args.dry_run:
         print("would run:", " ".join(cmd), "in", workdir)
         return 0
+    configure_jupyterlab()
     os.chdir(workdir)
     os.execv(sys.executable, cmd)
     return 0  # pragma: no cover

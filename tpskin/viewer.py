@@ -31,6 +31,7 @@ multisampling (a third of the cost with software OpenGL) and, once they stop, dr
 from __future__ import annotations
 
 import asyncio
+import collections
 import contextlib
 import io
 import os
@@ -947,6 +948,24 @@ def _make_slider(name, spec):
     )
 
 
+# Every live `Interactive`, weakly (it never keeps one alive): lets a test ask a kernel where its slider
+# messages arrived. Holds no state that figures share.
+_INTERACTIVES: weakref.WeakSet = weakref.WeakSet()
+
+
+def thread_report() -> dict:
+    """Where the slider messages of this kernel's interactive figures arrived, and where they were drawn.
+
+    ``{"arrived": {thread: count}, "updated": {thread: count}}``, thread names cut at the first ``-``
+    (``subshell`` for JupyterLab 4.6's side threads). Updates always run on ``MainThread``.
+    """
+    total = {"arrived": collections.Counter(), "updated": collections.Counter()}
+    for inter in list(_INTERACTIVES):
+        for key in total:
+            total[key].update(inter.threads[key])
+    return {key: dict(value) for key, value in total.items()}
+
+
 class Interactive:
     """What `interact` returns: the figure, its sliders, and the last error raised by the callback."""
 
@@ -961,14 +980,19 @@ class Interactive:
         self._message = None
         self_ref = weakref.ref(self)
 
+        # where slider messages arrived and where updates ran (thread names: counts), for diagnostics
+        self.threads = {"arrived": collections.Counter(), "updated": collections.Counter()}
+
         def on_change(change, _name=None):
             me = self_ref()
             if me is not None:
+                me.threads["arrived"][threading.current_thread().name.split("-")[0]] += 1
                 me._scheduler.submit({change["owner"]._tpskin_name: change["new"]})
 
         for key, slider in sliders.items():
             slider._tpskin_name = key
             slider.observe(on_change, names="value")
+        _INTERACTIVES.add(self)
 
     @property
     def values(self):
@@ -976,6 +1000,7 @@ class Interactive:
 
     def _apply(self, _changed):
         values = self.values  # always draw the newest position of every slider
+        self.threads["updated"][threading.current_thread().name.split("-")[0]] += 1
         try:
             result = self.callback(**values)
             if not isinstance(result, Mapping):
