@@ -11,9 +11,30 @@ Every function takes bind-pose ``vertices`` ``(n_vertices, 3)``, ``weights`` (de
 * `dual_quaternion_skinning`: blend unit dual quaternions instead of matrices (the lecture's fix).
 
 `enclosed_volume` and `ring_radius` turn those artefacts into numbers.
+
+Two implementations of LBS and DQS
+----------------------------------
+The numpy functions `_linear_blend_skinning_numpy` and `_dual_quaternion_skinning_numpy` are the
+reference to read: a few vectorised lines per formula. For large meshes the public functions call
+fused compiled kernels instead (``tpskin/_kernels.py``, numba), tens of times faster on a million
+vertices (``benchmarks/README.md``). The choice is made on every call:
+
+* ``kernels="numpy"`` or ``kernels="numba"`` forces one; else the environment variable
+  ``TPSKIN_KERNELS=numpy|numba|auto`` does (the tests use it);
+* ``"auto"``, the default, takes numba when it can be imported and the mesh has at least
+  ``KERNEL_MIN_VERTICES`` = 20 000 vertices. There a numpy frame with 4 influences takes about
+  5 ms (LBS) to 10 ms (DQS) and a compiled one well under 1 ms, while the first compiled call of a
+  process costs close to a second (importing numba, loading the cached machine code; compiling
+  takes a few seconds more the very first time). The lab's small meshes stay on numpy and never
+  pay that; from 20 000 vertices on a slider drag pays it back within a few seconds.
+
+Both paths check the inputs in the same order and raise the same errors, and they agree to 1e-12
+(``tests/test_kernels.py``). Without numba everything runs on numpy.
 """
 
 from __future__ import annotations
+
+import os
 
 import numpy as np
 
@@ -24,7 +45,7 @@ from .quaternions import (
     quaternion_to_matrix,
 )
 from .skeleton import _check_rigid
-from .weights import validate_weights
+from .weights import _NEG_TOL, _SUM_TOL, validate_weights
 
 __all__ = [
     "rigid_skinning",
@@ -82,6 +103,127 @@ def _blend_matrices(weights, transforms):
         idx, w = weights
         return np.einsum("vk,vkij->vij", w, top[idx])
     return np.einsum("vb,bij->vij", weights, top)
+
+
+# ----------------------------------------------------------------------------------------------
+# numpy or compiled kernels
+# ----------------------------------------------------------------------------------------------
+
+#: From this many vertices on, ``kernels="auto"`` runs LBS and DQS on the compiled kernels.
+KERNEL_MIN_VERTICES = 20_000
+_KERNEL_CHOICES = ("auto", "numpy", "numba")
+
+
+def _compiled_kernels():
+    """The module `tpskin._kernels`, or None when numba cannot be imported."""
+    try:
+        from . import _kernels
+    except ImportError:
+        return None
+    return _kernels
+
+
+def _select_kernels(kernels, n_vertices):
+    """``"numpy"`` or ``"numba"``: the ``kernels`` keyword, else ``TPSKIN_KERNELS``, else auto."""
+    name, choice = "kernels", kernels
+    if kernels is None:
+        name, choice = "TPSKIN_KERNELS", os.environ.get("TPSKIN_KERNELS", "").strip().lower()
+        choice = choice or "auto"
+    if choice not in _KERNEL_CHOICES:
+        raise ValueError(f"{name} must be one of {_KERNEL_CHOICES}, got {choice!r}")
+    if choice == "numpy":
+        return "numpy"
+    if choice == "numba":
+        if _compiled_kernels() is None:
+            raise ImportError(
+                f"{name}='numba' needs the numba package (pip install numba, or conda install "
+                "numba), which cannot be imported here; use 'numpy' or 'auto'"
+            )
+        return "numba"
+    if n_vertices >= KERNEL_MIN_VERTICES and _compiled_kernels() is not None:
+        return "numba"
+    return "numpy"
+
+
+def _n_rows(value):
+    try:
+        return len(value)
+    except TypeError:  # a scalar: the validators will say what was expected
+        return 0
+
+
+def _plain(value, dtype, n_columns):
+    """``value`` itself when it is already a C-contiguous ``(n, n_columns)`` array of ``dtype``.
+
+    The compiled path only reads its inputs, so it needs no copy of them; anything else (lists,
+    other dtypes, wrong shapes) gives None and goes through the readable validators.
+    """
+    if (
+        isinstance(value, np.ndarray)
+        and value.dtype == dtype
+        and value.ndim == 2
+        and (n_columns is None or value.shape[1] == n_columns)
+        and value.flags.c_contiguous
+    ):
+        return value
+    return None
+
+
+def _kernel_arrays(kern, vertices, weights, normals, n_bones):
+    """``(vertices, bone_indices, bone_weights, normals, n_bad)`` for a kernel, or None.
+
+    None when an array is not `_plain` (the readable validators' results always are).
+    Dense weights become the sparse layout with ``k`` = the largest number of non-zero weights in a
+    row (at most ``n_bones``): nothing is dropped, so both paths compute the same sums.
+    """
+    v = _plain(vertices, np.float64, 3)
+    if v is None:
+        return None
+    n = len(v)
+    if normals is None:
+        nrm = np.zeros((0, 3))
+    else:
+        nrm = _plain(normals, np.float64, 3)
+        if nrm is None or len(nrm) != n:
+            return None
+    n_bad = 0
+    if isinstance(weights, tuple):
+        if len(weights) != 2:
+            return None
+        idx, w = _plain(weights[0], np.int64, None), _plain(weights[1], np.float64, None)
+        if idx is None or w is None or idx.shape != w.shape or len(w) != n:
+            return None
+    else:
+        dense = _plain(weights, np.float64, None)
+        if dense is None or dense.shape != (n, n_bones):
+            return None
+        n_influences, n_bad = kern.count_influences(dense, _NEG_TOL, _SUM_TOL)
+        k = max(1, int(n_influences.max())) if n else 1
+        idx, w = kern.compact_weights(dense, k)
+    return v, idx, w, nrm, n_bad
+
+
+def _skin_compiled(kernel, bones, vertices, weights, normals, validate):
+    """Run a compiled kernel; on any failed check run ``validate``, the readable path's checks.
+
+    ``validate()`` raises the error the numpy path would raise, or returns the validated (converted)
+    ``(vertices, weights, normals)`` for inputs that were only of another dtype or layout.
+    """
+    kern = _compiled_kernels()
+    n_bones = len(bones)
+    arrays = _kernel_arrays(kern, vertices, weights, normals, n_bones)
+    if arrays is None or arrays[-1] > 0:
+        vertices, weights, normals = validate()
+        arrays = _kernel_arrays(kern, vertices, weights, normals, n_bones)
+    v, idx, w, nrm, _ = arrays
+    run = getattr(kern, kernel)
+    with_normals = normals is not None
+    deformed, deformed_normals, n_bad = run(v, idx, w, bones, nrm, with_normals, _NEG_TOL, _SUM_TOL)
+    if n_bad:
+        validate()  # raises; if it does not, the rows were only within rounding of a tolerance
+    if normals is None:
+        return deformed
+    return deformed, deformed_normals
 
 
 # ----------------------------------------------------------------------------------------------
@@ -174,7 +316,7 @@ def _rigid_skinning_loop(vertices, labels, transforms):
 # ----------------------------------------------------------------------------------------------
 
 
-def linear_blend_skinning(vertices, weights, transforms, *, normals=None):
+def linear_blend_skinning(vertices, weights, transforms, *, normals=None, kernels=None):
     """Linear blend skinning (*skinning lisse*): blend the bones' matrices with the weights.
 
     Parameters
@@ -188,6 +330,11 @@ def linear_blend_skinning(vertices, weights, transforms, *, normals=None):
         Skinning transforms ``T_i(t) T_i(0)^-1`` (any affine maps).
     normals : array_like, shape (n_vertices, 3), optional
         Bind-pose normals, to be moved too.
+    kernels : {"auto", "numpy", "numba"}, optional
+        Which implementation runs (see the module notes). By default the ``TPSKIN_KERNELS``
+        environment variable, else ``"auto"``: the compiled kernel from
+        ``tpskin.skinning.KERNEL_MIN_VERTICES`` (20 000) vertices on when numba can be imported,
+        numpy otherwise. Both give the same result (see the module notes).
 
     Returns
     -------
@@ -199,7 +346,9 @@ def linear_blend_skinning(vertices, weights, transforms, *, normals=None):
     ------
     ValueError
         For a wrong shape (named with the expected counts), negative weights or a row that does not
-        sum to 1.
+        sum to 1, or an unknown ``kernels``.
+    ImportError
+        For ``kernels="numba"`` when numba is not installed.
 
     Notes
     -----
@@ -228,6 +377,22 @@ def linear_blend_skinning(vertices, weights, transforms, *, normals=None):
     >>> linear_blend_skinning([[1, 0, 0]], [[0.5, 0.5]], np.stack([np.eye(4), half_turn])).tolist()
     [[0.0, 0.0, 0.0]]
     """
+    if _select_kernels(kernels, _n_rows(vertices)) == "numba":
+        transforms = as_transforms(transforms)  # checked first on both paths
+
+        def validate():
+            valid = _inputs(vertices, weights, transforms, normals)
+            return valid[0], valid[1], valid[3]
+
+        top_rows = np.ascontiguousarray(transforms[:, :3, :])
+        return _skin_compiled(
+            "linear_blend_skinning", top_rows, vertices, weights, normals, validate
+        )
+    return _linear_blend_skinning_numpy(vertices, weights, transforms, normals=normals)
+
+
+def _linear_blend_skinning_numpy(vertices, weights, transforms, *, normals=None):
+    """The reference `linear_blend_skinning` in numpy: blend the matrices, apply them."""
     vertices, weights, transforms, normals = _inputs(vertices, weights, transforms, normals)
     blended = _blend_matrices(weights, transforms)
     deformed = _apply_per_vertex(blended[:, :, :3], blended[:, :, 3], vertices)
@@ -297,7 +462,7 @@ def _as_bone_dual_quaternions(transforms):
     return dual_quaternion_from_transform(mats)
 
 
-def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None):
+def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None, kernels=None):
     """Dual quaternion skinning (Kavan et al. 2008): blend rigid motions as unit dual quaternions.
 
     Parameters
@@ -311,6 +476,8 @@ def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None):
         ``[real (w, x, y, z), dual (w, x, y, z)]`` (``tpskin.dual_quaternion_from_transform``).
     normals : array_like, shape (n_vertices, 3), optional
         Bind-pose normals, rotated by the blended rotation.
+    kernels : {"auto", "numpy", "numba"}, optional
+        Which implementation runs, as in `linear_blend_skinning`.
 
     Returns
     -------
@@ -322,7 +489,9 @@ def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None):
     ------
     ValueError
         For wrong shapes or weights, or a transform that is not rigid (scaling or shearing has no
-        dual quaternion): the message names the bone.
+        dual quaternion): the message names the bone. Also for an unknown ``kernels``.
+    ImportError
+        For ``kernels="numba"`` when numba is not installed.
 
     Notes
     -----
@@ -354,12 +523,36 @@ def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None):
     >>> np.round(x, 6).tolist(), round(float(np.linalg.norm(x)), 12)
     ([[0.707107, 0.707107, 0.0]], 1.0)
     """
+    if _select_kernels(kernels, _n_rows(vertices)) == "numba":
+        try:
+            dq = _as_bone_dual_quaternions(transforms)
+        except ValueError:
+            _dqs_inputs(vertices, weights, transforms, normals)  # the numpy path's first error
+            raise
+
+        def validate():
+            valid = _dqs_inputs(vertices, weights, dq, normals)
+            return valid[0], valid[1], valid[3]
+
+        return _skin_compiled("dual_quaternion_skinning", dq, vertices, weights, normals, validate)
+    return _dual_quaternion_skinning_numpy(vertices, weights, transforms, normals=normals)
+
+
+def _dqs_inputs(vertices, weights, transforms, normals):
+    """The checks of `dual_quaternion_skinning`, in order; the bones as unit dual quaternions."""
     vertices = as_points(vertices)
     dq = _as_bone_dual_quaternions(transforms)
     n_vertices, n_bones = len(vertices), len(dq)
     weights = validate_weights(weights, n_vertices=n_vertices, n_bones=n_bones)
     if normals is not None:
         normals = as_points(normals, "normals", sizes={"n_vertices": n_vertices})
+    return vertices, weights, dq, normals
+
+
+def _dual_quaternion_skinning_numpy(vertices, weights, transforms, *, normals=None):
+    """The reference `dual_quaternion_skinning` in numpy: sign-flip, blend, normalise, apply."""
+    vertices, weights, dq, normals = _dqs_inputs(vertices, weights, transforms, normals)
+    n_vertices, n_bones = len(vertices), len(dq)
 
     if isinstance(weights, tuple):
         idx, w = weights

@@ -1,0 +1,225 @@
+"""Skinning frame times: tpskin's compiled kernels, its numpy reference, libigl, the memory bound.
+
+Run on demand (not a test; it never gates CI)::
+
+    env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE .venv/bin/python benchmarks/bench_skinning.py
+
+Options: ``--sizes 100000 1000000``, ``--bones 2 20``, ``--repeats 7``, ``--quick`` (10k and 100k
+vertices, 3 repeats). See ``benchmarks/README.md`` for the accounting and the last results.
+
+One *frame* is one call that turns bind-pose vertices into deformed ones for a new set of bone
+transforms, with 4 influences per vertex:
+
+* ``tpskin numba``: ``linear_blend_skinning`` / ``dual_quaternion_skinning`` with
+  ``kernels="numba"`` on the sparse ``(bone_indices, bone_weights)`` layout, input checks
+  included (they are part of every call);
+* ``tpskin numba, 1 thread``: the same with ``numba.set_num_threads(1)`` (meshes below
+  ``tpskin._kernels.PARALLEL_MIN_VERTICES`` always run on one thread);
+* ``tpskin numba, dense W``: the same with dense ``(n_vertices, n_bones)`` weights, converted to the
+  sparse layout on every call;
+* ``tpskin numpy``: the readable reference, ``kernels="numpy"``, sparse layout;
+* ``libigl``: ``M = igl.lbs_matrix(V, W)`` once (not timed), then per frame only ``M @ T`` with
+  ``T`` the stacked transposed 3x4 matrices (LBS only: libigl's Python bindings have no DQS);
+* ``memory bound``: the bytes a frame must move, divided by the copy bandwidth measured in this run.
+
+Every method runs once untimed (JIT loading, page faults), then the methods take turns for
+``--repeats`` rounds (a fast method is called several times per round, about 50 ms of it), so
+that a busy machine slows them all alike; after each libigl call the run rests 0.3 s, untimed, until
+OpenBLAS's threads stop spinning. The table shows the median and the best frame time, and
+the median's ratio to the memory bound.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+from functools import partial
+from importlib.metadata import version
+
+import igl
+import numba
+import numpy as np
+
+import tpskin
+from tpskin.skinning import dual_quaternion_skinning, linear_blend_skinning
+
+K = 4  # influences per vertex
+# OpenBLAS's worker threads keep spinning for a while after a call: without a rest the method
+# timed next would share the second core with them
+USES_BLAS = {"libigl M @ T"}
+BLAS_REST = 0.3  # s
+BYTES_PER_VERTEX = 3 * 8 + K * 8 + K * 8 + 3 * 8  # read vertex, indices, weights; write position
+
+
+def make_rig(n_vertices, n_bones, rng):
+    """A tube along x cut into ``n_bones`` bones of length 1, bent at every joint; 4 weights each.
+
+    The vertices are ordered along the tube (as a real mesh is, roughly) and weighted by inverse
+    squared distance to the 4 nearest bone centres. Returns vertices, the sparse pair, the dense
+    weights and rigid transforms ``T_i(t) T_i(0)^-1`` of a bent pose.
+    """
+    x = np.sort(rng.random(n_vertices)) * n_bones
+    angle = rng.random(n_vertices) * 2 * np.pi
+    radius = 0.2 * (1 + 0.1 * rng.random(n_vertices))
+    vertices = np.stack([x, radius * np.cos(angle), radius * np.sin(angle)], axis=1)
+
+    centres = np.arange(n_bones) + 0.5
+    nearest = np.clip(np.floor(x).astype(np.int64) - 1, 0, max(n_bones - K, 0))
+    idx = nearest[:, None] + np.arange(K)
+    valid = idx < n_bones  # fewer bones than influences: the extra slots are padding
+    idx = np.where(valid, idx, 0)
+    w = np.where(valid, 1.0 / ((x[:, None] - centres[idx]) ** 2 + 0.05), 0.0)
+    w /= w.sum(axis=1, keepdims=True)
+    dense = tpskin.to_dense((idx, w), n_bones)
+
+    # forward kinematics of a chain bent by 25 degrees at every joint about a random axis
+    names = [f"bone{i}" for i in range(n_bones)]
+    joints = np.zeros((n_bones, 3))
+    joints[:, 0] = np.arange(n_bones)
+    skeleton = tpskin.Skeleton.from_joints(
+        names, np.arange(n_bones) - 1, joints, tips={names[-1]: [n_bones, 0.0, 0.0]}
+    )
+    bend = np.radians(25.0)
+    rotations = np.stack([tpskin.rotation_matrix(a, bend) for a in rng.normal(size=(n_bones, 3))])
+    transforms = skeleton.skinning_transforms(rotations)
+    return vertices, (idx, w), dense, transforms
+
+
+def copy_bandwidth(n_bytes=256 * 2**20, repeats=10):
+    """Best ``np.copyto`` rate in bytes per second, counting the bytes read plus those written."""
+    src = np.ones(n_bytes // 8)
+    dst = np.zeros_like(src)
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        np.copyto(dst, src)
+        best = min(best, time.perf_counter() - t0)
+    return 2 * src.nbytes / best
+
+
+def one_thread(f):
+    """``f`` with numba limited to one thread: the kernels' parallel speed-up, by difference."""
+
+    def run():
+        before = numba.get_num_threads()
+        numba.set_num_threads(1)
+        try:
+            return f()
+        finally:
+            numba.set_num_threads(before)
+
+    return run
+
+
+def run_case(n_vertices, n_bones, repeats, rng, bandwidth):
+    vertices, sparse, dense, transforms = make_rig(n_vertices, n_bones, rng)
+    M = igl.lbs_matrix(vertices, dense)  # once per mesh: not part of a frame
+    T = np.ascontiguousarray(transforms[:, :3, :].transpose(0, 2, 1).reshape(-1, 3))
+
+    methods = {}
+    for label, skin in (("LBS", linear_blend_skinning), ("DQS", dual_quaternion_skinning)):
+        compiled = partial(skin, vertices, sparse, transforms, kernels="numba")
+        methods[label] = {
+            "tpskin numba": compiled,
+            "tpskin numba, 1 thread": one_thread(compiled),
+            "tpskin numba, dense W": partial(skin, vertices, dense, transforms, kernels="numba"),
+            "tpskin numpy": partial(skin, vertices, sparse, transforms, kernels="numpy"),
+        }
+    methods["LBS"]["libigl M @ T"] = lambda: M @ T
+    # the methods must agree before their times mean anything
+    lbs = methods["LBS"]["tpskin numpy"]()
+    for name, f in methods["LBS"].items():
+        np.testing.assert_allclose(f(), lbs, atol=1e-9, err_msg=name)
+    dqs = methods["DQS"]["tpskin numpy"]()
+    for name, f in methods["DQS"].items():
+        np.testing.assert_allclose(f(), dqs, atol=1e-9, err_msg=name)
+
+    # calls per round: about 50 ms of each method, so that the fast ones get more samples
+    calls = {}
+    for skin, group in methods.items():
+        for name, f in group.items():
+            t0 = time.perf_counter()
+            f()
+            calls[skin, name] = int(np.clip(0.05 / (time.perf_counter() - t0), 1, 20))
+    times = {key: [] for key in calls}
+    for _ in range(repeats):
+        for skin, group in methods.items():
+            for name, f in group.items():
+                for _ in range(calls[skin, name]):
+                    t0 = time.perf_counter()
+                    f()
+                    times[skin, name].append(time.perf_counter() - t0)
+                if name in USES_BLAS:
+                    time.sleep(BLAS_REST)
+    bound = n_vertices * BYTES_PER_VERTEX / bandwidth
+    rows = []
+    for skin, group in methods.items():
+        for name in group:
+            median, best = np.median(times[skin, name]), np.min(times[skin, name])
+            rows.append((skin, name, 1e3 * median, 1e3 * best, median / bound))
+        rows.append((skin, "memory bound", 1e3 * bound, 1e3 * bound, 1.0))
+    return rows
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[100_000, 1_000_000])
+    parser.add_argument("--bones", type=int, nargs="+", default=[2, 20])
+    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--quick", action="store_true", help="10k and 100k vertices, 3 repeats")
+    args = parser.parse_args()
+    if args.quick:
+        args.sizes, args.repeats = [10_000, 100_000], 3
+
+    rng = np.random.default_rng(0)
+    # load (and if needed compile) the kernels before any timing
+    tiny = make_rig(10, 2, rng)
+    linear_blend_skinning(tiny[0], tiny[1], tiny[3], kernels="numba")
+    dual_quaternion_skinning(tiny[0], tiny[2], tiny[3], kernels="numba")
+    print(
+        f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__} "
+        f"({numba.config.NUMBA_NUM_THREADS} threads, {numba.threading_layer()} layer), "
+        f"libigl {version('libigl')}, "
+        f"{os.cpu_count()} cores"
+    )
+    for var in (
+        "OPENBLAS_CORETYPE",
+        "OPENBLAS_L2_SIZE",
+        "OPENBLAS_NUM_THREADS",
+        "NUMBA_NUM_THREADS",
+    ):
+        print(f"  {var}={os.environ.get(var, '(unset)')}")
+    print(f"  load average at start: {os.getloadavg()[0]:.2f}")
+
+    bandwidth = copy_bandwidth()
+    print(
+        f"copy bandwidth (np.copyto of 256 MiB, best of 10, read + write bytes): "
+        f"{bandwidth / 1e9:.1f} GB/s"
+    )
+    print(
+        f"memory bound per frame: {BYTES_PER_VERTEX} B per vertex (read 24 B vertex + {K}x8 B "
+        f"indices + {K}x8 B weights, write 24 B) / copy bandwidth\n"
+    )
+    header = (
+        f"{'skin':<5}{'n_vertices':>11}{'bones':>6}  {'method':<24}{'median ms':>10}{'best ms':>9}"
+        f"{'x bound':>9}"
+    )
+    print(header)
+    print("-" * len(header))
+    for n_vertices in args.sizes:
+        for n_bones in args.bones:
+            for skin, name, ms, best, ratio in run_case(
+                n_vertices, n_bones, args.repeats, rng, bandwidth
+            ):
+                print(
+                    f"{skin:<5}{n_vertices:>11}{n_bones:>6}  {name:<24}{ms:>10.2f}{best:>9.2f}"
+                    f"{ratio:>9.1f}"
+                )
+            print()
+    print(f"load average at end: {os.getloadavg()[0]:.2f}")
+
+
+if __name__ == "__main__":
+    main()

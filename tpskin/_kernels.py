@@ -1,0 +1,303 @@
+"""Compiled (numba) skinning kernels for large meshes: the fast twin of `tpskin.skinning`.
+
+This module is an implementation detail: `tpskin.linear_blend_skinning` and
+`tpskin.dual_quaternion_skinning` call it for meshes of at least
+``tpskin.skinning.KERNEL_MIN_VERTICES`` vertices when numba is installed (see their ``kernels``
+keyword and the ``TPSKIN_KERNELS`` environment variable). The readable numpy versions in
+``skinning.py`` are the reference; ``tests/test_kernels.py`` checks that both agree to 1e-12.
+
+Every kernel works on the sparse layout ``(bone_indices, bone_weights)``, two ``(n_vertices, k)``
+arrays (int64 and float64), and does all the work for one vertex at once (*fused*): gather its k
+bones, blend, apply to the point and the normal, write the result. Nothing of size
+``(n_vertices, k, ...)`` is ever built, so a frame moves little more than the input and output
+arrays through memory (``benchmarks/bench_skinning.py`` compares it with that bound). From
+`PARALLEL_MIN_VERTICES` vertices on, the vertices are spread over the cores with ``prange``; below,
+one thread runs them: the gain would be a millisecond or two at most, and on a busy two-core machine
+(the browser drawing the live view) waiting for the second thread can cost more than the frame.
+
+The kernels also *check* their inputs while they read them (finite numbers, weights
+``>= -neg_tol`` with rows summing to 1 within ``sum_tol``, bone indices in range) and return the
+number of rows that failed; they never read outside the bone arrays. The caller then runs the
+readable validators, which raise the same error as the numpy path. Compiled functions are cached
+on disk (``cache=True``): the first call in a fresh environment compiles for a few seconds, later
+processes load the machine code in a fraction of a second.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+__all__ = [
+    "PARALLEL_MIN_VERTICES",
+    "count_influences",
+    "compact_weights",
+    "linear_blend_skinning",
+    "dual_quaternion_skinning",
+]
+
+#: Meshes with fewer vertices run on one thread.
+PARALLEL_MIN_VERTICES = 200_000
+
+# Fused multiply-add only: no reordering of sums, and NaN and infinity keep their IEEE meaning (the
+# checks rely on it). The results differ from numpy's in the last bits, far below 1e-12.
+_FMA = {"contract"}
+
+
+@njit(cache=True, parallel=True, fastmath=_FMA)
+def _count_influences(weights, neg_tol, sum_tol):
+    """Non-zero weights of each row of dense ``(n_vertices, n_bones)`` weights, and bad rows.
+
+    Returns ``(n_influences, n_bad)``: ``n_influences[v]`` counts the weights of row ``v`` that are
+    not 0; ``n_bad`` counts the rows with a non-finite or negative (``< -neg_tol``) weight, or
+    whose sum is off 1 by more than ``sum_tol``.
+    """
+    n_vertices, n_bones = weights.shape
+    n_influences = np.zeros(n_vertices, dtype=np.int64)
+    n_bad = 0
+    for v in prange(n_vertices):
+        count = 0
+        total = 0.0
+        ok = True
+        for b in range(n_bones):
+            x = weights[v, b]
+            if not (x >= -neg_tol and x < np.inf):  # also catches NaN
+                ok = False
+            if x != 0.0:
+                count += 1
+            total += x
+        n_influences[v] = count
+        if not (ok and abs(total - 1.0) <= sum_tol):
+            n_bad += 1
+    return n_influences, n_bad
+
+
+@njit(cache=True, parallel=True, fastmath=_FMA)
+def _compact_weights(weights, k):
+    """Dense ``(n_vertices, n_bones)`` weights as the pair ``(bone_indices, bone_weights)``.
+
+    Both are ``(n_vertices, k)``: the non-zero weights of each row in bone order; ``k`` must be at
+    least the largest count from `_count_influences`. Unused slots are bone 0 with weight 0, as in
+    `tpskin.to_sparse`.
+    """
+    n_vertices, n_bones = weights.shape
+    bone_indices = np.zeros((n_vertices, k), dtype=np.int64)
+    bone_weights = np.zeros((n_vertices, k), dtype=np.float64)
+    for v in prange(n_vertices):
+        slot = 0
+        for b in range(n_bones):
+            x = weights[v, b]
+            if x != 0.0 and slot < k:
+                bone_indices[v, slot] = b
+                bone_weights[v, slot] = x
+                slot += 1
+    return bone_indices, bone_weights
+
+
+@njit(cache=True, inline="always")
+def _finite3(x, y, z):
+    return abs(x) < np.inf and abs(y) < np.inf and abs(z) < np.inf  # False for NaN too
+
+
+@njit(cache=True, parallel=True, fastmath=_FMA)
+def _linear_blend_skinning(
+    vertices, bone_indices, bone_weights, matrices, normals, with_normals, neg_tol, sum_tol
+):
+    """Fused LBS: ``x = (sum_j w_j M_j) [x0, 1]`` and the normal through the cofactor of the blend.
+
+    Parameters: ``vertices`` ``(n_vertices, 3)``; ``bone_indices``, ``bone_weights``
+    ``(n_vertices, k)``; ``matrices`` ``(n_bones, 3, 4)``, the top rows of the transforms;
+    ``normals`` ``(n_vertices, 3)``, read only when ``with_normals``. Returns
+    ``(deformed, deformed_normals, n_bad)``; ``deformed_normals`` has 0 rows without normals.
+    """
+    n_vertices, k = bone_indices.shape
+    n_bones = matrices.shape[0]
+    deformed = np.empty((n_vertices, 3))
+    deformed_normals = np.empty((n_vertices if with_normals else 0, 3))
+    n_bad = 0
+    for v in prange(n_vertices):
+        # the blended 3x4 matrix, entry by entry
+        a00 = a01 = a02 = a03 = 0.0
+        a10 = a11 = a12 = a13 = 0.0
+        a20 = a21 = a22 = a23 = 0.0
+        total = 0.0
+        ok = True
+        for j in range(k):
+            w = bone_weights[v, j]
+            b = bone_indices[v, j]
+            if not (w >= -neg_tol and w < np.inf) or b < 0 or b >= n_bones:
+                ok = False
+                continue
+            total += w
+            if w == 0.0:
+                continue
+            m = matrices[b]
+            a00 += w * m[0, 0]
+            a01 += w * m[0, 1]
+            a02 += w * m[0, 2]
+            a03 += w * m[0, 3]
+            a10 += w * m[1, 0]
+            a11 += w * m[1, 1]
+            a12 += w * m[1, 2]
+            a13 += w * m[1, 3]
+            a20 += w * m[2, 0]
+            a21 += w * m[2, 1]
+            a22 += w * m[2, 2]
+            a23 += w * m[2, 3]
+        x, y, z = vertices[v, 0], vertices[v, 1], vertices[v, 2]
+        if not (ok and abs(total - 1.0) <= sum_tol and _finite3(x, y, z)):
+            n_bad += 1
+        deformed[v, 0] = a00 * x + a01 * y + a02 * z + a03
+        deformed[v, 1] = a10 * x + a11 * y + a12 * z + a13
+        deformed[v, 2] = a20 * x + a21 * y + a22 * z + a23
+        if with_normals:
+            nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+            if not _finite3(nx, ny, nz):
+                n_bad += 1
+            # n' = cof(A) n = nx (c2 x c3) + ny (c3 x c1) + nz (c1 x c2), c_i the columns of A
+            ox = nx * (a11 * a22 - a21 * a12) + ny * (a12 * a20 - a22 * a10)
+            ox += nz * (a10 * a21 - a20 * a11)
+            oy = nx * (a21 * a02 - a01 * a22) + ny * (a22 * a00 - a02 * a20)
+            oy += nz * (a20 * a01 - a00 * a21)
+            oz = nx * (a01 * a12 - a11 * a02) + ny * (a02 * a10 - a12 * a00)
+            oz += nz * (a00 * a11 - a10 * a01)
+            norm = np.sqrt(ox * ox + oy * oy + oz * oz)
+            if norm > 0.0:
+                inv = 1.0 / norm
+                deformed_normals[v, 0] = ox * inv
+                deformed_normals[v, 1] = oy * inv
+                deformed_normals[v, 2] = oz * inv
+            else:  # the blend flattens the surface: no direction left
+                deformed_normals[v, 0] = 0.0
+                deformed_normals[v, 1] = 0.0
+                deformed_normals[v, 2] = 0.0
+    return deformed, deformed_normals, n_bad
+
+
+@njit(cache=True, parallel=True, fastmath=_FMA)
+def _dual_quaternion_skinning(
+    vertices, bone_indices, bone_weights, dual_quaternions, normals, with_normals, neg_tol, sum_tol
+):
+    """Fused DQS: gather k unit dual quaternions, flip them to the main bone's side, blend,
+    normalise, and move the point (``R x + t``) and the normal (``R n``).
+
+    ``dual_quaternions`` is ``(n_bones, 8)``, ``[real (w, x, y, z), dual (w, x, y, z)]``; the other
+    arguments and the result are as in `_linear_blend_skinning`.
+    """
+    n_vertices, k = bone_indices.shape
+    n_bones = dual_quaternions.shape[0]
+    deformed = np.empty((n_vertices, 3))
+    deformed_normals = np.empty((n_vertices if with_normals else 0, 3))
+    n_bad = 0
+    for v in prange(n_vertices):
+        # the pivot: the first slot with the largest weight (np.argmax's choice), and checks
+        total = 0.0
+        ok = True
+        pivot = 0
+        for j in range(k):
+            w = bone_weights[v, j]
+            b = bone_indices[v, j]
+            if not (w >= -neg_tol and w < np.inf) or b < 0 or b >= n_bones:
+                ok = False
+            total += w
+            if w > bone_weights[v, pivot]:
+                pivot = j
+        x, y, z = vertices[v, 0], vertices[v, 1], vertices[v, 2]
+        if not (ok and abs(total - 1.0) <= sum_tol and _finite3(x, y, z)):
+            # a bone index out of range must not be read: leave this row at 0
+            n_bad += 1
+            deformed[v, 0] = deformed[v, 1] = deformed[v, 2] = 0.0
+            if with_normals:
+                deformed_normals[v, 0] = deformed_normals[v, 1] = deformed_normals[v, 2] = 0.0
+            continue
+        p = dual_quaternions[bone_indices[v, pivot]]
+        b0 = b1 = b2 = b3 = b4 = b5 = b6 = b7 = 0.0
+        for j in range(k):
+            w = bone_weights[v, j]
+            if w == 0.0:
+                continue
+            q = dual_quaternions[bone_indices[v, j]]
+            if q[0] * p[0] + q[1] * p[1] + q[2] * p[2] + q[3] * p[3] < 0.0:
+                w = -w  # q and -q are one motion: take the one on the pivot's side
+            b0 += w * q[0]
+            b1 += w * q[1]
+            b2 += w * q[2]
+            b3 += w * q[3]
+            b4 += w * q[4]
+            b5 += w * q[5]
+            b6 += w * q[6]
+            b7 += w * q[7]
+        # c = b / |b_0| (b_0 has a positive dot product with the pivot, so |b_0| > 0). Written
+        # with b itself: R(c) = I + s [...] and t = vec(2 c_eps c_0^*) = s vec(b_eps b_0^*), with
+        # s = 2 / |b_0|^2, are quadratic in b, so no square root is needed
+        s = 2.0 / (b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3)
+        tx = s * (b0 * b5 - b4 * b1 + (b2 * b7 - b3 * b6))
+        ty = s * (b0 * b6 - b4 * b2 + (b3 * b5 - b1 * b7))
+        tz = s * (b0 * b7 - b4 * b3 + (b1 * b6 - b2 * b5))
+        r00 = 1.0 - s * (b2 * b2 + b3 * b3)
+        r01 = s * (b1 * b2 - b0 * b3)
+        r02 = s * (b1 * b3 + b0 * b2)
+        r10 = s * (b1 * b2 + b0 * b3)
+        r11 = 1.0 - s * (b1 * b1 + b3 * b3)
+        r12 = s * (b2 * b3 - b0 * b1)
+        r20 = s * (b1 * b3 - b0 * b2)
+        r21 = s * (b2 * b3 + b0 * b1)
+        r22 = 1.0 - s * (b1 * b1 + b2 * b2)
+        deformed[v, 0] = r00 * x + r01 * y + r02 * z + tx
+        deformed[v, 1] = r10 * x + r11 * y + r12 * z + ty
+        deformed[v, 2] = r20 * x + r21 * y + r22 * z + tz
+        if with_normals:
+            nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+            if not _finite3(nx, ny, nz):
+                n_bad += 1
+            ox = r00 * nx + r01 * ny + r02 * nz
+            oy = r10 * nx + r11 * ny + r12 * nz
+            oz = r20 * nx + r21 * ny + r22 * nz
+            length = np.sqrt(ox * ox + oy * oy + oz * oz)
+            if length > 0.0:
+                inv = 1.0 / length
+                deformed_normals[v, 0] = ox * inv
+                deformed_normals[v, 1] = oy * inv
+                deformed_normals[v, 2] = oz * inv
+            else:  # a zero normal stays zero
+                deformed_normals[v, 0] = 0.0
+                deformed_normals[v, 1] = 0.0
+                deformed_normals[v, 2] = 0.0
+    return deformed, deformed_normals, n_bad
+
+
+def _on_threads(kernel, n_vertices, *args):
+    """``kernel(*args)``, on one thread below `PARALLEL_MIN_VERTICES` vertices.
+
+    numba's thread count belongs to the calling thread; it is lowered for this call only, and
+    never raised above what the user set (``numba.set_num_threads``, ``NUMBA_NUM_THREADS``).
+    """
+    if n_vertices >= PARALLEL_MIN_VERTICES:
+        return kernel(*args)
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        return kernel(*args)
+    finally:
+        numba.set_num_threads(before)
+
+
+def count_influences(weights, neg_tol, sum_tol):
+    """`_count_influences` on the right number of threads."""
+    return _on_threads(_count_influences, len(weights), weights, neg_tol, sum_tol)
+
+
+def compact_weights(weights, k):
+    """`_compact_weights` on the right number of threads."""
+    return _on_threads(_compact_weights, len(weights), weights, k)
+
+
+def linear_blend_skinning(vertices, *args):
+    """`_linear_blend_skinning` on the right number of threads."""
+    return _on_threads(_linear_blend_skinning, len(vertices), vertices, *args)
+
+
+def dual_quaternion_skinning(vertices, *args):
+    """`_dual_quaternion_skinning` on the right number of threads."""
+    return _on_threads(_dual_quaternion_skinning, len(vertices), vertices, *args)
