@@ -1,7 +1,6 @@
 """The workbook's notebooks: the instructor's sources pass nbval; the student edition runs to the end."""
 
 import subprocess
-import sys
 from pathlib import Path
 
 import nbformat
@@ -9,6 +8,7 @@ import pytest
 from nbclient import NotebookClient
 
 from tpskin.edition import CHECK_MARK, is_check_cell, make_student_edition, notebook_paths
+from tpskin.grading import nbval_command
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCES = notebook_paths(ROOT / "notebooks")
@@ -45,23 +45,7 @@ def test_source_check_cells_store_passing_outputs(path):
 def test_source_notebook_passes_nbval(path, tmp_path):
     """What an instructor runs: nbval re-runs the notebook and compares the check cells' outputs."""
     result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pytest",
-            "--nbval-lax",
-            "--nbval-cell-timeout=900",
-            "-q",
-            "-p",
-            "no:cacheprovider",
-            "-o",
-            "addopts=",
-            "-o",
-            "filterwarnings=",
-            "--rootdir",
-            str(tmp_path),
-            str(path),
-        ],
+        nbval_command(path, rootdir=tmp_path, cell_timeout=900),
         capture_output=True,
         text=True,
         cwd=tmp_path,

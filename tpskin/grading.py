@@ -28,6 +28,7 @@ from pathlib import Path
 from .edition import is_check_cell, notebook_paths
 
 __all__ = [
+    "nbval_command",
     "CheckResult",
     "NotebookGrade",
     "check_name",
@@ -193,6 +194,32 @@ def _kills_kernel(status, message):
     )
 
 
+def nbval_command(notebook, *, rootdir, cell_timeout, junitxml=None):
+    """The command that checks a notebook with nbval: ``pytest --nbval-lax``, isolated from any project's
+    pytest settings (no addopts, no warning filters, its own rootdir)."""
+    cmd = [
+        sys.executable,
+        "-m",
+        "pytest",
+        "--nbval-lax",
+        f"--nbval-cell-timeout={cell_timeout}",
+        "-q",
+    ]
+    cmd += [
+        "-p",
+        "no:cacheprovider",
+        "-o",
+        "addopts=",
+        "-o",
+        "filterwarnings=",
+        "--rootdir",
+        str(rootdir),
+    ]
+    if junitxml is not None:
+        cmd.append(f"--junitxml={junitxml}")
+    return [*cmd, str(notebook)]
+
+
 def _run_nbval(nb, name, *, cell_timeout, notebook_timeout, workdir):
     import nbformat
 
@@ -202,24 +229,7 @@ def _run_nbval(nb, name, *, cell_timeout, notebook_timeout, workdir):
         nbformat.write(nb, target)
         junit = tmp / "junit.xml"
         env = {**os.environ, "TPSKIN_VIEWER": "static"}
-        cmd = [
-            sys.executable,
-            "-m",
-            "pytest",
-            "--nbval-lax",
-            f"--nbval-cell-timeout={cell_timeout}",
-            "-q",
-            "-p",
-            "no:cacheprovider",
-            "-o",
-            "addopts=",
-            "-o",
-            "filterwarnings=",
-            "--rootdir",
-            str(tmp),
-            f"--junitxml={junit}",
-            str(target),
-        ]
+        cmd = nbval_command(target, rootdir=tmp, cell_timeout=cell_timeout, junitxml=junit)
         try:
             subprocess.run(
                 cmd,
