@@ -38,25 +38,10 @@ import tpskin
 DATA = Path(__file__).resolve().parent / "_data"
 
 
-def torus(n_around, n_tube, radius=1.0, tube=0.3):
-    """A torus of ``n_around * n_tube`` vertices and twice as many counter-clockwise triangles."""
-    u = np.linspace(0.0, 2.0 * np.pi, n_around, endpoint=False)[:, None]
-    w = np.linspace(0.0, 2.0 * np.pi, n_tube, endpoint=False)[None, :]
-    ring = radius + tube * np.cos(w)
-    vertices = np.stack(
-        np.broadcast_arrays(ring * np.cos(u), ring * np.sin(u), tube * np.sin(w)), axis=-1
-    ).reshape(-1, 3)
-    i, j = np.meshgrid(np.arange(n_around), np.arange(n_tube), indexing="ij")
-    a, b = i * n_tube + j, (i + 1) % n_around * n_tube + j
-    c, d = (i + 1) % n_around * n_tube + (j + 1) % n_tube, i * n_tube + (j + 1) % n_tube
-    faces = np.concatenate([np.stack([a, b, c], -1), np.stack([a, c, d], -1)]).reshape(-1, 3)
-    return tpskin.Mesh(vertices, faces)
-
-
 def make_files(size):
     """Write (or reuse) the two test files; return {label: path}."""
     n_around, n_tube = max(3, round(1000 * size**0.5)), max(3, round(500 * size**0.5))
-    mesh = torus(n_around, n_tube)
+    mesh = tpskin.assets.torus(n_around, n_tube)  # 2 * n_around * n_tube triangles
     DATA.mkdir(exist_ok=True)
     files = {}
     exact = DATA / f"torus_{n_around}x{n_tube}_repr.off"

@@ -277,3 +277,13 @@ def test_missing_files_are_generated(tmp_path, monkeypatch):
         assert p.read_bytes() == shipped.read_bytes()
         assert assets.load(name).n_faces == assets.SHIPPED[name]().n_faces
     assert not list((tmp_path / "tpskin-assets").glob("*.tmp"))
+
+
+def test_lecture_cube_listing_is_what_cube_generates():
+    from tpskin import read_off_text
+    from tpskin.assets import LECTURE_CUBE_OFF, cube
+
+    listed, generated = read_off_text(LECTURE_CUBE_OFF), cube()
+    np.testing.assert_array_equal(listed.vertices, generated.vertices)
+    np.testing.assert_array_equal(listed.faces, generated.faces)
+    assert [p.tolist() for p in listed.polygons] == [p.tolist() for p in generated.polygons]

@@ -11,26 +11,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import tpskin
-from tpskin import Mesh, OFFError, format_off, read_off, read_off_text, write_off
+from tpskin import Mesh, OFFError, assets, format_off, read_off, read_off_text, write_off
 from tpskin import off as off_module
+from tpskin.assets import LECTURE_CUBE_OFF
 
-CUBE = """OFF
-8 6 12
-0 0 0
-1 0 0
-0 1 0
-0 0 1
-1 1 0
-1 0 1
-0 1 1
-1 1 1
-4 0 1 4 2
-4 1 5 7 4
-4 3 6 7 5
-4 2 6 3 0
-4 2 4 7 6
-4 0 3 5 1
-"""
+CUBE = LECTURE_CUBE_OFF
 CUBE_VERTICES = np.array(
     [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [1, 0, 1], [0, 1, 1], [1, 1, 1]],
     dtype=np.float64,
@@ -102,19 +87,9 @@ def assert_cube(mesh):
     assert [p.tolist() for p in mesh.polygons] == CUBE_QUADS
 
 
-def torus(n_around=40, n_tube=20, radius=1.0, tube=0.3):
+def torus(n_around=40, n_tube=20):
     """A triangulated torus with counter-clockwise faces (outward normals)."""
-    u = np.linspace(0, 2 * np.pi, n_around, endpoint=False)[:, None]
-    w = np.linspace(0, 2 * np.pi, n_tube, endpoint=False)[None, :]
-    ring = radius + tube * np.cos(w)
-    vertices = np.stack(
-        np.broadcast_arrays(ring * np.cos(u), ring * np.sin(u), tube * np.sin(w)), axis=-1
-    ).reshape(-1, 3)
-    i, j = np.meshgrid(np.arange(n_around), np.arange(n_tube), indexing="ij")
-    a, b = i * n_tube + j, (i + 1) % n_around * n_tube + j
-    c, d = (i + 1) % n_around * n_tube + (j + 1) % n_tube, i * n_tube + (j + 1) % n_tube
-    faces = np.concatenate([np.stack([a, b, c], -1), np.stack([a, c, d], -1)]).reshape(-1, 3)
-    return Mesh(vertices, faces)
+    return assets.torus(n_around, n_tube)
 
 
 # ------------------------------------------------------------------------------------------------

@@ -33,6 +33,7 @@ from .off import read_off, write_off
 from .topology import unique_edges
 
 __all__ = [
+    "LECTURE_CUBE_OFF",
     "tetrahedron",
     "cube",
     "icosphere",
@@ -115,6 +116,25 @@ _CUBE_VERTICES = [
     [0, 1, 1],
     [1, 1, 1],
 ]
+#: The lecture's OFF listing of the cube, exactly as on the slide (integers, six quads, inward).
+LECTURE_CUBE_OFF = """OFF
+8 6 12
+0 0 0
+1 0 0
+0 1 0
+0 0 1
+1 1 0
+1 0 1
+0 1 1
+1 1 1
+4 0 1 4 2
+4 1 5 7 4
+4 3 6 7 5
+4 2 6 3 0
+4 2 4 7 6
+4 0 3 5 1
+"""
+
 _CUBE_QUADS = [[0, 1, 4, 2], [1, 5, 7, 4], [3, 6, 7, 5], [2, 6, 3, 0], [2, 4, 7, 6], [0, 3, 5, 1]]
 
 

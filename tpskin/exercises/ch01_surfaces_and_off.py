@@ -5,30 +5,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..assets import cube, grid, tetrahedron
+from ..assets import LECTURE_CUBE_OFF, cube, grid, tetrahedron
 from ..checks import Case, Mismatch, compare, exercise
 from ..mesh import Mesh
 from ..off import OFFError, read_off, write_off
 from ..topology import one_ring
-
-# The lecture's OFF listing, exactly as on the slide (integers, quads).
-LECTURE_CUBE_OFF = """OFF
-8 6 12
-0 0 0
-1 0 0
-0 1 0
-0 0 1
-1 1 0
-1 0 1
-0 1 1
-1 1 1
-4 0 1 4 2
-4 1 5 7 4
-4 3 6 7 5
-4 2 6 3 0
-4 2 4 7 6
-4 0 3 5 1
-"""
 
 
 # ---------------------------------------------------------------------------- grid_triangulation
