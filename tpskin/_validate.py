@@ -10,7 +10,33 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["as_array", "as_points", "as_faces", "as_transforms", "shape_text"]
+__all__ = [
+    "RIGID_TOL",
+    "WEIGHT_NEG_TOL",
+    "WEIGHT_SUM_TOL",
+    "shape_text",
+    "as_array",
+    "as_stack",
+    "as_scalars",
+    "as_points",
+    "as_faces",
+    "as_transforms",
+    "as_parents",
+    "unit_vectors",
+    "check_affine",
+    "rotation_errors",
+    "check_rotation",
+    "check_rigid",
+]
+
+#: Largest ``max |R^T R - I|`` and ``|det R - 1|`` of a matrix accepted as a rotation (rigid checks).
+RIGID_TOL = 1e-6
+#: A weight may be this far below 0 (rounding) ...
+WEIGHT_NEG_TOL = 1e-12
+#: ... and a row of weights may sum this far from 1.
+WEIGHT_SUM_TOL = 1e-6
+
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
 
 
 def shape_text(shape, sizes=None):
@@ -110,11 +136,123 @@ def as_faces(value, n_vertices, name="faces"):
 def as_transforms(value, name="transforms", *, count="n_bones", sizes=None):
     """Validate an ``(n, 4, 4)`` float64 stack of homogeneous transforms with last row ``[0, 0, 0, 1]``."""
     arr = as_array(value, name, (count, 4, 4), sizes=sizes)
-    if arr.size and not np.allclose(arr[:, 3, :], [0.0, 0.0, 0.0, 1.0], atol=1e-9):
-        i = int(
-            np.argwhere(~np.all(np.isclose(arr[:, 3, :], [0, 0, 0, 1], atol=1e-9), axis=1))[0, 0]
-        )
-        raise ValueError(
-            f"{name}[{i}] is not an affine transform: its last row is {arr[i, 3].tolist()}, expected [0, 0, 0, 1]"
-        )
+    check_affine(arr, name)
     return arr
+
+
+def _tail_text(tail, *, stack=True):
+    single = "(" + ", ".join(str(s) for s in tail) + (",)" if len(tail) == 1 else ")")
+    if not stack:
+        return single
+    return f"{single} or (..., {', '.join(str(s) for s in tail)})"
+
+
+def as_stack(value, name, tail, *, stack=True):
+    """A float64 copy of ``value`` whose trailing dimensions are ``tail`` (leading ones are free).
+
+    With ``stack=False`` no leading dimensions are allowed. Non-finite values are rejected.
+    """
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            f"{name} must be an array of shape {_tail_text(tail, stack=stack)}: {exc}"
+        ) from None
+    shape = arr.shape
+    n = len(tail)
+    if arr.ndim < n or shape[arr.ndim - n :] != tuple(tail) or (not stack and arr.ndim != n):
+        raise ValueError(f"{name} must have shape {_tail_text(tail, stack=stack)}, got {shape}")
+    return as_array(arr, name, shape)
+
+
+def as_scalars(value, name):
+    """A float64 copy of a scalar or an array of any shape, rejecting non-finite values."""
+    try:
+        shape = np.shape(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a number or an array of numbers: {exc}") from None
+    # reshape: np.ascontiguousarray (inside as_array) turns a 0-d array into shape (1,)
+    return as_array(value, name, shape).reshape(shape)
+
+
+def as_parents(parents, n_bones=None, name="parents"):
+    """Validate a parent array: ints, ``-1`` for roots, every parent listed before its children."""
+    sizes = {} if n_bones is None else {"n_bones": n_bones}
+    parents = as_array(parents, name, ("n_bones",), dtype=np.int64, sizes=sizes)
+    for i, p in enumerate(parents):
+        if p < -1 or p >= i:
+            raise ValueError(
+                f"{name}[{i}] = {p}: every bone's parent must be -1 (a root) or a bone listed "
+                f"before it (0 <= parent < {i})"
+            )
+    return parents
+
+
+def _label(name, index):
+    """``name[i, j]`` for an index into a stack, ``name`` alone for a single item."""
+    return f"{name}[{', '.join(str(i) for i in index)}]" if index else name
+
+
+def unit_vectors(vectors, name):
+    """``(..., 3)`` vectors divided by their length; a zero vector is an error (it has no direction).
+
+    Results that may legitimately vanish (a normal of a flattened triangle) use
+    `tpskin._geometry.unit_rows` instead, which returns zeros there.
+    """
+    norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    if np.any(norm == 0.0):
+        bad = tuple(int(i) for i in np.argwhere(norm[..., 0] == 0.0)[0])
+        where = f" (at index {bad})" if bad else ""
+        raise ValueError(f"{name} must be a non-zero vector, got {vectors[bad].tolist()}{where}")
+    return vectors / norm
+
+
+def check_affine(M, name):
+    """Raise unless every ``(..., 4, 4)`` matrix of the float64 array ``M`` ends with ``[0, 0, 0, 1]``."""
+    ok = np.all(np.isclose(M[..., 3, :], _LAST_ROW, rtol=0.0, atol=1e-9), axis=-1)
+    if not np.all(ok):
+        bad = tuple(int(i) for i in np.argwhere(~ok)[0]) if M.ndim > 2 else ()
+        raise ValueError(
+            f"{_label(name, bad)} is not an affine transform: its last row is {M[bad][3].tolist()}, "
+            "expected [0, 0, 0, 1]"
+        )
+
+
+def rotation_errors(R):
+    """Per matrix of a ``(..., 3, 3)`` stack: ``max |R^T R - I|`` and ``det R``."""
+    gram = np.swapaxes(R, -1, -2) @ R
+    ortho = np.max(np.abs(gram - np.eye(3)), axis=(-2, -1))
+    return ortho, np.linalg.det(R)
+
+
+def _first_non_rotation(R, atol):
+    ortho, det = rotation_errors(R)
+    bad = np.argwhere((ortho > atol) | (np.abs(det - 1.0) > atol))
+    if not len(bad):
+        return None
+    index = tuple(int(i) for i in bad[0])
+    return index, float(ortho[index]), float(det[index])
+
+
+def check_rotation(R, name, *, atol=RIGID_TOL):
+    """Raise ``ValueError`` unless every ``(..., 3, 3)`` matrix of ``R`` is a rotation."""
+    found = _first_non_rotation(R, atol)
+    if found is not None:
+        index, ortho, det = found
+        raise ValueError(
+            f"{_label(name, index)} must be a rotation (orthonormal with det = +1): "
+            f"max |R^T R - I| = {ortho:.3g}, det = {det:.6g}"
+        )
+
+
+def check_rigid(frames, name, names=None, *, atol=RIGID_TOL):
+    """Raise unless every ``(..., 4, 4)`` frame is a rotation plus a translation (bones named)."""
+    found = _first_non_rotation(frames[..., :3, :3], atol)
+    if found is not None:
+        index, ortho, det = found
+        bone = f" (bone {names[index[-1]]!r})" if names is not None else ""
+        raise ValueError(
+            f"{_label(name, index)}{bone} is not rigid: its 3x3 part must "
+            f"be a rotation (R R^T = I, det R = 1), got det = {det:.6g} and "
+            f"max |R R^T - I| = {ortho:.3g}"
+        )

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import as_array, as_points, as_transforms
-from .rotations import _as_scalars, _unit, apply_transform, rotation_matrix
+from ._validate import as_array, as_points, as_scalars, as_transforms, unit_vectors
+from .rotations import apply_transform, rotation_matrix
 
 __all__ = [
     "twist",
@@ -33,7 +33,7 @@ __all__ = [
 
 
 def _direction(value, name):
-    return _unit(as_array(value, name, (3,)), name)
+    return unit_vectors(as_array(value, name, (3,)), name)
 
 
 def _profile_values(profile, s, name):
@@ -132,7 +132,7 @@ def twist(points, *, axis=(0.0, 0.0, 1.0), rate=None, total_angle=None, center=(
     v = pts - c
     s = v @ n
     if rate is None:
-        total = float(_as_scalars(total_angle, "total_angle"))
+        total = float(as_scalars(total_angle, "total_angle"))
         if len(pts) == 0:
             return pts
         s_max = float(np.max(s))
@@ -143,7 +143,7 @@ def twist(points, *, axis=(0.0, 0.0, 1.0), rate=None, total_angle=None, center=(
             )
         k = total / s_max
     else:
-        k = float(_as_scalars(rate, "rate"))
+        k = float(as_scalars(rate, "rate"))
     phi = (k * s)[:, None]
     n_x_v = np.cross(n, v)
     return pts + np.sin(phi) * n_x_v + (1.0 - np.cos(phi)) * np.cross(n, n_x_v)
@@ -260,14 +260,14 @@ def bend(
                 f"region must be (start, stop) with start <= stop, got {(start, stop)}"
             )
     if curvature is None:
-        total = float(_as_scalars(angle, "angle"))
+        total = float(as_scalars(angle, "angle"))
         if total != 0.0 and stop == start:
             raise ValueError(
                 f"angle needs a region of positive length, got region = {(start, stop)}"
             )
         k = 0.0 if total == 0.0 else total / (stop - start)
     else:
-        k = float(_as_scalars(curvature, "curvature"))
+        k = float(as_scalars(curvature, "curvature"))
     if k == 0.0:
         return pts
     s_c = np.clip(s, start, stop)
@@ -329,7 +329,7 @@ def taper(points, *, axis=(0.0, 0.0, 1.0), rate=None, profile=None, center=(0.0,
     v = pts - c
     s = v @ n
     if profile is None:
-        factors = 1.0 + float(_as_scalars(rate, "rate")) * s
+        factors = 1.0 + float(as_scalars(rate, "rate")) * s
     else:
         factors = _profile_values(profile, s, "profile")
     across = v - s[:, None] * n
@@ -379,7 +379,7 @@ def position_translation(points, *, amount, direction=(1.0, 0.0, 0.0), axis=(0.0
     if callable(amount):
         offsets = _profile_values(amount, s, "amount")
     else:
-        offsets = float(_as_scalars(amount, "amount")) * s
+        offsets = float(as_scalars(amount, "amount")) * s
     return pts + offsets[:, None] * d
 
 

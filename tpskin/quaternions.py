@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import as_points
-from .rotations import _as_scalars, _as_stack, _check_affine, _require_rotation, _unit, homogeneous
+from ._validate import as_points, as_scalars, as_stack, check_affine, check_rotation, unit_vectors
+from .rotations import homogeneous
 
 __all__ = [
     "quaternion_from_axis_angle",
@@ -110,8 +110,8 @@ def quaternion_from_axis_angle(axis, angle):
     >>> np.round(quaternion_from_axis_angle([0, 0, 2], np.pi), 12) + 0.0
     array([0., 0., 0., 1.])
     """
-    n = _unit(_as_stack(axis, "axis", (3,)), "axis")
-    half = 0.5 * _as_scalars(angle, "angle")[..., None]
+    n = unit_vectors(as_stack(axis, "axis", (3,)), "axis")
+    half = 0.5 * as_scalars(angle, "angle")[..., None]
     shape = np.broadcast_shapes(n.shape[:-1], half.shape[:-1])
     w = np.broadcast_to(np.cos(half), shape + (1,))
     v = np.broadcast_to(np.sin(half) * n, shape + (3,))
@@ -148,7 +148,7 @@ def quaternion_to_axis_angle(q):
     >>> np.allclose(axis, [0, 1, 0]), bool(np.isclose(angle, 0.25))
     (True, True)
     """
-    q = _normalized(_as_stack(q, "q", (4,)), "q")
+    q = _normalized(as_stack(q, "q", (4,)), "q")
     q = np.where(q[..., :1] < 0.0, -q, q)
     v = q[..., 1:]
     s = np.linalg.norm(v, axis=-1)
@@ -220,11 +220,11 @@ def quaternion_from_matrix(R):
             f"R must have shape (3, 3), (4, 4), (..., 3, 3) or (..., 4, 4), got {shape}"
         )
     size = shape[-1]
-    M = _as_stack(R, "R", (size, size))
+    M = as_stack(R, "R", (size, size))
     if size == 4:
-        _check_affine(M, "R")
+        check_affine(M, "R")
     m = M[..., :3, :3]
-    _require_rotation(m, "R" if size == 3 else "R[..., :3, :3]")
+    check_rotation(m, "R" if size == 3 else "R[..., :3, :3]")
     m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
     m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
     m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
@@ -281,7 +281,7 @@ def quaternion_to_matrix(q):
     >>> np.allclose(quaternion_to_matrix(-q), quaternion_to_matrix(q))
     True
     """
-    q = _normalized(_as_stack(q, "q", (4,)), "q")
+    q = _normalized(as_stack(q, "q", (4,)), "q")
     w, x, y, z = np.moveaxis(q, -1, 0)
     return np.stack(
         [
@@ -318,7 +318,7 @@ def quaternion_multiply(q1, q2):
     >>> quaternion_multiply(i, j), quaternion_multiply(j, i)  # i j = k = -j i
     (array([0., 0., 0., 1.]), array([ 0.,  0.,  0., -1.]))
     """
-    return _multiply(_as_stack(q1, "q1", (4,)), _as_stack(q2, "q2", (4,)))
+    return _multiply(as_stack(q1, "q1", (4,)), as_stack(q2, "q2", (4,)))
 
 
 def quaternion_conjugate(q):
@@ -339,7 +339,7 @@ def quaternion_conjugate(q):
     >>> np.allclose(quaternion_multiply(q, quaternion_conjugate(q)), [1, 0, 0, 0])
     True
     """
-    return _conjugate(_as_stack(q, "q", (4,)))
+    return _conjugate(as_stack(q, "q", (4,)))
 
 
 def quaternion_normalize(q):
@@ -363,7 +363,7 @@ def quaternion_normalize(q):
     >>> quaternion_normalize([0.0, 0.0, 3.0, 4.0])
     array([0. , 0. , 0.6, 0.8])
     """
-    return _normalized(_as_stack(q, "q", (4,)), "q")
+    return _normalized(as_stack(q, "q", (4,)), "q")
 
 
 def quaternion_rotate(q, points):
@@ -394,7 +394,7 @@ def quaternion_rotate(q, points):
            [1., 0., 0.]])
     """
     pts = as_points(points, "points", count="n_points")
-    q = _as_stack(q, "q", (4,))
+    q = as_stack(q, "q", (4,))
     if q.ndim != 1 and q.shape != (len(pts), 4):
         raise ValueError(
             f"q must have shape (4,) or (n_points, 4) = ({len(pts)}, 4), got {q.shape}"
@@ -452,9 +452,9 @@ def quaternion_slerp(q0, q1, t):
     >>> quaternion_slerp(q0, q1, np.linspace(0, 1, 5)).shape
     (5, 4)
     """
-    a = _normalized(_as_stack(q0, "q0", (4,)), "q0")
-    b = _normalized(_as_stack(q1, "q1", (4,)), "q1")
-    t = _as_scalars(t, "t")[..., None]
+    a = _normalized(as_stack(q0, "q0", (4,)), "q0")
+    b = _normalized(as_stack(q1, "q1", (4,)), "q1")
+    t = as_scalars(t, "t")[..., None]
     b = np.where(np.sum(a * b, axis=-1, keepdims=True) < 0.0, -b, b)
     alpha = 2.0 * np.arctan2(
         np.linalg.norm(b - a, axis=-1, keepdims=True), np.linalg.norm(b + a, axis=-1, keepdims=True)
@@ -508,9 +508,9 @@ def dual_quaternion_from_transform(M):
     >>> dual_quaternion_from_transform(translation([2.0, 4.0, 6.0]))
     array([1., 0., 0., 0., 0., 1., 2., 3.])
     """
-    M = _as_stack(M, "M", (4, 4))
-    _check_affine(M, "M")
-    _require_rotation(M[..., :3, :3], "M[..., :3, :3]" if M.ndim > 2 else "M[:3, :3]")
+    M = as_stack(M, "M", (4, 4))
+    check_affine(M, "M")
+    check_rotation(M[..., :3, :3], "M[..., :3, :3]" if M.ndim > 2 else "M[:3, :3]")
     r = quaternion_from_matrix(M[..., :3, :3])
     t = np.concatenate([np.zeros(M.shape[:-2] + (1,)), M[..., :3, 3]], axis=-1)
     return np.concatenate([r, 0.5 * _multiply(t, r)], axis=-1)
@@ -558,7 +558,7 @@ def dual_quaternion_normalize(dq):
     >>> dq
     array([1. , 0. , 0. , 0. , 0. , 0.5, 0. , 0. ])
     """
-    dq = _as_stack(dq, "dq", (8,))
+    dq = as_stack(dq, "dq", (8,))
     real = dq[..., :4]
     norm = np.linalg.norm(real, axis=-1, keepdims=True)
     if np.any(norm == 0.0):
@@ -625,8 +625,8 @@ def dual_quaternion_multiply(a, b):
     >>> np.allclose(dual_quaternion_to_transform(ab), A @ B)
     True
     """
-    a = _as_stack(a, "a", (8,))
-    b = _as_stack(b, "b", (8,))
+    a = as_stack(a, "a", (8,))
+    b = as_stack(b, "b", (8,))
     ra, da, rb, db = a[..., :4], a[..., 4:], b[..., :4], b[..., 4:]
     return np.concatenate([_multiply(ra, rb), _multiply(ra, db) + _multiply(da, rb)], axis=-1)
 
@@ -656,7 +656,7 @@ def dual_quaternion_transform_points(dq, points):
     True
     """
     pts = as_points(points, "points", count="n_points")
-    dq = _as_stack(dq, "dq", (8,))
+    dq = as_stack(dq, "dq", (8,))
     if dq.ndim != 1 and dq.shape != (len(pts), 8):
         raise ValueError(
             f"dq must have shape (8,) or (n_points, 8) = ({len(pts)}, 8), got {dq.shape}"

@@ -18,7 +18,16 @@ from functools import reduce
 
 import numpy as np
 
-from ._validate import as_array, as_points
+from ._validate import (
+    as_array,
+    as_points,
+    as_scalars,
+    as_stack,
+    check_affine,
+    check_rotation,
+    rotation_errors,
+    unit_vectors,
+)
 
 __all__ = [
     "rotation_matrix",
@@ -33,89 +42,6 @@ __all__ = [
     "is_rotation",
     "is_rigid",
 ]
-
-_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
-
-
-# --------------------------------------------------------------------------------------------------
-# private input checks shared with quaternions.py and deformers.py
-# --------------------------------------------------------------------------------------------------
-def _tail_text(tail, *, stack=True):
-    single = "(" + ", ".join(str(s) for s in tail) + (",)" if len(tail) == 1 else ")")
-    if not stack:
-        return single
-    return f"{single} or (..., {', '.join(str(s) for s in tail)})"
-
-
-def _as_stack(value, name, tail, *, stack=True):
-    """Return a float64 copy of ``value`` whose trailing dimensions are ``tail`` (leading ones are
-    free).
-
-    With ``stack=False`` no leading dimensions are allowed.  Non-finite values are rejected.
-    """
-    try:
-        arr = np.asarray(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(
-            f"{name} must be an array of shape {_tail_text(tail, stack=stack)}: {exc}"
-        ) from None
-    shape = arr.shape
-    n = len(tail)
-    if arr.ndim < n or shape[arr.ndim - n :] != tuple(tail) or (not stack and arr.ndim != n):
-        raise ValueError(f"{name} must have shape {_tail_text(tail, stack=stack)}, got {shape}")
-    return as_array(arr, name, shape)
-
-
-def _as_scalars(value, name):
-    """Return a float64 copy of a scalar or an array of any shape, rejecting non-finite values."""
-    try:
-        shape = np.shape(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a number or an array of numbers: {exc}") from None
-    # reshape: np.ascontiguousarray (inside as_array) turns a 0-d array into shape (1,)
-    return as_array(value, name, shape).reshape(shape)
-
-
-def _unit(vectors, name):
-    """Normalise ``(..., 3)`` vectors, refusing zero vectors."""
-    norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
-    if np.any(norm == 0.0):
-        bad = tuple(int(i) for i in np.argwhere(norm[..., 0] == 0.0)[0])
-        where = f" (at index {bad})" if bad else ""
-        raise ValueError(f"{name} must be a non-zero vector, got {vectors[bad].tolist()}{where}")
-    return vectors / norm
-
-
-def _check_affine(M, name):
-    """``M`` is a float64 ``(..., 4, 4)`` array: check that every last row is ``[0, 0, 0, 1]``."""
-    ok = np.all(np.isclose(M[..., 3, :], _LAST_ROW, rtol=0.0, atol=1e-9), axis=-1)
-    if not np.all(ok):
-        bad = tuple(int(i) for i in np.argwhere(~ok)[0]) if M.ndim > 2 else ()
-        label = f"{name}[{', '.join(str(i) for i in bad)}]" if bad else name
-        raise ValueError(
-            f"{label} is not an affine transform: its last row is {M[bad][3].tolist()}, "
-            "expected [0, 0, 0, 1]"
-        )
-
-
-def _rotation_errors(R):
-    """Per matrix of a ``(..., 3, 3)`` stack: ``max |R^T R - I|`` and ``det R``."""
-    gram = np.swapaxes(R, -1, -2) @ R
-    ortho = np.max(np.abs(gram - np.eye(3)), axis=(-2, -1))
-    return ortho, np.linalg.det(R)
-
-
-def _require_rotation(R, name, *, atol=1e-6):
-    """Raise ``ValueError`` unless every ``(..., 3, 3)`` matrix of ``R`` is a rotation."""
-    ortho, det = _rotation_errors(R)
-    ok = (ortho <= atol) & (np.abs(det - 1.0) <= atol)
-    if not np.all(ok):
-        bad = tuple(int(i) for i in np.argwhere(~ok)[0]) if R.ndim > 2 else ()
-        label = f"{name}[{', '.join(str(i) for i in bad)}]" if bad else name
-        raise ValueError(
-            f"{label} must be a rotation (orthonormal with det = +1): "
-            f"max |R^T R - I| = {float(ortho[bad]):.3g}, det = {float(det[bad]):.6g}"
-        )
 
 
 # --------------------------------------------------------------------------------------------------
@@ -190,8 +116,8 @@ def rotation_matrix(axis, angle):
     >>> rotation_matrix([1, 0, 0], np.linspace(0, np.pi, 5)).shape
     (5, 3, 3)
     """
-    n = _unit(_as_stack(axis, "axis", (3,)), "axis")
-    phi = _as_scalars(angle, "angle")
+    n = unit_vectors(as_stack(axis, "axis", (3,)), "axis")
+    phi = as_scalars(angle, "angle")
     shape = np.broadcast_shapes(n.shape[:-1], phi.shape)
     n = np.broadcast_to(n, shape + (3,))
     phi = np.broadcast_to(phi, shape)
@@ -229,8 +155,8 @@ def is_rotation(R, *, atol=1e-6):
     >>> is_rotation(rotation_matrix([0, 1, 0], 0.3)), is_rotation(np.diag([1.0, 1.0, -1.0]))
     (True, False)
     """
-    R = _as_stack(R, "R", (3, 3))
-    ortho, det = _rotation_errors(R)
+    R = as_stack(R, "R", (3, 3))
+    ortho, det = rotation_errors(R)
     return bool(np.all(ortho <= atol) and np.all(np.abs(det - 1.0) <= atol))
 
 
@@ -257,8 +183,8 @@ def homogeneous(R, t=None):
     >>> homogeneous(np.eye(3), [1, 2, 3])[:3, 3]
     array([1., 2., 3.])
     """
-    R = _as_stack(R, "R", (3, 3))
-    t = np.zeros(3) if t is None else _as_stack(t, "t", (3,))
+    R = as_stack(R, "R", (3, 3))
+    t = np.zeros(3) if t is None else as_stack(t, "t", (3,))
     shape = np.broadcast_shapes(R.shape[:-2], t.shape[:-1])
     M = np.zeros(shape + (4, 4))
     M[..., :3, :3] = R
@@ -316,7 +242,7 @@ def scaling(s, *, center=None):
            [3., 1., 1.]])
     """
     if np.ndim(s) == 0:
-        factors = np.full(3, float(_as_scalars(s, "s")))
+        factors = np.full(3, float(as_scalars(s, "s")))
     else:
         factors = as_array(s, "s", (3,))
     return _centred(homogeneous(np.diag(factors)), center)
@@ -352,7 +278,7 @@ def reflection(normal, point=None):
     >>> float(np.linalg.det(S[:3, :3]))
     -1.0
     """
-    n = _unit(as_array(normal, "normal", (3,)), "normal")
+    n = unit_vectors(as_array(normal, "normal", (3,)), "normal")
     p = np.zeros(3) if point is None else as_array(point, "point", (3,))
     return homogeneous(np.eye(3) - 2.0 * np.outer(n, n), 2.0 * np.dot(p, n) * n)
 
@@ -438,8 +364,8 @@ def compose(*transforms):
     """
     mats = []
     for i, M in enumerate(transforms):
-        M = _as_stack(M, f"transforms[{i}]", (4, 4))
-        _check_affine(M, f"transforms[{i}]")
+        M = as_stack(M, f"transforms[{i}]", (4, 4))
+        check_affine(M, f"transforms[{i}]")
         mats.append(M)
     if not mats:
         return np.eye(4)
@@ -465,8 +391,8 @@ def is_rigid(M, *, atol=1e-6):
     >>> is_rigid(rotation([1, 0, 0], 0.5, center=[0, 1, 2])), is_rigid(scaling(2.0))
     (True, False)
     """
-    M = _as_stack(M, "M", (4, 4))
-    last_row_ok = np.allclose(M[..., 3, :], _LAST_ROW, rtol=0.0, atol=atol)
+    M = as_stack(M, "M", (4, 4))
+    last_row_ok = np.allclose(M[..., 3, :], [0.0, 0.0, 0.0, 1.0], rtol=0.0, atol=atol)
     return bool(last_row_ok and is_rotation(M[..., :3, :3], atol=atol))
 
 
@@ -502,9 +428,9 @@ def rigid_inverse(M, *, atol=1e-6):
     >>> np.allclose(rigid_inverse(M) @ M, np.eye(4))
     True
     """
-    M = _as_stack(M, "M", (4, 4))
-    _check_affine(M, "M")
-    _require_rotation(M[..., :3, :3], "M[..., :3, :3]" if M.ndim > 2 else "M[:3, :3]", atol=atol)
+    M = as_stack(M, "M", (4, 4))
+    check_affine(M, "M")
+    check_rotation(M[..., :3, :3], "M[..., :3, :3]" if M.ndim > 2 else "M[:3, :3]", atol=atol)
     Rt = np.swapaxes(M[..., :3, :3], -1, -2)
     t = M[..., :3, 3]
     return homogeneous(Rt, -(Rt @ t[..., None])[..., 0])
@@ -536,6 +462,6 @@ def apply_transform(M, points):
     array([[2., 2., 3.]])
     """
     M = as_array(M, "M", (4, 4))
-    _check_affine(M, "M")
+    check_affine(M, "M")
     pts = as_points(points, "points", count="n_points")
     return pts @ M[:3, :3].T + M[:3, 3]

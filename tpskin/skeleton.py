@@ -20,47 +20,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_array, as_points, as_transforms
+from ._validate import as_array, as_parents, as_points, as_transforms, check_rigid
 from .rotations import rigid_inverse
 
 __all__ = ["Skeleton", "forward_kinematics", "skinning_transforms"]
-
-_RIGID_TOL = 1e-6
 
 
 # ----------------------------------------------------------------------------------------------
 # validation helpers
 # ----------------------------------------------------------------------------------------------
-
-
-def _as_parents(parents, n_bones=None, name="parents"):
-    """Validate a parent array: ints, ``-1`` for roots, every parent before its children."""
-    sizes = {} if n_bones is None else {"n_bones": n_bones}
-    parents = as_array(parents, name, ("n_bones",), dtype=np.int64, sizes=sizes)
-    for i, p in enumerate(parents):
-        if p < -1 or p >= i:
-            raise ValueError(
-                f"{name}[{i}] = {p}: every bone's parent must be -1 (a root) or a bone listed "
-                f"before it (0 <= parent < {i})"
-            )
-    return parents
-
-
-def _check_rigid(frames, name, names=None):
-    """Raise unless every ``frames[i]`` is a rotation (orthonormal, det +1) plus a translation."""
-    rot = frames[..., :3, :3]
-    eye = np.eye(3)
-    err = np.abs(rot @ np.swapaxes(rot, -1, -2) - eye).max(axis=(-1, -2))
-    det = np.linalg.det(rot)
-    bad = np.argwhere((err > _RIGID_TOL) | (np.abs(det - 1.0) > _RIGID_TOL))
-    if len(bad):
-        idx = tuple(int(i) for i in bad[0])
-        label = f" (bone {names[idx[-1]]!r})" if names is not None else ""
-        raise ValueError(
-            f"{name}[{', '.join(map(str, idx))}]{label} is not rigid: its 3x3 part must "
-            f"be a rotation (R R^T = I, det R = 1), got det = {det[idx]:.6g} and "
-            f"max |R R^T - I| = {err[idx]:.3g}"
-        )
 
 
 def _as_local_rotations(local_rotations, n_bones):
@@ -161,7 +129,7 @@ def forward_kinematics(parents, local_frames, local_rotations):
     >>> np.round(world[1, :3, 3], 12).tolist(), np.round(world[1, :3, 0], 12).tolist()
     ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
     """
-    parents = _as_parents(parents)
+    parents = as_parents(parents)
     n_bones = len(parents)
     local_frames = as_transforms(local_frames, "local_frames", sizes={"n_bones": n_bones})
     rotations = _as_local_rotations(local_rotations, n_bones)
@@ -181,7 +149,7 @@ def forward_kinematics(parents, local_frames, local_rotations):
 
 def _forward_kinematics_loop(parents, local_frames, local_rotations):
     """Reference loop for `forward_kinematics`: one bone at a time, parents first."""
-    parents = _as_parents(parents)
+    parents = as_parents(parents)
     local_frames = as_transforms(local_frames, "local_frames", sizes={"n_bones": len(parents)})
     rotations = _as_local_rotations(local_rotations, len(parents))
     world = []
@@ -193,7 +161,7 @@ def _forward_kinematics_loop(parents, local_frames, local_rotations):
 
 def _lecture_skinning_transforms(parents, bind_frames, local_rotations):
     """The lecture's formula literally: ``S_i = S_parent M_i R_i M_i^-1`` with ``M_i = T_i(0)``."""
-    parents = _as_parents(parents)
+    parents = as_parents(parents)
     bind_frames = as_transforms(bind_frames, "bind_frames", sizes={"n_bones": len(parents)})
     rotations = _as_local_rotations(local_rotations, len(parents))
     out = []
@@ -242,7 +210,7 @@ def skinning_transforms(world_frames, bind_frames):
     True
     """
     bind = as_transforms(bind_frames, "bind_frames")
-    _check_rigid(bind, "bind_frames")
+    check_rigid(bind, "bind_frames")
     try:
         world = np.array(world_frames, dtype=np.float64, copy=True)
     except (TypeError, ValueError) as exc:
@@ -331,10 +299,10 @@ class Skeleton:
 
     def __post_init__(self):
         names = tuple(str(n) for n in self.names)
-        parents = _as_parents(self.parents, len(names))
+        parents = as_parents(self.parents, len(names))
         sizes = {"n_bones": len(names)}
         bind = as_transforms(self.bind_frames, "bind_frames", sizes=sizes)
-        _check_rigid(bind, "bind_frames", names)
+        check_rigid(bind, "bind_frames", names)
         tails = as_points(self.tails, "tails", sizes=sizes, count="n_bones")
         if len(set(names)) != len(names):
             dup = sorted({n for n in names if names.count(n) > 1})
@@ -393,7 +361,7 @@ class Skeleton:
         [0.0, 0.0, 1.0]
         """
         names = tuple(str(n) for n in names)
-        parents = _as_parents(parents, len(names))
+        parents = as_parents(parents, len(names))
         positions = as_points(
             positions, "positions", sizes={"n_bones": len(names)}, count="n_bones"
         )

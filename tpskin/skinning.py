@@ -38,14 +38,22 @@ import os
 
 import numpy as np
 
-from ._validate import as_array, as_faces, as_points, as_transforms
+from ._geometry import unit_rows
+from ._validate import (
+    WEIGHT_NEG_TOL,
+    WEIGHT_SUM_TOL,
+    as_array,
+    as_faces,
+    as_points,
+    as_transforms,
+    check_rigid,
+)
 from .quaternions import (
     dual_quaternion_from_transform,
     dual_quaternion_normalize,
     quaternion_to_matrix,
 )
-from .skeleton import _check_rigid
-from .weights import _NEG_TOL, _SUM_TOL, validate_weights
+from .weights import validate_weights
 
 __all__ = [
     "rigid_skinning",
@@ -74,12 +82,7 @@ def _transform_normals(linear, normals):
         + normals[:, 1:2] * np.cross(c3, c1)
         + normals[:, 2:3] * np.cross(c1, c2)
     )
-    return _unit(out)
-
-
-def _unit(vectors):
-    norm = np.linalg.norm(vectors, axis=1, keepdims=True)
-    return np.divide(vectors, norm, out=np.zeros_like(vectors), where=norm > 0)
+    return unit_rows(out)
 
 
 def _apply_per_vertex(linear, translation, points):
@@ -197,7 +200,7 @@ def _kernel_arrays(kern, vertices, weights, normals, n_bones):
         dense = _plain(weights, np.float64, None)
         if dense is None or dense.shape != (n, n_bones):
             return None
-        n_influences, n_bad = kern.count_influences(dense, _NEG_TOL, _SUM_TOL)
+        n_influences, n_bad = kern.count_influences(dense, WEIGHT_NEG_TOL, WEIGHT_SUM_TOL)
         k = max(1, int(n_influences.max())) if n else 1
         idx, w = kern.compact_weights(dense, k)
     return v, idx, w, nrm, n_bad
@@ -218,7 +221,9 @@ def _skin_compiled(kernel, bones, vertices, weights, normals, validate):
     v, idx, w, nrm, _ = arrays
     run = getattr(kern, kernel)
     with_normals = normals is not None
-    deformed, deformed_normals, n_bad = run(v, idx, w, bones, nrm, with_normals, _NEG_TOL, _SUM_TOL)
+    deformed, deformed_normals, n_bad = run(
+        v, idx, w, bones, nrm, with_normals, WEIGHT_NEG_TOL, WEIGHT_SUM_TOL
+    )
     if n_bad:
         validate()  # raises; if it does not, the rows were only within rounding of a tolerance
     if normals is None:
@@ -458,7 +463,7 @@ def _as_bone_dual_quaternions(transforms):
             f"got {arr.shape}"
         )
     mats = as_transforms(arr)
-    _check_rigid(mats, "transforms")
+    check_rigid(mats, "transforms")
     return dual_quaternion_from_transform(mats)
 
 
@@ -579,7 +584,7 @@ def _dual_quaternion_skinning_numpy(vertices, weights, transforms, *, normals=No
     deformed = _apply_per_vertex(rotation, translation, vertices)
     if normals is None:
         return deformed
-    return deformed, _unit(np.einsum("vij,vj->vi", rotation, normals))
+    return deformed, unit_rows(np.einsum("vij,vj->vi", rotation, normals))
 
 
 # ----------------------------------------------------------------------------------------------

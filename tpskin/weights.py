@@ -20,7 +20,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 from scipy.sparse.linalg import splu
 
-from ._validate import as_array, as_faces, as_points
+from ._validate import WEIGHT_NEG_TOL, WEIGHT_SUM_TOL, as_array, as_faces, as_points
 
 __all__ = [
     "point_segment_distance",
@@ -34,9 +34,6 @@ __all__ = [
     "to_dense",
     "validate_weights",
 ]
-
-_SUM_TOL = 1e-6
-_NEG_TOL = 1e-12
 
 
 # ----------------------------------------------------------------------------------------------
@@ -439,12 +436,12 @@ def bone_heat_weights(vertices, faces, segments, *, heat=1.0, epsilon=1e-6, max_
 
 def _check_rows(weights, name, indices=None):
     """Non-negative rows summing to 1 (within 1e-6)."""
-    neg = np.argwhere(weights < -_NEG_TOL)
+    neg = np.argwhere(weights < -WEIGHT_NEG_TOL)
     if len(neg):
         i, j = (int(x) for x in neg[0])
         raise ValueError(f"{name} must be non-negative, got {name}[{i}, {j}] = {weights[i, j]}")
     sums = weights.sum(axis=1)
-    bad = np.flatnonzero(np.abs(sums - 1.0) > _SUM_TOL)
+    bad = np.flatnonzero(np.abs(sums - 1.0) > WEIGHT_SUM_TOL)
     if len(bad):
         i = int(bad[0])
         raise ValueError(
