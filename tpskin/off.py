@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._geometry import polygon_edge_count
 from ._validate import as_array, as_faces, as_points
 from .mesh import Mesh
 
@@ -925,7 +926,7 @@ def format_off(
     lines = [keyword]
     if comment is not None:
         lines += ["# " + c for c in str(comment).splitlines()]
-    lines.append(f"{n_vertices} {n_polygons} {_count_edges(flat, sizes, n_vertices)}")
+    lines.append(f"{n_vertices} {n_polygons} {polygon_edge_count(flat, sizes, n_vertices)}")
     row = " ".join(" ".join([fmt] * a.shape[1]) for a, fmt in blocks)
     columns = [a.tolist() for a, _ in blocks]
     rows = columns[0] if len(columns) == 1 else map(sum, zip(*columns, strict=True), repeat([]))
@@ -1034,15 +1035,3 @@ def _colors(value, name, n, count):
     if array.dtype.kind != "f":
         raise ValueError(f"{name} must hold integers 0..255 or floats, got dtype {array.dtype}")
     return as_array(array, name, (n, array.shape[1])), "%r"
-
-
-def _count_edges(flat, sizes, n_vertices) -> int:
-    """The number of distinct undirected edges of polygons stored end to end in ``flat``."""
-    if not len(flat):
-        return 0
-    starts = np.cumsum(sizes) - sizes
-    successor = np.arange(1, len(flat) + 1)
-    successor[starts + sizes - 1] = starts  # the last corner of each polygon joins its first
-    a, b = flat, flat[successor]
-    keys = np.sort(np.minimum(a, b) * n_vertices + np.maximum(a, b))  # one key per edge {a, b}
-    return 1 + int(np.count_nonzero(keys[1:] != keys[:-1]))

@@ -27,6 +27,7 @@ import numpy as np
 from scipy.sparse import coo_array
 from scipy.sparse.csgraph import connected_components
 
+from ._geometry import edge_keys, sorted_unique
 from ._validate import as_array, as_faces
 
 __all__ = [
@@ -116,22 +117,6 @@ def _corner_pairs(blocks):
     nxt = np.concatenate([np.roll(b, -1, axis=1).ravel() for b in blocks])
     prv = np.concatenate([np.roll(b, 1, axis=1).ravel() for b in blocks])
     return vertex, nxt, prv
-
-
-def _unique(keys):
-    """``np.unique(keys, return_inverse=True, return_counts=True)`` for int64 keys, by one sort.
-
-    Returns the sorted distinct keys, the index of each key among them and how often each occurs.
-    (On millions of keys this is several times faster than numpy 2's ``np.unique``.)
-    """
-    order = np.argsort(keys, kind="stable")
-    sorted_keys = keys[order]
-    first = np.ones(len(keys), dtype=bool)  # where a new value starts in the sorted keys
-    first[1:] = sorted_keys[1:] != sorted_keys[:-1]
-    inverse = np.empty(len(keys), dtype=np.int64)
-    inverse[order] = np.cumsum(first) - 1
-    counts = np.diff(np.append(np.flatnonzero(first), len(keys)))
-    return sorted_keys[first], inverse, counts
 
 
 def _csr(rows, cols, n_rows):
@@ -344,8 +329,7 @@ def _half_edge_keys(faces, n):
     """Origin, target and undirected key ``min * n + max`` of every half-edge ``3 * f + i``."""
     origin = faces.ravel()
     target = np.roll(faces, -1, axis=1).ravel()
-    key = np.minimum(origin, target) * max(n, 1) + np.maximum(origin, target)
-    return origin, target, key
+    return origin, target, edge_keys(origin, target, n)
 
 
 def unique_edges(faces, n_vertices=None, *, return_inverse=False):
@@ -374,7 +358,7 @@ def unique_edges(faces, n_vertices=None, *, return_inverse=False):
     """
     faces, n = _triangles(faces, n_vertices)
     _, _, key = _half_edge_keys(faces, n)
-    keys, inverse, _ = _unique(key)
+    keys, inverse, _ = sorted_unique(key)
     edges = np.stack([keys // max(n, 1), keys % max(n, 1)], axis=1).astype(np.int64)
     return (edges, inverse.astype(np.int64)) if return_inverse else edges
 
@@ -451,7 +435,7 @@ def boundary_edges(faces, n_vertices=None):
     """
     faces, n = _triangles(faces, n_vertices)
     origin, target, key = _half_edge_keys(faces, n)
-    _, inverse, counts = _unique(key)
+    _, inverse, counts = sorted_unique(key)
     alone = counts[inverse] == 1
     return np.stack([origin[alone], target[alone]], axis=1)
 
@@ -485,7 +469,7 @@ def boundary_loops(faces, n_vertices=None):
     [[0, 1, 2, 3]]
     """
     edges = boundary_edges(faces, n_vertices)
-    origins, _, counts = _unique(edges[:, 0])
+    origins, _, counts = sorted_unique(edges[:, 0])
     if np.any(counts > 1):
         v = int(origins[np.argmax(counts > 1)])
         raise ValueError(
