@@ -21,7 +21,7 @@ from tpskin import (
     to_sparse,
     validate_weights,
 )
-from tpskin.weights import _cotangent_laplacian
+from tpskin._geometry import cotangent_laplacian
 
 ARM_BONES = np.array([[[0.0, 0, 0], [1, 0, 0]], [[1, 0, 0], [2, 0, 0]]])
 coords = st.floats(-3, 3, allow_nan=False, allow_infinity=False)
@@ -345,7 +345,7 @@ def test_geodesic_weights_on_the_arm_are_valid_and_split_at_the_elbow():
 
 def test_cotangent_laplacian_matches_libigl():
     arm = tpskin.assets.arm(n_around=12, n_rings=9)
-    L, mass = _cotangent_laplacian(arm.vertices, arm.faces)
+    L, mass = cotangent_laplacian(arm.vertices, arm.faces)
     L_igl = igl.cotmatrix(arm.vertices, arm.faces)
     np.testing.assert_allclose(L.toarray(), L_igl.toarray(), atol=1e-12)
     M_igl = igl.massmatrix(arm.vertices, arm.faces, igl.MASSMATRIX_TYPE_BARYCENTRIC)

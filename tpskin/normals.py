@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.sparse import csc_array
 
+from ._geometry import TINY, face_geometry, unit_columns
 from ._validate import as_array, as_faces, as_points
 from .topology import vertex_faces
 
@@ -22,17 +23,6 @@ __all__ = ["face_normals", "face_areas", "face_angles", "vertex_normals", "NORMA
 
 #: The accepted ``weighting`` names of `vertex_normals`.
 NORMAL_WEIGHTINGS = ("uniform", "area", "angle")
-
-# Below this relative size a vector is "zero up to rounding": a face whose |(b - a) x (c - a)| is
-# below _TINY * |b - a| * |c - a| (a sine of 1e-12), a vertex whose weighted sum is below _TINY *
-# (sum of weights).
-_TINY = 1e-12
-
-
-# Speed (a million faces in well under 0.1 s): the coordinates are handled as three long rows
-# x, y, z (shape (3, n)) rather than n short rows (n, 3), so that every numpy operation runs along a
-# long contiguous array; and faces go in blocks whose temporaries stay in the processor's cache.
-_BLOCK = 1 << 13
 
 #: From this many faces on, area-weighted vertex normals run on a compiled kernel when numba is
 #: installed (``tpskin/_normal_kernels.py``; ``TPSKIN_KERNELS=numpy`` keeps the numpy version).
@@ -61,50 +51,6 @@ def _inputs(vertices, faces):
     if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
         as_faces(faces, len(vertices), "faces")  # raises, naming the first bad index
     return vertices, faces  # (the same checks as as_faces, in 3 ms instead of 14 on 1M faces)
-
-
-def _norm(u):
-    """Lengths of the columns of ``u``, shape (3, k)."""
-    return np.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
-
-
-def _unit_columns(u, scale):
-    """``u / |u|`` column by column, shape (3, k); columns shorter than ``_TINY * scale``: 0."""
-    length = _norm(u)
-    inverse = np.zeros_like(length)
-    np.divide(1.0, length, out=inverse, where=length > _TINY * scale)
-    return u * inverse
-
-
-def _face_geometry(vertices, faces, *, unit=True, angles=False):
-    """Per face: twice its area, ``(b - a) x (c - a)``, the unit normal and the corner angles.
-
-    Returns ``double_area`` (n_faces,), ``cross`` (3, n_faces) and, when asked for (else ``None``),
-    ``normals`` (3, n_faces) (zero for a degenerate face) and ``corner_angles`` (3, n_faces).
-    """
-    coords = np.ascontiguousarray(vertices.T)  # (3, n_vertices): the rows x, y, z
-    n_faces = len(faces)
-    double_area = np.empty(n_faces)
-    cross = np.empty((3, n_faces))
-    normals = np.empty((3, n_faces)) if unit else None
-    corner_angles = np.empty((3, n_faces)) if angles else None
-    for start in range(0, n_faces, _BLOCK):
-        block = slice(start, start + _BLOCK)
-        # positions of the corners: a[0] holds the x of every first corner, etc.; each (3, block)
-        a, b, c = np.take(coords, faces[block].T, axis=1).transpose(1, 0, 2)
-        ab, ac = b - a, c - a
-        x = cross[:, block]  # the cross product ab x ac, written out
-        np.subtract(ab[1] * ac[2], ab[2] * ac[1], out=x[0])
-        np.subtract(ab[2] * ac[0], ab[0] * ac[2], out=x[1])
-        np.subtract(ab[0] * ac[1], ab[1] * ac[0], out=x[2])
-        double_area[block] = _norm(x)
-        if unit:
-            normals[:, block] = _unit_columns(x, _norm(ab) * _norm(ac))
-        if angles:  # atan2(|u x v|, u . v), where |u x v| = 2 area at every corner
-            bc = c - b
-            dots = [np.einsum("ij,ij->j", u, v) for u, v in ((ab, ac), (-ab, bc), (ac, bc))]
-            corner_angles[:, block] = np.arctan2(double_area[block], dots)
-    return double_area, cross, normals, corner_angles
 
 
 def face_normals(vertices, faces, *, normalize=True):
@@ -144,7 +90,7 @@ def face_normals(vertices, faces, *, normalize=True):
     [[1.0, 1.0, 1.0]]
     """
     vertices, faces = _inputs(vertices, faces)
-    _, cross, normals, _ = _face_geometry(vertices, faces, unit=normalize)
+    _, cross, normals, _ = face_geometry(vertices, faces, unit=normalize)
     return np.ascontiguousarray((normals if normalize else cross).T)
 
 
@@ -171,7 +117,7 @@ def face_areas(vertices, faces):
     True
     """
     vertices, faces = _inputs(vertices, faces)
-    return 0.5 * _face_geometry(vertices, faces, unit=False)[0]
+    return 0.5 * face_geometry(vertices, faces, unit=False)[0]
 
 
 def face_angles(vertices, faces):
@@ -201,7 +147,7 @@ def face_angles(vertices, faces):
     True
     """
     return np.ascontiguousarray(
-        _face_geometry(*_inputs(vertices, faces), unit=False, angles=True)[3].T
+        face_geometry(*_inputs(vertices, faces), unit=False, angles=True)[3].T
     )
 
 
@@ -309,20 +255,20 @@ def vertex_normals(vertices, faces, weighting="uniform"):
     _check_weighting(weighting)
     vertices, faces = _inputs(vertices, faces)
     if weighting == "area" and (kernel := _area_kernel(len(faces))) is not None:
-        return kernel(vertices, faces, _TINY)
+        return kernel(vertices, faces, TINY)
     if weighting == "area":
         # (b - a) x (c - a) is the unit normal times twice the area: sum it as it is
-        weight, vectors, _, _ = _face_geometry(vertices, faces, unit=False)
+        weight, vectors, _, _ = face_geometry(vertices, faces, unit=False)
         corner_weights = np.ones(faces.shape)
     else:
-        _, _, vectors, angles = _face_geometry(vertices, faces, angles=weighting == "angle")
+        _, _, vectors, angles = face_geometry(vertices, faces, angles=weighting == "angle")
         weight = np.any(vectors != 0.0, axis=0).astype(np.float64)  # degenerate faces: 0
         corner_weights = np.ones(faces.shape) if weighting == "uniform" else angles.T
     # W[k, f] = the weight of face f at vertex k: one matrix product sums around every vertex
     around = _corner_matrix(faces, len(vertices), corner_weights)
     summed = np.stack([around @ row for row in vectors])  # (3, n_vertices)
     total_weight = around @ weight
-    return np.ascontiguousarray(_unit_columns(summed, total_weight).T)
+    return np.ascontiguousarray(unit_columns(summed, total_weight).T)
 
 
 def _vertex_normals_loop(vertices, faces, weighting="uniform"):
@@ -341,7 +287,7 @@ def _vertex_normals_loop(vertices, faces, weighting="uniform"):
             a, b, c = vertices[faces[i]]
             n_i = np.cross(b - a, c - a)
             length = np.linalg.norm(n_i)
-            if length <= _TINY * np.linalg.norm(b - a) * np.linalg.norm(c - a):
+            if length <= TINY * np.linalg.norm(b - a) * np.linalg.norm(c - a):
                 continue  # a degenerate face has no normal
             if weighting == "uniform":
                 w = 1.0
@@ -355,6 +301,6 @@ def _vertex_normals_loop(vertices, faces, weighting="uniform"):
             total_vector += w * n_i / length
             total_weight += w
         length = np.linalg.norm(total_vector)
-        if length > _TINY * total_weight:
+        if length > TINY * total_weight:
             normals[k] = total_vector / length
     return normals

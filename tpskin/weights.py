@@ -20,7 +20,9 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 from scipy.sparse.linalg import splu
 
+from ._geometry import cotangent_laplacian
 from ._validate import WEIGHT_NEG_TOL, WEIGHT_SUM_TOL, as_array, as_faces, as_points
+from .topology import unique_edges
 
 __all__ = [
     "point_segment_distance",
@@ -251,12 +253,6 @@ def inverse_distance_weights(points, segments, *, power=1.0, epsilon=1e-6, max_i
 # ----------------------------------------------------------------------------------------------
 
 
-def _edges(faces):
-    """Unique undirected edges ``(n_edges, 2)`` with ``i < j``."""
-    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    return np.unique(np.sort(e, axis=1), axis=0)
-
-
 def _nearest_indicator(distances):
     """``p[i, j] = 1/m`` when bone j is one of the m bones (ties included) nearest to vertex i."""
     d_min = distances.min(axis=1, keepdims=True)
@@ -311,7 +307,7 @@ def geodesic_weights(vertices, faces, segments, *, power=1.0, epsilon=1e-6, max_
     euclid = point_segment_distance(vertices, a, b)
     seeds = _nearest_indicator(euclid) > 0  # (n, n_bones)
 
-    edges = _edges(faces)
+    edges = unique_edges(faces, n)
     lengths = np.linalg.norm(vertices[edges[:, 0]] - vertices[edges[:, 1]], axis=1)
     seed_vertex, seed_bone = np.nonzero(seeds)
     rows = np.concatenate([edges[:, 0], edges[:, 1], n + seed_bone])
@@ -323,37 +319,6 @@ def geodesic_weights(vertices, faces, segments, *, power=1.0, epsilon=1e-6, max_
         :, :n
     ].T  # (n, n_bones)
     return _weights_from_distances(dist, power, epsilon, max_influences)
-
-
-def _cotangent_laplacian(vertices, faces):
-    """Cotangent Laplacian ``L`` (negative semi-definite, zero row sums) and barycentric masses."""
-    n = len(vertices)
-    rows, cols, vals = [], [], []
-    areas = np.zeros(len(faces))
-    for corner in range(3):
-        i, j, k = faces[:, corner], faces[:, (corner + 1) % 3], faces[:, (corner + 2) % 3]
-        u, v = (
-            vertices[i] - vertices[k],
-            vertices[j] - vertices[k],
-        )  # the angle at k faces edge (i, j)
-        cross = np.linalg.norm(np.cross(u, v), axis=1)
-        if corner == 0:
-            areas = 0.5 * cross
-            bad = np.flatnonzero(cross <= 1e-14 * np.maximum(1.0, np.einsum("ij,ij->i", u, u)))
-            if len(bad):
-                raise ValueError(
-                    f"faces[{bad[0]}] = {faces[bad[0]].tolist()} is degenerate (zero area): the "
-                    "cotangent Laplacian is undefined there"
-                )
-        half_cot = 0.5 * np.einsum("ij,ij->i", u, v) / cross
-        rows += [i, j]
-        cols += [j, i]
-        vals += [half_cot, half_cot]
-    rows, cols, vals = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
-    off = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
-    laplacian = off - sp.diags(np.asarray(off.sum(axis=1)).ravel())
-    mass = np.bincount(faces.ravel(), weights=np.repeat(areas / 3.0, 3), minlength=n)
-    return laplacian.tocsc(), mass
 
 
 def bone_heat_weights(vertices, faces, segments, *, heat=1.0, epsilon=1e-6, max_influences=None):
@@ -417,7 +382,7 @@ def bone_heat_weights(vertices, faces, segments, *, heat=1.0, epsilon=1e-6, max_
     euclid = point_segment_distance(vertices, a, b)
     p = _nearest_indicator(euclid)
     h = heat / np.maximum(euclid.min(axis=1), epsilon) ** 2
-    laplacian, mass = _cotangent_laplacian(vertices, faces)
+    laplacian, mass = cotangent_laplacian(vertices, faces)
     diag = mass * h
     lonely = mass == 0  # not in any face: pin w = p
     diag[lonely] = 1.0
