@@ -6,15 +6,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tpskin.deformers import (
-    _segment_transform_loop,
-    _twist_loop,
     bend,
     labels_along_axis,
     labels_by_plane,
     position_translation,
     segment_transform,
+    segment_transform_loop,
     taper,
     twist,
+    twist_loop,
 )
 from tpskin.rotations import apply_transform, rotation, rotation_matrix, scaling, translation
 
@@ -68,7 +68,7 @@ def test_twist_matches_its_per_vertex_reference():
     rng = np.random.default_rng(0)
     pts = rng.normal(size=(50, 3))
     kwargs = {"axis": (1.0, -2.0, 0.5), "rate": 0.8, "center": (0.2, 0.3, -0.1)}
-    np.testing.assert_allclose(twist(pts, **kwargs), _twist_loop(pts, **kwargs), atol=1e-12)
+    np.testing.assert_allclose(twist(pts, **kwargs), twist_loop(pts, **kwargs), atol=1e-12)
 
 
 @settings(deadline=None)
@@ -283,7 +283,7 @@ def test_segment_transform_moves_each_part_by_its_transform():
         part = labels == label
         np.testing.assert_allclose(out[part], apply_transform(T, pts[part]), atol=1e-15)
     assert np.array_equal(out[labels == -1], pts[labels == -1])
-    np.testing.assert_allclose(out, _segment_transform_loop(pts, labels, M), atol=1e-12)
+    np.testing.assert_allclose(out, segment_transform_loop(pts, labels, M), atol=1e-12)
 
 
 def test_labels_by_plane():

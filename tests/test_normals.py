@@ -13,11 +13,11 @@ import tpskin
 from tpskin import assets
 from tpskin.normals import (
     NORMAL_WEIGHTINGS,
-    _vertex_normals_loop,
     face_angles,
     face_areas,
     face_normals,
     vertex_normals,
+    vertex_normals_loop,
 )
 
 IGL_WEIGHTING = {
@@ -169,7 +169,7 @@ def test_trimesh_vertex_normals_are_angle_weighted(name):
 def test_loop_matches_vectorised(name, weighting):
     mesh = MESHES.get(name) or assets.arm(7, 4, capped=False)
     fast = vertex_normals(mesh.vertices, mesh.faces, weighting)
-    slow = _vertex_normals_loop(mesh.vertices, mesh.faces, weighting)
+    slow = vertex_normals_loop(mesh.vertices, mesh.faces, weighting)
     assert np.allclose(fast, slow, atol=1e-14)
 
 
@@ -222,7 +222,7 @@ def test_isolated_and_cancelling_vertices_get_zero():
     for w in NORMAL_WEIGHTINGS:
         normals = vertex_normals(vertices, pillow, w)
         assert normals.tolist() == [[0, 0, 0]] * 4
-        assert _vertex_normals_loop(vertices, pillow, w).tolist() == [[0, 0, 0]] * 4
+        assert vertex_normals_loop(vertices, pillow, w).tolist() == [[0, 0, 0]] * 4
         one = vertex_normals(vertices, pillow[:1], w)
         assert one[:3].tolist() == [[0, 0, 1]] * 3 and one[3].tolist() == [0, 0, 0]
     # a sum that cancels up to rounding is zero too, not a random unit vector
@@ -255,7 +255,7 @@ def test_bad_weighting_lists_the_choices(tetrahedron):
     ):
         vertex_normals(*tetrahedron, "mean")
     with pytest.raises(ValueError, match="weighting must be one of"):
-        _vertex_normals_loop(*tetrahedron, weighting=None)
+        vertex_normals_loop(*tetrahedron, weighting=None)
 
 
 @pytest.mark.parametrize(

@@ -8,7 +8,7 @@ from scipy.spatial.transform import Rotation
 
 from tpskin import Skeleton, forward_kinematics, skinning_transforms
 from tpskin.rotations import rotation_matrix
-from tpskin.skeleton import _forward_kinematics_loop, _lecture_skinning_transforms
+from tpskin.skeleton import forward_kinematics_loop, skinning_transforms_loop
 
 
 def two_bone_arm():
@@ -171,10 +171,10 @@ def test_vectorised_loop_and_lecture_formula_agree(seed, n_bones):
     rots = random_rotations(rng, n_bones)
     world = forward_kinematics(s.parents, s.local_frames, rots)
     np.testing.assert_allclose(
-        world, _forward_kinematics_loop(s.parents, s.local_frames, rots), atol=1e-12
+        world, forward_kinematics_loop(s.parents, s.local_frames, rots), atol=1e-12
     )
     # T_i(t) T_i(0)^-1 is the lecture's prod_k M_k R_k M_k^-1 along the chain
-    lecture = _lecture_skinning_transforms(s.parents, s.bind_frames, rots)
+    lecture = skinning_transforms_loop(s.parents, s.bind_frames, rots)
     np.testing.assert_allclose(skinning_transforms(world, s.bind_frames), lecture, atol=1e-10)
     # children stay attached: a child's joint is where it sat in its parent's frame
     seg = s.bone_segments(world)

@@ -23,10 +23,12 @@ from .rotations import apply_transform, rotation_matrix
 
 __all__ = [
     "twist",
+    "twist_loop",
     "bend",
     "taper",
     "position_translation",
     "segment_transform",
+    "segment_transform_loop",
     "labels_by_plane",
     "labels_along_axis",
 ]
@@ -149,8 +151,20 @@ def twist(points, *, axis=(0.0, 0.0, 1.0), rate=None, total_angle=None, center=(
     return pts + np.sin(phi) * n_x_v + (1.0 - np.cos(phi)) * np.cross(n, n_x_v)
 
 
-def _twist_loop(points, *, axis, rate, center=(0.0, 0.0, 0.0)):
-    """Reference for :func:`twist`, one vertex at a time as in the lecture's ``for k < N`` loop."""
+def twist_loop(points, *, axis, rate, center=(0.0, 0.0, 0.0)):
+    """`twist` one vertex at a time, as in the lecture's ``for (k=0; k<N; k++)`` loop.
+
+    Each vertex is rotated about ``axis`` (through ``center``) by ``rate`` times its height along
+    the axis: ``R(n, rate * (x - c) . n)``. Parameters as in `twist`; the reference it is tested
+    against.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> pts = [[1.0, 0, 0.5], [0, 1.0, 2.0]]
+    >>> bool(np.allclose(twist_loop(pts, axis=[0, 0, 1], rate=0.7), twist(pts, axis=[0, 0, 1], rate=0.7)))
+    True
+    """
     pts = np.array(points, dtype=np.float64)
     n = np.asarray(axis, dtype=np.float64) / np.linalg.norm(axis)
     c = np.asarray(center, dtype=np.float64)
@@ -452,8 +466,20 @@ def segment_transform(points, labels, transforms):
     return out
 
 
-def _segment_transform_loop(points, labels, transforms):
-    """Reference for :func:`segment_transform`, vertex by vertex as in the lecture."""
+def segment_transform_loop(points, labels, transforms):
+    """`segment_transform` vertex by vertex, as in the lecture: ``x'_i = M(E(i)) x_i``.
+
+    A label ``-1`` leaves the vertex where it is (``M = I``). Parameters as in
+    `segment_transform`; the reference it is tested against.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> up = np.eye(4)
+    >>> up[2, 3] = 1.0
+    >>> segment_transform_loop([[0.0, 0, 0], [1.0, 0, 0]], [-1, 0], up[None]).tolist()
+    [[0.0, 0.0, 0.0], [1.0, 0.0, 1.0]]
+    """
     pts = np.array(points, dtype=np.float64)
     out = pts.copy()
     for k in range(len(pts)):

@@ -19,7 +19,14 @@ from ._geometry import TINY, face_geometry, unit_columns
 from ._validate import as_array, as_faces, as_points
 from .topology import vertex_faces
 
-__all__ = ["face_normals", "face_areas", "face_angles", "vertex_normals", "NORMAL_WEIGHTINGS"]
+__all__ = [
+    "face_normals",
+    "face_areas",
+    "face_angles",
+    "vertex_normals",
+    "vertex_normals_loop",
+    "NORMAL_WEIGHTINGS",
+]
 
 #: The accepted ``weighting`` names of `vertex_normals`.
 NORMAL_WEIGHTINGS = ("uniform", "area", "angle")
@@ -222,7 +229,7 @@ def vertex_normals(vertices, faces, weighting="uniform"):
     below).
 
     The vectorised version builds the sparse matrix ``W`` with ``W[k, i] = w_ik`` and computes all
-    the sums at once as ``W @ normals``; `_vertex_normals_loop` is the lecture's loop over the
+    the sums at once as ``W @ normals``; `vertex_normals_loop` is the lecture's loop over the
     faces around each vertex, and gives the same result.
 
     References
@@ -271,10 +278,30 @@ def vertex_normals(vertices, faces, weighting="uniform"):
     return np.ascontiguousarray(unit_columns(summed, total_weight).T)
 
 
-def _vertex_normals_loop(vertices, faces, weighting="uniform"):
-    """The lecture's version, one vertex at a time: slow, plain, the reference for `vertex_normals`.
+def vertex_normals_loop(vertices, faces, weighting="uniform"):
+    """`vertex_normals` the lecture's way, one vertex at a time: slow and plain, the reference.
 
-    For each vertex ``k``, loop over the faces ``i`` around it, add ``w_ik n_i``, normalise.
+    For each vertex ``k``, loop over the faces ``i`` around it (``V(k)``, `tpskin.vertex_faces`),
+    add ``w_ik n_i``, normalise. Chapter 02 times it against the vectorised `vertex_normals`.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n_vertices, 3)
+    faces : array_like, shape (n_faces, 3)
+    weighting : {"uniform", "area", "angle"}, optional
+        As in `vertex_normals`.
+
+    Returns
+    -------
+    ndarray, shape (n_vertices, 3)
+        The same unit normals as `vertex_normals` (zero where there is no direction).
+
+    Examples
+    --------
+    >>> v = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    >>> f = [[0, 1, 3], [0, 3, 2], [0, 2, 1], [1, 2, 3]]
+    >>> bool(np.allclose(vertex_normals_loop(v, f, "area"), vertex_normals(v, f, "area")))
+    True
     """
     _check_weighting(weighting)
     vertices, faces = _inputs(vertices, faces)

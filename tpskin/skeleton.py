@@ -23,7 +23,13 @@ import numpy as np
 from ._validate import as_array, as_parents, as_points, as_transforms, check_rigid
 from .rotations import rigid_inverse
 
-__all__ = ["Skeleton", "forward_kinematics", "skinning_transforms"]
+__all__ = [
+    "Skeleton",
+    "forward_kinematics",
+    "forward_kinematics_loop",
+    "skinning_transforms",
+    "skinning_transforms_loop",
+]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -112,7 +118,7 @@ def forward_kinematics(parents, local_frames, local_rotations):
     writes ``T_2 = T_1 M_2 R_2 T_1^-1``, a typo for ``T_1 M_2 R_2 M_2^-1``.
 
     Bones of equal depth are composed together (one batched matrix product per level of the tree);
-    `_forward_kinematics_loop` is the one-bone-at-a-time version the notebook exercise asks for.
+    `forward_kinematics_loop` is the one-bone-at-a-time version the notebook exercise asks for.
 
     Examples
     --------
@@ -147,8 +153,21 @@ def forward_kinematics(parents, local_frames, local_rotations):
     return world
 
 
-def _forward_kinematics_loop(parents, local_frames, local_rotations):
-    """Reference loop for `forward_kinematics`: one bone at a time, parents first."""
+def forward_kinematics_loop(parents, local_frames, local_rotations):
+    """`forward_kinematics` one bone at a time, parents first: ``T_i = T_parent L_i R_i``.
+
+    The loop the chapter 05 exercise asks for, and the reference for the batched version.
+    Parameters and result as in `forward_kinematics` (one pose, no batch axes).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> skeleton = Skeleton.from_joints(["a", "b"], [-1, 0], [[0, 0, 0], [1, 0, 0]], tips={"b": [2, 0, 0]})
+    >>> rotations = np.stack([np.eye(3), np.eye(3)])
+    >>> bool(np.allclose(forward_kinematics_loop(skeleton.parents, skeleton.local_frames, rotations),
+    ...                  forward_kinematics(skeleton.parents, skeleton.local_frames, rotations)))
+    True
+    """
     parents = as_parents(parents)
     local_frames = as_transforms(local_frames, "local_frames", sizes={"n_bones": len(parents)})
     rotations = _as_local_rotations(local_rotations, len(parents))
@@ -159,8 +178,34 @@ def _forward_kinematics_loop(parents, local_frames, local_rotations):
     return np.array(world).reshape(len(parents), 4, 4)
 
 
-def _lecture_skinning_transforms(parents, bind_frames, local_rotations):
-    """The lecture's formula literally: ``S_i = S_parent M_i R_i M_i^-1`` with ``M_i = T_i(0)``."""
+def skinning_transforms_loop(parents, bind_frames, local_rotations):
+    """The lecture's formula literally: ``S_i = S_parent M_i R_i M_i^-1`` with ``M_i = T_i(0)``.
+
+    One bone at a time, each factor moving joint ``i`` to the origin, rotating, moving it back
+    (``T R T^-1``). Equals ``skinning_transforms(forward_kinematics(...), bind_frames)``.
+
+    Parameters
+    ----------
+    parents : array_like of int, shape (n_bones,)
+    bind_frames : array_like, shape (n_bones, 4, 4)
+        The world frames of the bind pose, ``T_i(0)``.
+    local_rotations : array_like, shape (n_bones, 3, 3) or (n_bones, 4, 4)
+
+    Returns
+    -------
+    ndarray, shape (n_bones, 4, 4)
+        The skinning transforms ``T_i(t) T_i(0)^-1``.
+
+    Examples
+    --------
+    The bind pose (no rotation) moves nothing:
+
+    >>> import numpy as np
+    >>> frames = np.stack([np.eye(4), np.eye(4)])
+    >>> frames[1, 0, 3] = 1.0
+    >>> bool(np.allclose(skinning_transforms_loop([-1, 0], frames, np.stack([np.eye(3)] * 2)), np.eye(4)))
+    True
+    """
     parents = as_parents(parents)
     bind_frames = as_transforms(bind_frames, "bind_frames", sizes={"n_bones": len(parents)})
     rotations = _as_local_rotations(local_rotations, len(parents))
