@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import tpskin.checks as checks
+import tpskin.exercises
 from tpskin.checks import Mismatch, check, compare
 
 
@@ -93,7 +94,9 @@ def test_compare_says_where(expected, got, message):
 
 
 def test_every_registered_exercise_reference_passes_its_own_cases():
-    for name, ex in checks.exercises().items():
+    assert len(tpskin.exercises.names()) >= 18
+    for name in tpskin.exercises.names():
+        ex = tpskin.exercises.get(name)
         results = checks.run_cases(ex, ex.reference)
         assert results, f"{name} has no cases"
         assert all(status == checks.PASS for status, _, _ in results), (name, results)

@@ -9,7 +9,7 @@ Every exercise in the notebooks follows one pattern::
     read_off_simple = check("read_off_simple")    # the check cell
 
 `check` finds the student's function by name in the notebook, runs it on every case of the exercise
-(registered in `tpskin.exercises`), prints one deterministic line per case, and returns the function the
+(declared in `tpskin.exercises`), prints one deterministic line per case, and returns the function the
 rest of the notebook should use: the student's when every case passes, tpskin's reference otherwise, so an
 unfinished exercise never blocks the cells after it. Case output never contains timings, addresses or
 random numbers, so nbval can compare it with the reference notebook's when grading.
@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Case", "Exercise", "check", "compare", "exercise", "get_exercise", "exercises"]
+__all__ = ["Case", "Exercise", "Mismatch", "check", "compare"]
 
 PASS, FAIL, TODO = "✅", "❌", "⏳"
 CASE_TIME_LIMIT = 20.0  # seconds a single case may run before it is reported as too slow
@@ -51,7 +51,12 @@ class Case:
 
 @dataclass
 class Exercise:
-    """An exercise: the name of the function students write, the reference, the cases and a hint."""
+    """An exercise: the name of the function students write, the reference, the cases and a hint.
+
+    Declared in a chapter module of `tpskin.exercises` (its ``EXERCISES`` tuple), which is where
+    `check` finds it by name. ``fallback_note`` replaces the default "the rest of the notebook uses
+    tpskin's reference" line when the check fails.
+    """
 
     name: str
     reference: Callable
@@ -59,35 +64,6 @@ class Exercise:
     hint: str = ""
     compare: Callable | None = None
     fallback_note: str = ""
-
-
-_REGISTRY: dict[str, Exercise] = {}
-
-
-def exercise(name, reference, cases, *, hint="", compare=None, fallback_note=""):
-    """Register an exercise (used by the modules of `tpskin.exercises`)."""
-    if name in _REGISTRY:
-        raise ValueError(f"exercise {name!r} is registered twice")
-    _REGISTRY[name] = Exercise(name, reference, cases, hint, compare, fallback_note)
-    return _REGISTRY[name]
-
-
-def exercises() -> dict[str, Exercise]:
-    """All registered exercises, by name."""
-    _load_all()
-    return dict(_REGISTRY)
-
-
-def get_exercise(name) -> Exercise:
-    _load_all()
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        raise KeyError(f"no exercise named {name!r}; known: {sorted(_REGISTRY)}") from None
-
-
-def _load_all():
-    from . import exercises as _  # noqa: F401  (importing registers every chapter's exercises)
 
 
 # ---------------------------------------------------------------------- comparing
@@ -314,7 +290,9 @@ def check(name, func=None, *, namespace=None, quiet=False):
     callable
         The student's function when every case passes, else tpskin's reference.
     """
-    ex = get_exercise(name)
+    from . import exercises  # the chapters' exercises import this module: load them on first use
+
+    ex = exercises.get(name)
     if func is None:
         ns = namespace if namespace is not None else _caller_namespace()
         func = ns.get(name)

@@ -316,8 +316,8 @@ def grade_notebook(
         if killer in by_cell:
             results[by_cell[killer]] = CheckResult(by_cell[killer], False, "kernel died")
             culprit.source = (
-                f"import tpskin.checks\n{by_cell[killer]} = "
-                f"tpskin.checks.get_exercise({by_cell[killer]!r}).reference"
+                f"import tpskin.exercises\n{by_cell[killer]} = "
+                f"tpskin.exercises.get({by_cell[killer]!r}).reference"
                 "  # the grader: this check killed the kernel"
             )
             culprit.outputs = []

@@ -1,16 +1,44 @@
-"""The notebooks' exercises: one module per notebook, each registering its exercises with `tpskin.checks`.
+"""The notebooks' exercises, and the one registry of them.
 
-Importing this package imports every module in it, so `tpskin.checks.check(name)` finds any exercise.
-A module registers an exercise with::
+One module per notebook (``ch01_surfaces_and_off.py`` for ``01-surfaces-and-off``) declares its
+exercises in a tuple ``EXERCISES`` of `tpskin.checks.Exercise`::
 
-    from tpskin.checks import Case, exercise
+    EXERCISES = (
+        Exercise("read_off_simple", reference=read_off, cases=lambda: [Case("the cube", (path,))],
+                 hint="..."),
+    )
 
-    exercise("read_off_simple", reference=..., cases=lambda: [Case("the cube", (path,)), ...],
-             hint="...")
+This package collects them: `get` finds one by name (what `tpskin.checks.check` calls) and `names`
+lists them all.
 """
+
+from __future__ import annotations
 
 import importlib
 import pkgutil
 
+__all__ = ["get", "names"]
+
+_BY_NAME = {}
 for _info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
-    importlib.import_module(f"{__name__}.{_info.name}")
+    _module = importlib.import_module(f"{__name__}.{_info.name}")
+    for _exercise in _module.EXERCISES:
+        if _exercise.name in _BY_NAME:
+            raise ValueError(
+                f"exercise {_exercise.name!r} is declared twice ({_info.name} and "
+                f"{_BY_NAME[_exercise.name].reference.__module__})"
+            )
+        _BY_NAME[_exercise.name] = _exercise
+
+
+def get(name):
+    """The `tpskin.checks.Exercise` called ``name``; ``KeyError`` listing the known names if none."""
+    try:
+        return _BY_NAME[name]
+    except KeyError:
+        raise KeyError(f"no exercise named {name!r}; known: {sorted(_BY_NAME)}") from None
+
+
+def names():
+    """The names of every exercise, in notebook order."""
+    return list(_BY_NAME)

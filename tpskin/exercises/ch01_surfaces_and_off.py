@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from ..assets import LECTURE_CUBE_OFF, cube, grid, tetrahedron
-from ..checks import Case, Mismatch, compare, exercise
+from ..checks import Case, Exercise, Mismatch, compare
 from ..mesh import Mesh
 from ..off import OFFError, read_off, write_off
 from ..topology import one_ring
@@ -67,21 +67,6 @@ def _compare_triangles(expected, got):
         )
 
 
-exercise(
-    "grid_triangulation",
-    reference=_grid_triangulation,
-    cases=lambda: [
-        Case("one cell (2 x 2 samples): two triangles", (2, 2)),
-        Case("a strip of 3 x 2 samples", (3, 2)),
-        Case("a strip of 2 x 4 samples", (2, 4)),
-        Case("a 6 x 5 grid (40 triangles)", (6, 5)),
-    ],
-    compare=_compare_triangles,
-    hint="loop over the cells i in range(n_u - 1), j in range(n_v - 1); the corners are "
-    "a = i * n_v + j, b = a + n_v, c = a + n_v + 1, d = a + 1; append [a, b, c] and [a, c, d].",
-)
-
-
 # ------------------------------------------------------------------------------- read_off_simple
 def _case_folder():
     return Path(tempfile.mkdtemp(prefix="tpskin-check-"))
@@ -129,17 +114,6 @@ def _read_off_simple_cases():
         Case("comments after '#' and blank lines", (str(folder / "commented.off"),)),
         Case("a pentagon and a triangle, decimals and 1e-1 notation", (str(folder / "house.off"),)),
     ]
-
-
-exercise(
-    "read_off_simple",
-    reference=_read_off_arrays,
-    cases=_read_off_simple_cases,
-    compare=_compare_vertices_faces,
-    hint="read the words of the file in order, as the lecture's fscanf does: drop what follows "
-    "'#' on each line, split, skip 'OFF', then counts, 3 floats per vertex, and for each polygon "
-    "its size then its indices; a polygon p gives the triangles (p[0], p[k], p[k + 1]).",
-)
 
 
 # ------------------------------------------------------------------------------ write_off_simple
@@ -207,16 +181,6 @@ def _write_off_simple_cases():
     ]
 
 
-exercise(
-    "write_off_simple",
-    reference=_write_off_arrays,
-    cases=_write_off_simple_cases,
-    hint="write 'OFF', then 'n_vertices n_faces 0', one 'x y z' line per vertex and one "
-    "'3 a b c' line per face; write floats with repr(x) (or '%.17g'), which reads back exactly, "
-    "not '%f' (6 decimals).",
-)
-
-
 # -------------------------------------------------------------------------------------- one_ring
 def _one_ring_cases():
     box = cube()
@@ -263,12 +227,45 @@ def _compare_rings(expected, got):
             raise Mismatch(f"one_ring[{k}]: expected {ring.tolist()}, got {mine.tolist()}")
 
 
-exercise(
-    "one_ring",
-    reference=lambda faces, n_vertices: one_ring(faces, n_vertices),
-    cases=_one_ring_cases,
-    compare=_compare_rings,
-    hint="start from a list of n_vertices empty sets; in each face, every vertex and the next "
-    "one around the face (face[i], face[(i + 1) % len(face)]) are neighbours, both ways; "
-    "return sorted arrays.",
+#: This chapter's exercises, collected by `tpskin.exercises`.
+EXERCISES = (
+    Exercise(
+        "grid_triangulation",
+        reference=_grid_triangulation,
+        cases=lambda: [
+            Case("one cell (2 x 2 samples): two triangles", (2, 2)),
+            Case("a strip of 3 x 2 samples", (3, 2)),
+            Case("a strip of 2 x 4 samples", (2, 4)),
+            Case("a 6 x 5 grid (40 triangles)", (6, 5)),
+        ],
+        compare=_compare_triangles,
+        hint="loop over the cells i in range(n_u - 1), j in range(n_v - 1); the corners are "
+        "a = i * n_v + j, b = a + n_v, c = a + n_v + 1, d = a + 1; append [a, b, c] and [a, c, d].",
+    ),
+    Exercise(
+        "read_off_simple",
+        reference=_read_off_arrays,
+        cases=_read_off_simple_cases,
+        compare=_compare_vertices_faces,
+        hint="read the words of the file in order, as the lecture's fscanf does: drop what follows "
+        "'#' on each line, split, skip 'OFF', then counts, 3 floats per vertex, and for each polygon "
+        "its size then its indices; a polygon p gives the triangles (p[0], p[k], p[k + 1]).",
+    ),
+    Exercise(
+        "write_off_simple",
+        reference=_write_off_arrays,
+        cases=_write_off_simple_cases,
+        hint="write 'OFF', then 'n_vertices n_faces 0', one 'x y z' line per vertex and one "
+        "'3 a b c' line per face; write floats with repr(x) (or '%.17g'), which reads back exactly, "
+        "not '%f' (6 decimals).",
+    ),
+    Exercise(
+        "one_ring",
+        reference=lambda faces, n_vertices: one_ring(faces, n_vertices),
+        cases=_one_ring_cases,
+        compare=_compare_rings,
+        hint="start from a list of n_vertices empty sets; in each face, every vertex and the next "
+        "one around the face (face[i], face[(i + 1) % len(face)]) are neighbours, both ways; "
+        "return sorted arrays.",
+    ),
 )

@@ -3,7 +3,7 @@
 import numpy as np
 
 from ..assets import cube, icosphere, tetrahedron
-from ..checks import Case, exercise
+from ..checks import Case, Exercise
 from ..normals import face_normals, vertex_normals
 
 
@@ -33,16 +33,6 @@ def _face_normals_cases():
     ]
 
 
-exercise(
-    "face_normals",
-    reference=lambda vertices, faces: face_normals(vertices, faces),
-    cases=_face_normals_cases,
-    hint="a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]; "
-    "n = np.cross(b - a, c - a); divide each row by its np.linalg.norm(..., axis=1, "
-    "keepdims=True), except where it is 0.",
-)
-
-
 def _vertex_normals_mean_cases():
     ico = icosphere(0)
     tet = tetrahedron()
@@ -68,11 +58,22 @@ def _vertex_normals_mean_cases():
     ]
 
 
-exercise(
-    "vertex_normals_mean",
-    reference=lambda vertices, faces: vertex_normals(vertices, faces, "uniform"),
-    cases=_vertex_normals_mean_cases,
-    hint="start from zeros((n_vertices, 3)); for each face i and each of its three vertices k "
-    "add the face normal n_i to row k; then divide each row by its length, leaving rows of "
-    "length 0 at zero.",
+#: This chapter's exercises, collected by `tpskin.exercises`.
+EXERCISES = (
+    Exercise(
+        "face_normals",
+        reference=lambda vertices, faces: face_normals(vertices, faces),
+        cases=_face_normals_cases,
+        hint="a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]; "
+        "n = np.cross(b - a, c - a); divide each row by its np.linalg.norm(..., axis=1, "
+        "keepdims=True), except where it is 0.",
+    ),
+    Exercise(
+        "vertex_normals_mean",
+        reference=lambda vertices, faces: vertex_normals(vertices, faces, "uniform"),
+        cases=_vertex_normals_mean_cases,
+        hint="start from zeros((n_vertices, 3)); for each face i and each of its three vertices k "
+        "add the face normal n_i to row k; then divide each row by its length, leaving rows of "
+        "length 0 at zero.",
+    ),
 )

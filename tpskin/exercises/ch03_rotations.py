@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from ..checks import Case, Mismatch, exercise
+from ..checks import Case, Exercise, Mismatch
 from ..quaternions import quaternion_from_axis_angle, quaternion_slerp
 from ..rotations import apply_transform, rotation, rotation_matrix
 
@@ -37,15 +37,6 @@ def _rotation_matrix_cases():
             expected=_scipy_rotation_matrix([1.0, 2.0, -0.5], -2.0),
         ),
     ]
-
-
-exercise(
-    "rotation_matrix",
-    reference=rotation_matrix,
-    cases=_rotation_matrix_cases,
-    hint="normalise the axis first; with c = cos(angle), s = sin(angle), C = 1 - c fill the "
-    "slide's nine entries, with -n_y * s (not -n_x * s) in the bottom-left one.",
-)
 
 
 # ---------------------------------------------------------------------------------- rotate_about
@@ -87,15 +78,6 @@ def _rotate_about_cases():
             (cube + [10.0, -4.0, 2.0], [0.0, 1.0, 1.0], 0.8, [10.5, -3.5, 2.5]),
         ),
     ]
-
-
-exercise(
-    "rotate_about",
-    reference=_rotate_about,
-    cases=_rotate_about_cases,
-    hint="x' = R (x - x0) + x0: subtract the centre, rotate (rows: points @ R.T), "
-    "add the centre back.",
-)
 
 
 # ------------------------------------------------------------------------------------------ slerp
@@ -143,11 +125,28 @@ def _slerp_cases():
     ]
 
 
-exercise(
-    "slerp",
-    reference=_slerp,
-    cases=_slerp_cases,
-    compare=_same_rotation,
-    hint="if q0 . q1 < 0 use -q1 (the shorter way); alpha = arccos(q0 . q1) clipped to [-1, 1]; "
-    "when alpha is tiny, fall back to (1 - t) q0 + t q1, normalised.",
+#: This chapter's exercises, collected by `tpskin.exercises`.
+EXERCISES = (
+    Exercise(
+        "rotation_matrix",
+        reference=rotation_matrix,
+        cases=_rotation_matrix_cases,
+        hint="normalise the axis first; with c = cos(angle), s = sin(angle), C = 1 - c fill the "
+        "slide's nine entries, with -n_y * s (not -n_x * s) in the bottom-left one.",
+    ),
+    Exercise(
+        "rotate_about",
+        reference=_rotate_about,
+        cases=_rotate_about_cases,
+        hint="x' = R (x - x0) + x0: subtract the centre, rotate (rows: points @ R.T), "
+        "add the centre back.",
+    ),
+    Exercise(
+        "slerp",
+        reference=_slerp,
+        cases=_slerp_cases,
+        compare=_same_rotation,
+        hint="if q0 . q1 < 0 use -q1 (the shorter way); alpha = arccos(q0 . q1) clipped to [-1, 1]; "
+        "when alpha is tiny, fall back to (1 - t) q0 + t q1, normalised.",
+    ),
 )

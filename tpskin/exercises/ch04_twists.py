@@ -3,7 +3,7 @@
 import numpy as np
 
 from ..assets import arm
-from ..checks import Case, exercise
+from ..checks import Case, Exercise
 from ..deformers import labels_by_plane, segment_transform, twist
 from ..rotations import rotation, translation
 
@@ -39,16 +39,6 @@ def _twist_cases():
     ]
 
 
-exercise(
-    "twist",
-    reference=_lecture_twist,
-    cases=_twist_cases,
-    hint="one vertex at a time: angle = x[0] * np.pi * time, "
-    "R = tpskin.rotation_matrix([1, 0, 0], angle), new[k] = R @ x; "
-    "write into a new array, not into points.",
-)
-
-
 # ------------------------------------------------------------------------------ segment_transform
 def _segment_transform_cases():
     column = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 2.0]])
@@ -82,10 +72,21 @@ def _segment_transform_cases():
     ]
 
 
-exercise(
-    "segment_transform",
-    reference=segment_transform,
-    cases=_segment_transform_cases,
-    hint="start from a copy of the points; for every i with labels[i] >= 0: "
-    "M = transforms[labels[i]], x' = (M @ [x, y, z, 1])[:3] (np.append(x, 1.0)).",
+#: This chapter's exercises, collected by `tpskin.exercises`.
+EXERCISES = (
+    Exercise(
+        "twist",
+        reference=_lecture_twist,
+        cases=_twist_cases,
+        hint="one vertex at a time: angle = x[0] * np.pi * time, "
+        "R = tpskin.rotation_matrix([1, 0, 0], angle), new[k] = R @ x; "
+        "write into a new array, not into points.",
+    ),
+    Exercise(
+        "segment_transform",
+        reference=segment_transform,
+        cases=_segment_transform_cases,
+        hint="start from a copy of the points; for every i with labels[i] >= 0: "
+        "M = transforms[labels[i]], x' = (M @ [x, y, z, 1])[:3] (np.append(x, 1.0)).",
+    ),
 )

@@ -3,7 +3,7 @@
 import numpy as np
 
 from .. import assets
-from ..checks import Case, exercise
+from ..checks import Case, Exercise
 from ..rotations import rotation_matrix, translation
 from ..skeleton import Skeleton, forward_kinematics
 from ..skinning import rigid_skinning
@@ -63,16 +63,6 @@ def _fk_cases():
     ]
 
 
-exercise(
-    "forward_kinematics",
-    reference=forward_kinematics,
-    cases=_fk_cases,
-    hint="loop i over the bones; world[i] = parent_frame @ local_frames[i] @ R4, where R4 is "
-    "np.eye(4) with local_rotations[i] in its top-left 3x3 block and parent_frame is np.eye(4) for "
-    "a root (parents[i] == -1), world[parents[i]] otherwise.",
-)
-
-
 def _rigid_case(label, vertices, labels, transforms):
     return Case(
         label, (np.asarray(vertices, dtype=float), np.asarray(labels), np.asarray(transforms))
@@ -116,10 +106,21 @@ def _rigid_cases():
     ]
 
 
-exercise(
-    "rigid_skinning",
-    reference=rigid_skinning,
-    cases=_rigid_cases,
-    hint="for each vertex k: M = transforms[labels[k]] (already T(t) T(0)^-1); "
-    "x = M @ [x, y, z, 1]; keep x[:3]. Return an (n_vertices, 3) array.",
+#: This chapter's exercises, collected by `tpskin.exercises`.
+EXERCISES = (
+    Exercise(
+        "forward_kinematics",
+        reference=forward_kinematics,
+        cases=_fk_cases,
+        hint="loop i over the bones; world[i] = parent_frame @ local_frames[i] @ R4, where R4 is "
+        "np.eye(4) with local_rotations[i] in its top-left 3x3 block and parent_frame is np.eye(4) for "
+        "a root (parents[i] == -1), world[parents[i]] otherwise.",
+    ),
+    Exercise(
+        "rigid_skinning",
+        reference=rigid_skinning,
+        cases=_rigid_cases,
+        hint="for each vertex k: M = transforms[labels[k]] (already T(t) T(0)^-1); "
+        "x = M @ [x, y, z, 1]; keep x[:3]. Return an (n_vertices, 3) array.",
+    ),
 )

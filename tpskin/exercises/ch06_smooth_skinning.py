@@ -3,7 +3,7 @@
 import numpy as np
 
 from .. import assets
-from ..checks import Case, exercise
+from ..checks import Case, Exercise
 from ..rotations import rotation_matrix
 from ..skeleton import Skeleton
 from ..skinning import linear_blend_skinning
@@ -43,15 +43,6 @@ def _distance_cases():
     ]
 
 
-exercise(
-    "point_segment_distance",
-    reference=_distance_to_one_segment,
-    cases=_distance_cases,
-    hint="u1 = points - a (one row per point), u2 = b - a; rho = (u1 @ u2) / (u2 @ u2), then "
-    "np.clip(rho, 0, 1); the closest point is a + rho[:, None] * u2.",
-)
-
-
 def _reference_skinning_weights(points, segments, power=1.0, epsilon=1e-6):
     return inverse_distance_weights(points, segments, power=power, epsilon=epsilon)
 
@@ -89,15 +80,6 @@ def _weights_cases():
             {"power": 3, "epsilon": 0.01},
         ),
     ]
-
-
-exercise(
-    "skinning_weights",
-    reference=_reference_skinning_weights,
-    cases=_weights_cases,
-    hint="d[:, j] = point_segment_distance(points, segments[j, 0], segments[j, 1]); "
-    "alpha = 1 / (d + epsilon) ** power; divide every row by its sum (keepdims=True).",
-)
 
 
 def _chain():
@@ -146,11 +128,28 @@ def _lbs_cases():
     ]
 
 
-exercise(
-    "linear_blend_skinning",
-    reference=linear_blend_skinning,
-    cases=_lbs_cases,
-    hint="for each vertex: D = np.zeros((4, 4)); D += weight * transforms[bone] for each of its "
-    "(bone, weight) pairs; then D @ [x, y, z, 1]. Sparse weights arrive as a tuple "
-    "(bone_indices, bone_weights); dense ones pair bone j with weights[k, j].",
+#: This chapter's exercises, collected by `tpskin.exercises`.
+EXERCISES = (
+    Exercise(
+        "point_segment_distance",
+        reference=_distance_to_one_segment,
+        cases=_distance_cases,
+        hint="u1 = points - a (one row per point), u2 = b - a; rho = (u1 @ u2) / (u2 @ u2), then "
+        "np.clip(rho, 0, 1); the closest point is a + rho[:, None] * u2.",
+    ),
+    Exercise(
+        "skinning_weights",
+        reference=_reference_skinning_weights,
+        cases=_weights_cases,
+        hint="d[:, j] = point_segment_distance(points, segments[j, 0], segments[j, 1]); "
+        "alpha = 1 / (d + epsilon) ** power; divide every row by its sum (keepdims=True).",
+    ),
+    Exercise(
+        "linear_blend_skinning",
+        reference=linear_blend_skinning,
+        cases=_lbs_cases,
+        hint="for each vertex: D = np.zeros((4, 4)); D += weight * transforms[bone] for each of its "
+        "(bone, weight) pairs; then D @ [x, y, z, 1]. Sparse weights arrive as a tuple "
+        "(bone_indices, bone_weights); dense ones pair bone j with weights[k, j].",
+    ),
 )

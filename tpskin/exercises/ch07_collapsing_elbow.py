@@ -3,7 +3,7 @@
 import numpy as np
 
 from ..assets import arm
-from ..checks import Case, exercise
+from ..checks import Case, Exercise
 from ..rotations import rotation, rotation_matrix, translation
 from ..skeleton import Skeleton
 from ..skinning import dual_quaternion_skinning
@@ -62,18 +62,21 @@ def _antipodal():
     )
 
 
-exercise(
-    "dual_quaternion_skinning",
-    reference=_reference,
-    cases=lambda: [
-        _arm_case("identity transforms (the bind pose)"),
-        _one_rigid_motion(),
-        _arm_case("the arm bent by 120° at the elbow", bend=np.radians(120)),
-        _arm_case("the forearm twisted by 170°", twist=np.radians(170)),
-        _antipodal(),
-    ],
-    hint="dq = tpskin.dual_quaternion_from_transform(transforms); flip bone k (q -> -q) where its "
-    "real part has a negative dot product with that of the vertex's main bone; blend with the "
-    "weights; divide by the norm of the blend's real part; then move the vertices with "
-    "tpskin.dual_quaternion_transform_points.",
+#: This chapter's exercises, collected by `tpskin.exercises`.
+EXERCISES = (
+    Exercise(
+        "dual_quaternion_skinning",
+        reference=_reference,
+        cases=lambda: [
+            _arm_case("identity transforms (the bind pose)"),
+            _one_rigid_motion(),
+            _arm_case("the arm bent by 120° at the elbow", bend=np.radians(120)),
+            _arm_case("the forearm twisted by 170°", twist=np.radians(170)),
+            _antipodal(),
+        ],
+        hint="dq = tpskin.dual_quaternion_from_transform(transforms); flip bone k (q -> -q) where its "
+        "real part has a negative dot product with that of the vertex's main bone; blend with the "
+        "weights; divide by the norm of the blend's real part; then move the vertices with "
+        "tpskin.dual_quaternion_transform_points.",
+    ),
 )
