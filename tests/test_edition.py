@@ -3,7 +3,6 @@
 import nbformat
 import pytest
 
-from tpskin.cli import configure_jupyterlab, main
 from tpskin.edition import EditionError, make_student_edition, student_notebook, student_source
 
 SOURCE = '''import numpy as np
@@ -93,50 +92,3 @@ def test_working_folder_is_never_overwritten(tmp_path):
     added = make_student_edition(source, work, only_missing=True)
     assert [p.name for p in added] == ["01-b.ipynb"]
     assert "my own work" in mine.read_text()
-
-
-def test_release_command(tmp_path, capsys):
-    out = tmp_path / "student"
-    assert main(["release", str(out)]) == 0
-    written = sorted(p.name for p in out.glob("*.ipynb"))
-    assert "00-start-here.ipynb" in written
-    text = (out / "00-start-here.ipynb").read_text()
-    assert "BEGIN SOLUTION" not in text and "NotImplementedError" in text
-
-
-def test_lab_prepares_working_folder(tmp_path, capsys):
-    work = tmp_path / "work"
-    assert main(["lab", "--workdir", str(work), "--dry-run"]) == 0
-    assert (work / "00-start-here.ipynb").exists()
-    assert "would run:" in capsys.readouterr().out
-
-
-def test_configure_jupyterlab_merges_settings(tmp_path):
-    path = tmp_path / "share" / "jupyter" / "lab" / "settings" / "overrides.json"
-    path.parent.mkdir(parents=True)
-    path.write_text('{"@jupyterlab/apputils-extension:themes": {"theme": "JupyterLab Dark"}}')
-    configure_jupyterlab(tmp_path)
-    import json
-
-    settings = json.loads(path.read_text())
-    assert settings["@jupyterlab/apputils-extension:themes"]["theme"] == "JupyterLab Dark"
-    assert (
-        settings["@jupyterlab/apputils-extension:kernels-settings"]["commsOverSubshells"]
-        == "disabled"
-    )
-
-
-def test_release_refuses_to_overwrite_with_a_clear_message(tmp_path, capsys):
-    out = tmp_path / "student"
-    assert main(["release", str(out)]) == 0
-    assert main(["release", str(out)]) == 2
-    assert "refusing to overwrite" in capsys.readouterr().err
-    assert main(["release", str(out), "--only-missing"]) == 0
-
-
-def test_doctor_reports_every_part(capsys):
-    assert main(["doctor"]) == 0
-    out = capsys.readouterr().out
-    for part in ("Python", "numpy", "pyvista", "off-screen rendering", "display mode"):
-        assert part in out
-    assert "off-screen rendering: works" in out

@@ -102,7 +102,7 @@ def as_array(value, name, shape, *, dtype=np.float64, sizes=None, finite=True):
             if not np.all(np.isfinite(arr)) or np.any(arr != np.round(arr)):
                 bad = np.argwhere(~np.isfinite(arr) | (arr != np.round(arr)))[0]
                 raise ValueError(
-                    f"{name} must hold integers, got {arr[tuple(bad)]!r} at index {tuple(int(i) for i in bad)}"
+                    f"{name} must hold integers, got {arr[tuple(bad)].item()!r} at index {tuple(int(i) for i in bad)}"
                 )
         return np.asarray(arr, dtype=dtype, order="C")
     if arr.dtype.kind not in "biuf":

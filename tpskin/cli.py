@@ -22,12 +22,20 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["main", "kit_root", "configure_jupyterlab"]
+__all__ = ["main", "kit_root", "jupyterlab_overrides_path", "configure_jupyterlab"]
+
+#: The JupyterLab setting that would hand widget messages to a kernel side thread.
+COMMS_SETTING = ("@jupyterlab/apputils-extension:kernels-settings", "commsOverSubshells")
 
 
 def kit_root() -> Path:
     """The folder holding ``notebooks/`` and ``assets/`` (the repository of an editable install)."""
     return Path(__file__).resolve().parents[1]
+
+
+def jupyterlab_overrides_path(prefix=None) -> Path:
+    """JupyterLab's settings overrides of an environment: ``<prefix>/share/jupyter/lab/settings/overrides.json``."""
+    return Path(prefix or sys.prefix) / "share" / "jupyter" / "lab" / "settings" / "overrides.json"
 
 
 def configure_jupyterlab(prefix=None) -> Path:
@@ -38,8 +46,7 @@ def configure_jupyterlab(prefix=None) -> Path:
     setting (in ``<prefix>/share/jupyter/lab/settings/overrides.json``, merged with what is there) is a
     second line of defence that also protects other code the students write.
     """
-    prefix = Path(prefix or sys.prefix)
-    path = prefix / "share" / "jupyter" / "lab" / "settings" / "overrides.json"
+    path = jupyterlab_overrides_path(prefix)
     path.parent.mkdir(parents=True, exist_ok=True)
     settings = {}
     if path.exists():
@@ -49,9 +56,10 @@ def configure_jupyterlab(prefix=None) -> Path:
             raise SystemExit(
                 f"tpskin: {path} is not valid JSON ({exc}); fix or remove it"
             ) from None
-    section = settings.setdefault("@jupyterlab/apputils-extension:kernels-settings", {})
-    if section.get("commsOverSubshells") != "disabled":
-        section["commsOverSubshells"] = "disabled"
+    plugin, key = COMMS_SETTING
+    section = settings.setdefault(plugin, {})
+    if section.get(key) != "disabled":
+        section[key] = "disabled"
         path.write_text(json.dumps(settings, indent=2) + "\n", encoding="utf-8")
     return path
 

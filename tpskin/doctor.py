@@ -5,24 +5,37 @@ from __future__ import annotations
 import importlib
 import json
 import platform
+import re
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 __all__ = ["Finding", "diagnose", "report"]
 
-REQUIRED = {  # module name -> (distribution, minimum version)
-    "numpy": ("numpy", "1.24"),
-    "scipy": ("scipy", "1.10"),
-    "pyvista": ("pyvista", "0.44"),
-    "vtk": ("vtk", "9.2"),
-    "ipywidgets": ("ipywidgets", "8.1"),
-    "trame": ("trame", "3.6"),
-    "trame_vtk": ("trame-vtk", "2.8"),
-    "trame_pyvista": ("trame-pyvista", "0.2"),
-    "jupyterlab": ("jupyterlab", "4.2"),
-    "nbval": ("nbval", "0.11"),
-}
+#: Modules the workbook needs that come with a requirement's extra (``pyvista[jupyter]``), not a floor
+#: of their own: checked for presence only.
+IMPORTED_WITH = {"vtk": "pyvista", "trame-pyvista": "pyvista[jupyter]"}
+
+_REQUIREMENT = re.compile(
+    r"^\s*(?P<name>[A-Za-z0-9][A-Za-z0-9._-]*)\s*(\[[^\]]*\])?\s*(?P<spec>[^;]*)(;(?P<marker>.*))?$"
+)
+
+
+def requirements():
+    """``(distribution, minimum version)`` of every dependency, read from tpskin's installed metadata.
+
+    The floors are the ones ``pyproject.toml`` declares (``numpy>=1.24`` gives ``("numpy", "1.24")``);
+    nothing is typed twice. Optional (extra) requirements are left out.
+    """
+    from importlib.metadata import requires
+
+    found = []
+    for text in requires("tpskin") or []:
+        match = _REQUIREMENT.match(text)
+        if match is None or "extra" in (match["marker"] or ""):
+            continue
+        floor = re.search(r"(>=|==|~=)\s*([^,\s]+)", match["spec"])
+        found.append((match["name"], floor[2] if floor else None))
+    return found
 
 
 @dataclass
@@ -52,7 +65,9 @@ def _versions():
     from importlib.metadata import PackageNotFoundError, version
 
     found = []
-    for module, (dist, minimum) in REQUIRED.items():
+    wanted = requirements() + [(module, None) for module in IMPORTED_WITH]
+    for dist, minimum in wanted:
+        module = dist.replace("-", "_")
         try:
             importlib.import_module(module)
             have = version(dist)
@@ -66,7 +81,7 @@ def _versions():
                 )
             )
             continue
-        ok = _version_tuple(have) >= _version_tuple(minimum)
+        ok = minimum is None or _version_tuple(have) >= _version_tuple(minimum)
         found.append(
             Finding(
                 ok,
@@ -80,13 +95,10 @@ def _versions():
 
 def _rendering():
     try:
-        from .mesh import Mesh
+        from .assets import tetrahedron
         from .viewer import Figure
 
-        tet = Mesh(
-            [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
-            [[0, 1, 3], [0, 3, 2], [0, 2, 1], [1, 2, 3]],
-        )
+        tet = tetrahedron()
         fig = Figure(window_size=(120, 90))
         fig.add_mesh(tet)
         image = fig.image()
@@ -117,10 +129,12 @@ def _rendering():
 
 
 def _jupyterlab_setting():
-    path = Path(sys.prefix) / "share" / "jupyter" / "lab" / "settings" / "overrides.json"
+    from .cli import COMMS_SETTING, jupyterlab_overrides_path
+
+    plugin, key = COMMS_SETTING
     try:
-        settings = json.loads(path.read_text(encoding="utf-8"))
-        value = settings["@jupyterlab/apputils-extension:kernels-settings"]["commsOverSubshells"]
+        settings = json.loads(jupyterlab_overrides_path().read_text(encoding="utf-8"))
+        value = settings[plugin][key]
     except (OSError, KeyError, json.JSONDecodeError):
         value = None
     if value == "disabled":
