@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_array, as_parents, as_points, as_transforms, check_rigid
+from ._validate import as_array, as_parents, as_points, as_transforms, check_affine, check_rigid
 from .rotations import rigid_inverse
 
 __all__ = [
@@ -58,10 +58,7 @@ def _as_local_rotations(local_rotations, n_bones):
         out[..., :3, :3] = arr
         out[..., 3, 3] = 1.0
         return out
-    if not np.allclose(arr[..., 3, :], [0.0, 0.0, 0.0, 1.0], atol=1e-9):
-        raise ValueError(
-            "local_rotations given as 4x4 matrices must be affine: last row [0, 0, 0, 1]"
-        )
+    check_affine(arr, "local_rotations")
     return arr
 
 
