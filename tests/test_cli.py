@@ -1,8 +1,20 @@
 """The tpskin command: release, lab, JupyterLab's settings."""
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import urllib.request
 
-from tpskin.cli import COMMS_SETTING, configure_jupyterlab, jupyterlab_overrides_path, main
+from tpskin.cli import (
+    COMMS_SETTING,
+    configure_jupyterlab,
+    jupyterlab_overrides_path,
+    lab_command,
+    main,
+)
 
 
 def test_release_command(tmp_path, capsys):
@@ -52,3 +64,72 @@ def test_configure_jupyterlab_writes_the_setting_doctor_reads(tmp_path):
     path = configure_jupyterlab(tmp_path)
     plugin, key = COMMS_SETTING
     assert json.loads(path.read_text())[plugin][key] == "disabled"
+
+
+def test_lab_command_passes_allow_root_and_opens_00_start_here(tmp_path):
+    (tmp_path / "00-start-here.ipynb").write_text("{}")
+    cmd, url, notes = lab_command(tmp_path, ["--no-browser"], as_root=True)
+    assert "--allow-root" in cmd and any("--allow-root" in n for n in notes)
+    assert url.startswith("http://localhost:") and "/lab/tree/00-start-here.ipynb?token=" in url
+    cmd, url, notes = lab_command(
+        tmp_path, ["--port", "8890", "--IdentityProvider.token=abc"], as_root=False
+    )
+    assert "--allow-root" not in cmd and not notes
+    assert url == "http://localhost:8890/lab/tree/00-start-here.ipynb?token=abc"
+    assert not any(a.startswith("--port=") for a in cmd)  # the student's own port is kept
+
+
+def test_lab_dry_run_needs_no_numerics(tmp_path):
+    code = (
+        "import sys; from tpskin.cli import main; "
+        f"main(['lab', '--dry-run', '--workdir', {str(tmp_path / 'w')!r}]); "
+        "heavy = [m for m in ('numpy', 'scipy', 'nbformat', 'pyvista') if m in sys.modules]; "
+        "print('heavy:', heavy)"
+    )
+    main(
+        ["lab", "--dry-run", "--workdir", str(tmp_path / "w")]
+    )  # first launch: writes the notebooks
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
+    assert "heavy: []" in out, out
+
+
+def test_lab_launches_for_real_and_says_where_last(tmp_path):
+    """A real launch (as root on CI): the last lines say where the work is and the address, which opens."""
+    work = tmp_path / "work"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "tpskin.cli", "lab", "--workdir", str(work), "--no-browser"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        lines = []
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            line = process.stdout.readline()
+            if not line:
+                break
+            lines.append(line.rstrip())
+            if "tpskin: open http" in line:
+                break
+        assert lines and lines[-1].startswith("tpskin: open http://localhost:"), lines
+        assert (
+            lines[-2]
+            == f"tpskin: your notebooks are in {work} (saved there; a kit update never overwrites them)"
+        )
+        url = lines[-1].split()[-1]
+        assert "/lab/tree/00-start-here.ipynb?token=" in url
+        with urllib.request.urlopen(url, timeout=30) as page:
+            assert page.status == 200 and b"<title>JupyterLab" in page.read()
+        base, token = url.split("/lab/tree/")[0], url.split("token=")[1]
+        with urllib.request.urlopen(
+            f"{base}/api/contents/00-start-here.ipynb?token={token}", timeout=30
+        ) as nb:
+            assert json.loads(nb.read())["name"] == "00-start-here.ipynb"
+    finally:
+        os.killpg(process.pid, signal.SIGTERM)
+        process.wait(timeout=30)
+        process.stdout.close()

@@ -5,19 +5,57 @@ Modules follow the lecture: ``off`` (the OFF format), ``topology`` (one-ring, ha
 ``rotations`` and ``quaternions`` (transformations), ``deformers`` (twists and local transforms),
 ``skeleton``, ``weights``, ``skinning``, ``animation``; ``viewer`` draws them (the only module that imports
 pyvista), ``checks`` runs the notebooks' exercise checks.
+
+Every public function of those modules is also a name of the package (``tpskin.read_off``). They are
+loaded on first use, so that the ``tpskin`` command (``tpskin lab``) starts without importing numpy and
+scipy.
 """
 
-from . import assets  # noqa: F401
-from .animation import *  # noqa: F403
-from .deformers import *  # noqa: F403
-from .mesh import *  # noqa: F403
-from .normals import *  # noqa: F403
-from .off import *  # noqa: F403
-from .quaternions import *  # noqa: F403
-from .rotations import *  # noqa: F403
-from .skeleton import *  # noqa: F403
-from .skinning import *  # noqa: F403
-from .topology import *  # noqa: F403
-from .weights import *  # noqa: F403
+import importlib
 
 __version__ = "0.1.0"
+
+#: The lecture modules whose public names (their ``__all__``) are names of the package.
+LECTURE_MODULES = (
+    "mesh",
+    "off",
+    "topology",
+    "normals",
+    "rotations",
+    "quaternions",
+    "deformers",
+    "skeleton",
+    "weights",
+    "skinning",
+    "animation",
+)
+
+
+def _load():
+    """Import every lecture module and bind its public names here (once)."""
+    names = globals()
+    if "__all__" in names:
+        return
+    exported = ["assets"]
+    for module_name in LECTURE_MODULES:
+        module = importlib.import_module(f"{__name__}.{module_name}")
+        for name in module.__all__:
+            names[name] = getattr(module, name)
+        exported += module.__all__
+    names["assets"] = importlib.import_module(f"{__name__}.assets")
+    names["__all__"] = exported
+
+
+def __getattr__(name):
+    if name.startswith("__") and name != "__all__":
+        raise AttributeError(name)
+    _load()
+    try:
+        return globals()[name]
+    except KeyError:
+        raise AttributeError(f"module 'tpskin' has no attribute {name!r}") from None
+
+
+def __dir__():
+    _load()
+    return sorted(globals())

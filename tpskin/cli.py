@@ -22,7 +22,7 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["main", "kit_root", "jupyterlab_overrides_path", "configure_jupyterlab"]
+__all__ = ["main", "kit_root", "lab_command", "jupyterlab_overrides_path", "configure_jupyterlab"]
 
 #: The JupyterLab setting that would hand widget messages to a kernel side thread.
 COMMS_SETTING = ("@jupyterlab/apputils-extension:kernels-settings", "commsOverSubshells")
@@ -77,29 +77,133 @@ def _cmd_release(args):
     return 0
 
 
+FIRST_NOTEBOOK = "00-start-here.ipynb"
+
+
+def _option(extra, *names):
+    """The value of the first of ``names`` among JupyterLab's arguments (``--port 8890`` or ``--port=8890``)."""
+    for k, arg in enumerate(extra):
+        for name in names:
+            if arg == name and k + 1 < len(extra):
+                return extra[k + 1]
+            if arg.startswith(name + "="):
+                return arg.split("=", 1)[1]
+    return None
+
+
+def _free_port():
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def lab_command(workdir, extra, *, as_root=None):
+    """The JupyterLab command `tpskin lab` runs, and the address it opens.
+
+    The server gets a port and a token chosen here (unless ``extra`` gives them), so that the address
+    of ``00-start-here`` is known before it starts; ``--allow-root`` is added when running as root (a
+    container, a root shell), which JupyterLab otherwise refuses.
+
+    Returns
+    -------
+    cmd : list of str
+    url : str
+        ``http://localhost:PORT/lab/tree/00-start-here.ipynb?token=...`` (or the folder's tree when
+        the working folder has no ``00-start-here``).
+    notes : list of str
+        One line per thing the command adds that the student should know about.
+    """
+    import secrets
+
+    notes = []
+    port = _option(extra, "--port", "--ServerApp.port")
+    token = _option(extra, "--IdentityProvider.token", "--ServerApp.token", "--NotebookApp.token")
+    cmd = [sys.executable, "-m", "jupyter", "lab", *extra]
+    if port is None:
+        port = str(_free_port())
+        cmd += [f"--port={port}", "--ServerApp.port_retries=0"]
+    if token is None:
+        token = secrets.token_hex(24)
+        cmd.append(f"--IdentityProvider.token={token}")
+    if as_root is None:
+        as_root = hasattr(os, "geteuid") and os.geteuid() == 0
+    if as_root and "--allow-root" not in extra:
+        cmd.append("--allow-root")
+        notes.append("running as root (a container?): JupyterLab is started with --allow-root")
+    page = f"lab/tree/{FIRST_NOTEBOOK}" if (Path(workdir) / FIRST_NOTEBOOK).exists() else "lab"
+    if page != "lab" and not any(a.endswith(".ipynb") for a in extra):
+        cmd += [f"--ServerApp.default_url=/{page}", FIRST_NOTEBOOK]
+    if "--log-level" not in " ".join(extra):
+        cmd.append("--log-level=WARN")  # JupyterLab's banner would print addresses of the Launcher
+    query = f"?token={token}" if token else ""
+    return cmd, f"http://localhost:{port}/{page}{query}", notes
+
+
+def _wait_until_serving(process, url, timeout=120.0):
+    """True once the server answers at ``url``'s host and port; False if it exits or times out."""
+    import time
+    import urllib.error
+    import urllib.request
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(url)
+    status = f"http://127.0.0.1:{parts.port}/api/status?{parts.query}"
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if process.poll() is not None:
+            return False
+        try:
+            with urllib.request.urlopen(status, timeout=2) as answer:
+                if answer.status == 200:
+                    return True
+        except (urllib.error.URLError, OSError):
+            pass
+        time.sleep(0.2)
+    return False
+
+
 def _cmd_lab(args, extra):
+    import signal
+    import subprocess
+
     from .edition import make_student_edition
 
     source = kit_root() / "notebooks"
-    workdir = Path(args.workdir) if args.workdir else kit_root() / "work"
+    workdir = (Path(args.workdir) if args.workdir else kit_root() / "work").resolve()
     added = make_student_edition(source, workdir, only_missing=True)
     if added:
         print(f"tpskin: your working folder {workdir} now has " + ", ".join(p.name for p in added))
-    else:
-        print(
-            f"tpskin: opening your working folder {workdir} (your notebooks are kept as you left them)"
-        )
-    first = "00-start-here.ipynb"
-    cmd = [sys.executable, "-m", "jupyter", "lab", *extra]
-    if (workdir / first).exists() and not any(a.endswith(".ipynb") for a in extra):
-        cmd.append(first)
+    cmd, url, notes = lab_command(workdir, extra)
+    for note in notes:
+        print(f"tpskin: {note}")
+    where = (
+        f"tpskin: your notebooks are in {workdir} (saved there; a kit update never overwrites them)"
+    )
+    opened = "open" if "--no-browser" in extra else "opening"
     if args.dry_run:
         print("would run:", " ".join(cmd), "in", workdir)
+        print(where)
+        print(f"tpskin: would open {url}")
         return 0
     configure_jupyterlab()
-    os.chdir(workdir)
-    os.execv(sys.executable, cmd)
-    return 0  # pragma: no cover
+    process = subprocess.Popen(cmd, cwd=workdir)
+    # Ctrl-C reaches JupyterLab directly (same terminal), which asks before it stops; a TERM sent to
+    # this process is passed on, so that JupyterLab never outlives the command that started it.
+    previous_int = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    previous_term = signal.signal(signal.SIGTERM, lambda *_: process.terminate())
+    try:
+        if _wait_until_serving(process, url):
+            print(where)
+            print(f"tpskin: {opened} {url}", flush=True)
+        return process.wait()
+    except BaseException:
+        process.terminate()
+        raise
+    finally:
+        signal.signal(signal.SIGINT, previous_int)
+        signal.signal(signal.SIGTERM, previous_term)
 
 
 def _cmd_refresh(args):

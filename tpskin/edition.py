@@ -151,8 +151,6 @@ def make_student_edition(source_dir, out_dir, *, only_missing=False, force=False
     list of Path
         The notebooks written.
     """
-    import nbformat
-
     sources = notebook_paths(source_dir)
     if not sources:
         raise EditionError(f"no notebooks (NN-topic.ipynb) in {source_dir}")
@@ -170,6 +168,8 @@ def make_student_edition(source_dir, out_dir, *, only_missing=False, force=False
         target = out_dir / path.name
         if target.exists() and only_missing:
             continue
+        import nbformat  # here, not above: a launch with nothing to write never pays its import
+
         nb = nbformat.read(path, as_version=4)
         student = student_notebook(nb, name=path.name)
         tmp = target.with_suffix(".ipynb.tmp")
