@@ -1,8 +1,11 @@
-"""Tests of tpskin.off: the lecture's cube, each accepted variant of the format, each rejection with
-its line number, round trips, the fast path against the careful one, and independent readers."""
+"""Tests of tpskin.off: the lecture's cube, each accepted variant of the format (Geomview's face
+colours, CGAL's extra lines), each rejection with its line number, round trips, and independent
+readers. The fast path behind `read_off` is tested in test_fast_off.py; here every file is read both
+with and without it (``fast=False``), and the two must agree."""
 
 import math
 import pickle
+import re
 import tracemalloc
 
 import numpy as np
@@ -11,8 +14,16 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import tpskin
-from tpskin import Mesh, OFFError, assets, format_off, read_off, read_off_text, write_off
-from tpskin import off as off_module
+from tpskin import (
+    Mesh,
+    OFFError,
+    OFFWarning,
+    assets,
+    format_off,
+    read_off,
+    read_off_text,
+    write_off,
+)
 from tpskin.assets import LECTURE_CUBE_OFF
 
 CUBE = LECTURE_CUBE_OFF
@@ -58,28 +69,13 @@ def assert_same_mesh(a, b):
             assert value == b.extras[key], key
 
 
-def parse_both(text, name="test.off"):
-    """Parse with the fast path and with the careful one, check that they agree, return the mesh."""
+def parse_both(text, name="test.off", **options):
+    """Read with the fast path and without it, check that they agree, return the mesh."""
     data = _bytes(text)
-    fast = off_module._parse(data, name, fast=True)
-    careful = off_module._parse(data, name, fast=False)
+    fast = read_off_text(data, name=name, **options)
+    careful = read_off_text(data, name=name, fast=False, **options)
     assert_same_mesh(fast, careful)
     return fast
-
-
-def fast_path_reads(text):
-    """Whether the vectorised path handles the file by itself (rather than handing it over)."""
-    data = _bytes(text).removeprefix(b"\xef\xbb\xbf")
-    header = off_module._read_header(data, "test.off")
-    return off_module._parse_body_fast(data, header) is not None
-
-
-def outcome(data, fast):
-    """The mesh, or the error message, that one path gives."""
-    try:
-        return off_module._parse(data, "fuzz.off", fast=fast)
-    except OFFError as error:
-        return str(error)
 
 
 def assert_cube(mesh):
@@ -99,7 +95,6 @@ def torus(n_around=40, n_tube=20):
 def test_lecture_cube_has_12_triangles_and_6_quads():
     cube = parse_both(CUBE)
     assert (cube.n_vertices, cube.n_faces, len(cube.polygons)) == (8, 12, 6)
-    assert fast_path_reads(CUBE)
     assert_cube(cube)
     # the fan of each quad (a, b, c, d) is (a, b, c), (a, c, d), in the file's order
     expected = [t for a, b, c, d in CUBE_QUADS for t in ([a, b, c], [a, c, d])]
@@ -137,7 +132,7 @@ def test_lecture_cube_matches_libigl(tmp_path):
 
 
 # ------------------------------------------------------------------------------------------------
-# accepted variants: each reads as the cube, by both paths, and (but for the '+' signs) fast
+# accepted variants: each reads as the cube, by both paths
 
 COMMENTED = """# the lecture's cube
 # made by hand
@@ -202,7 +197,6 @@ def test_variants_read_as_the_cube(text):
     cube = parse_both(text)
     assert_cube(cube)
     assert cube.n_faces == 12
-    assert fast_path_reads(text)
 
 
 def test_missing_edge_count_is_none():
@@ -214,13 +208,11 @@ def test_missing_edge_count_is_none():
 def test_blank_lines_and_comments_before_the_header_and_between_counts():
     text = "\n\n# made by tpskin\n\nOFF\n\n# counts:\n\n8 6 12\n" + CUBE.split("8 6 12\n", 1)[1]
     assert_cube(parse_both(text))
-    assert fast_path_reads(text)
 
 
 def test_negative_zero_and_extreme_floats_read_exactly():
     text = "OFF\n3 1 0\n-0.0 5e-324 1.7976931348623157e308\n-1e-300 0.1 -2.5e-308\n1 2 3\n3 0 1 2\n"
     mesh = parse_both(text)
-    assert fast_path_reads(text)
     expected = np.array(
         [[-0.0, 5e-324, 1.7976931348623157e308], [-1e-300, 0.1, -2.5e-308], [1, 2, 3]]
     )
@@ -234,7 +226,6 @@ TRIANGLE = "0 0 0{}\n1 0 0{}\n0 1 0{}\n"
 def test_coff_integer_rgba_vertex_colours():
     text = "COFF\n3 1 3\n" + TRIANGLE.format(" 255 0 0 255", " 0 255 0 255", " 0 0 255 128")
     mesh = parse_both(text + "3 0 1 2\n")
-    assert fast_path_reads(text + "3 0 1 2\n")
     assert mesh.vertex_colors.dtype == np.int64
     np.testing.assert_array_equal(
         mesh.vertex_colors, [[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 128]]
@@ -247,7 +238,6 @@ def test_coff_float_rgb_vertex_colours_stay_floats():
     """'1.0 0 0' is red in floats; one float-written component makes the whole block float."""
     text = "COFF\n3 1 3\n" + TRIANGLE.format(" 1.0 0 0", " 0 1 0", " 0 0 1") + "3 0 1 2\n"
     mesh = parse_both(text)
-    assert fast_path_reads(text)
     assert mesh.vertex_colors.dtype == np.float64
     np.testing.assert_array_equal(mesh.vertex_colors, np.eye(3))
 
@@ -257,7 +247,6 @@ def test_noff_normals_and_stoff_texture_coordinates():
         " 0 0 1 255 0 0 0.25 0.5", " 0 0 1 0 255 0 1 0", " 0 0 -1 0 0 255 0 1e-1"
     )
     mesh = parse_both(text + "3 0 1 2\n")
-    assert fast_path_reads(text + "3 0 1 2\n")
     np.testing.assert_array_equal(mesh.extras["normals"], [[0, 0, 1], [0, 0, 1], [0, 0, -1]])
     np.testing.assert_array_equal(mesh.vertex_colors, [[255, 0, 0], [0, 255, 0], [0, 0, 255]])
     np.testing.assert_array_equal(mesh.extras["texture_coords"], [[0.25, 0.5], [1, 0], [0, 0.1]])
@@ -278,19 +267,15 @@ def test_vertex_extras_go_in_extras(keyword):
 
 
 @pytest.mark.parametrize(
-    ("colour", "dtype", "fast"),
-    [
-        (" 255 128 0", np.int64, True),
-        (" 255 128 0 64", np.int64, True),
-        (" 1.0 0.5 0", np.float64, False),
-    ],
+    ("colour", "dtype"),
+    [(" 255 128 0", np.int64), (" 255 128 0 64", np.int64), (" 1.0 0.5 0", np.float64)],
 )
-def test_face_colours(colour, dtype, fast):
+def test_face_colours(colour, dtype):
     text = "OFF\n4 2 5\n" + TRIANGLE.format("", "", "") + "1 1 0\n"
     text += f"3 0 1 2{colour}\n3 1 3 2{colour}\n"
     mesh = parse_both(text)
-    assert fast_path_reads(text) == fast  # float face colours take the careful path
     assert mesh.face_colors.dtype == dtype
+    assert "face_color_sizes" not in mesh.extras and "face_colormap_index" not in mesh.extras
     expected = [float(t) for t in colour.split()]
     np.testing.assert_array_equal(mesh.face_colors, [expected, expected])
     assert mesh.faces.tolist() == [[0, 1, 2], [1, 3, 2]]
@@ -301,12 +286,140 @@ def test_polygons_of_any_size_are_fan_triangulated():
     text = "OFF\n7 4 0\n" + "".join(f"{math.cos(a)!r} {math.sin(a)!r} 0\n" for a in range(7))
     text += "3 0 1 2 9 9 9\n4 0 1 2 3 1 2 3\n5 0 1 2 3 4 4 5 6\n6 6 5 4 3 2 1 0 0 0\n"
     mesh = parse_both(text)
-    assert fast_path_reads(text)
     assert [len(p) for p in mesh.polygons] == [3, 4, 5, 6]
     assert mesh.n_faces == 1 + 2 + 3 + 4
     assert mesh.extras["face_to_polygon"].tolist() == [0, 1, 1, 2, 2, 2, 3, 3, 3, 3]
     assert mesh.faces[6:].tolist() == [[6, 5, 4], [6, 4, 3], [6, 3, 2], [6, 2, 1]]
     assert mesh.face_colors.tolist() == [[9, 9, 9], [1, 2, 3], [4, 5, 6], [0, 0, 0]]
+
+
+# ------------------------------------------------------------------------------------------------
+# Geomview's face colours and CGAL's extra lines: files their own tools read
+
+# A Geomview-style pyramid (as in Geomview's examples): each face has its own colour spec, none,
+# a colormap index, r g b or r g b a, integers 0-255 or floats 0-1.
+GEOMVIEW_PYRAMID = """OFF
+# a pyramid, each face its own colour
+5 5 8
+0 0 0
+1 0 0
+1 1 0
+0 1 0
+0.5 0.5 1
+4 3 2 1 0              # the base: no colour (the viewer's default)
+3 0 1 4 2              # colormap index 2
+3 1 2 4 255 0 0        # r g b, integers
+3 2 3 4 0 0.5 1 0.5    # r g b a, floats
+3 3 0 4 0 255 0 128    # r g b a, integers
+"""
+
+# A CGAL-style file (as in CGAL's demo data): one face line more than the counts declare.
+CGAL_EXTRA_FACE = """OFF
+4 4 6
+0 0 0
+1 0 0
+0 1 0
+0 0 1
+3 0 1 3
+3 0 3 2
+3 0 2 1
+3 1 2 3
+3 1 2 3
+"""
+
+
+def test_geomview_face_colours_each_face_its_own():
+    mesh = parse_both(GEOMVIEW_PYRAMID, name="pyramid.off")
+    assert [len(p) for p in mesh.polygons] == [4, 3, 3, 3, 3]
+    assert mesh.extras["face_color_sizes"].tolist() == [0, 1, 3, 4, 4]
+    assert mesh.extras["face_color_sizes"].dtype == np.int64
+    assert mesh.extras["face_colormap_index"].tolist() == [-1, 2, -1, -1, -1]
+    # a float-written colour makes the block float64; each row keeps the numbers as written, an
+    # r g b face gets an opaque alpha (255: written as integers), faces without r g b zeros
+    assert mesh.face_colors.dtype == np.float64
+    np.testing.assert_array_equal(
+        mesh.face_colors,
+        [[0, 0, 0, 0], [0, 0, 0, 0], [255, 0, 0, 255], [0, 0.5, 1, 0.5], [0, 255, 0, 128]],
+    )
+    assert not np.isnan(mesh.face_colors).any()
+    assert mesh.faces[:2].tolist() == [[3, 2, 1], [3, 1, 0]]
+
+
+def test_face_colours_of_integers_only_stay_int64_and_rgb_gets_alpha_255():
+    text = "OFF\n4 3 0\n" + TRIANGLE.format("", "", "") + "1 1 0\n"
+    text += "3 0 1 2 10 20 30\n3 1 3 2 1 2 3 4\n3 0 2 3\n"
+    mesh = parse_both(text)
+    assert mesh.face_colors.dtype == np.int64
+    assert mesh.face_colors.tolist() == [[10, 20, 30, 255], [1, 2, 3, 4], [0, 0, 0, 0]]
+    assert mesh.extras["face_color_sizes"].tolist() == [3, 4, 0]
+    assert "face_colormap_index" not in mesh.extras
+
+
+def test_colormap_indices_only_give_no_rgb_colours():
+    text = "OFF\n4 2 0\n" + TRIANGLE.format("", "", "") + "1 1 0\n3 0 1 2 0\n3 1 3 2 300\n"
+    mesh = parse_both(text)
+    assert mesh.face_colors is None
+    assert mesh.extras["face_color_sizes"].tolist() == [1, 1]
+    assert mesh.extras["face_colormap_index"].tolist() == [0, 300]  # not a colour: not 0..255
+
+
+def test_a_quad_declared_as_a_triangle_reads_as_a_colormap_index():
+    """The format cannot tell them apart: one number after a face's indices is its colour."""
+    cube = parse_both(_cube_line(11, "3 0 1 4 2"))
+    assert cube.polygons[0].tolist() == [0, 1, 4]
+    assert cube.extras["face_colormap_index"].tolist() == [2, -1, -1, -1, -1, -1]
+
+
+def test_cgal_extra_face_line_is_ignored_with_a_warning(tmp_path):
+    with pytest.warns(OFFWarning) as caught:
+        mesh = parse_both(CGAL_EXTRA_FACE, name="cgal.off")
+    assert mesh.n_faces == 4 and mesh.faces[3].tolist() == [1, 2, 3]
+    assert len(caught) == 2  # one per path
+    warning = caught[0].message
+    assert str(warning) == (
+        "cgal.off, line 11: 1 line of data after the last of the 4 faces declared on line 2, "
+        "from this one on ('3 1 2 3'), ignored: the mesh is read as declared (strict=True makes "
+        "this an error)"
+    )
+    assert (warning.path, warning.line) == ("cgal.off", 11)
+    assert caught[0].filename == __file__  # the warning points at the caller of read_off
+    assert isinstance(warning, UserWarning) and tpskin.OFFWarning is OFFWarning
+    assert pickle.loads(pickle.dumps(warning)).line == 11
+
+    path = tmp_path / "cgal.off"
+    path.write_text(CGAL_EXTRA_FACE + "# the end\n\n3 0 1 2\n")
+    with pytest.warns(OFFWarning, match=rf"^{re.escape(str(path))}, line 11: 2 lines of data"):
+        read_off(path)
+
+
+STRICT_REJECTIONS = {
+    "CGAL's extra face": (
+        CGAL_EXTRA_FACE,
+        11,
+        "unexpected data after the last of the 4 faces declared on line 2 ('3 1 2 3'): the "
+        "counts must match the file (strict=True)",
+    ),
+    "data after the last face": (
+        CUBE + "4 0 1 2 3\n",
+        17,
+        "unexpected data after the last of the 6 faces declared on line 2 ('4 0 1 2 3')",
+    ),
+    "number after the last face": (CUBE + "# end\n0\n", 18, "after the last of the 6"),
+    "fewer faces declared": (CUBE.replace("8 6 12", "8 5 12"), 16, "of the 5 faces declared"),
+}
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "reason"), STRICT_REJECTIONS.values(), ids=STRICT_REJECTIONS.keys()
+)
+def test_strict_rejects_data_after_the_faces(text, line, reason):
+    for fast in (True, False):
+        with pytest.raises(OFFError) as caught:
+            read_off_text(text, name="cube.off", strict=True, fast=fast)
+        assert (caught.value.path, caught.value.line) == ("cube.off", line)
+        assert reason in caught.value.reason, caught.value.reason
+        with pytest.warns(OFFWarning, match=rf"^cube\.off, line {line}: "):
+            read_off_text(text, name="cube.off", fast=fast)
 
 
 def test_all_triangles_means_no_polygons():
@@ -371,10 +484,10 @@ REJECTIONS = {
         4,
         "expected 3 vertex coordinates, got 2 ('1 0')",
     ),
-    "an index on the wrong line": (
-        CUBE.replace("4 1 5 7 4\n4 3 6 7 5", "4 1 5 7 4 4\n3 6 7 5"),
+    "two indices on the wrong line": (
+        CUBE.replace("4 1 5 7 4\n4 3 6 7 5", "4 1 5 7 4 3 6\n7 5"),
         12,
-        "the face declares 4 vertices but 5 numbers follow ('4 1 5 7 4 4')",
+        "the face declares 4 vertices but 6 numbers follow ('4 1 5 7 4 3 6')",
     ),
     "triangles, an index on the wrong line": (
         TRI.replace("3 1 3", "3 2 3").replace("3 0 1 2\n", "3 0 1\n2 3 0 1 2\n"),
@@ -415,10 +528,28 @@ REJECTIONS = {
         6,
         "expected integer vertex indices, got '1.0'",
     ),
-    "quad declared as a triangle": (
-        _cube_line(11, "3 0 1 4 2"),
+    "pentagon declared as a triangle": (
+        _cube_line(11, "3 0 1 4 2 5"),
         11,
-        "the face declares 3 vertices but 4 numbers follow ('3 0 1 4 2')",
+        "the face declares 3 vertices but 5 numbers follow ('3 0 1 4 2 5'); expected 3 indices, "
+        "optionally followed by a colour: one colormap index, r g b or r g b a",
+    ),
+    "face colour of 5 numbers": (
+        TRI.replace("3 0 1 2", "3 0 1 2 1 2 3 4 5"),
+        6,
+        "the face declares 3 vertices but 8 numbers follow",
+    ),
+    "colormap index not an integer": (
+        TRI.replace("3 0 1 2", "3 0 1 2 0.5"),
+        6,
+        "one number after the face's 3 indices is a colormap index, a non-negative integer; "
+        "got '0.5' ('3 0 1 2 0.5')",
+    ),
+    "negative colormap index": (TRI.replace("3 0 1 2", "3 0 1 2 -1"), 6, "got '-1'"),
+    "face colour component not a number": (
+        TRI.replace("3 0 1 2", "3 0 1 2 255 red 0"),
+        6,
+        "expected a number for a colour component, got 'red'",
     ),
     "triangle declared as a quad": (
         _cube_line(11, "4 0 1 4"),
@@ -447,21 +578,6 @@ REJECTIONS = {
         CUBE.replace("8 6 12", "9 6 12"),
         11,
         "expected 3 vertex coordinates, got 5 ('4 0 1 4 2'); a face? line 2 declares 9 vertices",
-    ),
-    "data after the last face": (
-        CUBE + "4 0 1 2 3\n",
-        17,
-        "unexpected data after the last of the 6 faces declared on line 2 ('4 0 1 2 3')",
-    ),
-    "number after the last face": (
-        CUBE + "# end\n0\n",
-        18,
-        "unexpected data after the last of the 6",
-    ),
-    "mixed face colour counts": (
-        TRI.replace("3 1 3", "3 2 3").replace("3 0 1 2\n", "3 0 1 2 255 0 0\n3 0 2 1\n"),
-        7,
-        "this face has 0 colour components after its 3 indices, the face on line 6 has 3",
     ),
     "integer colour above 255": (
         TRI.replace("3 0 1 2", "3 0 1 2 256 0 0"),
@@ -512,9 +628,9 @@ REJECTIONS = {
 
 @pytest.mark.parametrize(("text", "line", "reason"), REJECTIONS.values(), ids=REJECTIONS.keys())
 def test_rejections_name_the_file_and_the_line(text, line, reason):
-    for fast in (True, False):
+    for fast, strict in ((True, False), (False, False), (True, True), (False, True)):
         with pytest.raises(OFFError) as caught:
-            off_module._parse(_bytes(text), "cube.off", fast=fast)
+            read_off_text(_bytes(text), name="cube.off", fast=fast, strict=strict)
         error = caught.value
         assert str(error).startswith(f"cube.off, line {line}: "), str(error)
         assert reason in error.reason, error.reason
@@ -539,7 +655,7 @@ def test_absurd_counts_fail_at_once_without_allocating():
     tracemalloc.start()
     try:
         with pytest.raises(OFFError, match="line 2: the counts declare 1000000000000 vertices"):
-            off_module._parse(data, "big.off")
+            read_off_text(data, name="big.off")
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
@@ -715,91 +831,6 @@ def test_round_trip_is_bit_identical(mesh):
         np.testing.assert_array_equal(again.vertex_colors, mesh.vertex_colors)
     edges = {frozenset((p[i], p[(i + 1) % len(p)])) for p in written for i in range(len(p))}
     assert again.extras["n_edges"] == len(edges)
-
-
-NASTY = [
-    b"nan",
-    b"inf",
-    b"-",
-    b"+",
-    b".",
-    b"1e",
-    b"e5",
-    b"1-2",
-    b"1.2.3",
-    b"0x1",
-    b"1_0",
-    b"+-1",
-    b"-0",
-    b"+3",
-    b"1e999",
-    b"99999999999999999999",
-    b"-1",
-    b"3",
-    b"4",
-    b"0",
-    b"1.5",
-    b"255",
-    b"300",
-    b"#",
-    b"\t",
-    b"\r\n",
-    b"\n",
-    b"\r",
-    b" ",
-    b"\x00",
-    b"\x0b",
-    b"\x1c",
-    b"\xa0",
-    b"\xc3\xa9",
-    b"OFF",
-    b"e",
-    b"E3",
-]
-
-
-@st.composite
-def damaged_files(draw):
-    """A valid file (perhaps with polygons, colours, comments), then a few random edits."""
-    mesh = draw(meshes())
-    data = bytearray(format_off(mesh, colors=draw(st.booleans())).encode())
-    for _ in range(draw(st.integers(0, 3))):
-        at = draw(st.integers(0, len(data)))
-        action = draw(st.sampled_from(["insert", "delete", "replace", "move a line end"]))
-        piece = draw(st.sampled_from(NASTY))
-        spaces = [i for i, c in enumerate(data) if c in b" \n"]
-        if action == "move a line end" and spaces:  # ' ' <-> '\n': tokens change lines
-            i = spaces[at % len(spaces)]
-            data[i] = ord(" ") if data[i] == ord("\n") else ord("\n")
-        elif action == "insert":
-            data[at:at] = piece
-        elif action == "delete":
-            del data[at : at + draw(st.integers(1, 3))]
-        else:
-            data[at : at + 1] = piece
-    return bytes(data)
-
-
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(damaged_files())
-def test_fast_path_never_disagrees_with_the_careful_one(data):
-    """Whatever the file, the vectorised path gives the careful path's mesh or hands over to it:
-    it never accepts a file the careful path rejects, nor returns another mesh."""
-    fast, careful = outcome(data, fast=True), outcome(data, fast=False)
-    if isinstance(careful, str):
-        assert fast == careful
-    else:
-        assert not isinstance(fast, str), fast
-        assert_same_mesh(fast, careful)
-
-
-def test_fast_path_handles_a_large_regular_file():
-    mesh = torus(60, 30)
-    text = format_off(mesh)
-    assert fast_path_reads(text)
-    again = parse_both(text)
-    np.testing.assert_array_equal(again.vertices.view(np.uint64), mesh.vertices.view(np.uint64))
-    np.testing.assert_array_equal(again.faces, mesh.faces)
 
 
 # ------------------------------------------------------------------------------------------------

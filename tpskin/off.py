@@ -13,10 +13,10 @@ their indices (counted from 0)::
 
 Variants add data after ``x y z``, announced by prefixes of the keyword, in this order on the
 line: ``N`` a normal ``nx ny nz``, ``C`` a colour ``r g b [a]``, ``ST`` texture coordinates
-``s t`` (``NOFF``, ``COFF``, ``CNOFF``, ``STOFF``, ...). A face may end with its colour
-``r g b [a]``. Colours are integers 0-255 or floats (usually 0-1); tpskin keeps them as written:
-int64 when every component of the block (vertex or face colours) is written as an integer,
-float64 otherwise.
+``s t`` (``NOFF``, ``COFF``, ``CNOFF``, ``STOFF``, ...). A face may end with a colour, each face
+its own: nothing, ``r g b``, ``r g b a`` or one colormap index. Colours are integers 0-255 or
+floats (usually 0-1); tpskin keeps them as written: int64 when every component of the block
+(vertex or face colours) is written as an integer, float64 otherwise.
 
 `read_off` rejects with an `OFFError` naming the file, the line and what it expected, rather than
 returning a silently wrong mesh. `write_off` writes every float with Python's shortest round-trip
@@ -37,11 +37,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ._fast import off as _fast_off
 from ._geometry import polygon_edge_count
 from ._validate import as_array, as_faces, as_points
 from .mesh import Mesh
 
-__all__ = ["OFFError", "read_off", "read_off_text", "write_off", "format_off"]
+__all__ = ["OFFError", "OFFWarning", "read_off", "read_off_text", "write_off", "format_off"]
 
 
 class OFFError(ValueError):
@@ -70,17 +71,42 @@ class OFFError(ValueError):
         return (type(self), (self.path, self.line, self.reason))
 
 
+class OFFWarning(UserWarning):
+    """An OFF file that the format allows but that is probably not what its author meant.
+
+    Today: data after the faces the counts declare, which `read_off` ignores (reading the mesh as
+    declared) unless ``strict=True``, which raises `OFFError` instead. The message reads
+    ``<file>, line <n>: <what was found, what was done>``; the attributes are those of `OFFError`.
+    """
+
+    def __init__(self, path, line, reason):
+        self.path = str(path)
+        self.line = line
+        self.reason = reason
+        super().__init__(f"{self.path}, line {line}: {reason}")
+
+    def __reduce__(self):
+        return (type(self), (self.path, self.line, self.reason))
+
+
 # ------------------------------------------------------------------------------------------------
 # Reading
 
 
-def read_off(path) -> Mesh:
+def read_off(path, *, strict=False, fast=True) -> Mesh:
     """Read an OFF, COFF, NOFF, STOFF, ... file into a `Mesh`.
 
     Parameters
     ----------
     path : str or os.PathLike
         The file to read (ASCII OFF; UTF-8 comments and a byte-order mark are fine).
+    strict : bool
+        Raise `OFFError` on data after the faces the counts declare. By default such lines are
+        ignored with an `OFFWarning` (the mesh is read as declared, as Geomview and CGAL do).
+    fast : bool
+        Let the vectorised reader (``tpskin/_fast/off.py``) take over for regular files. With
+        ``False`` every file goes through the line-by-line loop, the reference: the same mesh and
+        the same errors, several times slower on large files.
 
     Returns
     -------
@@ -91,21 +117,26 @@ def read_off(path) -> Mesh:
         face as written (a list of int64 arrays, one per face of the file) and
         ``extras["face_to_polygon"]`` the polygon each triangle comes from; otherwise
         ``polygons`` is ``None``. Also filled when the file has them: ``vertex_colors``
-        (n_vertices, 3 or 4), ``face_colors`` (n_polygons, 3 or 4), ``extras["normals"]``
-        (n_vertices, 3), ``extras["texture_coords"]`` (n_vertices, 2). ``extras["keyword"]`` is
-        the header keyword and ``extras["n_edges"]`` the edge count the file declares (not
-        checked; ``None`` when absent).
+        (n_vertices, 3 or 4), ``face_colors`` (n_polygons, 3 or 4, see Notes),
+        ``extras["normals"]`` (n_vertices, 3), ``extras["texture_coords"]`` (n_vertices, 2).
+        ``extras["keyword"]`` is the header keyword and ``extras["n_edges"]`` the edge count the
+        file declares (not checked; ``None`` when absent).
 
     Raises
     ------
     OFFError
         For anything but a well-formed ASCII OFF file: no or unknown header, binary OFF, counts
-        that do not match the file (missing or extra lines) or that the file is too small to
-        hold, a line with the wrong number of values, a token that is not a number, NaN or
-        infinite values, faces of fewer than 3 vertices, vertex indices out of range. The message
-        names the file and the line.
+        that do not match the file (missing lines; extra lines with ``strict=True``) or that the
+        file is too small to hold, a line with the wrong number of values, a token that is not a
+        number, NaN or infinite values, faces of fewer than 3 vertices, vertex indices out of
+        range, a colour of 2 or more than 4 numbers. The message names the file and the line.
     OSError
         When the file cannot be read.
+
+    Warns
+    -----
+    OFFWarning
+        When data follows the declared faces (not with ``strict=True``, which raises instead).
 
     See Also
     --------
@@ -116,12 +147,23 @@ def read_off(path) -> Mesh:
     -----
     What is accepted: comments (``#`` to the end of the line) and blank lines anywhere, CRLF or
     CR line ends, tabs, the counts on the header line (``OFF 8 6 12``, also ModelNet's
-    ``OFF8 6 12``), a missing or wrong edge count, scientific notation, a UTF-8 byte-order mark.
-    Each vertex and each face must sit on one line, all vertices having the same number of values
-    and all faces the same number of colour components (0, 3 or 4). A face of size ``k`` must
-    list exactly ``k`` indices before its colour, so that ``3 0 1 2 3`` (a quad declared as a
-    triangle) is an error; Geomview's single colour-map index after a face is therefore not
-    supported, nor are ``4OFF``, ``nOFF`` and ``OFF BINARY``.
+    ``OFF8 6 12``), a missing or wrong edge count, scientific notation, a UTF-8 byte-order mark,
+    lines after the declared faces (ignored, with an `OFFWarning`). Each vertex and each face
+    must sit on one line, all vertices having the same number of values. Not supported: ``4OFF``,
+    ``nOFF`` and ``OFF BINARY``.
+
+    Face colours, as Geomview's OFF specification has them: after its ``k`` indices a face may
+    have nothing, ``r g b``, ``r g b a`` (integers 0-255 or floats 0-1) or one integer, an index
+    into a colormap, each face its own. When every face has ``r g b``, or every face
+    ``r g b a``, ``face_colors`` is that (n_polygons, 3 or 4) array. When faces differ,
+    ``extras["face_color_sizes"]`` (n_polygons,) int64 says how many numbers each face has
+    (0, 1, 3 or 4); ``face_colors`` (n_polygons, 3, or 4 if some face has an alpha) then has a
+    row of zeros for the faces without ``r g b`` (check the sizes before using a row) and an
+    opaque alpha (255, or 1.0 if written as floats) for those without ``a``; and
+    ``extras["face_colormap_index"]`` (n_polygons,) int64 holds the colormap indices, -1 for the
+    faces without one (the colormap itself is the viewer's: tpskin does not make one up). Since
+    one number after the indices is a colormap index, ``3 0 1 4 2`` reads as the triangle
+    (0, 1, 4) of colour 2: the format cannot tell it from a quad declared as a triangle.
 
     The lecture reads OFF with a loop of ``fscanf`` calls (after the header and the counts)::
 
@@ -145,10 +187,11 @@ def read_off(path) -> Mesh:
 
     That loop reads a stream of numbers and ignores lines: a comment, or a colour after a face,
     shifts every following number into the wrong slot, and unchecked return values turn a truncated
-    file into garbage. This reader checks every line, and says which one is wrong. It has two paths that
-    give identical results: a vectorised one for well-formed files (numpy parses the file's bytes
-    in a few blocks, with counts that prove the line structure), and a plain line-by-line loop,
-    the reference, which runs when the file is irregular and raises the error with its line.
+    file into garbage. This reader checks every line, and says which one is wrong. It is a plain
+    line-by-line loop (``_parse_body_careful`` below), the reference; for a regular file a
+    vectorised reader (``tpskin/_fast/off.py``: numpy parses the file's bytes in a few blocks,
+    with counts that prove the line structure) takes over and gives the identical mesh, and for
+    anything else it hands the file back to the loop, which finds the line of any error.
 
     Examples
     --------
@@ -164,10 +207,10 @@ def read_off(path) -> Mesh:
     [1, 2, 3]
     >>> folder.cleanup()
     """
-    return _parse(Path(path).read_bytes(), os.fspath(path))
+    return _parse(Path(path).read_bytes(), os.fspath(path), strict=strict, fast=fast)
 
 
-def read_off_text(text, *, name="<text>") -> Mesh:
+def read_off_text(text, *, name="<text>", strict=False, fast=True) -> Mesh:
     """Parse the contents of an OFF file given as a string (or bytes).
 
     Parameters
@@ -182,9 +225,17 @@ def read_off_text(text, *, name="<text>") -> Mesh:
     Mesh
         As for `read_off`.
 
+    strict, fast : bool
+        As for `read_off`.
+
     Raises
     ------
     OFFError
+        As for `read_off`.
+
+    Warns
+    -----
+    OFFWarning
         As for `read_off`.
 
     Examples
@@ -223,7 +274,7 @@ def read_off_text(text, *, name="<text>") -> Mesh:
         text = text.encode("utf-8")
     elif not isinstance(text, bytes | bytearray | memoryview):
         raise TypeError(f"text must be str or bytes, got {type(text).__name__}")
-    return _parse(bytes(text), str(name))
+    return _parse(bytes(text), str(name), strict=strict, fast=fast)
 
 
 @dataclass(frozen=True)
@@ -399,30 +450,44 @@ def _keyword_flags(prefix: bytes):
     return flags
 
 
-def _parse(data: bytes, name: str, *, fast: bool = True) -> Mesh:
+def _parse(data: bytes, name: str, *, strict: bool, fast: bool) -> Mesh:
     """Parse a whole file: the header, then the body by the fast path if it can, else carefully."""
-    if data.startswith(_BOM):
-        data = data[len(_BOM) :]
+    data = data.removeprefix(_BOM)
     header = _read_header(data, name)
-    if fast:
-        mesh = _parse_body_fast(data, header)
-        if mesh is not None:
-            return mesh
-    return _parse_body_careful(data, header, name)
+    if fast:  # the one place where the fast path takes over (tpskin/_fast/off.py)
+        body = _fast_off.parse_body(
+            data,
+            header.body_start,
+            n_vertices=header.n_vertices,
+            n_faces=header.n_faces,
+            vertex_sizes=header.vertex_sizes,
+            color_column=(6 if header.normals else 3) if header.colors else None,
+        )
+        if body is not None:
+            return _assemble(
+                header,
+                vertex_values=body.vertex_values,
+                vertex_colors_are_float=body.vertex_colors_are_float,
+                faces=body.faces,
+                polygons=body.polygons,
+                face_to_polygon=body.face_to_polygon,
+                face_colors=body.face_colors,
+            )
+    return _parse_body_careful(data, header, name, strict=strict)
 
 
 # ------------------------------------------------------------------------------------------------
 # The careful path: one line at a time, the reference that the fast path must agree with.
 
 
-def _parse_body_careful(data: bytes, h: _Header, name: str) -> Mesh:
+def _parse_body_careful(data: bytes, h: _Header, name: str, *, strict: bool) -> Mesh:
     """Read vertices and faces line by line, raising `OFFError` at the first line that is wrong."""
     n_vertices, n_faces = h.n_vertices, h.n_faces
     rows, first_vertex_line, k = [], None, None
-    vertex_float_color = False
+    vertex_colors_are_float = False
     polygons, faces, face_to_polygon = [], [], []
-    face_colors, first_face_line, n_face_colors = [], None, None
-    face_float_color = False
+    face_colors = []  # per face: (the colour's numbers, whether written as floats); () if none
+    extra_line, extra_content, n_extra_lines = None, b"", 0  # data after the last face
     line = h.body_line - 1
     for line, content in enumerate(data[h.body_start :].splitlines(), start=h.body_line):
         tokens = _tokens(content)
@@ -440,35 +505,27 @@ def _parse_body_careful(data: bytes, h: _Header, name: str) -> Mesh:
             rows.append(_floats(tokens, names, name, line, content))
             if n_vertex_colors:
                 colors = tokens[first_color : first_color + n_vertex_colors]
-                vertex_float_color |= _check_colors(colors, name, line, content)
+                vertex_colors_are_float |= _check_colors(colors, name, line, content)
         elif len(polygons) < n_faces:
-            size, indices, n_colors = _face_tokens(tokens, content, h, name, line)
-            if n_face_colors is None:
-                n_face_colors, first_face_line = n_colors, line
-            elif n_colors != n_face_colors:
-                raise OFFError(
-                    name,
-                    line,
-                    f"this face has {n_colors} colour components after its {size} indices, the "
-                    f"face on line {first_face_line} has {n_face_colors}: all faces need the same "
-                    "number (0, 3 or 4), or one of them declares the wrong number of vertices "
-                    f"({_show(content)!r})",
-                )
-            if n_colors:
-                face_float_color |= _check_colors(tokens[1 + size :], name, line, content)
-                face_colors.append([float(t) for t in tokens[1 + size :]])
+            size, indices, color = _face_tokens(tokens, content, h, name, line)
+            face_colors.append(_face_color(color, size, name, line, content))
             # the fan (p0, p_i, p_i+1): a quad (a, b, c, d) gives (a, b, c) and (a, c, d)
             for i in range(1, size - 1):
                 faces.append([indices[0], indices[i], indices[i + 1]])
                 face_to_polygon.append(len(polygons))
             polygons.append(indices)
         else:
-            raise OFFError(
-                name,
-                line,
-                f"unexpected data after the last of the {n_faces} faces declared on line "
-                f"{h.counts_line} ({_show(content)!r}): the counts must match the file",
-            )
+            if strict:
+                raise OFFError(
+                    name,
+                    line,
+                    f"unexpected data after the last of the {n_faces} faces declared on line "
+                    f"{h.counts_line} ({_show(content)!r}): the counts must match the file "
+                    "(strict=True)",
+                )
+            if extra_line is None:
+                extra_line, extra_content = line, content
+            n_extra_lines += 1
     if len(rows) < n_vertices:
         raise OFFError(
             name,
@@ -483,18 +540,83 @@ def _parse_body_careful(data: bytes, h: _Header, name: str) -> Mesh:
             f"the file ends after {len(polygons)} of the {n_faces} faces declared on line "
             f"{h.counts_line}",
         )
+    if extra_line is not None:
+        lines = "1 line" if n_extra_lines == 1 else f"{n_extra_lines} lines"
+        reason = (
+            f"{lines} of data after the last of the {n_faces} faces declared on line "
+            f"{h.counts_line}, from this one on ({_show(extra_content)!r}), ignored: the mesh is "
+            "read as declared (strict=True makes this an error)"
+        )
+        warnings.warn(OFFWarning(name, extra_line, reason), stacklevel=4)
     values = np.array(rows, dtype=np.float64).reshape(n_vertices, k or h.vertex_sizes[0])
     all_triangles = all(len(p) == 3 for p in polygons)
+    colors, color_sizes, colormap_index = _face_color_arrays(face_colors)
     return _assemble(
         h,
-        values,
-        vertex_float_color,
-        np.array(faces, dtype=np.int64).reshape(-1, 3),
-        None if all_triangles else [np.array(p, dtype=np.int64) for p in polygons],
-        None if all_triangles else np.array(face_to_polygon, dtype=np.int64),
-        np.array(face_colors, dtype=np.float64) if n_face_colors else None,
-        face_float_color,
+        vertex_values=values,
+        vertex_colors_are_float=vertex_colors_are_float,
+        faces=np.array(faces, dtype=np.int64).reshape(-1, 3),
+        polygons=None if all_triangles else [np.array(p, dtype=np.int64) for p in polygons],
+        face_to_polygon=None if all_triangles else np.array(face_to_polygon, dtype=np.int64),
+        face_colors=colors,
+        face_color_sizes=color_sizes,
+        colormap_index=colormap_index,
     )
+
+
+def _face_color(tokens, size, name, line, content) -> tuple:
+    """The colour after a face's indices: ``(numbers, written_as_float)``, ``((), False)`` if none.
+
+    One number is a colormap index (a non-negative integer); three or four are ``r g b [a]``.
+    """
+    if not tokens:
+        return (), False
+    if len(tokens) == 1:
+        if not _INT.fullmatch(tokens[0]) or int(tokens[0]) < 0:
+            raise OFFError(
+                name,
+                line,
+                f"one number after the face's {size} indices is a colormap index, a non-negative "
+                f"integer; got {tokens[0].decode('utf-8', 'backslashreplace')!r} "
+                f"({_show(content)!r})",
+            )
+        return (int(tokens[0]),), False
+    is_float = _check_colors(tokens, name, line, content)
+    return tuple(float(t) for t in tokens), is_float
+
+
+def _face_color_arrays(face_colors):
+    """``(face_colors, face_color_sizes, colormap_index)`` for `Mesh` from `_face_color` results.
+
+    When every face has ``r g b`` or every face ``r g b a`` (or no face a colour), the colours are
+    one (n_polygons, 3 or 4) array (or None) and the other two are None. Otherwise the sizes say
+    what each face has (0, 1, 3 or 4 numbers), colour rows are zero where a face has no ``r g b``
+    and get an opaque alpha (255, or 1.0 if written as floats) where it has no ``a``, and
+    ``colormap_index`` is -1 where a face has no index (None if no face has one).
+    """
+    sizes = np.array([len(numbers) for numbers, _ in face_colors], dtype=np.int64)
+    is_float = any(written_as_float for _, written_as_float in face_colors)
+    dtype = np.float64 if is_float else np.int64
+    if not len(sizes) or not sizes.any():
+        return None, None, None
+    if sizes[0] in (3, 4) and np.all(sizes == sizes[0]):
+        return np.array([numbers for numbers, _ in face_colors], dtype=dtype), None, None
+    colormap_index = None
+    if np.any(sizes == 1):
+        colormap_index = np.array(
+            [numbers[0] if len(numbers) == 1 else -1 for numbers, _ in face_colors],
+            dtype=np.int64,
+        )
+    if not np.any(sizes >= 3):
+        return None, sizes, colormap_index
+    width = 4 if np.any(sizes == 4) else 3
+    colors = np.zeros((len(sizes), width), dtype=np.float64)
+    for i, (numbers, written_as_float) in enumerate(face_colors):
+        if len(numbers) >= 3:
+            colors[i, : len(numbers)] = numbers
+            if len(numbers) < width:
+                colors[i, 3] = 1.0 if written_as_float else 255
+    return colors.astype(dtype), sizes, colormap_index
 
 
 def _vertex_count_reason(h: _Header, tokens, content, k, first_line) -> str:
@@ -562,7 +684,7 @@ def _check_colors(tokens, name, line, content) -> bool:
 
 
 def _face_tokens(tokens, content, h: _Header, name: str, line: int):
-    """Split a face line into its size, its vertex indices and its number of colour components."""
+    """Split a face line into its size, its vertex indices and the tokens of its colour."""
     n_vertices = h.n_vertices
     hint = ""
     if len(tokens) in h.vertex_sizes and all(map(_FLOAT.fullmatch, tokens)):
@@ -586,19 +708,19 @@ def _face_tokens(tokens, content, h: _Header, name: str, line: int):
             line,
             f"the face declares {size} vertices but lists {n_after} indices ({_show(content)!r})",
         )
-    n_colors = n_after - size
-    if n_colors not in (0, 3, 4):
+    if n_after - size not in (0, 1, 3, 4):
         raise OFFError(
             name,
             line,
             f"the face declares {size} vertices but {n_after} numbers follow ({_show(content)!r}); "
-            f"expected {size} indices, optionally followed by a colour r g b [a]",
+            f"expected {size} indices, optionally followed by a colour: one colormap index, "
+            "r g b or r g b a",
         )
     written = tokens[1 : 1 + size]
     if all(map(_INT.fullmatch, written)):
         indices = list(map(int, written))
         if 0 <= min(indices) and max(indices) < n_vertices:
-            return size, indices, n_colors
+            return size, indices, tokens[1 + size :]
     indices = []
     for t in written:  # find the first bad index and say what is wrong with it
         if not _INT.fullmatch(t):
@@ -623,230 +745,46 @@ def _face_tokens(tokens, content, h: _Header, name: str, line: int):
                 f"{n_vertices} vertices, numbered 0 to {n_vertices - 1} ({_show(content)!r})",
             )
         indices.append(index)
-    return size, indices, n_colors
-
-
-# ------------------------------------------------------------------------------------------------
-# The fast path: the body as a few numpy blocks. It never raises on a bad file: it returns None
-# and the careful path finds the line.
-
-_COMMENT = re.compile(rb"#[^\n]*")
-_INDENT = re.compile(rb"(?m)^[ \t]+")
-_BLANK_LINES = re.compile(rb"\n{2,}")
-# marks a token by whether it is written as a float: '-1.5e3' -> '0010100' > 0, '255' -> '000' == 0
-_FLOAT_MARKS = bytes.maketrans(b"0123456789+-.eE", b"000000000000111")
-
-
-def _fromstring(text: bytes, dtype):
-    """``np.fromstring(text, sep=" ")``, or None when some token is not a number of that dtype.
-
-    (Never with ``count``: numpy 2.4 then pads a short text with uninitialised memory, silently.)
-    """
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # older numpy warns (DeprecationWarning) where 2.x raises
-        try:
-            return np.fromstring(text, dtype=dtype, sep=" ")
-        except (ValueError, DeprecationWarning):
-            return None
-
-
-def _parse_body_fast(data: bytes, h: _Header) -> Mesh | None:
-    """Vectorised reader of the body of a regular file (the lines after the counts, from byte
-    ``h.body_start``); None if irregular. Byte positions below count from the body's start."""
-    n_vertices, n_faces = h.n_vertices, h.n_faces
-    # Normalise to '\n' line ends, no comments, no blank lines: then line i of the body is data
-    # line i, vertices first, then faces. Only then is the body copied.
-    start = h.body_start
-    if data.find(b"\r", start) >= 0 or data.find(b"#", start) >= 0:
-        body = data[start:].replace(b"\r\n", b"\n").replace(b"\r", b"\n")
-        data, start = _COMMENT.sub(b"", body), 0
-    buf, newlines, regular = _line_ends(data, start)
-    if not regular:
-        data = _BLANK_LINES.sub(b"\n", _INDENT.sub(b"", data[start:])).lstrip(b"\n")
-        start = 0
-        buf, newlines, regular = _line_ends(data, start)
-        if not regular:
-            return None  # lines of control characters, say: let the careful path judge
-    size = len(data) - start
-    if not size:
-        return _empty(h) if n_vertices == n_faces == 0 else None
-    if len(newlines) + (not data.endswith(b"\n")) != n_vertices + n_faces or n_vertices == 0:
-        return None  # lines missing or extra; or faces without vertices, all out of range
-    starts = _token_starts(buf)
-
-    # Vertices: k values per line, k read from the first line.
-    split = int(newlines[n_vertices - 1]) if n_vertices <= len(newlines) else size
-    k = len(data[start : start + (newlines[0] if len(newlines) else size)].split())
-    n_vertex_tokens = n_vertices * k
-    if k not in h.vertex_sizes or not _lines_hold(starts, newlines, 0, 0, n_vertices, k):
-        return None
-    values = _fromstring(data[start : start + split], np.float64)
-    if values is None or values.size != n_vertex_tokens:
-        return None
-    values = values.reshape(n_vertices, k)
-    if not np.isfinite(values).all():
-        return None
-    vertex_float_color = False
-    n_colors = h.n_vertex_colors(k)
-    if n_colors:
-        first = 3 + 3 * h.normals
-        marks = _fromstring(data[start : start + split].translate(_FLOAT_MARKS), np.int64)
-        if marks is None or marks.size != n_vertex_tokens:
-            return None
-        written_as_float = marks.reshape(n_vertices, k)[:, first : first + n_colors] > 0
-        vertex_float_color = bool(written_as_float.any())
-        colors = values[:, first : first + n_colors]
-        if np.any(~written_as_float & ((colors < 0) | (colors > 255))):
-            return None  # integer components must be in 0..255, as _check_colors says
-    if n_faces == 0:
-        if len(starts) != n_vertex_tokens:
-            return None
-        no_faces = np.zeros((0, 3), np.int64)
-        return _assemble(h, values, vertex_float_color, no_faces, None, None, None, False)
-
-    # Faces: integers only (float colours go the careful way). Triangles, the common case, have
-    # the same number of tokens on every line and parse as one block [3, a, b, c, colour...].
-    tokens = _fromstring(data[start + split + 1 :], np.int64)
-    if tokens is None or tokens.size != len(starts) - n_vertex_tokens:
-        return None
-    end = start + (newlines[n_vertices] if n_faces > 1 else size)
-    k = len(data[start + split + 1 : end].split())
-    if (
-        tokens[0] == 3
-        and tokens.size == n_faces * k
-        and _lines_hold(starts, newlines, n_vertex_tokens, n_vertices, n_faces, k)
-    ):
-        rows = tokens.reshape(n_faces, k)
-        sizes = rows[:, 0]
-        if np.any(sizes != 3) or k - 4 not in (0, 3, 4):
-            return None
-        faces, colors = rows[:, 1:4], rows[:, 4:]
-        polygons = face_to_polygon = None
-        indices = faces
-    else:  # polygons: line j is tokens first[j]:first[j + 1]
-        line_starts = newlines[n_vertices - 1 : n_vertices + n_faces - 1] + 1
-        first = np.searchsorted(starts, line_starts) - n_vertex_tokens
-        if first[0] != 0:
-            return None
-        sizes = tokens[first]
-        n_face_colors = np.diff(np.append(first, tokens.size)) - 1 - sizes
-        c = int(n_face_colors[0])
-        if c not in (0, 3, 4) or np.any(n_face_colors != c) or np.any(sizes < 3):
-            return None
-        keep = np.ones(tokens.size, dtype=bool)
-        keep[first] = False
-        color_at = (np.append(first[1:], tokens.size) - c)[:, None] + np.arange(c)
-        keep[color_at] = False
-        indices = tokens[keep]
-        colors = tokens[color_at]
-        faces, face_to_polygon = _fan_triangulate(indices, sizes)
-        polygons = np.split(indices, np.cumsum(sizes)[:-1])
-    if indices.view(np.uint64).max() >= n_vertices:  # negative indices wrap to huge ones
-        return None
-    if colors.shape[1] == 0:
-        colors = None
-    elif not _in_byte_range(colors):
-        return None
-    return _assemble(h, values, vertex_float_color, faces, polygons, face_to_polygon, colors, False)
-
-
-def _lines_hold(starts, newlines, first_token, first_line, n_lines, k) -> bool:
-    """Whether the ``n_lines`` data lines from ``first_line`` on hold ``k`` tokens each, the
-    first of them being token ``first_token``.
-
-    Line ``first_line + i`` starts with token ``t = first_token + i * k`` when the newline that
-    ends the line before it lies between the starts of tokens ``t - 1`` and ``t``; and the last
-    line ends before token ``first_token + n_lines * k``, if there is one.
-    """
-    i0 = 1 if first_line == 0 else 0
-    stop = first_token + n_lines * k
-    if len(starts) < stop:
-        return False
-    newline = newlines[first_line + i0 - 1 : first_line + n_lines - 1]
-    first = starts[first_token + i0 * k : stop : k]
-    previous = starts[first_token + i0 * k - 1 : stop - 1 : k]
-    if not len(first) == len(previous) == len(newline) == n_lines - i0:
-        return False
-    last = first_line + n_lines - 1  # the index of the newline that ends the block, if any
-    if len(starts) > stop and (last >= len(newlines) or starts[stop] < newlines[last]):
-        return False
-    return bool(np.all(previous < newline) and np.all(first > newline))
-
-
-def _line_ends(data: bytes, start: int):
-    """The bytes from ``start`` on as an array (no copy), the positions of their newlines, and
-    whether no line is blank or starts with whitespace."""
-    buf = np.frombuffer(data, dtype=np.uint8)[start:]
-    newlines = np.flatnonzero(buf == ord("\n"))
-    after = buf[newlines[:-1] + 1 if data.endswith(b"\n") else newlines + 1]
-    regular = not (len(buf) and buf[0] <= ord(" ")) and not np.any(after <= ord(" "))
-    return buf, newlines, regular
-
-
-def _token_starts(buf):
-    """The positions of the first bytes of the tokens: non-space bytes after a space, or first."""
-    in_token = buf > ord(" ")
-    token_start = np.empty_like(in_token)
-    token_start[0] = in_token[0]
-    np.greater(in_token[1:], in_token[:-1], out=token_start[1:])  # True after False
-    return np.flatnonzero(token_start)
-
-
-def _in_byte_range(values) -> bool:
-    return bool(np.all((values >= 0) & (values <= 255)))
-
-
-def _fan_triangulate(flat, sizes):
-    """Vectorised fan triangulation of polygons stored end to end in ``flat``, of sizes ``sizes``.
-
-    Polygon ``(p0, ..., p_{k-1})`` gives the triangles ``(p0, p_i, p_{i+1})``, ``i = 1 .. k-2``
-    (the loop in `_parse_body_careful`). Returns the triangles and the polygon of each.
-    """
-    starts = np.cumsum(sizes) - sizes
-    n_triangles = sizes - 2
-    polygon = np.repeat(np.arange(len(sizes)), n_triangles)
-    first = starts[polygon]
-    i = np.arange(len(polygon)) - (np.cumsum(n_triangles) - n_triangles)[polygon] + 1
-    return np.stack([flat[first], flat[first + i], flat[first + i + 1]], axis=1), polygon
-
-
-def _empty(h: _Header) -> Mesh:
-    return _assemble(
-        h,
-        np.zeros((0, h.vertex_sizes[0])),
-        False,
-        np.zeros((0, 3), np.int64),
-        None,
-        None,
-        None,
-        False,
-    )
+    return size, indices, tokens[1 + size :]
 
 
 def _assemble(
-    h, values, vertex_float_color, faces, polygons, face_to_polygon, face_values, face_float_color
-):
-    """Build the `Mesh` from the parsed blocks; both paths end here."""
-    k = values.shape[1]
+    h: _Header,
+    *,
+    vertex_values,
+    vertex_colors_are_float,
+    faces,
+    polygons=None,
+    face_to_polygon=None,
+    face_colors=None,
+    face_color_sizes=None,
+    colormap_index=None,
+) -> Mesh:
+    """Build the `Mesh` from the parsed blocks; both paths end here.
+
+    ``vertex_values`` (n_vertices, k) holds every number of the vertex lines; the header says
+    which columns are normals, colours and texture coordinates. The face arrays are as `read_off`
+    returns them.
+    """
+    k = vertex_values.shape[1]
     extras = {"keyword": h.keyword, "n_edges": h.n_edges}
     column = 3
     if h.normals:
-        extras["normals"] = values[:, 3:6].copy()
+        extras["normals"] = vertex_values[:, 3:6].copy()
         column = 6
     vertex_colors = None
     if h.colors:
-        colors = values[:, column : column + h.n_vertex_colors(k)]
-        vertex_colors = colors.copy() if vertex_float_color else colors.astype(np.int64)
+        colors = vertex_values[:, column : column + h.n_vertex_colors(k)]
+        vertex_colors = colors.copy() if vertex_colors_are_float else colors.astype(np.int64)
     if h.texture:
-        extras["texture_coords"] = values[:, k - 2 :].copy()
-    face_colors = None
-    if face_values is not None:
-        face_colors = np.asarray(
-            face_values, dtype=np.float64 if face_float_color else np.int64
-        ).copy()
+        extras["texture_coords"] = vertex_values[:, k - 2 :].copy()
     if polygons is not None:
         extras["face_to_polygon"] = face_to_polygon
-    return Mesh(values[:, :3], faces, polygons, face_colors, vertex_colors, extras)
+    if face_color_sizes is not None:
+        extras["face_color_sizes"] = face_color_sizes
+    if colormap_index is not None:
+        extras["face_colormap_index"] = colormap_index
+    return Mesh(vertex_values[:, :3], faces, polygons, face_colors, vertex_colors, extras)
 
 
 # ------------------------------------------------------------------------------------------------
