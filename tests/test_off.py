@@ -308,9 +308,9 @@ GEOMVIEW_PYRAMID = """OFF
 0.5 0.5 1
 4 3 2 1 0              # the base: no colour (the viewer's default)
 3 0 1 4 2              # colormap index 2
-3 1 2 4 255 0 0        # r g b, integers
-3 2 3 4 0 0.5 1 0.5    # r g b a, floats
-3 3 0 4 0 255 0 128    # r g b a, integers
+3 1 2 4 1.0 0.0 0.0    # r g b
+3 2 3 4 0 0.5 1 0.5    # r g b a
+3 3 0 4 0.0 1.0 0.0 1.0
 """
 
 # A CGAL-style file (as in CGAL's demo data): one face line more than the counts declare.
@@ -334,12 +334,11 @@ def test_geomview_face_colours_each_face_its_own():
     assert mesh.extras["face_color_sizes"].tolist() == [0, 1, 3, 4, 4]
     assert mesh.extras["face_color_sizes"].dtype == np.int64
     assert mesh.extras["face_colormap_index"].tolist() == [-1, 2, -1, -1, -1]
-    # a float-written colour makes the block float64; each row keeps the numbers as written, an
-    # r g b face gets an opaque alpha (255: written as integers), faces without r g b zeros
+    # float colours: float64; an r g b face gets an opaque alpha, faces without r g b zeros
     assert mesh.face_colors.dtype == np.float64
     np.testing.assert_array_equal(
         mesh.face_colors,
-        [[0, 0, 0, 0], [0, 0, 0, 0], [255, 0, 0, 255], [0, 0.5, 1, 0.5], [0, 255, 0, 128]],
+        [[0, 0, 0, 0], [0, 0, 0, 0], [1, 0, 0, 1], [0, 0.5, 1, 0.5], [0, 1, 0, 1]],
     )
     assert not np.isnan(mesh.face_colors).any()
     assert mesh.faces[:2].tolist() == [[3, 2, 1], [3, 1, 0]]
@@ -390,6 +389,46 @@ def test_cgal_extra_face_line_is_ignored_with_a_warning(tmp_path):
     path.write_text(CGAL_EXTRA_FACE + "# the end\n\n3 0 1 2\n")
     with pytest.warns(OFFWarning, match=rf"^{re.escape(str(path))}, line 11: 2 lines of data"):
         read_off(path)
+
+
+def test_face_colours_of_each_face_its_own_write_back_as_read():
+    mesh = read_off_text(GEOMVIEW_PYRAMID)
+    text = format_off(mesh)
+    assert text.splitlines()[-5:] == [
+        "4 3 2 1 0",
+        "3 0 1 4 2",
+        "3 1 2 4 1.0 0.0 0.0",
+        "3 2 3 4 0.0 0.5 1.0 0.5",
+        "3 3 0 4 0.0 1.0 0.0 1.0",
+    ]
+    assert_same_mesh(parse_both(text), mesh)
+    ints = read_off_text(
+        "OFF\n3 2 0\n" + TRIANGLE.format("", "", "") + "3 0 1 2 9\n3 0 2 1 1 2 3\n"
+    )
+    assert format_off(ints).splitlines()[-2:] == ["3 0 1 2 9", "3 0 2 1 1 2 3"]
+    assert format_off(ints, colors=False).splitlines()[-2:] == ["3 0 1 2", "3 0 2 1"]
+
+
+def test_write_rejects_bad_face_colour_sizes():
+    mesh = read_off_text(GEOMVIEW_PYRAMID)
+    bad = mesh.copy()
+    bad.extras["face_color_sizes"] = np.array([0, 1, 3, 4, 2])
+    with pytest.raises(ValueError, match=r'"face_color_sizes"\]\[4\] is 2: expected 0, 1, 3 or 4'):
+        format_off(bad)
+    bad = mesh.copy()
+    bad.extras["face_colormap_index"] = np.array([-1, -1, -1, -1, -1])
+    with pytest.raises(ValueError, match=r"is -1, but .* is 1: a colormap index is a non-negative"):
+        format_off(bad)
+    bad = mesh.copy()
+    del bad.extras["face_colormap_index"]
+    with pytest.raises(ValueError, match=r'but mesh.extras\["face_colormap_index"\] is missing'):
+        format_off(bad)
+    bad = mesh.copy()
+    bad.face_colors = bad.face_colors[:, :3]
+    with pytest.raises(ValueError, match=r"mesh.face_colors must have shape \(n_polygons, 4\)"):
+        format_off(bad)
+    with pytest.raises(ValueError, match=r'"face_color_sizes"\] must have shape \(n_faces,\)'):
+        format_off(mesh, triangulate=True)  # one colour per polygon, but triangles written
 
 
 STRICT_REJECTIONS = {
@@ -811,6 +850,23 @@ def meshes(draw):
         mesh.vertex_colors = np.array(
             draw(st.lists(finite_floats, min_size=n * width, max_size=n * width))
         ).reshape(n, width)
+    # face colours: none, one r g b [a] per face, or each face its own (Geomview)
+    n_written = len(mesh.polygons) if mesh.polygons is not None else mesh.n_faces
+    face_kind = draw(st.sampled_from(["none", "int", "float"]))
+    if face_kind != "none" and n_written:
+        numbers = st.integers(0, 255) if face_kind == "int" else finite_floats
+        mesh.face_colors = np.array(
+            draw(st.lists(numbers, min_size=4 * n_written, max_size=4 * n_written))
+        ).reshape(n_written, 4)[:, : draw(st.sampled_from([3, 4]))]
+        if draw(st.booleans()):
+            sizes = draw(
+                st.lists(st.sampled_from([0, 1, 3, 4]), min_size=n_written, max_size=n_written)
+            )
+            if 4 in sizes and mesh.face_colors.shape[1] == 3:
+                mesh.face_colors = np.column_stack([mesh.face_colors, mesh.face_colors[:, :1]])
+            mesh.extras["face_color_sizes"] = np.array(sizes)
+            index = draw(st.lists(st.integers(0, 10**6), min_size=n_written, max_size=n_written))
+            mesh.extras["face_colormap_index"] = np.array(index)
     return mesh
 
 
@@ -831,6 +887,7 @@ def test_round_trip_is_bit_identical(mesh):
         np.testing.assert_array_equal(again.vertex_colors, mesh.vertex_colors)
     edges = {frozenset((p[i], p[(i + 1) % len(p)])) for p in written for i in range(len(p))}
     assert again.extras["n_edges"] == len(edges)
+    assert format_off(again) == text  # face colours included, each face its own
 
 
 # ------------------------------------------------------------------------------------------------

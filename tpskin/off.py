@@ -159,7 +159,7 @@ def read_off(path, *, strict=False, fast=True) -> Mesh:
     ``extras["face_color_sizes"]`` (n_polygons,) int64 says how many numbers each face has
     (0, 1, 3 or 4); ``face_colors`` (n_polygons, 3, or 4 if some face has an alpha) then has a
     row of zeros for the faces without ``r g b`` (check the sizes before using a row) and an
-    opaque alpha (255, or 1.0 if written as floats) for those without ``a``; and
+    opaque alpha (255 if ``face_colors`` is int64, 1.0 if float64) for those without ``a``; and
     ``extras["face_colormap_index"]`` (n_polygons,) int64 holds the colormap indices, -1 for the
     faces without one (the colormap itself is the viewer's: tpskin does not make one up). Since
     one number after the indices is a colormap index, ``3 0 1 4 2`` reads as the triangle
@@ -591,8 +591,8 @@ def _face_color_arrays(face_colors):
     When every face has ``r g b`` or every face ``r g b a`` (or no face a colour), the colours are
     one (n_polygons, 3 or 4) array (or None) and the other two are None. Otherwise the sizes say
     what each face has (0, 1, 3 or 4 numbers), colour rows are zero where a face has no ``r g b``
-    and get an opaque alpha (255, or 1.0 if written as floats) where it has no ``a``, and
-    ``colormap_index`` is -1 where a face has no index (None if no face has one).
+    and get an opaque alpha (255 in an int64 block, 1.0 in a float64 one) where it has no ``a``,
+    and ``colormap_index`` is -1 where a face has no index (None if no face has one).
     """
     sizes = np.array([len(numbers) for numbers, _ in face_colors], dtype=np.int64)
     is_float = any(written_as_float for _, written_as_float in face_colors)
@@ -611,11 +611,12 @@ def _face_color_arrays(face_colors):
         return None, sizes, colormap_index
     width = 4 if np.any(sizes == 4) else 3
     colors = np.zeros((len(sizes), width), dtype=np.float64)
-    for i, (numbers, written_as_float) in enumerate(face_colors):
+    opaque = 1.0 if is_float else 255
+    for i, (numbers, _) in enumerate(face_colors):
         if len(numbers) >= 3:
             colors[i, : len(numbers)] = numbers
             if len(numbers) < width:
-                colors[i, 3] = 1.0 if written_as_float else 255
+                colors[i, 3] = opaque
     return colors.astype(dtype), sizes, colormap_index
 
 
@@ -856,10 +857,10 @@ def format_off(
     if texture_coords:
         blocks.append((_extra(mesh, "texture_coords", 2), "%r"))
         keyword = "ST" + keyword
-    face_colors = None
-    if colors and mesh.face_colors is not None:
+    face_colors = None  # the text after each face's indices
+    if colors and (mesh.face_colors is not None or "face_color_sizes" in mesh.extras):
         what = "n_polygons" if mesh.polygons is not None and not triangulate else "n_faces"
-        face_colors = _colors(mesh.face_colors, "mesh.face_colors", n_polygons, what)
+        face_colors = _face_colors_text(mesh, n_polygons, what)
 
     lines = [keyword]
     if comment is not None:
@@ -877,9 +878,7 @@ def format_off(
         polygons = np.split(flat, np.cumsum(sizes)[:-1]) if n_polygons else []
         face_lines = [f"{len(p)} " + " ".join(map(str, p.tolist())) for p in polygons]
     if face_colors is not None:
-        array, fmt = face_colors
-        fmt = " " + " ".join([fmt] * array.shape[1])
-        face_lines = [f + fmt % tuple(c) for f, c in zip(face_lines, array.tolist(), strict=True)]
+        face_lines = [f + c for f, c in zip(face_lines, face_colors, strict=True)]
     return "\n".join(lines + face_lines) + "\n"
 
 
@@ -898,7 +897,9 @@ def write_off(
     colors : bool
         Write ``mesh.vertex_colors`` (the keyword becomes COFF) and ``mesh.face_colors`` when
         present. Integer colours are written as integers (they must be in 0..255), float colours
-        as floats.
+        as floats. When ``mesh.extras["face_color_sizes"]`` is present (faces with colours of
+        different kinds, see `read_off`), each face gets as many numbers as it says: nothing, its
+        ``extras["face_colormap_index"]``, or the first 3 or 4 numbers of its ``face_colors`` row.
     normals : bool
         Write ``mesh.extras["normals"]`` (n_vertices, 3) after each vertex (NOFF). Off by default
         because normals read with a file go stale when the vertices move.
@@ -911,8 +912,8 @@ def write_off(
     ------
     ValueError
         When the mesh's arrays do not have the expected shapes, or a polygon has fewer than 3
-        vertices or an index out of range, or ``face_colors`` does not have one row per written
-        face.
+        vertices or an index out of range, or ``face_colors`` (or ``face_color_sizes``) does not
+        have one row per written face, or a face colour size is not 0, 1, 3 or 4.
 
     Notes
     -----
@@ -953,6 +954,66 @@ def _extra(mesh, key, width):
         ("n_vertices", width),
         sizes={"n_vertices": mesh.n_vertices},
     )
+
+
+def _face_colors_text(mesh, n, count) -> list:
+    """What follows each face's indices: `` r g b [a]``, `` index`` or nothing, one per face.
+
+    Without ``extras["face_color_sizes"]`` every face gets its row of ``face_colors``; with it,
+    each face gets as many numbers as it says, as `read_off` returns them.
+    """
+    if "face_color_sizes" not in mesh.extras:
+        array, fmt = _colors(mesh.face_colors, "mesh.face_colors", n, count)
+        fmt = " " + " ".join([fmt] * array.shape[1])
+        return [fmt % tuple(c) for c in array.tolist()]
+    name = 'mesh.extras["face_color_sizes"]'
+    sizes = as_array(
+        mesh.extras["face_color_sizes"], name, (count,), dtype=np.int64, sizes={count: n}
+    )
+    bad = np.flatnonzero(~np.isin(sizes, (0, 1, 3, 4)))
+    if len(bad):
+        raise ValueError(f"{name}[{bad[0]}] is {sizes[bad[0]]}: expected 0, 1, 3 or 4")
+    if np.any(sizes == 1):
+        index_name = 'mesh.extras["face_colormap_index"]'
+        if "face_colormap_index" not in mesh.extras:
+            raise ValueError(
+                f"{name} has faces with a colormap index (1) but {index_name} is missing"
+            )
+        index = as_array(
+            mesh.extras["face_colormap_index"],
+            index_name,
+            (count,),
+            dtype=np.int64,
+            sizes={count: n},
+        )
+        bad = np.flatnonzero((sizes == 1) & (index < 0))
+        if len(bad):
+            raise ValueError(
+                f"{index_name}[{bad[0]}] is {index[bad[0]]}, but {name}[{bad[0]}] is 1: a colormap "
+                "index is a non-negative integer"
+            )
+    rows, fmt = [], "%d"
+    if np.any(sizes >= 3):
+        width = 4 if np.any(sizes == 4) else 3
+        if mesh.face_colors is None:
+            raise ValueError(f"{name} has faces with r g b [a] but mesh.face_colors is None")
+        face_colors = np.asarray(mesh.face_colors)
+        if face_colors.ndim != 2 or face_colors.shape[1] < width:
+            raise ValueError(
+                f"mesh.face_colors must have shape ({count}, {width}) = ({n}, {width}) for the "
+                f"sizes in {name}, got {face_colors.shape}"
+            )
+        array, fmt = _colors(face_colors, "mesh.face_colors", n, count)
+        rows = array.tolist()
+    text = []
+    for i, size in enumerate(sizes.tolist()):
+        if size == 1:
+            text.append(f" {index[i]}")
+        elif size:
+            text.append(" " + " ".join([fmt] * size) % tuple(rows[i][:size]))
+        else:
+            text.append("")
+    return text
 
 
 def _colors(value, name, n, count):
