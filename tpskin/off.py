@@ -269,6 +269,18 @@ def read_off_text(text, *, name="<text>", strict=False, fast=True) -> Mesh:
     Traceback (most recent call last):
     ...
     tpskin.off.OFFError: bad.off, line 4: expected 3 vertex coordinates, got 2 ('1 0')
+
+    One number after a face's indices is a colormap index (Geomview); a line after the declared
+    faces is ignored with an `OFFWarning`, or refused with ``strict=True``:
+
+    >>> tri = read_off_text("OFF\\n3 1 0\\n0 0 0\\n1 0 0\\n0 1 0\\n3 0 1 2 7\\n")
+    >>> tri.face_colors is None, tri.extras["face_colormap_index"].tolist()
+    (True, [7])
+    >>> read_off_text("OFF\\n3 1 0\\n0 0 0\\n1 0 0\\n0 1 0\\n3 0 1 2\\n3 0 2 1\\n", name="cgal.off",
+    ...               strict=True)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    tpskin.off.OFFError: cgal.off, line 7: unexpected data after the last of the 1 faces ...
     """
     if isinstance(text, str):
         text = text.encode("utf-8")
