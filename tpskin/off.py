@@ -520,7 +520,7 @@ def _parse_body_careful(data: bytes, h: _Header, name: str, *, strict: bool) -> 
                 vertex_colors_are_float |= _check_colors(colors, name, line, content)
         elif len(polygons) < n_faces:
             size, indices, color = _face_tokens(tokens, content, h, name, line)
-            face_colors.append(_face_color(color, size, name, line, content))
+            face_colors.append(_face_color(color, size, name, line, content) if color else _NONE)
             # the fan (p0, p_i, p_i+1): a quad (a, b, c, d) gives (a, b, c) and (a, c, d)
             for i in range(1, size - 1):
                 faces.append([indices[0], indices[i], indices[i + 1]])
@@ -576,13 +576,14 @@ def _parse_body_careful(data: bytes, h: _Header, name: str, *, strict: bool) -> 
     )
 
 
+_NONE = ((), False)  # a face without a colour
+
+
 def _face_color(tokens, size, name, line, content) -> tuple:
     """The colour after a face's indices: ``(numbers, written_as_float)``, ``((), False)`` if none.
 
     One number is a colormap index (a non-negative integer); three or four are ``r g b [a]``.
     """
-    if not tokens:
-        return (), False
     if len(tokens) == 1:
         if not _INT.fullmatch(tokens[0]) or int(tokens[0]) < 0:
             raise OFFError(
@@ -606,11 +607,11 @@ def _face_color_arrays(face_colors):
     and get an opaque alpha (255 in an int64 block, 1.0 in a float64 one) where it has no ``a``,
     and ``colormap_index`` is -1 where a face has no index (None if no face has one).
     """
+    if all(color is _NONE for color in face_colors):
+        return None, None, None
     sizes = np.array([len(numbers) for numbers, _ in face_colors], dtype=np.int64)
     is_float = any(written_as_float for _, written_as_float in face_colors)
     dtype = np.float64 if is_float else np.int64
-    if not len(sizes) or not sizes.any():
-        return None, None, None
     if sizes[0] in (3, 4) and np.all(sizes == sizes[0]):
         return np.array([numbers for numbers, _ in face_colors], dtype=dtype), None, None
     colormap_index = None
