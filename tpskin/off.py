@@ -310,6 +310,11 @@ class _Header:
         base = 3 + 3 * self.normals + 2 * self.texture
         return (base + 3, base + 4) if self.colors else (base,)
 
+    @property
+    def vertex_color_column(self):
+        """Where the colour starts on a vertex line (after ``x y z [nx ny nz]``), None if none."""
+        return 3 + 3 * self.normals if self.colors else None
+
     def n_vertex_colors(self, k: int) -> int:
         return k - 3 - 3 * self.normals - 2 * self.texture if self.colors else 0
 
@@ -473,7 +478,7 @@ def _parse(data: bytes, name: str, *, strict: bool, fast: bool) -> Mesh:
             n_vertices=header.n_vertices,
             n_faces=header.n_faces,
             vertex_sizes=header.vertex_sizes,
-            color_column=(6 if header.normals else 3) if header.colors else None,
+            color_column=header.vertex_color_column,
         )
         if body is not None:
             return _assemble(
@@ -509,7 +514,7 @@ def _parse_body_careful(data: bytes, h: _Header, name: str, *, strict: bool) -> 
             if k is None and len(tokens) in h.vertex_sizes:
                 k, first_vertex_line = len(tokens), line
                 names = [_VALUE_NAMES.get(n, "") + n for n in h.layout(k).split()]
-                first_color, n_vertex_colors = 3 + 3 * h.normals, h.n_vertex_colors(k)
+                first_color, n_vertex_colors = h.vertex_color_column, h.n_vertex_colors(k)
             if len(tokens) != k:
                 raise OFFError(
                     name, line, _vertex_count_reason(h, tokens, content, k, first_vertex_line)
