@@ -95,6 +95,14 @@ def test_irregular_files_are_handed_to_the_careful_loop(text, monkeypatch):
     assert not fast_path_reads(text, monkeypatch)
 
 
+def test_fast_false_never_calls_the_fast_path(monkeypatch):
+    def refuse(*args, **kwargs):
+        raise AssertionError("parse_body called with fast=False")
+
+    monkeypatch.setattr(fast_off, "parse_body", refuse)
+    assert read_off_text(CUBE, fast=False).n_faces == 12
+
+
 def test_parse_body_gives_the_blocks():
     data = b"COFF 3 1 0\n0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n4 0 1 2 0\n"
     body = fast_off.parse_body(
