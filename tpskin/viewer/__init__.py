@@ -1,0 +1,35 @@
+"""One viewer for every notebook: live in JupyterLab, a picture everywhere else.
+
+The only module of tpskin that imports pyvista. A `Figure` holds one pyvista plotter and the meshes drawn
+in it; `Figure.update` changes their points **in place** and renders once (never re-adding a mesh), and
+`interact` binds ipywidgets sliders to a function that returns new vertex positions.
+
+Three display modes, chosen by `display_mode` (override with the ``TPSKIN_VIEWER`` environment variable):
+
+``"live"``
+    In a Jupyter kernel with pyvista's trame backend: a 3D view you can rotate, streamed by trame.
+``"image"``
+    In a Jupyter kernel without trame (or ``TPSKIN_VIEWER=image``): an off-screen picture in an
+    ``ipywidgets.Image`` that sliders re-render. Works wherever widgets work (VS Code, JupyterHub, ...).
+``"static"``
+    No browser at all (nbval, CI, a script): one off-screen picture, displayed as PNG in a notebook or
+    written with `Figure.screenshot`.
+
+Slider callbacks never render on the thread they arrive on: JupyterLab 4.6 delivers widget messages on a
+kernel side thread ("comms over subshells"), and rendering VTK there crashes the kernel. The callback only
+records the newest slider values and asks the kernel's main event loop to run one update; values that arrive
+while an update is pending are merged into it, so a fast drag never piles up renders and the last position
+is always the one shown.
+
+In live mode with server-side rendering a figure sends its new picture itself (`_LiveImages`): one render,
+encoded and published to the view at once, instead of pyvista's ``plotter.render()`` (which renders twice,
+and whose trame view publishes the *previous* picture, the new one following only when trame-vtk's
+stale-image timer fires half a second later). While updates keep coming the picture is drawn without
+multisampling (a third of the cost with software OpenGL) and, once they stop, drawn again with it.
+"""
+
+from .environment import _behind_jupyterhub, display_mode  # noqa: F401
+from .figure import Figure, show
+from .sliders import Interactive, _MainLoopScheduler, interact, thread_report  # noqa: F401
+
+__all__ = ["Figure", "display_mode", "interact", "show"]

@@ -1,0 +1,96 @@
+"""Where the notebook runs: which display mode, off-screen rendering, JupyterHub's proxy, no wasm download.
+
+Nothing here draws; `Figure` asks these functions once, when it is made or first shown.
+"""
+
+from __future__ import annotations
+
+import os
+
+_MODES = ("live", "image", "static")
+
+
+def _in_kernel() -> bool:
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return False
+    shell = get_ipython()
+    return shell is not None and getattr(shell, "kernel", None) is not None
+
+
+def _execution_count():
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return None
+    shell = get_ipython()
+    return None if shell is None else shell.execution_count
+
+
+def _trame_available() -> bool:
+    try:
+        import trame_pyvista  # noqa: F401  (registers pyvista's trame backends)
+        import trame_vtk  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def display_mode() -> str:
+    """How figures are displayed here: ``"live"``, ``"image"`` or ``"static"`` (see the module notes).
+
+    ``TPSKIN_VIEWER`` forces a mode; otherwise a Jupyter kernel gets ``"live"`` when pyvista's trame
+    backend is installed and ``"image"`` when not, and anything else gets ``"static"``.
+    """
+    forced = os.environ.get("TPSKIN_VIEWER", "").strip().lower()
+    if forced:
+        if forced not in _MODES:
+            raise ValueError(f"TPSKIN_VIEWER must be one of {_MODES}, got {forced!r}")
+        return forced
+    if not _in_kernel():
+        return "static"
+    return "live" if _trame_available() else "image"
+
+
+def _prepare_offscreen() -> None:
+    """Send VTK straight to EGL when there is no X display (no 'bad X server connection' noise)."""
+    if not os.environ.get("DISPLAY") and os.name == "posix" and not _is_macos():
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+
+
+def _is_macos() -> bool:
+    import sys
+
+    return sys.platform == "darwin"
+
+
+def _no_wasm_download() -> None:
+    """Keep trame-vtklocal (a dependency of trame-pyvista) from downloading VTK.wasm at start-up.
+
+    Our live views render on the server; the wasm files are only for trame-vtklocal's browser-side
+    rendering, which tpskin does not use. Without this, the first live view tries to reach an outside host
+    and, offline, prints a traceback under the cell. Pointing ``VTK_WASM_DIR_OVERRIDE`` at an empty folder
+    is trame-vtklocal's own switch for using local files instead.
+    """
+    if "VTK_WASM_DIR_OVERRIDE" not in os.environ:
+        import tempfile
+
+        folder = os.path.join(tempfile.gettempdir(), "tpskin-no-vtk-wasm")
+        os.makedirs(folder, exist_ok=True)
+        os.environ["VTK_WASM_DIR_OVERRIDE"] = folder
+
+
+def _behind_jupyterhub() -> None:
+    """On JupyterHub the browser is not on the kernel's machine: reach trame through jupyter-server-proxy.
+
+    JupyterHub sets ``JUPYTERHUB_SERVICE_PREFIX`` (``/user/<name>/``); the live view's address then goes
+    through ``<prefix>proxy/<port>``. An explicit ``PYVISTA_TRAME_SERVER_PROXY_PREFIX`` wins (docs/live-views.md).
+    """
+    prefix = os.environ.get("JUPYTERHUB_SERVICE_PREFIX")
+    if not prefix or os.environ.get("PYVISTA_TRAME_SERVER_PROXY_PREFIX"):
+        return
+    import pyvista as pv
+
+    pv.global_theme.trame.server_proxy_enabled = True
+    pv.global_theme.trame.server_proxy_prefix = prefix.rstrip("/") + "/proxy/"

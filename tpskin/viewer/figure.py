@@ -1,0 +1,555 @@
+"""`Figure`: meshes, points, labels and lines in one pyvista plotter, updated in place; and `show`."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+
+import numpy as np
+
+from .._validate import as_array, as_faces, as_points
+from ..mesh import Mesh
+from .environment import (
+    _behind_jupyterhub,
+    _execution_count,
+    _in_kernel,
+    _no_wasm_download,
+    _prepare_offscreen,
+    display_mode,
+)
+from .live import _LiveImages
+
+
+def _as_vertices_faces(mesh, faces=None):
+    if isinstance(mesh, Mesh):
+        if faces is not None:
+            raise ValueError("pass either a Mesh or (vertices, faces), not a Mesh and faces")
+        return mesh.vertices, mesh.faces
+    if faces is None:
+        raise ValueError("faces is required when mesh is an array of vertices")
+    vertices = as_points(mesh, "vertices")
+    return vertices, as_faces(faces, len(vertices), "faces")
+
+
+class _Layer:
+    """One drawn object: its pyvista data set, actor and how to refresh derived data."""
+
+    def __init__(self, kind, poly, actor, *, smooth=False, normals_glyph=None, faces=None):
+        self.kind = kind
+        self.poly = poly
+        self.actor = actor
+        self.smooth = smooth
+        self.normals_glyph = normals_glyph  # (glyph PolyData, scale, where) or None
+        self.faces = faces
+
+
+class Figure:
+    """A 3D view of one or more meshes, updated in place.
+
+    Parameters
+    ----------
+    window_size : (int, int)
+        Width and height of the picture in pixels.
+    title : str, optional
+        Text drawn in the top-left corner.
+    background : str
+        Background colour.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tpskin import Mesh
+    >>> tet = Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 1, 3], [0, 3, 2], [0, 2, 1], [1, 2, 3]])
+    >>> fig = Figure(window_size=(200, 150))
+    >>> fig.add_mesh(tet, name="tet")
+    'tet'
+    >>> image = fig.image()          # an (height, width, 3) uint8 picture rendered off-screen
+    >>> image.shape, len(np.unique(image.reshape(-1, 3), axis=0)) > 2
+    ((150, 200, 3), True)
+    >>> fig.update("tet", tet.vertices + [0.0, 0.0, 1.0])   # move it in place
+    >>> fig.close()
+    """
+
+    def __init__(
+        self,
+        *,
+        window_size=(600, 400),
+        title=None,
+        background="white",
+        n_views=1,
+        titles=None,
+        link_views=True,
+    ):
+        import pyvista as pv
+
+        _prepare_offscreen()
+        self.mode = display_mode()
+        self.window_size = tuple(int(s) for s in window_size)
+        if int(n_views) < 1:
+            raise ValueError(f"n_views must be at least 1, got {n_views}")
+        self.n_views = int(n_views)
+        off_screen = self.mode != "live"
+        self.plotter = pv.Plotter(
+            off_screen=off_screen,
+            notebook=self.mode == "live",
+            window_size=self.window_size,
+            shape=(1, self.n_views),
+            border=False,
+        )
+        self.plotter.set_background(background)
+        titles = list(titles) if titles is not None else [title] + [None] * (self.n_views - 1)
+        if len(titles) != self.n_views:
+            raise ValueError(
+                f"titles must have one entry per view ({self.n_views}), got {len(titles)}"
+            )
+        for k, text in enumerate(titles):
+            if text:
+                self.plotter.subplot(0, k)
+                # lower left: the live view's toolbar covers the top
+                self.plotter.add_text(text, position="lower_left", font_size=10, color="black")
+        self._linked = bool(link_views)
+        if self.n_views > 1 and link_views:
+            self.plotter.link_views()
+        self._layers: dict[str, _Layer] = {}
+        self._camera_set = False
+        self._image_widget = None
+        self._view = None
+        self._live = None  # _LiveImages once the live view is shown
+        self._closed = False
+
+    # ------------------------------------------------------------------ drawing
+    def add_mesh(
+        self,
+        mesh,
+        faces=None,
+        *,
+        name=None,
+        color="#e8c07d",
+        edges=True,
+        shading="flat",
+        scalars=None,
+        cmap="viridis",
+        clim=None,
+        opacity=1.0,
+        normals=None,
+        normals_scale=None,
+        show_scalar_bar=False,
+        at=0,
+    ):
+        """Draw a triangle mesh.
+
+        Parameters
+        ----------
+        mesh : Mesh or array_like, shape (n_vertices, 3)
+            A `Mesh`, or the vertices (then ``faces`` is required).
+        faces : array_like, shape (n_faces, 3), optional
+        name : str, optional
+            Name used by `update`; defaults to ``"mesh"``, ``"mesh1"``, ...
+        edges : bool
+            Draw the triangles' edges.
+        shading : {"flat", "smooth"}
+            One colour per face, or lighting interpolated from per-vertex normals (recomputed on update).
+        scalars : array_like, shape (n_vertices,) or (n_vertices, 3), optional
+            Per-vertex values drawn with ``cmap`` (e.g. skinning weights), or RGB colours in [0, 1].
+        normals : {None, "faces", "vertices"}
+            Draw normals as arrows at face centres or at vertices.
+        at : int
+            Which view of a figure made with ``n_views > 1`` (0 is the leftmost).
+
+        Returns
+        -------
+        str
+            The layer's name.
+        """
+        import pyvista as pv
+
+        if shading not in ("flat", "smooth"):
+            raise ValueError(f"shading must be 'flat' or 'smooth', got {shading!r}")
+        if normals not in (None, "faces", "vertices"):
+            raise ValueError(f"normals must be None, 'faces' or 'vertices', got {normals!r}")
+        vertices, faces = _as_vertices_faces(mesh, faces)
+        name = self._new_name(name, "mesh")
+        self._select_view(at)
+        poly = pv.PolyData.from_regular_faces(vertices.copy(), faces)
+        kwargs = {}
+        if scalars is not None:
+            values = np.asarray(scalars, dtype=np.float64)
+            if values.shape[0] != len(vertices):
+                raise ValueError(
+                    f"scalars must have n_vertices = {len(vertices)} rows, got shape {values.shape}"
+                )
+            if values.ndim == 2 and values.shape[1] == 3:
+                poly.point_data["colors"] = np.clip(values * 255, 0, 255).astype(np.uint8)
+                kwargs.update(scalars="colors", rgb=True)
+            else:
+                poly.point_data["values"] = values
+                kwargs.update(
+                    scalars="values", cmap=cmap, clim=clim, show_scalar_bar=show_scalar_bar
+                )
+        else:
+            kwargs["color"] = color
+        smooth = shading == "smooth"
+        if smooth:
+            self._set_point_normals(poly, vertices, faces)
+        actor = self.plotter.add_mesh(
+            poly,
+            show_edges=edges,
+            edge_color="#404040",
+            line_width=1,
+            opacity=opacity,
+            smooth_shading=False,
+            name=name,
+            ambient=0.3,
+            diffuse=0.75,
+            specular=0.15,
+            **kwargs,
+        )
+        # pyvista's smooth_shading=False sets flat interpolation; our smooth layers bring their own normals
+        actor.prop.interpolation = "gouraud" if smooth else "flat"
+        glyph = None
+        if normals is not None:
+            scale = normals_scale or 0.1 * float(np.ptp(vertices, axis=0).max() or 1.0)
+            glyph_poly = self._normals_glyph(vertices, faces, normals, scale)
+            self.plotter.add_mesh(glyph_poly, color="#c0392b", name=name + "-normals")
+            glyph = (glyph_poly, scale, normals)
+        self._layers[name] = _Layer(
+            "mesh", poly, actor, smooth=smooth, normals_glyph=glyph, faces=faces
+        )
+        return name
+
+    def add_points(self, points, *, name=None, color="#2c3e50", size=12.0, at=0):
+        """Draw points as spheres (joints, a rotation centre, ...)."""
+        import pyvista as pv
+
+        pts = as_points(points, "points", count="n_points")
+        name = self._new_name(name, "points")
+        self._select_view(at)
+        poly = pv.PolyData(pts.copy())
+        actor = self.plotter.add_mesh(
+            poly, color=color, point_size=size, render_points_as_spheres=True, name=name
+        )
+        self._layers[name] = _Layer("points", poly, actor)
+        return name
+
+    def add_labels(self, points, labels=None, *, name=None, size=14, at=0):
+        """Write text next to points (by default their indices: vertex numbers of a small mesh)."""
+        pts = as_points(points, "points", count="n_points")
+        labels = [str(k) for k in range(len(pts))] if labels is None else [str(t) for t in labels]
+        if len(labels) != len(pts):
+            raise ValueError(
+                f"labels must have one entry per point ({len(pts)}), got {len(labels)}"
+            )
+        name = self._new_name(name, "labels")
+        self._select_view(at)
+        actor = self.plotter.add_point_labels(
+            pts,
+            labels,
+            font_size=size,
+            point_size=1,
+            shape_opacity=0.6,
+            always_visible=True,
+            name=name,
+        )
+        self._layers[name] = _Layer("labels", None, actor)
+        return name
+
+    def add_lines(self, segments, *, name=None, color="#2c3e50", width=4.0, at=0):
+        """Draw segments, shape (n_segments, 2, 3) (bones, axes, ...)."""
+        import pyvista as pv
+
+        segs = np.asarray(segments, dtype=np.float64)
+        if segs.ndim != 3 or segs.shape[1:] != (2, 3):
+            raise ValueError(f"segments must have shape (n_segments, 2, 3), got {segs.shape}")
+        name = self._new_name(name, "lines")
+        self._select_view(at)
+        n = len(segs)
+        lines = np.column_stack([np.full(n, 2), 2 * np.arange(n), 2 * np.arange(n) + 1]).ravel()
+        poly = pv.PolyData(segs.reshape(-1, 3).copy(), lines=lines)
+        actor = self.plotter.add_mesh(poly, color=color, line_width=width, name=name)
+        self._layers[name] = _Layer("lines", poly, actor)
+        return name
+
+    def _select_view(self, at):
+        if not 0 <= int(at) < self.n_views:
+            raise ValueError(f"at must be a view index in [0, {self.n_views}), got {at}")
+        self.plotter.subplot(0, int(at))
+
+    def _new_name(self, name, base):
+        if name is None:
+            name, k = base, 1
+            while name in self._layers:
+                name, k = f"{base}{k}", k + 1
+        elif name in self._layers:
+            raise ValueError(f"a layer named {name!r} already exists in this figure; use update()")
+        return name
+
+    @staticmethod
+    def _set_point_normals(poly, vertices, faces):
+        from ..normals import vertex_normals
+
+        poly.point_data["Normals"] = vertex_normals(vertices, faces, weighting="area")
+        poly.point_data.active_normals_name = "Normals"
+
+    @staticmethod
+    def _normals_glyph(vertices, faces, where, scale):
+        import pyvista as pv
+
+        from ..normals import face_normals, vertex_normals
+
+        if where == "faces":
+            base, direction = vertices[faces].mean(axis=1), face_normals(vertices, faces)
+        else:
+            base, direction = vertices, vertex_normals(vertices, faces)
+        n = len(base)
+        pts = np.concatenate([base, base + scale * direction])
+        lines = np.column_stack([np.full(n, 2), np.arange(n), np.arange(n) + n]).ravel()
+        return pv.PolyData(pts, lines=lines)
+
+    # ------------------------------------------------------------------ updating
+    def update(self, name, points, *, scalars=None, render=True):
+        """Move a layer's points in place (same connectivity) and render once.
+
+        Parameters
+        ----------
+        name : str
+            The layer's name returned by `add_mesh`, `add_points` or `add_lines`.
+        points : array_like
+            New positions, the same count as before (``(n_segments, 2, 3)`` for lines).
+        scalars : array_like, optional
+            New per-vertex values for a mesh drawn with ``scalars``.
+        """
+        layer = self._layer(name)
+        if layer.poly is None:
+            raise ValueError(f"{name!r} is a text layer; it cannot be moved")
+        new = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        if new.shape != layer.poly.points.shape:
+            raise ValueError(
+                f"{name!r} has {layer.poly.n_points} points, got an array of shape {np.shape(points)}"
+            )
+        if not np.all(np.isfinite(new)):
+            raise ValueError(f"new points for {name!r} contain NaN or infinite values")
+        layer.poly.points[:] = new
+        if layer.smooth:
+            self._set_point_normals(layer.poly, new, layer.faces)
+        if layer.normals_glyph is not None:
+            glyph, scale, where = layer.normals_glyph
+            glyph.points[:] = self._normals_glyph(new, layer.faces, where, scale).points
+        if scalars is not None:
+            key = "colors" if "colors" in layer.poly.point_data else "values"
+            values = np.asarray(scalars, dtype=np.float64)
+            layer.poly.point_data[key] = (
+                np.clip(values * 255, 0, 255).astype(np.uint8) if key == "colors" else values
+            )
+        if render:
+            self.render()
+
+    def _layer(self, name):
+        try:
+            return self._layers[name]
+        except KeyError:
+            raise KeyError(
+                f"no layer named {name!r}; this figure has {sorted(self._layers)}"
+            ) from None
+
+    def render(self):
+        """Redraw once (live: pushes the new picture to the browser; image mode: refreshes the picture)."""
+        self._check_open()
+        if self.mode == "image" and self._image_widget is not None:
+            self._image_widget.value = self.png()
+        elif self._live is not None:
+            self._live.push()
+        else:
+            self.plotter.render()
+
+    # ------------------------------------------------------------------ output
+    def _ensure_camera(self):
+        if not self._camera_set:
+            self.set_view("oblique")
+
+    def set_view(self, view="oblique", *, zoom=1.0):
+        """Place the camera.
+
+        ``"oblique"`` (the default: from the front right, a little above, z up), ``"isometric"``, or a
+        plane ``"xy"``, ``"xz"``, ``"yz"`` (looking along the third axis; ``"-xz"`` from the other side).
+        ``zoom`` > 1 comes closer.
+        """
+        self._check_open()
+        negative = view.startswith("-")
+        plane = view.lstrip("-")
+        if plane not in ("oblique", "isometric", "xy", "xz", "yz", "yx", "zx", "zy"):
+            raise ValueError(
+                f"view must be 'oblique', 'isometric', 'xy', 'xz', 'yz' (optionally '-'), got {view!r}"
+            )
+        for k in range(self.n_views):
+            self.plotter.subplot(0, k)
+            if plane == "oblique":
+                sign = -1.0 if negative else 1.0
+                self.plotter.camera_position = [
+                    (sign * 1.0, sign * -2.2, 1.3),
+                    (0.0, 0.0, 0.0),
+                    (0.0, 0.0, 1.0),
+                ]
+            elif plane == "isometric":
+                self.plotter.view_isometric(negative=negative)
+            else:
+                getattr(self.plotter, f"view_{plane}")(negative=negative)
+            if (
+                self.n_views > 1 and self._linked
+            ):  # one shared camera: fit it to what every view shows
+                self.plotter.renderer.reset_camera(bounds=self._union_bounds())
+            else:
+                self.plotter.reset_camera()
+            self.plotter.camera.zoom(0.9 * zoom)  # a margin around the bounds
+            if self.n_views > 1 and self._linked:
+                break
+        self._camera_set = True
+
+    def look_at(self, center, *, direction=(0.0, -1.0, 0.0), distance=None, up=(0.0, 0.0, 1.0)):
+        """Point the camera at ``center`` from ``center - distance * direction`` (a close-up on a joint).
+
+        ``direction`` is where the camera looks (default: along +y, i.e. the xz plane seen from the front);
+        ``distance`` defaults to the size of what is drawn.
+        """
+        self._check_open()
+        center = as_array(center, "center", (3,))
+        direction = as_array(direction, "direction", (3,))
+        norm = float(np.linalg.norm(direction))
+        if norm == 0.0:
+            raise ValueError("direction must be a non-zero vector")
+        if distance is None:
+            b = np.asarray(self._union_bounds()).reshape(3, 2)
+            distance = 2.0 * float(np.linalg.norm(b[:, 1] - b[:, 0]) or 1.0)
+        if not distance > 0:
+            raise ValueError(f"distance must be positive, got {distance}")
+        position = center - float(distance) * direction / norm
+        for k in range(self.n_views):
+            self.plotter.subplot(0, k)
+            self.plotter.camera_position = [
+                tuple(position),
+                tuple(center),
+                tuple(float(u) for u in up),
+            ]
+            self.plotter.renderer.ResetCameraClippingRange()
+            if self.n_views > 1 and self._linked:
+                break
+        self._camera_set = True
+
+    def _union_bounds(self):
+        boxes = []
+        for renderer in self.plotter.renderers:
+            b = np.asarray(renderer.ComputeVisiblePropBounds(), dtype=float)
+            if np.all(np.isfinite(b)) and b[1] >= b[0]:
+                boxes.append(b)
+        if not boxes:
+            return (-1.0, 1.0, -1.0, 1.0, -1.0, 1.0)
+        boxes = np.array(boxes)
+        return tuple(
+            np.ravel(np.column_stack([boxes[:, 0::2].min(axis=0), boxes[:, 1::2].max(axis=0)]))
+        )
+
+    def image(self) -> np.ndarray:
+        """Render off-screen and return the picture, shape (height, width, 3) uint8."""
+        self._check_open()
+        self._ensure_camera()
+        if self._live is not None:
+            self._live.still()
+        return np.asarray(self.plotter.screenshot(None, return_img=True))
+
+    def png(self) -> bytes:
+        """The current picture as PNG bytes."""
+        from PIL import Image
+
+        buffer = io.BytesIO()
+        Image.fromarray(self.image()).save(buffer, format="PNG")
+        return buffer.getvalue()
+
+    def screenshot(self, path):
+        """Write the current picture to ``path`` (PNG)."""
+        with open(path, "wb") as f:
+            f.write(self.png())
+        return path
+
+    def widget(self):
+        """The view as an ipywidget (live trame view, or an ``ipywidgets.Image`` in image mode)."""
+        self._check_open()
+        self._ensure_camera()
+        if self._view is not None:
+            return self._view
+        if self.mode == "live":
+            _no_wasm_download()
+            _behind_jupyterhub()
+            with contextlib.redirect_stdout(
+                io.StringIO()
+            ):  # trame-vtklocal prints where its files are
+                self._view = self.plotter.show(jupyter_backend="trame", return_viewer=True)
+            self._live = _LiveImages.for_view(self.plotter, self._view)
+        else:
+            import ipywidgets as widgets
+
+            self._image_widget = widgets.Image(
+                value=self.png(),
+                format="png",
+                width=self.window_size[0],
+                height=self.window_size[1],
+            )
+            self._view = self._image_widget
+        return self._view
+
+    def show(self):
+        """Display the figure: a live view in JupyterLab, a PNG in a headless notebook.
+
+        In a plain script (no kernel) nothing is displayed; use `screenshot` or `image` instead.
+        """
+        self._check_open()
+        self._shown_in = _execution_count()
+        if self.mode == "static":
+            if _in_kernel():
+                from IPython.display import Image, display
+
+                display(Image(data=self.png(), format="png"))
+            return None
+        from IPython.display import display
+
+        display(self.widget())
+        return None
+
+    def _ipython_display_(self):
+        # `viewer.show(mesh)` at the end of a cell returns the figure it has just displayed: don't show it twice
+        if getattr(self, "_shown_in", None) is None or self._shown_in != _execution_count():
+            self.show()
+
+    def close(self):
+        """Free the render window (and, when live, the figure's trame view)."""
+        if self._closed:
+            return
+        self._closed = True
+        view = self._view
+        self._view = self._image_widget = None
+        if self._live is not None:
+            self._live.close()
+            self._live = None
+        if view is not None and hasattr(view, "close"):
+            view.close()
+        self.plotter.close()
+        self.plotter.deep_clean()
+
+    def _check_open(self):
+        if self._closed:
+            raise RuntimeError("this figure was closed; make a new Figure")
+
+    def __repr__(self):
+        return f"<tpskin Figure ({self.mode}) with layers {sorted(self._layers)}>"
+
+
+def show(mesh, faces=None, **kwargs):
+    """Draw one mesh and display it (``kwargs`` go to `Figure.add_mesh`, plus ``window_size``, ``title``).
+
+    Returns the `Figure`, so it can be updated later.
+    """
+    fig_kwargs = {k: kwargs.pop(k) for k in ("window_size", "title") if k in kwargs}
+    view = kwargs.pop("view", "oblique")
+    fig = Figure(**fig_kwargs)
+    fig.add_mesh(mesh, faces, **kwargs)
+    fig.set_view(view)
+    fig.show()
+    return fig

@@ -1,0 +1,270 @@
+"""Sliders: `interact`, `Interactive`, the Play control, and the hand-over of updates to the kernel's main loop."""
+
+from __future__ import annotations
+
+import asyncio
+import collections
+import threading
+import weakref
+from collections.abc import Callable, Mapping
+
+import numpy as np
+
+from .figure import Figure
+
+
+class _MainLoopScheduler:
+    """Run the newest pending update on the kernel's main thread, merging bursts.
+
+    Slider callbacks may arrive on another thread (JupyterLab 4.6's comms over subshells); VTK must only
+    render on the main thread, where the kernel's asyncio loop and the trame server live.
+    """
+
+    def __init__(self, run):
+        self._run = run
+        self._lock = threading.Lock()
+        self._pending: dict | None = None
+        self._scheduled = False
+        try:
+            self._loop = asyncio.get_running_loop()
+        except RuntimeError:
+            self._loop = None
+        self._main = threading.main_thread()
+        self.error: BaseException | None = None
+
+    def submit(self, values: Mapping):
+        with self._lock:
+            self._pending = {**(self._pending or {}), **values}
+            if self._scheduled:
+                return
+            self._scheduled = True
+        if self._loop is not None and not self._loop.is_closed():
+            self._loop.call_soon_threadsafe(self._flush)
+        elif threading.current_thread() is self._main:
+            self._flush()
+        else:  # no loop to hand over to: better to skip a frame than crash the kernel
+            with self._lock:
+                self._scheduled = False
+
+    def _flush(self):
+        with self._lock:
+            values, self._pending, self._scheduled = self._pending, None, False
+        if values is not None:
+            self._run(values)
+
+
+def _make_slider(name, spec):
+    import ipywidgets as widgets
+
+    if isinstance(spec, widgets.ValueWidget):
+        return spec
+    if isinstance(spec, Mapping):
+        spec = dict(spec)
+        kind = spec.pop("kind", "float")
+        cls = widgets.IntSlider if kind == "int" else widgets.FloatSlider
+        spec.setdefault("description", name)
+        spec.setdefault("continuous_update", True)
+        return cls(**spec)
+    values = tuple(spec)
+    if len(values) not in (3, 4):
+        raise ValueError(
+            f"slider {name!r} must be (min, max, value) or (min, max, value, step), got {spec!r}"
+        )
+    lo, hi, value = values[:3]
+    step = values[3] if len(values) == 4 else (hi - lo) / 100
+    if all(isinstance(v, (int, np.integer)) for v in values):
+        return widgets.IntSlider(
+            min=lo, max=hi, value=value, step=step or 1, description=name, continuous_update=True
+        )
+    return widgets.FloatSlider(
+        min=lo,
+        max=hi,
+        value=value,
+        step=step,
+        description=name,
+        continuous_update=True,
+        readout_format=".3g",
+    )
+
+
+# Every live `Interactive`, weakly (it never keeps one alive): lets a test ask a kernel where its slider
+# messages arrived. Holds no state that figures share.
+_INTERACTIVES: weakref.WeakSet = weakref.WeakSet()
+
+
+def thread_report() -> dict:
+    """Where the slider messages of this kernel's interactive figures arrived, and where they were drawn.
+
+    ``{"arrived": {thread: count}, "updated": {thread: count}}``, thread names cut at the first ``-``
+    (``subshell`` for JupyterLab 4.6's side threads). Updates always run on ``MainThread``.
+    """
+    total = {"arrived": collections.Counter(), "updated": collections.Counter()}
+    for inter in list(_INTERACTIVES):
+        for key in total:
+            total[key].update(inter.threads[key])
+    return {key: dict(value) for key, value in total.items()}
+
+
+class Interactive:
+    """What `interact` returns: the figure, its sliders, and the last error raised by the callback."""
+
+    def __init__(self, figure, sliders, callback, target, play=None):
+        self.figure = figure
+        self.sliders = sliders
+        self.callback = callback
+        self.target = target
+        self.play = play
+        self.error: str | None = None
+        self._scheduler = _MainLoopScheduler(self._apply)
+        self._message = None
+        self_ref = weakref.ref(self)
+
+        # where slider messages arrived and where updates ran (thread names: counts), for diagnostics
+        self.threads = {"arrived": collections.Counter(), "updated": collections.Counter()}
+
+        def on_change(change, _name=None):
+            me = self_ref()
+            if me is not None:
+                me.threads["arrived"][threading.current_thread().name.split("-")[0]] += 1
+                me._scheduler.submit({change["owner"]._tpskin_name: change["new"]})
+
+        for key, slider in sliders.items():
+            slider._tpskin_name = key
+            slider.observe(on_change, names="value")
+        _INTERACTIVES.add(self)
+
+    @property
+    def values(self):
+        return {key: s.value for key, s in self.sliders.items()}
+
+    def _apply(self, _changed):
+        values = self.values  # always draw the newest position of every slider
+        self.threads["updated"][threading.current_thread().name.split("-")[0]] += 1
+        try:
+            result = self.callback(**values)
+            if not isinstance(result, Mapping):
+                result = {self.target: result}
+            for name, value in result.items():
+                if isinstance(value, Mapping):  # {"points": ..., "scalars": ...}
+                    unknown = set(value) - {"points", "scalars"}
+                    if unknown:
+                        raise ValueError(
+                            f"layer {name!r}: unknown keys {sorted(unknown)}; use 'points' and 'scalars'"
+                        )
+                    points = value.get("points")
+                    if points is None:
+                        points = self.figure._layer(name).poly.points
+                    self.figure.update(name, points, scalars=value.get("scalars"), render=False)
+                else:
+                    self.figure.update(name, value, render=False)
+            self.figure.render()
+            self.error = None
+            text = ""
+        except Exception as exc:  # shown next to the sliders; the kernel and the view stay alive
+            self.error = f"{type(exc).__name__}: {exc}"
+            text = f"<span style='color:#c0392b'>⚠ {self.error}</span>"
+        if self._message is not None:
+            self._message.value = text
+
+    def update(self, **values):
+        """Set slider values from code and redraw (what a slider drag does)."""
+        for key, value in values.items():
+            if key not in self.sliders:
+                raise KeyError(f"no slider named {key!r}; sliders are {sorted(self.sliders)}")
+            self.sliders[key].value = value
+        self._apply(values)
+
+    def widget(self):
+        import ipywidgets as widgets
+
+        self._message = widgets.HTML("")
+        controls = list(self.sliders.values())
+        if self.play is not None:
+            controls = [self.play, *controls]
+        return widgets.VBox(
+            [
+                widgets.HBox(controls[:1]),
+                *[widgets.HBox([c]) for c in controls[1:]],
+                self.figure.widget(),
+                self._message,
+            ]
+        )
+
+    def show(self):
+        from IPython.display import display
+
+        if self.figure.mode == "static":
+            self.figure.show()
+        else:
+            display(self.widget())
+
+    def _ipython_display_(self):
+        self.show()
+
+
+def interact(
+    figure_or_mesh, callback: Callable, *, target=None, play=None, interval=100, **sliders
+):
+    """Bind sliders to a function returning new vertex positions, and display the result.
+
+    Parameters
+    ----------
+    figure_or_mesh : Figure or Mesh
+        The figure to animate (its layer ``target`` is updated), or a mesh to draw in a new figure.
+    callback : callable
+        Called with every slider's value as keyword arguments; returns the new vertices of ``target``
+        (an (n_vertices, 3) array) or a dict ``{layer name: new points}`` to move several layers; a value
+        may also be a dict ``{"points": ..., "scalars": ...}`` to recolour a layer drawn with ``scalars``.
+    target : str, optional
+        The layer moved when ``callback`` returns an array; defaults to the figure's first layer.
+    play : str, optional
+        Name of a slider to drive with an ``ipywidgets.Play`` control (time, for animations).
+    interval : int
+        Milliseconds between two frames of the Play control.
+    **sliders
+        One per keyword: ``(min, max, value)``, ``(min, max, value, step)``, a dict of slider options,
+        or a ready ipywidgets slider.
+
+    Returns
+    -------
+    Interactive
+        Holds ``figure``, ``sliders`` and ``update(**values)``; displays itself when it ends a cell.
+
+    Notes
+    -----
+    Live and image modes redraw at every slider move; static mode (no browser) draws the initial
+    position only. Errors raised by ``callback`` are shown under the sliders instead of killing the view.
+    """
+    import ipywidgets as widgets
+
+    if isinstance(figure_or_mesh, Figure):
+        figure = figure_or_mesh
+    else:
+        figure = Figure()
+        figure.add_mesh(figure_or_mesh)
+    if not figure._layers:
+        raise ValueError("the figure has nothing drawn in it; add a mesh first")
+    target = target or next(iter(figure._layers))
+    figure._layer(target)
+    if not sliders:
+        raise ValueError("interact needs at least one slider, e.g. angle=(0.0, 3.14, 0.0)")
+    made = {key: _make_slider(key, spec) for key, spec in sliders.items()}
+    play_widget = None
+    if play is not None:
+        if play not in made:
+            raise ValueError(f"play={play!r} is not one of the sliders {sorted(made)}")
+        s = made[play]
+        n_steps = max(1, round((s.max - s.min) / (s.step or 1)))
+        play_widget = widgets.Play(
+            min=0, max=n_steps, step=1, interval=interval, description="play"
+        )
+
+        def to_slider(change):
+            s.value = s.min + change["new"] * (s.max - s.min) / n_steps
+
+        play_widget.observe(to_slider, names="value")
+    inter = Interactive(figure, made, callback, target, play_widget)
+    inter._apply({})  # draw the initial position (errors shown, not raised)
+    if inter.error is not None:
+        raise RuntimeError(f"the callback failed on the sliders' initial values: {inter.error}")
+    return inter
