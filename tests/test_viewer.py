@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from tpskin import Mesh, viewer
-from tpskin.viewer import Figure, _MainLoopScheduler
+from tpskin.viewer import Figure
+from tpskin.viewer.environment import behind_jupyterhub
+from tpskin.viewer.sliders import MainLoopScheduler
 
 
 def _colours(image):
@@ -94,7 +96,7 @@ def test_scheduler_merges_bursts_and_runs_on_the_loop_thread():
     seen = []
 
     async def main():
-        sched = _MainLoopScheduler(
+        sched = MainLoopScheduler(
             lambda values: seen.append((threading.current_thread().name, values))
         )
 
@@ -185,14 +187,12 @@ def test_smooth_shading_interpolates_and_flat_does_not():
 def test_jupyterhub_prefix_routes_live_views_through_the_proxy(monkeypatch):
     import pyvista as pv
 
-    from tpskin.viewer import _behind_jupyterhub
-
     theme = pv.global_theme.trame
     before = (theme.server_proxy_enabled, theme.server_proxy_prefix)
     monkeypatch.delenv("PYVISTA_TRAME_SERVER_PROXY_PREFIX", raising=False)
     monkeypatch.setenv("JUPYTERHUB_SERVICE_PREFIX", "/user/alice/")
     try:
-        _behind_jupyterhub()
+        behind_jupyterhub()
         assert theme.server_proxy_enabled and theme.server_proxy_prefix == "/user/alice/proxy/"
     finally:
         theme.server_proxy_enabled, theme.server_proxy_prefix = before

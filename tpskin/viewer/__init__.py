@@ -21,15 +21,29 @@ records the newest slider values and asks the kernel's main event loop to run on
 while an update is pending are merged into it, so a fast drag never piles up renders and the last position
 is always the one shown.
 
-In live mode with server-side rendering a figure sends its new picture itself (`_LiveImages`): one render,
+In live mode with server-side rendering a figure sends its new picture itself (`live.LiveImages`): one render,
 encoded and published to the view at once, instead of pyvista's ``plotter.render()`` (which renders twice,
 and whose trame view publishes the *previous* picture, the new one following only when trame-vtk's
 stale-image timer fires half a second later). While updates keep coming the picture is drawn without
 multisampling (a third of the cost with software OpenGL) and, once they stop, drawn again with it.
+
+The package, one part per file:
+
+``environment``
+    `display_mode`, off-screen set-up, JupyterHub's proxy prefix, no VTK.wasm download.
+``figure``
+    `Figure` (meshes, points, labels, lines, cameras, pictures) and `show`.
+``live``
+    ``LiveImages``: the kernel pushes each new picture of a live view itself.
+``sliders``
+    `interact`, `Interactive`, the Play control, ``MainLoopScheduler`` and `thread_report`.
+``_trame_internals``
+    Everything taken from pyvista's, trame-pyvista's and trame-vtk's private internals, with the versions
+    it was written against (``tests/test_viewer_internals.py`` fails when they change).
 """
 
-from .environment import _behind_jupyterhub, display_mode  # noqa: F401
+from .environment import display_mode
 from .figure import Figure, show
-from .sliders import Interactive, _MainLoopScheduler, interact, thread_report  # noqa: F401
+from .sliders import Interactive, interact, thread_report
 
-__all__ = ["Figure", "display_mode", "interact", "show"]
+__all__ = ["Figure", "Interactive", "display_mode", "interact", "show", "thread_report"]

@@ -1,16 +1,30 @@
 """Where the notebook runs: which display mode, off-screen rendering, JupyterHub's proxy, no wasm download.
 
-Nothing here draws; `Figure` asks these functions once, when it is made or first shown.
+Nothing here draws; `Figure` asks these functions once, when it is made or first shown. Every function reads
+the environment as it is now (no cached answer), so a test or a notebook can change a variable and ask again.
 """
 
 from __future__ import annotations
 
 import os
+import sys
 
-_MODES = ("live", "image", "static")
+__all__ = [
+    "MODES",
+    "behind_jupyterhub",
+    "display_mode",
+    "execution_count",
+    "in_kernel",
+    "no_wasm_download",
+    "prepare_offscreen",
+    "trame_available",
+]
+
+MODES = ("live", "image", "static")
 
 
-def _in_kernel() -> bool:
+def in_kernel() -> bool:
+    """Whether this code runs in a Jupyter kernel (IPython with a kernel, not a plain IPython or script)."""
     try:
         from IPython import get_ipython
     except ImportError:
@@ -19,7 +33,8 @@ def _in_kernel() -> bool:
     return shell is not None and getattr(shell, "kernel", None) is not None
 
 
-def _execution_count():
+def execution_count() -> int | None:
+    """The number of the cell running now in IPython, or None outside IPython."""
     try:
         from IPython import get_ipython
     except ImportError:
@@ -28,7 +43,8 @@ def _execution_count():
     return None if shell is None else shell.execution_count
 
 
-def _trame_available() -> bool:
+def trame_available() -> bool:
+    """Whether pyvista's trame backend can be used: trame-pyvista and trame-vtk import."""
     try:
         import trame_pyvista  # noqa: F401  (registers pyvista's trame backends)
         import trame_vtk  # noqa: F401
@@ -45,27 +61,21 @@ def display_mode() -> str:
     """
     forced = os.environ.get("TPSKIN_VIEWER", "").strip().lower()
     if forced:
-        if forced not in _MODES:
-            raise ValueError(f"TPSKIN_VIEWER must be one of {_MODES}, got {forced!r}")
+        if forced not in MODES:
+            raise ValueError(f"TPSKIN_VIEWER must be one of {MODES}, got {forced!r}")
         return forced
-    if not _in_kernel():
+    if not in_kernel():
         return "static"
-    return "live" if _trame_available() else "image"
+    return "live" if trame_available() else "image"
 
 
-def _prepare_offscreen() -> None:
+def prepare_offscreen() -> None:
     """Send VTK straight to EGL when there is no X display (no 'bad X server connection' noise)."""
-    if not os.environ.get("DISPLAY") and os.name == "posix" and not _is_macos():
+    if not os.environ.get("DISPLAY") and os.name == "posix" and sys.platform != "darwin":
         os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 
-def _is_macos() -> bool:
-    import sys
-
-    return sys.platform == "darwin"
-
-
-def _no_wasm_download() -> None:
+def no_wasm_download() -> None:
     """Keep trame-vtklocal (a dependency of trame-pyvista) from downloading VTK.wasm at start-up.
 
     Our live views render on the server; the wasm files are only for trame-vtklocal's browser-side
@@ -81,7 +91,7 @@ def _no_wasm_download() -> None:
         os.environ["VTK_WASM_DIR_OVERRIDE"] = folder
 
 
-def _behind_jupyterhub() -> None:
+def behind_jupyterhub() -> None:
     """On JupyterHub the browser is not on the kernel's machine: reach trame through jupyter-server-proxy.
 
     JupyterHub sets ``JUPYTERHUB_SERVICE_PREFIX`` (``/user/<name>/``); the live view's address then goes

@@ -10,14 +10,16 @@ import numpy as np
 from .._validate import as_array, as_faces, as_points
 from ..mesh import Mesh
 from .environment import (
-    _behind_jupyterhub,
-    _execution_count,
-    _in_kernel,
-    _no_wasm_download,
-    _prepare_offscreen,
+    behind_jupyterhub,
     display_mode,
+    execution_count,
+    in_kernel,
+    no_wasm_download,
+    prepare_offscreen,
 )
-from .live import _LiveImages
+from .live import LiveImages
+
+__all__ = ["Figure", "show"]
 
 
 def _as_vertices_faces(mesh, faces=None):
@@ -48,12 +50,31 @@ class Figure:
 
     Parameters
     ----------
-    window_size : (int, int)
-        Width and height of the picture in pixels.
+    window_size : (int, int), default (600, 400)
+        Width and height of the picture in pixels (all views together).
     title : str, optional
-        Text drawn in the top-left corner.
-    background : str
-        Background colour.
+        Text written in the lower-left corner of the first view (the live view's toolbar covers the top).
+    background : str, default "white"
+        Background colour (any colour pyvista knows: a name or ``"#rrggbb"``).
+    n_views : int, default 1
+        Number of views side by side, left to right; ``add_mesh(..., at=k)`` draws in view ``k``.
+    titles : sequence of str, optional
+        One title per view (None or ``""`` for none); replaces ``title``.
+    link_views : bool, default True
+        With ``n_views > 1``: one camera shared by every view (rotating one rotates all), framed on
+        everything drawn; otherwise each view has its own camera.
+
+    Attributes
+    ----------
+    mode : {"live", "image", "static"}
+        How the figure is displayed, from `display_mode` when it was made.
+    plotter : pyvista.Plotter
+        The plotter behind the figure, for what the figure does not offer.
+
+    Raises
+    ------
+    ValueError
+        If ``n_views`` is less than 1 or ``titles`` has not one entry per view.
 
     Examples
     --------
@@ -82,7 +103,7 @@ class Figure:
     ):
         import pyvista as pv
 
-        _prepare_offscreen()
+        prepare_offscreen()
         self.mode = display_mode()
         self.window_size = tuple(int(s) for s in window_size)
         if int(n_views) < 1:
@@ -114,7 +135,7 @@ class Figure:
         self._camera_set = False
         self._image_widget = None
         self._view = None
-        self._live = None  # _LiveImages once the live view is shown
+        self._live = None  # LiveImages once the live view is shown
         self._closed = False
 
     # ------------------------------------------------------------------ drawing
@@ -143,23 +164,44 @@ class Figure:
         mesh : Mesh or array_like, shape (n_vertices, 3)
             A `Mesh`, or the vertices (then ``faces`` is required).
         faces : array_like, shape (n_faces, 3), optional
+            Vertex indices of each triangle, counter-clockwise seen from outside; only with vertices.
         name : str, optional
             Name used by `update`; defaults to ``"mesh"``, ``"mesh1"``, ...
-        edges : bool
-            Draw the triangles' edges.
+        color : str, default "#e8c07d"
+            The surface's colour when ``scalars`` is not given.
+        edges : bool, default True
+            Draw the triangles' edges (dark grey).
         shading : {"flat", "smooth"}
             One colour per face, or lighting interpolated from per-vertex normals (recomputed on update).
         scalars : array_like, shape (n_vertices,) or (n_vertices, 3), optional
             Per-vertex values drawn with ``cmap`` (e.g. skinning weights), or RGB colours in [0, 1].
+        cmap : str, default "viridis"
+            Matplotlib colour map for one value per vertex.
+        clim : (float, float), optional
+            Values drawn with the first and last colour of ``cmap``; defaults to the range of ``scalars``
+            when the mesh is added (it stays fixed when `update` changes the values).
+        opacity : float, default 1.0
+            1 opaque, 0 invisible.
         normals : {None, "faces", "vertices"}
-            Draw normals as arrows at face centres or at vertices.
-        at : int
+            Draw normals as red segments at face centres or at vertices (moved by `update`).
+        normals_scale : float, optional
+            Length of those segments; defaults to a tenth of the mesh's largest extent.
+        show_scalar_bar : bool, default False
+            Draw the colour bar of ``cmap`` (one value per vertex only).
+        at : int, default 0
             Which view of a figure made with ``n_views > 1`` (0 is the leftmost).
 
         Returns
         -------
         str
             The layer's name.
+
+        Raises
+        ------
+        ValueError
+            If ``shading``, ``normals`` or ``at`` is not one of the values above, if ``faces`` is given
+            with a `Mesh` or missing with vertices, if ``scalars`` has not one row per vertex, or if
+            ``name`` is already taken.
         """
         import pyvista as pv
 
@@ -218,7 +260,26 @@ class Figure:
         return name
 
     def add_points(self, points, *, name=None, color="#2c3e50", size=12.0, at=0):
-        """Draw points as spheres (joints, a rotation centre, ...)."""
+        """Draw points as spheres (joints, a rotation centre, ...).
+
+        Parameters
+        ----------
+        points : array_like, shape (n_points, 3)
+            Where to draw them.
+        name : str, optional
+            Name used by `update`; defaults to ``"points"``, ``"points1"``, ...
+        color : str, default "#2c3e50"
+            Their colour.
+        size : float, default 12.0
+            Their diameter on screen, in pixels.
+        at : int, default 0
+            Which view of a figure made with ``n_views > 1``.
+
+        Returns
+        -------
+        str
+            The layer's name.
+        """
         import pyvista as pv
 
         pts = as_points(points, "points", count="n_points")
@@ -232,7 +293,26 @@ class Figure:
         return name
 
     def add_labels(self, points, labels=None, *, name=None, size=14, at=0):
-        """Write text next to points (by default their indices: vertex numbers of a small mesh)."""
+        """Write text next to points (by default their indices: vertex numbers of a small mesh).
+
+        Parameters
+        ----------
+        points : array_like, shape (n_points, 3)
+            Where the labels go.
+        labels : sequence, optional
+            One label per point (converted with ``str``); defaults to ``0, 1, ..., n_points - 1``.
+        name : str, optional
+            The layer's name; defaults to ``"labels"``, ``"labels1"``, ... Labels cannot be moved by `update`.
+        size : int, default 14
+            Font size in points.
+        at : int, default 0
+            Which view of a figure made with ``n_views > 1``.
+
+        Returns
+        -------
+        str
+            The layer's name.
+        """
         pts = as_points(points, "points", count="n_points")
         labels = [str(k) for k in range(len(pts))] if labels is None else [str(t) for t in labels]
         if len(labels) != len(pts):
@@ -254,7 +334,26 @@ class Figure:
         return name
 
     def add_lines(self, segments, *, name=None, color="#2c3e50", width=4.0, at=0):
-        """Draw segments, shape (n_segments, 2, 3) (bones, axes, ...)."""
+        """Draw segments (bones, axes, ...).
+
+        Parameters
+        ----------
+        segments : array_like, shape (n_segments, 2, 3)
+            The two end points of each segment.
+        name : str, optional
+            Name used by `update`; defaults to ``"lines"``, ``"lines1"``, ...
+        color : str, default "#2c3e50"
+            Their colour.
+        width : float, default 4.0
+            Line width in pixels.
+        at : int, default 0
+            Which view of a figure made with ``n_views > 1``.
+
+        Returns
+        -------
+        str
+            The layer's name.
+        """
         import pyvista as pv
 
         segs = np.asarray(segments, dtype=np.float64)
@@ -317,6 +416,15 @@ class Figure:
             New positions, the same count as before (``(n_segments, 2, 3)`` for lines).
         scalars : array_like, optional
             New per-vertex values for a mesh drawn with ``scalars``.
+        render : bool, default True
+            Redraw now; pass False to move several layers and call `render` once.
+
+        Raises
+        ------
+        ValueError
+            If the point count differs, the points are not finite, or the layer is text.
+        KeyError
+            If there is no layer ``name``.
         """
         layer = self._layer(name)
         if layer.poly is None:
@@ -367,11 +475,16 @@ class Figure:
             self.set_view("oblique")
 
     def set_view(self, view="oblique", *, zoom=1.0):
-        """Place the camera.
+        """Place the camera of every view, framing what is drawn.
 
-        ``"oblique"`` (the default: from the front right, a little above, z up), ``"isometric"``, or a
-        plane ``"xy"``, ``"xz"``, ``"yz"`` (looking along the third axis; ``"-xz"`` from the other side).
-        ``zoom`` > 1 comes closer.
+        Parameters
+        ----------
+        view : str, default "oblique"
+            ``"oblique"`` (from the front right, a little above, z up), ``"isometric"``, or a plane
+            ``"xy"``, ``"xz"``, ``"yz"`` (looking along the third axis); a leading ``"-"`` (``"-xz"``)
+            looks from the other side.
+        zoom : float, default 1.0
+            Greater than 1 comes closer.
         """
         self._check_open()
         negative = view.startswith("-")
@@ -407,8 +520,17 @@ class Figure:
     def look_at(self, center, *, direction=(0.0, -1.0, 0.0), distance=None, up=(0.0, 0.0, 1.0)):
         """Point the camera at ``center`` from ``center - distance * direction`` (a close-up on a joint).
 
-        ``direction`` is where the camera looks (default: along +y, i.e. the xz plane seen from the front);
-        ``distance`` defaults to the size of what is drawn.
+        Parameters
+        ----------
+        center : array_like, shape (3,)
+            The point looked at.
+        direction : array_like, shape (3,), default (0, -1, 0)
+            Where the camera looks (any length but zero); by default it sits on the +y side of
+            ``center`` and looks along -y at the xz plane.
+        distance : float, optional
+            From the camera to ``center``; defaults to twice the diagonal of what is drawn.
+        up : array_like, shape (3,), default (0, 0, 1)
+            The direction that points up on screen.
         """
         self._check_open()
         center = as_array(center, "center", (3,))
@@ -448,7 +570,13 @@ class Figure:
         )
 
     def image(self) -> np.ndarray:
-        """Render off-screen and return the picture, shape (height, width, 3) uint8."""
+        """Render off-screen and return the picture.
+
+        Returns
+        -------
+        ndarray, shape (height, width, 3), dtype uint8
+            The RGB picture, at full quality (anti-aliased) also in live mode.
+        """
         self._check_open()
         self._ensure_camera()
         if self._live is not None:
@@ -464,7 +592,18 @@ class Figure:
         return buffer.getvalue()
 
     def screenshot(self, path):
-        """Write the current picture to ``path`` (PNG)."""
+        """Write the current picture to a PNG file.
+
+        Parameters
+        ----------
+        path : str or path-like
+            Where to write it.
+
+        Returns
+        -------
+        str or path-like
+            ``path``.
+        """
         with open(path, "wb") as f:
             f.write(self.png())
         return path
@@ -476,13 +615,13 @@ class Figure:
         if self._view is not None:
             return self._view
         if self.mode == "live":
-            _no_wasm_download()
-            _behind_jupyterhub()
+            no_wasm_download()
+            behind_jupyterhub()
             with contextlib.redirect_stdout(
                 io.StringIO()
             ):  # trame-vtklocal prints where its files are
                 self._view = self.plotter.show(jupyter_backend="trame", return_viewer=True)
-            self._live = _LiveImages.for_view(self.plotter, self._view)
+            self._live = LiveImages.for_view(self.plotter, self._view)
         else:
             import ipywidgets as widgets
 
@@ -501,9 +640,9 @@ class Figure:
         In a plain script (no kernel) nothing is displayed; use `screenshot` or `image` instead.
         """
         self._check_open()
-        self._shown_in = _execution_count()
+        self._shown_in = execution_count()
         if self.mode == "static":
-            if _in_kernel():
+            if in_kernel():
                 from IPython.display import Image, display
 
                 display(Image(data=self.png(), format="png"))
@@ -515,7 +654,7 @@ class Figure:
 
     def _ipython_display_(self):
         # `viewer.show(mesh)` at the end of a cell returns the figure it has just displayed: don't show it twice
-        if getattr(self, "_shown_in", None) is None or self._shown_in != _execution_count():
+        if getattr(self, "_shown_in", None) is None or self._shown_in != execution_count():
             self.show()
 
     def close(self):
@@ -541,15 +680,31 @@ class Figure:
         return f"<tpskin Figure ({self.mode}) with layers {sorted(self._layers)}>"
 
 
-def show(mesh, faces=None, **kwargs):
-    """Draw one mesh and display it (``kwargs`` go to `Figure.add_mesh`, plus ``window_size``, ``title``).
+def show(mesh, faces=None, *, window_size=(600, 400), title=None, view="oblique", **mesh_options):
+    """Draw one mesh and display it.
 
-    Returns the `Figure`, so it can be updated later.
+    Parameters
+    ----------
+    mesh : Mesh or array_like, shape (n_vertices, 3)
+        A `Mesh`, or the vertices (then ``faces`` is required).
+    faces : array_like, shape (n_faces, 3), optional
+        Vertex indices of each triangle; only with vertices.
+    window_size : (int, int), default (600, 400)
+        Width and height of the picture in pixels.
+    title : str, optional
+        Text written in the lower-left corner.
+    view : str, default "oblique"
+        The camera, as in `Figure.set_view`.
+    **mesh_options
+        Passed to `Figure.add_mesh` (``scalars``, ``shading``, ``edges``, ...).
+
+    Returns
+    -------
+    Figure
+        The figure, displayed already, so that it can be updated later.
     """
-    fig_kwargs = {k: kwargs.pop(k) for k in ("window_size", "title") if k in kwargs}
-    view = kwargs.pop("view", "oblique")
-    fig = Figure(**fig_kwargs)
-    fig.add_mesh(mesh, faces, **kwargs)
+    fig = Figure(window_size=window_size, title=title)
+    fig.add_mesh(mesh, faces, **mesh_options)
     fig.set_view(view)
     fig.show()
     return fig

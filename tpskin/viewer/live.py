@@ -1,4 +1,4 @@
-"""Live pictures: the kernel sends each new picture of a live view to the browser itself."""
+"""Live pictures: the kernel sends each new picture of a live view to the browser itself (`LiveImages`)."""
 
 from __future__ import annotations
 
@@ -10,8 +10,10 @@ import weakref
 
 import numpy as np
 
+from . import _trame_internals
 
-class _LiveImages:
+
+class LiveImages:
     """Send a live view's new picture to the browser now, rendered once (server-side rendering only).
 
     ``plotter.render()`` renders, then calls the trame view's ``update()``, which renders again, hands the
@@ -31,22 +33,26 @@ class _LiveImages:
 
     Everything here belongs to one figure (its render window, its view id, its state key); it only runs on
     the main thread (the trame server's loop), and hands itself over to that loop when called elsewhere.
-    Anything unexpected in trame's internals makes `for_view` return None: the figure then keeps using
-    ``plotter.render()``.
+    Everything it takes from trame's and pyvista's internals goes through `_trame_internals`; anything
+    unexpected there makes `for_view` return None (the figure then keeps using ``plotter.render()``) or,
+    during a push, switches the figure to ``plotter.render()``, with a `TrameInternalsWarning` either way.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The figure's plotter.
+    parts : _trame_internals.LiveViewParts
+        The view's pieces of trame (`for_view` finds them).
+    quality, still_quality, refine_after
+        See `for_view`.
     """
 
-    TOPIC = "viewport.image.push.subscription"
-
-    def __init__(self, plotter, viewer, helper, *, quality=90, still_quality=98, refine_after=0.5):
+    def __init__(self, plotter, parts, *, quality=90, still_quality=98, refine_after=0.5):
         from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter
 
         self._plotter = weakref.ref(plotter)
-        self._server = viewer.server
-        self._views = list(viewer.views)
+        self._parts = parts
         self._rw = plotter.render_window
-        self._app = helper._vtk_core  # the vtkWebApplication of trame-vtk's image delivery
-        self._view_id = helper.id(self._rw)
-        self._mode_key = getattr(viewer, "SERVER_RENDERING", None)
         self._still_samples = self._rw.GetMultiSamples()
         self._quality = int(quality)
         self._still_quality = int(still_quality)
@@ -61,34 +67,63 @@ class _LiveImages:
         self._w2i.ShouldRerenderOff()
         self.closed = False
         self.last_push_ms = None
-        if self._mode_key is not None:
+        if parts.mode_key is not None:
             me = weakref.ref(self)
 
             def on_mode(**state):  # the toolbar's server/client rendering toggle
                 live = me()
-                if live is not None and not live.closed and not state.get(live._mode_key, True):
+                if live is not None and not live.closed and not state.get(parts.mode_key, True):
                     live._send_geometry()
 
-            self._server.state.change(self._mode_key)(on_mode)
+            parts.server.state.change(parts.mode_key)(on_mode)
 
     @classmethod
-    def for_view(cls, plotter, widget, **kwargs):
-        """The picture sender of a view returned by ``plotter.show(return_viewer=True)``, or None."""
+    def for_view(cls, plotter, widget, *, quality=90, still_quality=98, refine_after=0.5):
+        """The picture sender of a live view, or None (with a warning) when trame is not as expected.
+
+        Parameters
+        ----------
+        plotter : pyvista.Plotter
+            The figure's plotter.
+        widget : trame_pyvista.jupyter.Widget
+            What ``plotter.show(jupyter_backend="trame", return_viewer=True)`` returned.
+        quality : int
+            JPEG quality of the pictures sent while updates keep coming.
+        still_quality : int
+            JPEG quality of the anti-aliased picture sent once they stop.
+        refine_after : float
+            Seconds without an update before that picture is drawn (negative: always draw at full quality).
+
+        Returns
+        -------
+        LiveImages or None
+            None when `_trame_internals.live_view_parts` finds a piece missing: the figure then keeps
+            using ``plotter.render()``.
+        """
         try:
-            from trame_vtk.modules.vtk import get_helper
-
-            viewer = widget.viewer
-            helper = get_helper(viewer.server)
-            if helper is None or not hasattr(helper, "_vtk_core") or not viewer.views:
-                return None
-            return cls(plotter, viewer, helper, **kwargs)
-        except Exception:  # another trame-pyvista: keep pyvista's own path
+            parts = _trame_internals.live_view_parts(plotter, widget)
+        except Exception as exc:  # e.g. another trame-pyvista: keep pyvista's own path, and say so
+            _trame_internals.warn_once(
+                f"reading trame's view failed ({type(exc).__name__}: {exc}); "
+                "live views use plotter.render()"
+            )
             return None
+        if parts is None:
+            return None
+        return cls(
+            plotter,
+            parts,
+            quality=quality,
+            still_quality=still_quality,
+            refine_after=refine_after,
+        )
 
-    def _server_rendering(self):
-        if self._mode_key is None:
-            return True
-        return bool(self._server.state[self._mode_key])
+    def _can_send(self):
+        return (
+            not self._failed
+            and _trame_internals.server_connected(self._parts)
+            and _trame_internals.server_rendering(self._parts)
+        )
 
     def push(self):
         """Render the figure once and send the picture; falls back to ``plotter.render()`` when client-side."""
@@ -99,7 +134,7 @@ class _LiveImages:
             if self._loop is not None and not self._loop.is_closed():
                 self._loop.call_soon_threadsafe(self.push)
             return
-        if self._failed or self._server.protocol is None or not self._server_rendering():
+        if not self._can_send():
             self.still()
             plotter.render()  # client-side rendering needs the geometry: pyvista's full update
             self._geometry_stale = False
@@ -114,28 +149,29 @@ class _LiveImages:
             else:  # nothing would come back to refine the picture: draw it at full quality now
                 self._rw.SetMultiSamples(self._still_samples)
                 self._send(plotter, still=True)
-        except Exception:  # trame's internals changed under us: pyvista's own path from now on
-            self._failed = True
-            self.still()
-            plotter.render()
+        except (
+            Exception
+        ) as exc:  # trame's internals changed under us: pyvista's own path from now on
+            self._give_up(plotter, exc)
+
+    def _give_up(self, plotter, exc):
+        self._failed = True
+        _trame_internals.warn_once(
+            f"sending a live picture failed ({type(exc).__name__}: {exc}); "
+            "this figure uses plotter.render() from now on"
+        )
+        self.still()
+        plotter.render()
 
     def _send(self, plotter, *, still):
         from PIL import Image
         from vtkmodules.util.numpy_support import vtk_to_numpy
 
         t0 = time.perf_counter()
-        plotter.renderers.on_plotter_render()
-        for callback in list(
-            getattr(plotter, "_on_render_callbacks", ())
-        ):  # but the trame views' update()
-            if not any(
-                callback is getattr(view, "_plotter_render_callback", None) for view in self._views
-            ):
-                callback(plotter)
+        _trame_internals.prepare_render(plotter, self._parts)
         quality = self._still_quality if still else self._quality
         if still:  # the render, and trame's cached copy of its picture
-            self._app.InvalidateCache(self._rw)
-            self._app.StillRenderToBuffer(self._rw, 0, quality)
+            _trame_internals.still_render_into_cache(self._parts, self._rw, quality)
         else:
             self._rw.Render()
         self._w2i.Modified()
@@ -149,21 +185,7 @@ class _LiveImages:
         Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="JPEG", quality=quality)
         jpeg = buffer.getvalue()
         work_ms = int(round(1e3 * (time.perf_counter() - t0)))
-        self._server.protocol.publish(
-            self.TOPIC,
-            {
-                "image": jpeg,
-                "format": "jpeg",
-                "id": self._view_id,
-                "global_id": self._view_id,
-                "size": [width, height],
-                "memsize": len(jpeg),
-                "stale": False,
-                "mtime": 0,
-                "localTime": 0,
-                "workTime": work_ms,
-            },
-        )
+        _trame_internals.publish_picture(self._parts, jpeg, size=(width, height), work_ms=work_ms)
         self._geometry_stale = True
         self.last_push_ms = work_ms
 
@@ -173,12 +195,11 @@ class _LiveImages:
         if plotter is None or self.closed or self._rw.GetMultiSamples() == self._still_samples:
             return
         self._rw.SetMultiSamples(self._still_samples)
-        if not self._failed and self._server.protocol is not None and self._server_rendering():
+        if self._can_send():
             try:
                 self._send(plotter, still=True)
-            except Exception:
-                self._failed = True
-                plotter.render()
+            except Exception as exc:
+                self._give_up(plotter, exc)
 
     def still(self):
         """Back to the figure's own anti-aliasing now (before a screenshot, or client-side rendering)."""
@@ -191,9 +212,7 @@ class _LiveImages:
             return
         self._geometry_stale = False
         self.still()
-        for view in self._views:
-            if callable(getattr(type(view), "update_geometry", None)):
-                view.update_geometry()
+        _trame_internals.send_geometry(self._parts)
 
     def _cancel_refine(self):
         if self._refine_handle is not None:
@@ -201,6 +220,7 @@ class _LiveImages:
             self._refine_handle = None
 
     def close(self):
+        """Stop sending pictures (the figure is closing); its render window is not touched again."""
         self.closed = True
         self.still()
         self._rw = None

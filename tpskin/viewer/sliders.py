@@ -12,12 +12,35 @@ import numpy as np
 
 from .figure import Figure
 
+__all__ = ["Interactive", "MainLoopScheduler", "interact", "make_slider", "thread_report"]
 
-class _MainLoopScheduler:
+
+class MainLoopScheduler:
     """Run the newest pending update on the kernel's main thread, merging bursts.
 
     Slider callbacks may arrive on another thread (JupyterLab 4.6's comms over subshells); VTK must only
     render on the main thread, where the kernel's asyncio loop and the trame server live.
+
+    Parameters
+    ----------
+    run : callable
+        Called on the main thread with the merged ``{slider name: value}`` of every `submit` since its last
+        call. It must be made on the main thread, in the kernel's running asyncio loop (a cell or a
+        callback); without a running loop, `submit` runs ``run`` at once when called on the main thread and
+        drops the update when called from another one (a skipped frame rather than a crashed kernel).
+
+    Examples
+    --------
+    >>> import asyncio
+    >>> seen = []
+    >>> async def burst():
+    ...     scheduler = MainLoopScheduler(seen.append)
+    ...     for angle in range(5):
+    ...         scheduler.submit({"angle": angle})
+    ...     await asyncio.sleep(0)
+    >>> asyncio.run(burst())
+    >>> seen                      # five submissions, one update with the newest value
+    [{'angle': 4}]
     """
 
     def __init__(self, run):
@@ -30,9 +53,15 @@ class _MainLoopScheduler:
         except RuntimeError:
             self._loop = None
         self._main = threading.main_thread()
-        self.error: BaseException | None = None
 
-    def submit(self, values: Mapping):
+    def submit(self, values: Mapping) -> None:
+        """Ask for one update with ``values`` merged into those still pending; safe from any thread.
+
+        Parameters
+        ----------
+        values : mapping
+            ``{slider name: new value}``.
+        """
         with self._lock:
             self._pending = {**(self._pending or {}), **values}
             if self._scheduled:
@@ -53,7 +82,30 @@ class _MainLoopScheduler:
             self._run(values)
 
 
-def _make_slider(name, spec):
+def make_slider(name: str, spec):
+    """An ipywidgets slider from `interact`'s short description of it.
+
+    Parameters
+    ----------
+    name : str
+        The slider's keyword in the callback; also its label unless ``spec`` gives a ``description``.
+    spec : tuple, dict or ipywidgets.ValueWidget
+        ``(min, max, value)`` or ``(min, max, value, step)`` (an ``IntSlider`` when all are integers, else a
+        ``FloatSlider`` with a default step of a hundredth of the range), a dict of slider options with
+        an optional ``"kind": "int"``, or a ready widget (returned as it is).
+
+    Returns
+    -------
+    ipywidgets.ValueWidget
+        The slider, with ``continuous_update=True`` unless ``spec`` says otherwise.
+
+    Examples
+    --------
+    >>> make_slider("angle", (0.0, 3.0, 1.0)).step
+    0.03
+    >>> type(make_slider("n", (1, 10, 3))).__name__
+    'IntSlider'
+    """
     import ipywidgets as widgets
 
     if isinstance(spec, widgets.ValueWidget):
@@ -106,16 +158,37 @@ def thread_report() -> dict:
 
 
 class Interactive:
-    """What `interact` returns: the figure, its sliders, and the last error raised by the callback."""
+    """What `interact` returns: the figure, its sliders, and the last error raised by the callback.
 
-    def __init__(self, figure, sliders, callback, target, play=None):
+    Parameters
+    ----------
+    figure : Figure
+        The figure the sliders move.
+    sliders : dict of str to ipywidgets.ValueWidget
+        The sliders, by the keyword the callback receives their value as.
+    callback : callable
+        ``callback(**values)`` returns new points (see `interact`).
+    target : str
+        The layer moved when ``callback`` returns an array.
+    play : ipywidgets.Play, optional
+        A Play control shown before the sliders.
+
+    Attributes
+    ----------
+    error : str or None
+        The last exception raised by ``callback`` (``"ValueError: ..."``), None after a successful update.
+    threads : dict
+        ``{"arrived": Counter, "updated": Counter}`` of thread names (see `thread_report`).
+    """
+
+    def __init__(self, figure, sliders, callback, *, target, play=None):
         self.figure = figure
         self.sliders = sliders
         self.callback = callback
         self.target = target
         self.play = play
         self.error: str | None = None
-        self._scheduler = _MainLoopScheduler(self._apply)
+        self._scheduler = MainLoopScheduler(self._apply)
         self._message = None
         self_ref = weakref.ref(self)
 
@@ -134,7 +207,8 @@ class Interactive:
         _INTERACTIVES.add(self)
 
     @property
-    def values(self):
+    def values(self) -> dict:
+        """The sliders' current values, ``{name: value}``."""
         return {key: s.value for key, s in self.sliders.items()}
 
     def _apply(self, _changed):
@@ -167,7 +241,18 @@ class Interactive:
             self._message.value = text
 
     def update(self, **values):
-        """Set slider values from code and redraw (what a slider drag does)."""
+        """Set slider values from code and redraw now, on this thread (what a slider drag does).
+
+        Parameters
+        ----------
+        **values
+            New values by slider name; sliders not named keep theirs.
+
+        Raises
+        ------
+        KeyError
+            If a name is not one of the sliders.
+        """
         for key, value in values.items():
             if key not in self.sliders:
                 raise KeyError(f"no slider named {key!r}; sliders are {sorted(self.sliders)}")
@@ -175,6 +260,7 @@ class Interactive:
         self._apply(values)
 
     def widget(self):
+        """The Play control, the sliders, the figure's view and the error line, in one ``ipywidgets.VBox``."""
         import ipywidgets as widgets
 
         self._message = widgets.HTML("")
@@ -191,6 +277,7 @@ class Interactive:
         )
 
     def show(self):
+        """Display the sliders and the view (static mode: the figure's picture only)."""
         from IPython.display import display
 
         if self.figure.mode == "static":
@@ -248,7 +335,7 @@ def interact(
     figure._layer(target)
     if not sliders:
         raise ValueError("interact needs at least one slider, e.g. angle=(0.0, 3.14, 0.0)")
-    made = {key: _make_slider(key, spec) for key, spec in sliders.items()}
+    made = {key: make_slider(key, spec) for key, spec in sliders.items()}
     play_widget = None
     if play is not None:
         if play not in made:
@@ -263,7 +350,7 @@ def interact(
             s.value = s.min + change["new"] * (s.max - s.min) / n_steps
 
         play_widget.observe(to_slider, names="value")
-    inter = Interactive(figure, made, callback, target, play_widget)
+    inter = Interactive(figure, made, callback, target=target, play=play_widget)
     inter._apply({})  # draw the initial position (errors shown, not raised)
     if inter.error is not None:
         raise RuntimeError(f"the callback failed on the sliders' initial values: {inter.error}")

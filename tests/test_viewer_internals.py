@@ -1,0 +1,196 @@
+"""The private pieces of pyvista, trame-pyvista and trame-vtk that tpskin's live view uses are still there.
+
+Builds a real live figure off-screen, as a notebook does (trame server, trame-pyvista viewer, trame-vtk
+view), and checks every piece that ``tpskin/viewer/_trame_internals.py`` relies on. When one of these tests
+fails after an upgrade, the live view has fallen back to ``plotter.render()`` (slow, one picture late):
+read the failure, then fix ``_trame_internals`` and update its `WRITTEN_AGAINST` versions.
+"""
+
+import inspect
+import io
+import re
+import warnings
+from importlib import metadata
+
+import numpy as np
+import pytest
+
+from tpskin import assets
+from tpskin.viewer import Figure, _trame_internals
+from tpskin.viewer._trame_internals import (
+    IMAGE_TOPIC,
+    PICTURE_MESSAGE_KEYS,
+    WRITTEN_AGAINST,
+    TrameInternalsWarning,
+)
+
+pytest.importorskip("trame_pyvista")
+pytest.importorskip("trame_vtk")
+
+VERSIONS = ", ".join(f"{name} {version}" for name, version in WRITTEN_AGAINST.items())
+
+
+def _installed():
+    return {name: metadata.version(name) for name in WRITTEN_AGAINST}
+
+
+@pytest.fixture
+def live_figure(monkeypatch):
+    """A live figure with its trame view, as `Figure.widget()` makes it in JupyterLab."""
+    monkeypatch.setenv("TPSKIN_VIEWER", "live")
+    fig = Figure(window_size=(240, 160))
+    fig.add_mesh(assets.cube(), name="cube")
+    widget = fig.widget()
+    yield fig, widget
+    fig.close()
+
+
+def test_the_module_names_every_version_it_was_written_against():
+    doc = _trame_internals.__doc__
+    for name, version in WRITTEN_AGAINST.items():
+        assert f"{name} {version}" in doc, f"the docstring must name {name} {version}"
+    assert set(_installed()) == set(WRITTEN_AGAINST)  # every package is installed
+
+
+def test_a_live_figure_finds_every_piece_without_a_warning(live_figure):
+    fig, widget = live_figure
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", TrameInternalsWarning)
+        parts = _trame_internals.live_view_parts(fig.plotter, widget)
+    assert parts is not None, f"written against {VERSIONS}, installed {_installed()}"
+    assert fig._live is not None, "the figure did not get its picture sender"
+
+
+def test_trame_vtk_helper_holds_the_web_application_and_view_ids(live_figure):
+    from trame_vtk.modules.vtk import get_helper
+    from vtkmodules.vtkWebCore import vtkWebApplication
+
+    fig, widget = live_figure
+    helper = get_helper(widget.viewer.server)
+    assert helper is not None, "trame_vtk.modules.vtk.get_helper(server) found no Helper"
+    assert isinstance(getattr(helper, "_vtk_core", None), vtkWebApplication), (
+        f"trame-vtk's Helper._vtk_core is not a vtkWebApplication (written against {VERSIONS})"
+    )
+    view_id = helper.id(fig.plotter.render_window)
+    assert isinstance(view_id, str) and view_id.isdigit() and view_id != "0", view_id
+    app = helper._vtk_core
+    for name in ("InvalidateCache", "StillRenderToBuffer"):
+        assert callable(getattr(app, name, None)), f"vtkWebApplication.{name} is gone"
+    # StillRenderToBuffer(render window, mtime, quality) renders and returns the encoded picture
+    parts = _trame_internals.live_view_parts(fig.plotter, widget)
+    assert parts.view_id == view_id
+    _trame_internals.still_render_into_cache(parts, fig.plotter.render_window, 90)
+    assert app.StillRenderToBuffer(fig.plotter.render_window, 0, 90) is not None
+
+
+def test_trame_pyvista_viewer_has_server_views_and_rendering_toggle(live_figure):
+    _, widget = live_figure
+    viewer = widget.viewer
+    assert viewer.server is not None
+    assert viewer.server.protocol is not None, "the trame server has no protocol once shown"
+    assert callable(getattr(viewer.server.protocol, "publish", None))
+    views = list(viewer.views)
+    assert views, "trame-pyvista's viewer.views is empty"
+    key = viewer.SERVER_RENDERING
+    assert isinstance(key, str) and viewer.server.state[key] is True, (
+        f"viewer.SERVER_RENDERING {key!r} is not a state key that starts True"
+    )
+    assert callable(viewer.server.state.change)
+    assert any(callable(getattr(type(view), "update_geometry", None)) for view in views), (
+        "no view of the 'trame' mode has update_geometry() (client-side rendering)"
+    )
+
+
+def test_pyvista_calls_the_views_update_through_its_on_render_callbacks(live_figure, monkeypatch):
+    fig, widget = live_figure
+    plotter = fig.plotter
+    views = list(widget.viewer.views)
+    callbacks = plotter._on_render_callbacks
+    assert isinstance(callbacks, set), type(callbacks)
+    for view in views:
+        assert view._plotter_render_callback in callbacks, (
+            "trame-pyvista's view._plotter_render_callback is not in pyvista's "
+            "plotter._on_render_callbacks"
+        )
+    assert callable(plotter.renderers.on_plotter_render)
+
+    updates, others = [], []
+    for view in views:  # the callback calls view.update() at call time
+        monkeypatch.setattr(view, "update", lambda *a, **k: updates.append(1))
+    plotter.add_on_render_callback(lambda p: others.append(p))
+    plotter.render()
+    assert updates, "plotter.render() no longer reaches the trame views' update()"
+    assert others == [plotter]
+    updates.clear()
+    parts = _trame_internals.live_view_parts(plotter, widget)
+    _trame_internals.prepare_render(plotter, parts)
+    assert not updates, "prepare_render must skip the trame views' update()"
+    assert others == [plotter, plotter], "prepare_render must run the other on-render callbacks"
+
+
+def test_the_picture_message_has_trame_vtks_own_layout():
+    from trame_vtk.modules.vtk.protocols import publish_image_delivery
+
+    source = inspect.getsource(publish_image_delivery.vtkWebPublishImageDelivery)
+    push_render = inspect.getsource(publish_image_delivery.vtkWebPublishImageDelivery.push_render)
+    assert f'self.publish("{IMAGE_TOPIC}", reply)' in push_render, (
+        f"trame-vtk no longer publishes its pictures on {IMAGE_TOPIC!r} (written against {VERSIONS})"
+    )
+    keys = set(re.findall(r'reply\["(\w+)"\]\s*=', source))
+    assert keys == set(PICTURE_MESSAGE_KEYS), (
+        f"trame-vtk's picture message has keys {sorted(keys)}, tpskin sends {sorted(PICTURE_MESSAGE_KEYS)}"
+    )
+
+
+def test_a_live_update_publishes_one_jpeg_of_the_new_picture(live_figure, monkeypatch):
+    from PIL import Image
+
+    fig, widget = live_figure
+    protocol = widget.viewer.server.protocol
+    sent, updates = [], []
+    monkeypatch.setattr(protocol, "publish", lambda topic, message: sent.append((topic, message)))
+    for view in widget.viewer.views:
+        monkeypatch.setattr(view, "update", lambda *a, **k: updates.append(1))
+    fig.update("cube", assets.cube().vertices * [1.0, 1.0, 2.0])
+    assert len(sent) == 1 and not updates, (sent, updates)
+    topic, message = sent[0]
+    assert topic == IMAGE_TOPIC
+    assert tuple(message) == PICTURE_MESSAGE_KEYS
+    assert message["id"] == _trame_internals.live_view_parts(fig.plotter, widget).view_id
+    picture = Image.open(io.BytesIO(message["image"]))
+    assert picture.format == "JPEG" and picture.size == (240, 160) == tuple(message["size"])
+    assert len(np.unique(np.asarray(picture).reshape(-1, 3), axis=0)) > 10
+
+
+def test_a_view_without_trame_parts_falls_back_and_warns_once(live_figure, monkeypatch):
+    fig, _ = live_figure
+    monkeypatch.setattr(_trame_internals, "_warned", set())
+
+    class NotTrame:
+        viewer = None
+
+    with pytest.warns(TrameInternalsWarning, match="live views use plotter.render"):
+        assert _trame_internals.live_view_parts(fig.plotter, NotTrame()) is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no second warning
+        assert _trame_internals.live_view_parts(fig.plotter, NotTrame()) is None
+
+
+def test_a_failing_push_switches_to_plotter_render_and_warns_once(live_figure, monkeypatch):
+    fig, widget = live_figure
+    monkeypatch.setattr(_trame_internals, "_warned", set())
+
+    def broken(*args, **kwargs):
+        raise KeyError("image")
+
+    updates = []
+    for view in widget.viewer.views:
+        monkeypatch.setattr(view, "update", lambda *a, **k: updates.append(1))
+    monkeypatch.setattr(_trame_internals, "publish_picture", broken)
+    with pytest.warns(TrameInternalsWarning, match="plotter.render"):
+        fig.render()
+    assert updates, "after a failed push the figure must render through pyvista"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fig.render()  # pyvista's path now, quietly
+    assert len(updates) == 2

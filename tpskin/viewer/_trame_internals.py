@@ -1,0 +1,312 @@
+"""Every private piece of pyvista, trame-pyvista and trame-vtk that the live view relies on, in one place.
+
+Written against pyvista 0.49.3, trame 4.0.0, trame-server 4.1.0, trame-client 4.1.4, trame-vtk 2.11.17,
+trame-pyvista 0.3.6 and vtk 9.7.2 (`WRITTEN_AGAINST`). ``tests/test_viewer_internals.py`` builds a real
+plotter and trame view off-screen, as `Figure` does, and fails when any of the pieces below is gone or has
+changed shape; read it before upgrading one of these packages.
+
+What is used, and from where:
+
+``trame_vtk.modules.vtk.get_helper(server)``
+    trame-vtk's per-server ``Helper``; its private ``_vtk_core`` is the ``vtkWebApplication`` that renders
+    and caches the pictures of trame-vtk's image delivery (`still_render_into_cache`), and ``Helper.id``
+    gives a render window's view id, the ``id`` of the picture messages (`publish_picture`).
+``widget.viewer.server``, ``.views``, ``.SERVER_RENDERING``
+    The trame-pyvista viewer behind the widget that ``plotter.show(jupyter_backend="trame",
+    return_viewer=True)`` returns: its trame server, its trame-vtk views, and the state key of the
+    toolbar's server/client rendering toggle.
+``plotter._on_render_callbacks`` and ``view._plotter_render_callback``
+    pyvista calls every on-render callback after ``plotter.render()``; trame-pyvista's views register
+    ``_plotter_render_callback`` there (it calls ``view.update()``, which renders again and publishes
+    trame-vtk's previous picture). `prepare_render` runs the other callbacks but not those.
+``plotter.renderers.on_plotter_render()``
+    What ``plotter.render()`` does to the renderers before ``render_window.Render()``.
+``server.protocol.publish("viewport.image.push.subscription", message)``
+    The message trame-vtk's ``vtkWebPublishImageDelivery.push_render`` sends with each picture; the
+    browser's view shows any message of this layout whose ``id`` is its own (`publish_picture`).
+``view.update_geometry()``
+    trame-vtk's remote/local view: sends the scene for client-side rendering (`send_geometry`).
+
+The rest of the viewer calls only the functions here. When a piece is missing at run time, `live_view_parts`
+returns None and the figure keeps using ``plotter.render()``; this and every other fallback warns once
+(`TrameInternalsWarning`), never silently.
+"""
+
+from __future__ import annotations
+
+import threading
+import warnings
+from dataclasses import dataclass
+
+__all__ = [
+    "IMAGE_TOPIC",
+    "PICTURE_MESSAGE_KEYS",
+    "WRITTEN_AGAINST",
+    "LiveViewParts",
+    "TrameInternalsWarning",
+    "live_view_parts",
+    "prepare_render",
+    "publish_picture",
+    "send_geometry",
+    "server_connected",
+    "server_rendering",
+    "still_render_into_cache",
+    "warn_once",
+]
+
+WRITTEN_AGAINST = {
+    "pyvista": "0.49.3",
+    "trame": "4.0.0",
+    "trame-server": "4.1.0",
+    "trame-client": "4.1.4",
+    "trame-vtk": "2.11.17",
+    "trame-pyvista": "0.3.6",
+    "vtk": "9.7.2",
+}
+
+IMAGE_TOPIC = "viewport.image.push.subscription"
+
+# The keys of trame-vtk's picture message (vtkWebPublishImageDelivery.still_render's reply plus "format"
+# and "id" set in push_render).
+PICTURE_MESSAGE_KEYS = (
+    "image",
+    "format",
+    "id",
+    "global_id",
+    "size",
+    "memsize",
+    "stale",
+    "mtime",
+    "localTime",
+    "workTime",
+)
+
+
+class TrameInternalsWarning(RuntimeWarning):
+    """trame's or pyvista's internals are not what tpskin's live view expects; it falls back to slower paths."""
+
+
+_warned: set[str] = set()
+_warned_lock = threading.Lock()
+
+
+def warn_once(message: str) -> None:
+    """Warn with `TrameInternalsWarning` the first time ``message`` comes up in this process.
+
+    Parameters
+    ----------
+    message : str
+        What changed and what the figure does instead; the installed versions are appended.
+    """
+    with _warned_lock:
+        if message in _warned:
+            return
+        _warned.add(message)
+    warnings.warn(
+        f"{message} (tpskin's live view was written against {_versions_text()}; "
+        "see tpskin/viewer/_trame_internals.py)",
+        TrameInternalsWarning,
+        stacklevel=3,
+    )
+
+
+def _versions_text() -> str:
+    from importlib import metadata
+
+    parts = []
+    for name, tested in WRITTEN_AGAINST.items():
+        try:
+            installed = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            installed = "not installed"
+        parts.append(f"{name} {tested}" + ("" if installed == tested else f" (here {installed})"))
+    return ", ".join(parts)
+
+
+@dataclass(frozen=True)
+class LiveViewParts:
+    """What the live view needs from trame, for one figure.
+
+    Attributes
+    ----------
+    server : trame_server.core.Server
+        The trame server of the view (its ``state`` and its ``protocol``).
+    views : tuple
+        The trame-vtk views of the figure's viewer (usually one).
+    web_app : vtkWebApplication
+        trame-vtk's renderer and picture cache (``Helper._vtk_core``).
+    view_id : str
+        trame-vtk's id of the figure's render window, the ``id`` of its picture messages.
+    mode_key : str or None
+        The state key of the toolbar's server/client rendering toggle (None: always server-side).
+    """
+
+    server: object
+    views: tuple
+    web_app: object
+    view_id: str
+    mode_key: str | None
+
+
+def live_view_parts(plotter, widget) -> LiveViewParts | None:
+    """The pieces of trame behind ``widget = plotter.show(jupyter_backend="trame", return_viewer=True)``.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The figure's plotter.
+    widget : trame_pyvista.jupyter.Widget
+        What ``plotter.show(..., return_viewer=True)`` returned.
+
+    Returns
+    -------
+    LiveViewParts or None
+        None, with a `TrameInternalsWarning` (once), when one of them is missing: the caller then keeps
+        pyvista's own ``plotter.render()``.
+    """
+    try:
+        from trame_vtk.modules.vtk import get_helper
+    except ImportError as exc:
+        warn_once(
+            f"trame_vtk.modules.vtk.get_helper is gone ({exc}); live views use plotter.render()"
+        )
+        return None
+    viewer = getattr(widget, "viewer", None)
+    server = getattr(viewer, "server", None)
+    views = tuple(getattr(viewer, "views", ()) or ())
+    if server is None or not views:
+        warn_once(
+            f"the trame view {type(widget).__name__} has no viewer with a server and views; "
+            "live views use plotter.render()"
+        )
+        return None
+    helper = get_helper(server)
+    web_app = getattr(helper, "_vtk_core", None)
+    if web_app is None or not callable(getattr(helper, "id", None)):
+        warn_once("trame-vtk's Helper has no _vtk_core or id(); live views use plotter.render()")
+        return None
+    missing = [
+        name
+        for name in ("InvalidateCache", "StillRenderToBuffer")
+        if not callable(getattr(web_app, name, None))
+    ]
+    if missing:
+        warn_once(f"trame-vtk's vtkWebApplication lacks {missing}; live views use plotter.render()")
+        return None
+    if not hasattr(plotter, "_on_render_callbacks") or not all(
+        hasattr(view, "_plotter_render_callback") for view in views
+    ):
+        warn_once(
+            "pyvista's plotter._on_render_callbacks or trame-pyvista's view._plotter_render_callback "
+            "is gone; live views use plotter.render()"
+        )
+        return None
+    mode_key = getattr(viewer, "SERVER_RENDERING", None)
+    return LiveViewParts(
+        server=server,
+        views=views,
+        web_app=web_app,
+        view_id=helper.id(plotter.render_window),
+        mode_key=mode_key if isinstance(mode_key, str) else None,
+    )
+
+
+def server_connected(parts: LiveViewParts) -> bool:
+    """Whether the trame server is running with a protocol to publish on (False before it starts).
+
+    Parameters
+    ----------
+    parts : LiveViewParts
+        From `live_view_parts`.
+    """
+    return getattr(parts.server, "protocol", None) is not None
+
+
+def server_rendering(parts: LiveViewParts) -> bool:
+    """Whether the view shows server-side pictures now (the toolbar's toggle; True when it has none).
+
+    Parameters
+    ----------
+    parts : LiveViewParts
+        From `live_view_parts`.
+    """
+    if parts.mode_key is None:
+        return True
+    return bool(parts.server.state[parts.mode_key])
+
+
+def prepare_render(plotter, parts: LiveViewParts) -> None:
+    """What ``plotter.render()`` does around its render, except the trame views' own ``update()``.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The figure's plotter.
+    parts : LiveViewParts
+        From `live_view_parts`: its views' callbacks are skipped.
+    """
+    plotter.renderers.on_plotter_render()
+    skipped = [view._plotter_render_callback for view in parts.views]
+    for callback in list(plotter._on_render_callbacks):
+        if not any(callback is other for other in skipped):
+            callback(plotter)
+
+
+def still_render_into_cache(parts: LiveViewParts, render_window, quality: int) -> None:
+    """Render through trame-vtk's picture cache, so that trame's own later pushes start from this picture.
+
+    Parameters
+    ----------
+    parts : LiveViewParts
+        From `live_view_parts`.
+    render_window : vtkRenderWindow
+        The figure's render window.
+    quality : int
+        JPEG quality, 0-100, of the picture trame caches.
+    """
+    parts.web_app.InvalidateCache(render_window)
+    parts.web_app.StillRenderToBuffer(render_window, 0, int(quality))
+
+
+def publish_picture(
+    parts: LiveViewParts, jpeg: bytes, *, size: tuple[int, int], work_ms: int
+) -> None:
+    """Send a JPEG to the browser's view now, as trame-vtk's image delivery would.
+
+    Parameters
+    ----------
+    parts : LiveViewParts
+        From `live_view_parts`.
+    jpeg : bytes
+        The encoded picture.
+    size : (int, int)
+        Its width and height in pixels.
+    work_ms : int
+        Milliseconds spent making it (shown in trame's statistics).
+    """
+    message = {
+        "image": jpeg,
+        "format": "jpeg",
+        "id": parts.view_id,
+        "global_id": parts.view_id,
+        "size": [int(size[0]), int(size[1])],
+        "memsize": len(jpeg),
+        "stale": False,
+        "mtime": 0,
+        "localTime": 0,
+        "workTime": int(work_ms),
+    }
+    parts.server.protocol.publish(IMAGE_TOPIC, message)
+
+
+def send_geometry(parts: LiveViewParts) -> None:
+    """Send the scene to the views that can render it in the browser (client-side rendering).
+
+    Parameters
+    ----------
+    parts : LiveViewParts
+        From `live_view_parts`.
+    """
+    for view in parts.views:
+        if callable(getattr(type(view), "update_geometry", None)):
+            view.update_geometry()
