@@ -4,7 +4,14 @@ Run on demand (not a test; it never gates CI)::
 
     .venv/bin/python benchmarks/bench_live.py                # plain pyvista+trame, tpskin
     .venv/bin/python benchmarks/bench_live.py --variants tpskin patched \
-        --patched /tmp/viewer_fast.py
+        --patched /tmp/viewer_fast      # a modified copy of the tpskin/viewer/ package
+
+Before / after a change of the viewer, run the ``tpskin`` variant with each checkout on the path
+(the kernels inherit ``PYTHONPATH``)::
+
+    git worktree add /tmp/viewer-before <base commit>
+    PYTHONPATH=/tmp/viewer-before .venv/bin/python benchmarks/bench_live.py --variants tpskin
+    PYTHONPATH=$PWD .venv/bin/python benchmarks/bench_live.py --variants tpskin
 
 Needs Debian's Chromium (``/usr/bin/chromium``) and the Playwright Python package (never
 ``playwright install``); everything listens on 127.0.0.1. See ``benchmarks/README.md`` ("Live
@@ -28,9 +35,10 @@ Variants (each in its own JupyterLab, fresh kernel and browser page):
     ``tpskin.viewer.interact`` as it is (default JupyterLab settings; the kernel logs which
     thread the slider messages arrived on).
 ``patched``
-    The same with ``tpskin.viewer`` replaced by the file given with ``--patched`` (a modified
-    copy of tpskin/viewer.py, imported as a submodule of tpskin so that its relative imports
-    work).
+    The same with ``tpskin.viewer`` replaced by the copy given with ``--patched``: a modified
+    copy of the ``tpskin/viewer/`` package (a folder), or a single-file viewer such as the
+    ``tpskin/viewer.py`` of older commits; imported as ``tpskin._viewer_patched`` so that its
+    relative imports work.
 
 What is measured, all clocks epoch milliseconds on this machine (kernel ``time.time()``,
 browser ``performance.timeOrigin + performance.now()``):
@@ -384,6 +392,7 @@ display(widgets.VBox([slider, view]))
 
 TPSKIN = r"""
 {import_viewer}
+bench_log(kind="viewer", file=viewer.__file__)
 fig = viewer.Figure(window_size={window!r})
 fig.add_mesh(mesh, name="arm")
 inter = viewer.interact(fig, lambda angle: bend(angle), angle=(0.0, 180.0, 0.0, 0.5))
@@ -415,7 +424,13 @@ inter
 IMPORT_TPSKIN = "from tpskin import viewer"
 IMPORT_PATCHED = r"""
 import importlib.util
-_spec = importlib.util.spec_from_file_location("tpskin._viewer_patched", {path!r})
+_path = {path!r}
+if os.path.isdir(_path):  # a copy of the tpskin/viewer/ package
+    _spec = importlib.util.spec_from_file_location(
+        "tpskin._viewer_patched", os.path.join(_path, "__init__.py"),
+        submodule_search_locations=[_path])
+else:  # a single-file viewer (tpskin/viewer.py before it became a package)
+    _spec = importlib.util.spec_from_file_location("tpskin._viewer_patched", _path)
 viewer = importlib.util.module_from_spec(_spec)
 sys.modules[_spec.name] = viewer
 _spec.loader.exec_module(viewer)
@@ -556,6 +571,9 @@ def run_variant(browser, variant, workdir, args):
             result["kernel_update_ms"] = [
                 u["t1"] - u["t0"] for u in updates if u["t0"] > key_times[0] - 1
             ]
+            result["viewer_file"] = next(
+                (r["file"] for r in log if r["kind"] == "viewer"), "pyvista (plain)"
+            )
             result["compute_ms"] = {
                 r["method"]: statistics.median(r["ms"]) for r in log if r["kind"] == "compute"
             }
@@ -673,6 +691,7 @@ def _med_range(values):
 
 def report(results):
     rows = [
+        ("viewer imported from", lambda r: r.get("viewer_file", "?")),
         (
             "compute LBS / DQS (ms)",
             lambda r: " / ".join(
@@ -760,8 +779,8 @@ def main(argv=None):
     parser.add_argument(
         "--patched",
         type=Path,
-        default=Path("/tmp/viewer_fast.py"),
-        help="modified copy of tpskin/viewer.py for the 'patched' variant",
+        default=Path("/tmp/viewer_fast"),
+        help="modified copy of the tpskin/viewer/ package (or a one-file viewer.py) for 'patched'",
     )
     parser.add_argument("--skinning", choices=["lbs", "dqs"], default="lbs")
     parser.add_argument("--presses", type=int, default=20)

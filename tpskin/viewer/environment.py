@@ -58,6 +58,16 @@ def display_mode() -> str:
 
     ``TPSKIN_VIEWER`` forces a mode; otherwise a Jupyter kernel gets ``"live"`` when pyvista's trame
     backend is installed and ``"image"`` when not, and anything else gets ``"static"``.
+
+    Returns
+    -------
+    {"live", "image", "static"}
+        One of `MODES`.
+
+    Raises
+    ------
+    ValueError
+        If ``TPSKIN_VIEWER`` is set to something else.
     """
     forced = os.environ.get("TPSKIN_VIEWER", "").strip().lower()
     if forced:

@@ -12,6 +12,8 @@ import numpy as np
 
 from . import _trame_internals
 
+__all__ = ["LiveImages"]
+
 
 class LiveImages:
     """Send a live view's new picture to the browser now, rendered once (server-side rendering only).
