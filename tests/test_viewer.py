@@ -204,3 +204,28 @@ def test_display_mode_can_be_forced_and_rejects_typos(monkeypatch):
     monkeypatch.setenv("TPSKIN_VIEWER", "lvie")
     with pytest.raises(ValueError, match="TPSKIN_VIEWER must be one of"):
         viewer.display_mode()
+
+
+def test_only_the_viewer_pulls_in_pyvista_vtk_and_widgets():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, tpskin, tpskin.checks, tpskin.grading, tpskin.edition, tpskin.cli\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in "
+        "('pyvista', 'vtkmodules', 'trame', 'trame_vtk', 'ipywidgets') or m == 'tpskin.viewer'))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", f"the maths modules imported {out.stdout.strip()}"
+
+
+def test_the_viewer_package_keeps_its_public_names():
+    from tpskin.viewer import environment, figure, sliders
+
+    assert viewer.Figure is figure.Figure and viewer.show is figure.show
+    assert viewer.interact is sliders.interact and viewer.Interactive is sliders.Interactive
+    assert viewer.thread_report is sliders.thread_report
+    assert viewer.display_mode is environment.display_mode
+    assert set(viewer.__all__) <= set(dir(viewer))
+    with pytest.raises(TypeError):
+        viewer.show(np.zeros((3, 3)), [[0, 1, 2]], (100, 100))  # options are keyword-only
