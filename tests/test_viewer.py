@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from tpskin import Mesh, viewer
-from tpskin.viewer import Figure, _MainLoopScheduler
+from tpskin.viewer import Figure
+from tpskin.viewer.environment import behind_jupyterhub
+from tpskin.viewer.sliders import MainLoopScheduler
 
 
 def _colours(image):
@@ -94,7 +96,7 @@ def test_scheduler_merges_bursts_and_runs_on_the_loop_thread():
     seen = []
 
     async def main():
-        sched = _MainLoopScheduler(
+        sched = MainLoopScheduler(
             lambda values: seen.append((threading.current_thread().name, values))
         )
 
@@ -185,14 +187,12 @@ def test_smooth_shading_interpolates_and_flat_does_not():
 def test_jupyterhub_prefix_routes_live_views_through_the_proxy(monkeypatch):
     import pyvista as pv
 
-    from tpskin.viewer import _behind_jupyterhub
-
     theme = pv.global_theme.trame
     before = (theme.server_proxy_enabled, theme.server_proxy_prefix)
     monkeypatch.delenv("PYVISTA_TRAME_SERVER_PROXY_PREFIX", raising=False)
     monkeypatch.setenv("JUPYTERHUB_SERVICE_PREFIX", "/user/alice/")
     try:
-        _behind_jupyterhub()
+        behind_jupyterhub()
         assert theme.server_proxy_enabled and theme.server_proxy_prefix == "/user/alice/proxy/"
     finally:
         theme.server_proxy_enabled, theme.server_proxy_prefix = before
@@ -204,3 +204,28 @@ def test_display_mode_can_be_forced_and_rejects_typos(monkeypatch):
     monkeypatch.setenv("TPSKIN_VIEWER", "lvie")
     with pytest.raises(ValueError, match="TPSKIN_VIEWER must be one of"):
         viewer.display_mode()
+
+
+def test_only_the_viewer_pulls_in_pyvista_vtk_and_widgets():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, tpskin, tpskin.checks, tpskin.grading, tpskin.edition, tpskin.cli\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in "
+        "('pyvista', 'vtkmodules', 'trame', 'trame_vtk', 'ipywidgets') or m == 'tpskin.viewer'))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", f"the maths modules imported {out.stdout.strip()}"
+
+
+def test_the_viewer_package_keeps_its_public_names():
+    from tpskin.viewer import environment, figure, sliders
+
+    assert viewer.Figure is figure.Figure and viewer.show is figure.show
+    assert viewer.interact is sliders.interact and viewer.Interactive is sliders.Interactive
+    assert viewer.thread_report is sliders.thread_report
+    assert viewer.display_mode is environment.display_mode
+    assert set(viewer.__all__) <= set(dir(viewer))
+    with pytest.raises(TypeError):
+        viewer.show(np.zeros((3, 3)), [[0, 1, 2]], (100, 100))  # options are keyword-only

@@ -1,0 +1,116 @@
+"""Where the notebook runs: which display mode, off-screen rendering, JupyterHub's proxy, no wasm download.
+
+Nothing here draws; `Figure` asks these functions once, when it is made or first shown. Every function reads
+the environment as it is now (no cached answer), so a test or a notebook can change a variable and ask again.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+__all__ = [
+    "MODES",
+    "behind_jupyterhub",
+    "display_mode",
+    "execution_count",
+    "in_kernel",
+    "no_wasm_download",
+    "prepare_offscreen",
+    "trame_available",
+]
+
+MODES = ("live", "image", "static")
+
+
+def in_kernel() -> bool:
+    """Whether this code runs in a Jupyter kernel (IPython with a kernel, not a plain IPython or script)."""
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return False
+    shell = get_ipython()
+    return shell is not None and getattr(shell, "kernel", None) is not None
+
+
+def execution_count() -> int | None:
+    """The number of the cell running now in IPython, or None outside IPython."""
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return None
+    shell = get_ipython()
+    return None if shell is None else shell.execution_count
+
+
+def trame_available() -> bool:
+    """Whether pyvista's trame backend can be used: trame-pyvista and trame-vtk import."""
+    try:
+        import trame_pyvista  # noqa: F401  (registers pyvista's trame backends)
+        import trame_vtk  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def display_mode() -> str:
+    """How figures are displayed here: ``"live"``, ``"image"`` or ``"static"`` (see the module notes).
+
+    ``TPSKIN_VIEWER`` forces a mode; otherwise a Jupyter kernel gets ``"live"`` when pyvista's trame
+    backend is installed and ``"image"`` when not, and anything else gets ``"static"``.
+
+    Returns
+    -------
+    {"live", "image", "static"}
+        One of `MODES`.
+
+    Raises
+    ------
+    ValueError
+        If ``TPSKIN_VIEWER`` is set to something else.
+    """
+    forced = os.environ.get("TPSKIN_VIEWER", "").strip().lower()
+    if forced:
+        if forced not in MODES:
+            raise ValueError(f"TPSKIN_VIEWER must be one of {MODES}, got {forced!r}")
+        return forced
+    if not in_kernel():
+        return "static"
+    return "live" if trame_available() else "image"
+
+
+def prepare_offscreen() -> None:
+    """Send VTK straight to EGL when there is no X display (no 'bad X server connection' noise)."""
+    if not os.environ.get("DISPLAY") and os.name == "posix" and sys.platform != "darwin":
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+
+
+def no_wasm_download() -> None:
+    """Keep trame-vtklocal (a dependency of trame-pyvista) from downloading VTK.wasm at start-up.
+
+    Our live views render on the server; the wasm files are only for trame-vtklocal's browser-side
+    rendering, which tpskin does not use. Without this, the first live view tries to reach an outside host
+    and, offline, prints a traceback under the cell. Pointing ``VTK_WASM_DIR_OVERRIDE`` at an empty folder
+    is trame-vtklocal's own switch for using local files instead.
+    """
+    if "VTK_WASM_DIR_OVERRIDE" not in os.environ:
+        import tempfile
+
+        folder = os.path.join(tempfile.gettempdir(), "tpskin-no-vtk-wasm")
+        os.makedirs(folder, exist_ok=True)
+        os.environ["VTK_WASM_DIR_OVERRIDE"] = folder
+
+
+def behind_jupyterhub() -> None:
+    """On JupyterHub the browser is not on the kernel's machine: reach trame through jupyter-server-proxy.
+
+    JupyterHub sets ``JUPYTERHUB_SERVICE_PREFIX`` (``/user/<name>/``); the live view's address then goes
+    through ``<prefix>proxy/<port>``. An explicit ``PYVISTA_TRAME_SERVER_PROXY_PREFIX`` wins (docs/live-views.md).
+    """
+    prefix = os.environ.get("JUPYTERHUB_SERVICE_PREFIX")
+    if not prefix or os.environ.get("PYVISTA_TRAME_SERVER_PROXY_PREFIX"):
+        return
+    import pyvista as pv
+
+    pv.global_theme.trame.server_proxy_enabled = True
+    pv.global_theme.trame.server_proxy_prefix = prefix.rstrip("/") + "/proxy/"

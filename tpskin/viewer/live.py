@@ -1,0 +1,235 @@
+"""Live pictures: the kernel sends each new picture of a live view to the browser itself (`LiveImages`)."""
+
+from __future__ import annotations
+
+import asyncio
+import io
+import threading
+import time
+import weakref
+
+import numpy as np
+
+from . import _trame_internals
+
+__all__ = ["LiveImages"]
+
+
+class LiveImages:
+    """Send a live view's new picture to the browser now, rendered once (server-side rendering only).
+
+    ``plotter.render()`` renders, then calls the trame view's ``update()``, which renders again, hands the
+    pixels to trame-vtk's encoder thread and publishes the picture that thread finished *last time*; the
+    new one follows only when the stale-image timer (``delta_stale_time_before_render``, 0.5 s) fires, and
+    is postponed again by every update that comes before. The 'trame' view also serialises the whole
+    geometry on every update, for client-side rendering it does not show. `push` instead:
+
+    * renders once, reads the pixels back, encodes a JPEG here and publishes it on the view's image topic
+      right away (about 2 ms on top of the render for 600x400);
+    * draws without multisampling while updates keep coming (MSAA 4x costs 3x the whole render with
+      llvmpipe) and, ``refine_after`` seconds after the last one, once more with the figure's own setting,
+      this time through trame-vtk's image cache (``vtkWebApplication.StillRenderToBuffer``) so that trame's
+      own later pushes (camera moved with the mouse, resize) start from the current picture;
+    * leaves the geometry alone while the view renders on the server, and sends it when the view's toolbar
+      switches to client-side rendering (then `push` does what ``plotter.render()`` does).
+
+    Everything here belongs to one figure (its render window, its view id, its state key); it only runs on
+    the main thread (the trame server's loop), and hands itself over to that loop when called elsewhere.
+    Everything it takes from trame's and pyvista's internals goes through `_trame_internals`; anything
+    unexpected there makes `for_view` return None (the figure then keeps using ``plotter.render()``) or,
+    during a push, switches the figure to ``plotter.render()``, with a `TrameInternalsWarning` either way.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The figure's plotter.
+    parts : _trame_internals.LiveViewParts
+        The view's pieces of trame (`for_view` finds them).
+    quality, still_quality, refine_after
+        See `for_view`.
+    """
+
+    def __init__(self, plotter, parts, *, quality=90, still_quality=98, refine_after=0.5):
+        from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter
+
+        self._plotter = weakref.ref(plotter)
+        self._parts = parts
+        self._rw = plotter.render_window
+        self._still_samples = self._rw.GetMultiSamples()
+        self._quality = int(quality)
+        self._still_quality = int(still_quality)
+        self._failed = False
+        self._refine_after = float(refine_after)
+        self._refine_handle = None
+        self._geometry_stale = False
+        self._loop = _running_loop()
+        self._w2i = vtkWindowToImageFilter()
+        self._w2i.SetInput(self._rw)
+        self._w2i.ReadFrontBufferOff()
+        self._w2i.ShouldRerenderOff()
+        self.closed = False
+        self.last_push_ms = None
+        if parts.mode_key is not None:
+            me = weakref.ref(self)
+
+            def on_mode(**state):  # the toolbar's server/client rendering toggle
+                live = me()
+                if live is not None and not live.closed and not state.get(parts.mode_key, True):
+                    live._send_geometry()
+
+            parts.server.state.change(parts.mode_key)(on_mode)
+
+    @classmethod
+    def for_view(cls, plotter, widget, *, quality=90, still_quality=98, refine_after=0.5):
+        """The picture sender of a live view, or None (with a warning) when trame is not as expected.
+
+        Parameters
+        ----------
+        plotter : pyvista.Plotter
+            The figure's plotter.
+        widget : trame_pyvista.jupyter.Widget
+            What ``plotter.show(jupyter_backend="trame", return_viewer=True)`` returned.
+        quality : int
+            JPEG quality of the pictures sent while updates keep coming.
+        still_quality : int
+            JPEG quality of the anti-aliased picture sent once they stop.
+        refine_after : float
+            Seconds without an update before that picture is drawn (negative: always draw at full quality).
+
+        Returns
+        -------
+        LiveImages or None
+            None when `_trame_internals.live_view_parts` finds a piece missing: the figure then keeps
+            using ``plotter.render()``.
+        """
+        try:
+            parts = _trame_internals.live_view_parts(plotter, widget)
+        except Exception as exc:  # e.g. another trame-pyvista: keep pyvista's own path, and say so
+            _trame_internals.warn_once(
+                f"reading trame's view failed ({type(exc).__name__}: {exc}); "
+                "live views use plotter.render()"
+            )
+            return None
+        if parts is None:
+            return None
+        return cls(
+            plotter,
+            parts,
+            quality=quality,
+            still_quality=still_quality,
+            refine_after=refine_after,
+        )
+
+    def _can_send(self):
+        return (
+            not self._failed
+            and _trame_internals.server_connected(self._parts)
+            and _trame_internals.server_rendering(self._parts)
+        )
+
+    def push(self):
+        """Render the figure once and send the picture; falls back to ``plotter.render()`` when client-side."""
+        plotter = self._plotter()
+        if plotter is None or self.closed:
+            return
+        if threading.current_thread() is not threading.main_thread():
+            if self._loop is not None and not self._loop.is_closed():
+                self._loop.call_soon_threadsafe(self.push)
+            return
+        if not self._can_send():
+            self.still()
+            plotter.render()  # client-side rendering needs the geometry: pyvista's full update
+            self._geometry_stale = False
+            return
+        self._cancel_refine()
+        loop = _running_loop()
+        try:
+            if loop is not None and self._refine_after >= 0:
+                self._rw.SetMultiSamples(0)
+                self._send(plotter, still=False)
+                self._refine_handle = loop.call_later(self._refine_after, self._refine)
+            else:  # nothing would come back to refine the picture: draw it at full quality now
+                self._rw.SetMultiSamples(self._still_samples)
+                self._send(plotter, still=True)
+        except (
+            Exception
+        ) as exc:  # trame's internals changed under us: pyvista's own path from now on
+            self._give_up(plotter, exc)
+
+    def _give_up(self, plotter, exc):
+        self._failed = True
+        _trame_internals.warn_once(
+            f"sending a live picture failed ({type(exc).__name__}: {exc}); "
+            "this figure uses plotter.render() from now on"
+        )
+        self.still()
+        plotter.render()
+
+    def _send(self, plotter, *, still):
+        from PIL import Image
+        from vtkmodules.util.numpy_support import vtk_to_numpy
+
+        t0 = time.perf_counter()
+        _trame_internals.prepare_render(plotter, self._parts)
+        quality = self._still_quality if still else self._quality
+        if still:  # the render, and trame's cached copy of its picture
+            _trame_internals.still_render_into_cache(self._parts, self._rw, quality)
+        else:
+            self._rw.Render()
+        self._w2i.Modified()
+        self._w2i.Update()
+        image = self._w2i.GetOutput()
+        width, height, _ = image.GetDimensions()
+        pixels = vtk_to_numpy(image.GetPointData().GetScalars()).reshape(height, width, -1)[
+            ::-1, :, :3
+        ]
+        buffer = io.BytesIO()
+        Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="JPEG", quality=quality)
+        jpeg = buffer.getvalue()
+        work_ms = int(round(1e3 * (time.perf_counter() - t0)))
+        _trame_internals.publish_picture(self._parts, jpeg, size=(width, height), work_ms=work_ms)
+        self._geometry_stale = True
+        self.last_push_ms = work_ms
+
+    def _refine(self):
+        self._refine_handle = None
+        plotter = self._plotter()
+        if plotter is None or self.closed or self._rw.GetMultiSamples() == self._still_samples:
+            return
+        self._rw.SetMultiSamples(self._still_samples)
+        if self._can_send():
+            try:
+                self._send(plotter, still=True)
+            except Exception as exc:
+                self._give_up(plotter, exc)
+
+    def still(self):
+        """Back to the figure's own anti-aliasing now (before a screenshot, or client-side rendering)."""
+        self._cancel_refine()
+        if self._rw is not None:
+            self._rw.SetMultiSamples(self._still_samples)
+
+    def _send_geometry(self):
+        if not self._geometry_stale:
+            return
+        self._geometry_stale = False
+        self.still()
+        _trame_internals.send_geometry(self._parts)
+
+    def _cancel_refine(self):
+        if self._refine_handle is not None:
+            self._refine_handle.cancel()
+            self._refine_handle = None
+
+    def close(self):
+        """Stop sending pictures (the figure is closing); its render window is not touched again."""
+        self.closed = True
+        self.still()
+        self._rw = None
+
+
+def _running_loop():
+    try:
+        return asyncio.get_running_loop()
+    except RuntimeError:
+        return None
