@@ -40,3 +40,17 @@ def test_a_missing_or_old_package_is_reported_with_a_fix(monkeypatch):
     assert not findings["numpy"].ok and "older than 999.0" in findings["numpy"].detail
     assert not findings["no-such-dist"].ok and "missing" in findings["no-such-dist"].detail
     assert "pip install" in str(findings["numpy"])
+
+
+def test_display_mode_is_the_one_the_notebooks_will_use(monkeypatch):
+    monkeypatch.delenv("TPSKIN_VIEWER", raising=False)
+    from tpskin.viewer.environment import display_mode, trame_available
+
+    expected = "live" if trame_available() else "image"
+    assert display_mode(in_notebook=True) == expected and display_mode() == "static"
+    mode = next(f for f in doctor.diagnose() if f.what == "display mode")
+    assert mode.detail.startswith(f"in the notebooks: {expected} — ")
+    assert mode.detail.endswith("(in this terminal: static)")
+    monkeypatch.setenv("TPSKIN_VIEWER", "image")
+    mode = next(f for f in doctor.diagnose() if f.what == "display mode")
+    assert mode.detail.startswith("in the notebooks: image — ") and "terminal" not in mode.detail

@@ -162,13 +162,16 @@ def diagnose():
     findings += _versions()
     findings.append(_rendering())
     findings.append(_jupyterlab_setting())
-    mode = display_mode()
     explain = {
         "live": "live 3D views (pyvista's trame backend): drag to rotate, sliders move the mesh",
         "image": "pictures that sliders re-render (no trame backend here)",
         "static": "static pictures (no browser: a script, a test run, or TPSKIN_VIEWER=static)",
-    }[mode]
-    findings.append(Finding(True, "display mode", f"{mode} — {explain}"))
+    }
+    notebook, here = display_mode(in_notebook=True), display_mode()
+    detail = f"in the notebooks: {notebook} — {explain[notebook]}"
+    if here != notebook:
+        detail += f" (in this terminal: {here})"
+    findings.append(Finding(True, "display mode", detail))
     return findings
 
 

@@ -53,11 +53,17 @@ def trame_available() -> bool:
     return True
 
 
-def display_mode() -> str:
+def display_mode(*, in_notebook=None) -> str:
     """How figures are displayed here: ``"live"``, ``"image"`` or ``"static"`` (see the module notes).
 
     ``TPSKIN_VIEWER`` forces a mode; otherwise a Jupyter kernel gets ``"live"`` when pyvista's trame
     backend is installed and ``"image"`` when not, and anything else gets ``"static"``.
+
+    Parameters
+    ----------
+    in_notebook : bool, optional
+        Answer for a Jupyter kernel (``True``) or a script (``False``) instead of for the process
+        asking: `tpskin doctor` runs in a terminal and reports what the notebooks will use.
 
     Returns
     -------
@@ -74,7 +80,7 @@ def display_mode() -> str:
         if forced not in MODES:
             raise ValueError(f"TPSKIN_VIEWER must be one of {MODES}, got {forced!r}")
         return forced
-    if not in_kernel():
+    if not (in_kernel() if in_notebook is None else in_notebook):
         return "static"
     return "live" if trame_available() else "image"
 
