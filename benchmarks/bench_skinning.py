@@ -14,7 +14,7 @@ transforms, with 4 influences per vertex:
   ``kernels="numba"`` on the sparse ``(bone_indices, bone_weights)`` layout, input checks
   included (they are part of every call);
 * ``tpskin numba, 1 thread``: the same with ``numba.set_num_threads(1)`` (meshes below
-  ``tpskin._kernels.PARALLEL_MIN_VERTICES`` always run on one thread);
+  ``tpskin._fast.skinning.PARALLEL_MIN_VERTICES`` always run on one thread);
 * ``tpskin numba, dense W``: the same with dense ``(n_vertices, n_bones)`` weights, converted to the
   sparse layout on every call;
 * ``tpskin numpy``: the readable reference, ``kernels="numpy"``, sparse layout;

@@ -375,20 +375,24 @@ def test_mirror_flips_with_the_faces(jitter):
 
 
 def test_compiled_area_normals_agree_with_numpy(monkeypatch):
-    """Large meshes run on the numba kernel (tpskin/_normal_kernels.py): same normals, zeros included."""
-    import tpskin.normals as normals_module
-    from tpskin import assets
+    """Large meshes run on the numba kernel (tpskin/_fast/normals.py): same normals, zeros included."""
+    from tpskin import _fast
+    from tpskin._fast.normals import area_vertex_normals
 
     mesh = assets.icosphere(5)  # 20480 faces
     rng = np.random.default_rng(0)
     v = mesh.vertices + 0.01 * rng.standard_normal(mesh.vertices.shape)
     f = np.concatenate([mesh.faces, [[0, 0, 1]]])  # a degenerate face too
     v = np.concatenate([v, [[5.0, 5.0, 5.0]]])  # and an isolated vertex
-    monkeypatch.setattr(normals_module, "KERNEL_MIN_FACES", 1000)
-    assert normals_module._area_kernel(len(f)) is not None
-    fast = tpskin.vertex_normals(v, f, weighting="area")
     monkeypatch.setenv("TPSKIN_KERNELS", "numpy")
-    assert normals_module._area_kernel(len(f)) is None
     slow = tpskin.vertex_normals(v, f, weighting="area")
+    fast = area_vertex_normals(v, f, 1e-12)
     np.testing.assert_allclose(fast, slow, atol=1e-13)
     assert np.array_equal(fast[-1], [0.0, 0.0, 0.0])
+    # the switch: forced, or from the threshold on
+    monkeypatch.setenv("TPSKIN_KERNELS", "numba")
+    np.testing.assert_array_equal(tpskin.vertex_normals(v, f, weighting="area"), fast)
+    monkeypatch.delenv("TPSKIN_KERNELS")
+    assert _fast.area_vertex_normals(v, f, tiny=1e-12) is None  # below the threshold
+    monkeypatch.setattr(_fast, "COMPILED_MIN_ELEMENTS", len(f))
+    np.testing.assert_array_equal(_fast.area_vertex_normals(v, f, tiny=1e-12), fast)

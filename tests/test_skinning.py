@@ -15,13 +15,14 @@ from tpskin import (
     enclosed_volume,
     inverse_distance_weights,
     linear_blend_skinning,
+    linear_blend_skinning_loop,
     rigid_skinning,
+    rigid_skinning_loop,
     ring_radius,
     to_sparse,
 )
 from tpskin.quaternions import dual_quaternion_from_transform, dual_quaternion_transform_points
 from tpskin.rotations import rotation, rotation_matrix
-from tpskin.skinning import _linear_blend_skinning_loop, _rigid_skinning_loop
 
 RADIUS = 0.2
 
@@ -109,13 +110,13 @@ def test_lbs_vectorised_equals_the_lecture_loop():
     sparse = to_sparse(dense, 3)
     fast = linear_blend_skinning(vertices, dense, transforms)
     np.testing.assert_allclose(
-        fast, _linear_blend_skinning_loop(vertices, dense, transforms), atol=1e-12
+        fast, linear_blend_skinning_loop(vertices, dense, transforms), atol=1e-12
     )
     np.testing.assert_allclose(
         linear_blend_skinning(vertices, sparse, transforms), fast, atol=1e-12
     )
     np.testing.assert_allclose(
-        _linear_blend_skinning_loop(vertices, sparse, transforms), fast, atol=1e-12
+        linear_blend_skinning_loop(vertices, sparse, transforms), fast, atol=1e-12
     )
 
 
@@ -147,7 +148,7 @@ def test_rigid_skinning_follows_one_bone(arm):
     S = skeleton.skinning_transforms(np.stack([np.eye(3), rotation_matrix([0, 0, 1], np.pi / 2)]))
     labels = tpskin.nearest_bone(mesh.vertices, skeleton.bone_segments())
     x = rigid_skinning(mesh.vertices, labels, S)
-    np.testing.assert_allclose(x, _rigid_skinning_loop(mesh.vertices, labels, S), atol=1e-12)
+    np.testing.assert_allclose(x, rigid_skinning_loop(mesh.vertices, labels, S), atol=1e-12)
     np.testing.assert_allclose(rigid_skinning(mesh.vertices, weights, S), x, atol=1e-12)
     fore = labels == 1
     np.testing.assert_allclose(

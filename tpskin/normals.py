@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.sparse import csc_array
 
+from . import _fast
 from ._validate import as_array, as_faces, as_points
 from .topology import vertex_faces
 
@@ -33,26 +34,6 @@ _TINY = 1e-12
 # x, y, z (shape (3, n)) rather than n short rows (n, 3), so that every numpy operation runs along a
 # long contiguous array; and faces go in blocks whose temporaries stay in the processor's cache.
 _BLOCK = 1 << 13
-
-#: From this many faces on, area-weighted vertex normals run on a compiled kernel when numba is
-#: installed (``tpskin/_normal_kernels.py``; ``TPSKIN_KERNELS=numpy`` keeps the numpy version).
-KERNEL_MIN_FACES = 50_000
-
-
-def _area_kernel(n_faces):
-    """The compiled area-weighted kernel, or None (small mesh, no numba, or TPSKIN_KERNELS=numpy)."""
-    import os
-
-    if (
-        n_faces < KERNEL_MIN_FACES
-        or os.environ.get("TPSKIN_KERNELS", "").strip().lower() == "numpy"
-    ):
-        return None
-    try:
-        from ._normal_kernels import area_vertex_normals
-    except ImportError:
-        return None
-    return area_vertex_normals
 
 
 def _inputs(vertices, faces):
@@ -308,8 +289,9 @@ def vertex_normals(vertices, faces, weighting="uniform"):
     """
     _check_weighting(weighting)
     vertices, faces = _inputs(vertices, faces)
-    if weighting == "area" and (kernel := _area_kernel(len(faces))) is not None:
-        return kernel(vertices, faces, _TINY)
+    fast = _fast.area_vertex_normals(vertices, faces, tiny=_TINY) if weighting == "area" else None
+    if fast is not None:  # a large mesh: the compiled kernel (tpskin._fast), the same normals
+        return fast
     if weighting == "area":
         # (b - a) x (c - a) is the unit normal times twice the area: sum it as it is
         weight, vectors, _, _ = _face_geometry(vertices, faces, unit=False)

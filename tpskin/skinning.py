@@ -12,36 +12,29 @@ Every function takes bind-pose ``vertices`` ``(n_vertices, 3)``, ``weights`` (de
 
 `enclosed_volume` and `ring_radius` turn those artefacts into numbers.
 
+`rigid_skinning_loop` and `linear_blend_skinning_loop` are the lecture's loops, vertex by vertex:
+slow, plain, and tested equal to the vectorised functions.
+
 Two implementations of LBS and DQS
 ----------------------------------
-The numpy functions `_linear_blend_skinning_numpy` and `_dual_quaternion_skinning_numpy` are the
-reference to read: a few vectorised lines per formula. For large meshes the public functions call
-fused compiled kernels instead (``tpskin/_kernels.py``, numba), tens of times faster on a million
-vertices (``benchmarks/README.md``). The choice is made on every call:
-
-* ``kernels="numpy"`` or ``kernels="numba"`` forces one; else the environment variable
-  ``TPSKIN_KERNELS=numpy|numba|auto`` does (the tests use it);
-* ``"auto"``, the default, takes numba when it can be imported and the mesh has at least
-  ``KERNEL_MIN_VERTICES`` = 20 000 vertices. There a numpy frame with 4 influences takes about
-  5 ms (LBS) to 10 ms (DQS) and a compiled one well under 1 ms, while the first compiled call of a
-  process costs close to a second (importing numba, loading the cached machine code; compiling
-  takes a few seconds more the very first time). The lab's small meshes stay on numpy and never
-  pay that; from 20 000 vertices on a slider drag pays it back within a few seconds.
-
-Both paths check the inputs in the same order and raise the same errors, and they agree to 1e-12
-(``tests/test_kernels.py``). Without numba everything runs on numpy.
+The numpy lines in `linear_blend_skinning` and `dual_quaternion_skinning` are the reference to
+read: a few vectorised lines per formula (``kernels="numpy"`` runs exactly them). Each function
+first makes one call to the internal package `tpskin._fast`, which runs a fused compiled kernel
+(numba) instead for large meshes, tens of times faster on a million vertices
+(``benchmarks/README.md``), and returns None where the numpy lines should run. The choice: the
+``kernels`` keyword, else the environment variable ``TPSKIN_KERNELS=numpy|numba|auto``, else
+``"auto"``: compiled from ``tpskin._fast.COMPILED_MIN_ELEMENTS`` (50 000) vertices on when numba
+can be imported; the lab's meshes stay on numpy and never pay numba's start-up. Both paths raise
+the same errors and agree to 1e-12 (``tests/test_fast.py``). Without numba everything runs on numpy.
 """
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
+from . import _fast
 from ._geometry import unit_rows
 from ._validate import (
-    WEIGHT_NEG_TOL,
-    WEIGHT_SUM_TOL,
     as_array,
     as_faces,
     as_points,
@@ -57,7 +50,10 @@ from .weights import validate_weights
 
 __all__ = [
     "rigid_skinning",
+    "rigid_skinning_loop",
     "linear_blend_skinning",
+    "linear_blend_skinning_loop",
+    "bone_dual_quaternions",
     "dual_quaternion_skinning",
     "enclosed_volume",
     "ring_radius",
@@ -106,129 +102,6 @@ def _blend_matrices(weights, transforms):
         idx, w = weights
         return np.einsum("vk,vkij->vij", w, top[idx])
     return np.einsum("vb,bij->vij", weights, top)
-
-
-# ----------------------------------------------------------------------------------------------
-# numpy or compiled kernels
-# ----------------------------------------------------------------------------------------------
-
-#: From this many vertices on, ``kernels="auto"`` runs LBS and DQS on the compiled kernels.
-KERNEL_MIN_VERTICES = 20_000
-_KERNEL_CHOICES = ("auto", "numpy", "numba")
-
-
-def _compiled_kernels():
-    """The module `tpskin._kernels`, or None when numba cannot be imported."""
-    try:
-        from . import _kernels
-    except ImportError:
-        return None
-    return _kernels
-
-
-def _select_kernels(kernels, n_vertices):
-    """``"numpy"`` or ``"numba"``: the ``kernels`` keyword, else ``TPSKIN_KERNELS``, else auto."""
-    name, choice = "kernels", kernels
-    if kernels is None:
-        name, choice = "TPSKIN_KERNELS", os.environ.get("TPSKIN_KERNELS", "").strip().lower()
-        choice = choice or "auto"
-    if choice not in _KERNEL_CHOICES:
-        raise ValueError(f"{name} must be one of {_KERNEL_CHOICES}, got {choice!r}")
-    if choice == "numpy":
-        return "numpy"
-    if choice == "numba":
-        if _compiled_kernels() is None:
-            raise ImportError(
-                f"{name}='numba' needs the numba package (pip install numba, or conda install "
-                "numba), which cannot be imported here; use 'numpy' or 'auto'"
-            )
-        return "numba"
-    if n_vertices >= KERNEL_MIN_VERTICES and _compiled_kernels() is not None:
-        return "numba"
-    return "numpy"
-
-
-def _n_rows(value):
-    try:
-        return len(value)
-    except TypeError:  # a scalar: the validators will say what was expected
-        return 0
-
-
-def _plain(value, dtype, n_columns):
-    """``value`` itself when it is already a C-contiguous ``(n, n_columns)`` array of ``dtype``.
-
-    The compiled path only reads its inputs, so it needs no copy of them; anything else (lists,
-    other dtypes, wrong shapes) gives None and goes through the readable validators.
-    """
-    if (
-        isinstance(value, np.ndarray)
-        and value.dtype == dtype
-        and value.ndim == 2
-        and (n_columns is None or value.shape[1] == n_columns)
-        and value.flags.c_contiguous
-    ):
-        return value
-    return None
-
-
-def _kernel_arrays(kern, vertices, weights, normals, n_bones):
-    """``(vertices, bone_indices, bone_weights, normals, n_bad)`` for a kernel, or None.
-
-    None when an array is not `_plain` (the readable validators' results always are).
-    Dense weights become the sparse layout with ``k`` = the largest number of non-zero weights in a
-    row (at most ``n_bones``): nothing is dropped, so both paths compute the same sums.
-    """
-    v = _plain(vertices, np.float64, 3)
-    if v is None:
-        return None
-    n = len(v)
-    if normals is None:
-        nrm = np.zeros((0, 3))
-    else:
-        nrm = _plain(normals, np.float64, 3)
-        if nrm is None or len(nrm) != n:
-            return None
-    n_bad = 0
-    if isinstance(weights, tuple):
-        if len(weights) != 2:
-            return None
-        idx, w = _plain(weights[0], np.int64, None), _plain(weights[1], np.float64, None)
-        if idx is None or w is None or idx.shape != w.shape or len(w) != n:
-            return None
-    else:
-        dense = _plain(weights, np.float64, None)
-        if dense is None or dense.shape != (n, n_bones):
-            return None
-        n_influences, n_bad = kern.count_influences(dense, WEIGHT_NEG_TOL, WEIGHT_SUM_TOL)
-        k = max(1, int(n_influences.max())) if n else 1
-        idx, w = kern.compact_weights(dense, k)
-    return v, idx, w, nrm, n_bad
-
-
-def _skin_compiled(kernel, bones, vertices, weights, normals, validate):
-    """Run a compiled kernel; on any failed check run ``validate``, the readable path's checks.
-
-    ``validate()`` raises the error the numpy path would raise, or returns the validated (converted)
-    ``(vertices, weights, normals)`` for inputs that were only of another dtype or layout.
-    """
-    kern = _compiled_kernels()
-    n_bones = len(bones)
-    arrays = _kernel_arrays(kern, vertices, weights, normals, n_bones)
-    if arrays is None or arrays[-1] > 0:
-        vertices, weights, normals = validate()
-        arrays = _kernel_arrays(kern, vertices, weights, normals, n_bones)
-    v, idx, w, nrm, _ = arrays
-    run = getattr(kern, kernel)
-    with_normals = normals is not None
-    deformed, deformed_normals, n_bad = run(
-        v, idx, w, bones, nrm, with_normals, WEIGHT_NEG_TOL, WEIGHT_SUM_TOL
-    )
-    if n_bad:
-        validate()  # raises; if it does not, the rows were only within rounding of a tolerance
-    if normals is None:
-        return deformed
-    return deformed, deformed_normals
 
 
 # ----------------------------------------------------------------------------------------------
@@ -305,8 +178,34 @@ def rigid_skinning(vertices, labels_or_weights, transforms, *, normals=None):
     return deformed, _transform_normals(moved[:, :3, :3], normals)
 
 
-def _rigid_skinning_loop(vertices, labels, transforms):
-    """The lecture's loop, vertex by vertex: ``deformed_mesh(k) = T * B * mesh(k)``."""
+def rigid_skinning_loop(vertices, labels, transforms):
+    """The lecture's rigid skinning loop, vertex by vertex: ``deformed_mesh(k) = T * B * mesh(k)``.
+
+    The reference for `rigid_skinning` (slow: one Python step per vertex).
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n_vertices, 3)
+        Bind-pose positions.
+    labels : array_like of int, shape (n_vertices,)
+        The bone of each vertex (the lecture's ``bone_dependency(k_vertex)``).
+    transforms : array_like, shape (n_bones, 4, 4)
+        Skinning transforms ``T_i(t) T_i(0)^-1``.
+
+    Returns
+    -------
+    deformed : ndarray, shape (n_vertices, 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> shift = np.eye(4)
+    >>> shift[:3, 3] = [0, 0, 1]
+    >>> rigid_skinning_loop([[0, 0, 0], [2, 0, 0]], [0, 1], np.stack([np.eye(4), shift])).tolist()
+    [[0.0, 0.0, 0.0], [2.0, 0.0, 1.0]]
+    """
+    vertices = np.asarray(vertices, dtype=np.float64)
+    transforms = np.asarray(transforms, dtype=np.float64)
     deformed = []
     for k_vertex in range(len(vertices)):
         bone_dependency = labels[k_vertex]
@@ -338,7 +237,7 @@ def linear_blend_skinning(vertices, weights, transforms, *, normals=None, kernel
     kernels : {"auto", "numpy", "numba"}, optional
         Which implementation runs (see the module notes). By default the ``TPSKIN_KERNELS``
         environment variable, else ``"auto"``: the compiled kernel from
-        ``tpskin.skinning.KERNEL_MIN_VERTICES`` (20 000) vertices on when numba can be imported,
+        ``tpskin._fast.COMPILED_MIN_ELEMENTS`` (50 000) vertices on when numba can be imported,
         numpy otherwise. Both give the same result (see the module notes).
 
     Returns
@@ -364,7 +263,7 @@ def linear_blend_skinning(vertices, weights, transforms, *, normals=None, kernel
     to a positive factor) maps normals. A sum of rotations is not a rotation (the lecture's
     ``R1 + R2 != R``): half way between the identity and a rotation by ``theta``, the blend
     ``(I + R) / 2`` scales the plane perpendicular to the rotation axis by ``cos(theta / 2)``, which
-    is the collapsing elbow and the candy-wrapper twist. `_linear_blend_skinning_loop` is the
+    is the collapsing elbow and the candy-wrapper twist. `linear_blend_skinning_loop` is the
     lecture's ``for k_vertex ... D += weight * M`` loop.
 
     References
@@ -382,22 +281,11 @@ def linear_blend_skinning(vertices, weights, transforms, *, normals=None, kernel
     >>> linear_blend_skinning([[1, 0, 0]], [[0.5, 0.5]], np.stack([np.eye(4), half_turn])).tolist()
     [[0.0, 0.0, 0.0]]
     """
-    if _select_kernels(kernels, _n_rows(vertices)) == "numba":
-        transforms = as_transforms(transforms)  # checked first on both paths
-
-        def validate():
-            valid = _inputs(vertices, weights, transforms, normals)
-            return valid[0], valid[1], valid[3]
-
-        top_rows = np.ascontiguousarray(transforms[:, :3, :])
-        return _skin_compiled(
-            "linear_blend_skinning", top_rows, vertices, weights, normals, validate
-        )
-    return _linear_blend_skinning_numpy(vertices, weights, transforms, normals=normals)
-
-
-def _linear_blend_skinning_numpy(vertices, weights, transforms, *, normals=None):
-    """The reference `linear_blend_skinning` in numpy: blend the matrices, apply them."""
+    fast = _fast.linear_blend_skinning(
+        vertices, weights, transforms, normals=normals, kernels=kernels
+    )
+    if fast is not None:
+        return fast
     vertices, weights, transforms, normals = _inputs(vertices, weights, transforms, normals)
     blended = _blend_matrices(weights, transforms)
     deformed = _apply_per_vertex(blended[:, :, :3], blended[:, :, 3], vertices)
@@ -419,8 +307,33 @@ def _dependency_lists(weights, n_bones):
     return bone_dependencies, skinning_weights
 
 
-def _linear_blend_skinning_loop(vertices, weights, transforms):
-    """Reference loop for `linear_blend_skinning`, line by line the lecture's C++."""
+def linear_blend_skinning_loop(vertices, weights, transforms):
+    """The lecture's linear blend skinning loop, line by line its C++: ``D += weight * M``.
+
+    The reference for `linear_blend_skinning` (slow: Python steps per vertex and bone).
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n_vertices, 3)
+        Bind-pose positions.
+    weights : array_like (n_vertices, n_bones), or tuple (bone_indices, bone_weights)
+        As in `linear_blend_skinning`; each vertex loops over its non-zero weights (the lecture's
+        ``bone_dependencies`` and ``skinning_weights``).
+    transforms : array_like, shape (n_bones, 4, 4)
+        Skinning transforms ``T_i(t) T_i(0)^-1``.
+
+    Returns
+    -------
+    deformed : ndarray, shape (n_vertices, 3)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> half_turn = np.diag([-1.0, -1.0, 1.0, 1.0])
+    >>> transforms = np.stack([np.eye(4), half_turn])
+    >>> linear_blend_skinning_loop([[1, 0, 0]], [[0.5, 0.5]], transforms).tolist()
+    [[0.0, 0.0, 0.0]]
+    """
     vertices, weights, transforms, _ = _inputs(vertices, weights, transforms, None)
     bone_dependencies, skinning_weights = _dependency_lists(weights, len(transforms))
     deformed_mesh = []
@@ -440,8 +353,31 @@ def _linear_blend_skinning_loop(vertices, weights, transforms):
 # ----------------------------------------------------------------------------------------------
 
 
-def _as_bone_dual_quaternions(transforms):
-    """Rigid ``(n_bones, 4, 4)`` transforms, or ``(n_bones, 8)`` dual quaternions, as unit ones."""
+def bone_dual_quaternions(transforms):
+    """The bones' motions as unit dual quaternions, the input `dual_quaternion_skinning` blends.
+
+    Parameters
+    ----------
+    transforms : array_like, shape (n_bones, 4, 4) or (n_bones, 8)
+        Rigid skinning transforms, or dual quaternions ``[real (w, x, y, z), dual (w, x, y, z)]``
+        of any non-zero length.
+
+    Returns
+    -------
+    ndarray, shape (n_bones, 8)
+        Unit dual quaternions (a new array).
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape, a transform that is not rigid or a dual quaternion whose real part is 0,
+        naming the bone.
+
+    Examples
+    --------
+    >>> bone_dual_quaternions([[2.0, 0, 0, 0, 0, 0, 0, 0]]).tolist()
+    [[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]]
+    """
     try:
         arr = np.array(transforms, dtype=np.float64, copy=True)
     except (TypeError, ValueError) as exc:
@@ -528,34 +464,11 @@ def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None, ker
     >>> np.round(x, 6).tolist(), round(float(np.linalg.norm(x)), 12)
     ([[0.707107, 0.707107, 0.0]], 1.0)
     """
-    if _select_kernels(kernels, _n_rows(vertices)) == "numba":
-        try:
-            dq = _as_bone_dual_quaternions(transforms)
-        except ValueError:
-            _dqs_inputs(vertices, weights, transforms, normals)  # the numpy path's first error
-            raise
-
-        def validate():
-            valid = _dqs_inputs(vertices, weights, dq, normals)
-            return valid[0], valid[1], valid[3]
-
-        return _skin_compiled("dual_quaternion_skinning", dq, vertices, weights, normals, validate)
-    return _dual_quaternion_skinning_numpy(vertices, weights, transforms, normals=normals)
-
-
-def _dqs_inputs(vertices, weights, transforms, normals):
-    """The checks of `dual_quaternion_skinning`, in order; the bones as unit dual quaternions."""
-    vertices = as_points(vertices)
-    dq = _as_bone_dual_quaternions(transforms)
-    n_vertices, n_bones = len(vertices), len(dq)
-    weights = validate_weights(weights, n_vertices=n_vertices, n_bones=n_bones)
-    if normals is not None:
-        normals = as_points(normals, "normals", sizes={"n_vertices": n_vertices})
-    return vertices, weights, dq, normals
-
-
-def _dual_quaternion_skinning_numpy(vertices, weights, transforms, *, normals=None):
-    """The reference `dual_quaternion_skinning` in numpy: sign-flip, blend, normalise, apply."""
+    fast = _fast.dual_quaternion_skinning(
+        vertices, weights, transforms, normals=normals, kernels=kernels
+    )
+    if fast is not None:
+        return fast
     vertices, weights, dq, normals = _dqs_inputs(vertices, weights, transforms, normals)
     n_vertices, n_bones = len(vertices), len(dq)
 
@@ -564,9 +477,7 @@ def _dual_quaternion_skinning_numpy(vertices, weights, transforms, *, normals=No
     else:
         idx, w = np.tile(np.arange(n_bones), (n_vertices, 1)), weights
     rows = np.arange(n_vertices)
-    pivot = dq[
-        idx[rows, np.argmax(w, axis=1)], :4
-    ]  # (n_vertices, 4): the real part of the main bone
+    pivot = dq[idx[rows, np.argmax(w, axis=1)], :4]  # (n_vertices, 4): the main bone's real part
     if isinstance(weights, tuple):
         signs = np.where(np.einsum("vkj,vj->vk", dq[idx, :4], pivot) < 0, -1.0, 1.0)
         blended = np.einsum("vk,vkj->vj", w * signs, dq[idx])
@@ -585,6 +496,17 @@ def _dual_quaternion_skinning_numpy(vertices, weights, transforms, *, normals=No
     if normals is None:
         return deformed
     return deformed, unit_rows(np.einsum("vij,vj->vi", rotation, normals))
+
+
+def _dqs_inputs(vertices, weights, transforms, normals):
+    """The checks of `dual_quaternion_skinning`, in order; the bones as unit dual quaternions."""
+    vertices = as_points(vertices)
+    dq = bone_dual_quaternions(transforms)
+    n_vertices, n_bones = len(vertices), len(dq)
+    weights = validate_weights(weights, n_vertices=n_vertices, n_bones=n_bones)
+    if normals is not None:
+        normals = as_points(normals, "normals", sizes={"n_vertices": n_vertices})
+    return vertices, weights, dq, normals
 
 
 # ----------------------------------------------------------------------------------------------

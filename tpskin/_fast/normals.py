@@ -1,11 +1,12 @@
-"""Compiled (numba) area-weighted vertex normals for large meshes: the fast twin of `tpskin.vertex_normals`.
+"""Compiled (numba) area-weighted vertex normals: the fast twin of ``vertex_normals(..., weighting="area")``.
 
-An implementation detail: ``vertex_normals(..., weighting="area")`` calls it from
-``tpskin.normals.KERNEL_MIN_FACES`` faces on when numba is installed, unless ``TPSKIN_KERNELS=numpy``.
-The readable numpy version in ``normals.py`` is the reference; ``tests/test_normals.py`` checks they agree.
-One pass over the faces: the cross product ``(b - a) x (c - a)`` (the normal times twice the area) and its
-length are added to the three corners; then every sum is divided by its length, or set to 0 where the sum
-is below ``tiny`` times the vertex's total weight (the numpy version's rule).
+Called through `tpskin._fast.area_vertex_normals` (which applies the switch: from
+``tpskin._fast.COMPILED_MIN_ELEMENTS`` faces on when numba is installed, or whenever
+``TPSKIN_KERNELS=numba``). The readable numpy version in ``tpskin/normals.py`` is the reference;
+``tests/test_normals.py`` checks they agree. One pass over the faces: the cross product
+``(b - a) x (c - a)`` (the normal times twice the area) and its length are added to the three
+corners; then every sum is divided by its length, or set to 0 where the sum is below ``tiny`` times
+the vertex's total weight (the numpy version's rule).
 """
 
 import numpy as np

@@ -1,18 +1,15 @@
-"""The compiled skinning kernels (numba) against the readable numpy reference, and the dispatch."""
+"""The internal package `tpskin._fast`: the switch, and the compiled skinning kernels (numba)
+against the readable numpy reference (the compiled normals are tested in test_normals.py)."""
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
 import tpskin
-from tpskin import skinning
+from tpskin import _fast
+from tpskin._fast import COMPILED_MIN_ELEMENTS, use_compiled
 from tpskin.quaternions import dual_quaternion_from_transform
-from tpskin.skinning import (
-    KERNEL_MIN_VERTICES,
-    _select_kernels,
-    dual_quaternion_skinning,
-    linear_blend_skinning,
-)
+from tpskin.skinning import dual_quaternion_skinning, linear_blend_skinning
 from tpskin.weights import to_dense, to_sparse
 
 
@@ -99,7 +96,7 @@ def test_compiled_equals_numpy_sparse_and_dense(skin, k, n_vertices):
 @pytest.mark.parametrize("skin", SKINS)
 def test_compiled_equals_numpy_above_the_threshold(skin):
     rng = np.random.default_rng(1)
-    n_vertices = KERNEL_MIN_VERTICES + 123
+    n_vertices = COMPILED_MIN_ELEMENTS + 123
     vertices = rng.normal(size=(n_vertices, 3))
     normals = unit_rows(rng, n_vertices)
     transforms = random_rigid(rng, 20)
@@ -113,7 +110,7 @@ def test_compiled_equals_numpy_above_the_threshold(skin):
 @pytest.mark.parametrize("skin", SKINS)
 def test_compiled_on_all_threads_equals_numpy_and_sees_a_bad_last_row(skin):
     """From PARALLEL_MIN_VERTICES on, the threads share the vertices; their checks still add up."""
-    from tpskin._kernels import PARALLEL_MIN_VERTICES
+    from tpskin._fast.skinning import PARALLEL_MIN_VERTICES
 
     rng = np.random.default_rng(2)
     n_vertices = PARALLEL_MIN_VERTICES
@@ -305,23 +302,25 @@ def test_compiled_path_raises_the_numpy_error(skin, args, kwargs):
 
 @needs_numba
 def test_auto_uses_numba_from_the_threshold_on(monkeypatch):
-    assert KERNEL_MIN_VERTICES == 20_000
-    assert _select_kernels(None, KERNEL_MIN_VERTICES - 1) == "numpy"
-    assert _select_kernels(None, KERNEL_MIN_VERTICES) == "numba"
-    assert _select_kernels("auto", 10**6) == "numba"
+    assert COMPILED_MIN_ELEMENTS == 50_000
+    assert not use_compiled(None, COMPILED_MIN_ELEMENTS - 1)
+    assert use_compiled(None, COMPILED_MIN_ELEMENTS)
+    assert use_compiled("auto", 10**6)
     monkeypatch.setenv("TPSKIN_KERNELS", "auto")
-    assert _select_kernels(None, 10) == "numpy"
+    assert not use_compiled(None, 10)
+    monkeypatch.setenv("TPSKIN_KERNELS", "")
+    assert use_compiled(None, 10**6) and not use_compiled(None, 10)
 
 
 @needs_numba
 def test_environment_variable_and_keyword_force_a_path(monkeypatch):
     monkeypatch.setenv("TPSKIN_KERNELS", "numpy")
-    assert _select_kernels(None, 10**6) == "numpy"
-    assert _select_kernels("numba", 10**6) == "numba"  # the keyword wins
+    assert not use_compiled(None, 10**6)
+    assert use_compiled("numba", 10**6)  # the keyword wins
     monkeypatch.setenv("TPSKIN_KERNELS", " Numba ")
-    assert _select_kernels(None, 1) == "numba"
-    assert _select_kernels("numpy", 1) == "numpy"
-    assert _select_kernels("auto", 1) == "numpy"
+    assert use_compiled(None, 1)
+    assert not use_compiled("numpy", 1)
+    assert not use_compiled("auto", 1)
 
 
 def test_unknown_kernels_are_rejected(monkeypatch):
@@ -330,27 +329,31 @@ def test_unknown_kernels_are_rejected(monkeypatch):
     monkeypatch.setenv("TPSKIN_KERNELS", "fast")
     with pytest.raises(ValueError, match=r"TPSKIN_KERNELS must be one of .*got 'fast'"):
         dual_quaternion_skinning([[0.0, 0, 0]], [[1.0]], np.eye(4)[None])
+    with pytest.raises(ValueError, match=r"TPSKIN_KERNELS must be one of .*got 'fast'"):
+        tpskin.vertex_normals(np.eye(3), [[0, 1, 2]], "area")  # one switch, one meaning
 
 
 @needs_numba
 @pytest.mark.parametrize("skin", SKINS)
 def test_the_public_functions_dispatch_as_announced(skin, monkeypatch):
-    """Spy on the compiled kernel: called from the threshold on, or when forced; never otherwise."""
-    kernels = skinning._compiled_kernels()
-    kernel = getattr(kernels, skin.__name__)
+    """Spy on the compiled path: taken from the threshold on, or when forced; never otherwise."""
+    import tpskin._fast.skinning as fast_skinning
+
+    compiled = getattr(fast_skinning, skin.__name__)
     calls = []
 
-    def spy(*args):
-        calls.append(len(args[0]))
-        return kernel(*args)
+    def spy(vertices, *args, **kwargs):
+        calls.append(len(vertices))
+        return compiled(vertices, *args, **kwargs)
 
-    monkeypatch.setattr(kernels, skin.__name__, spy)
+    monkeypatch.setattr(fast_skinning, skin.__name__, spy)
     rng = np.random.default_rng(9)
     t = random_rigid(rng, 2)
+    n_min = COMPILED_MIN_ELEMENTS
     for n, env, expected in [
-        (KERNEL_MIN_VERTICES - 1, None, []),
-        (KERNEL_MIN_VERTICES, None, [KERNEL_MIN_VERTICES]),
-        (KERNEL_MIN_VERTICES, "numpy", []),
+        (n_min - 1, None, []),
+        (n_min, None, [n_min]),
+        (n_min, "numpy", []),
         (5, "numba", [5]),
     ]:
         calls.clear()
@@ -362,11 +365,31 @@ def test_the_public_functions_dispatch_as_announced(skin, monkeypatch):
         assert calls == expected, (n, env)
 
 
+def test_small_meshes_never_import_numba():
+    """``import tpskin`` and the lab's meshes on auto stay on numpy: numba is never loaded."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, numpy as np, tpskin\n"
+        "m = tpskin.assets.icosphere(5)\n"
+        "w = np.full((len(m.vertices), 2), 0.5)\n"
+        "t = np.stack([np.eye(4)] * 2)\n"
+        "tpskin.linear_blend_skinning(m.vertices, w, t)\n"
+        "tpskin.dual_quaternion_skinning(m.vertices, w, t)\n"
+        "tpskin.vertex_normals(m.vertices, m.faces, 'area')\n"
+        "assert 'numba' not in sys.modules, 'numba was imported'\n"
+    )
+    env = {k: v for k, v in __import__("os").environ.items() if k != "TPSKIN_KERNELS"}
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert result.returncode == 0, result.stderr
+
+
 def test_without_numba_everything_runs_on_numpy(monkeypatch):
-    monkeypatch.setattr(skinning, "_compiled_kernels", lambda: None)
-    assert _select_kernels(None, 10**6) == "numpy"
+    monkeypatch.setattr(_fast, "numba_available", lambda: False)
+    assert not use_compiled(None, 10**6)
     rng = np.random.default_rng(10)
-    n = KERNEL_MIN_VERTICES
+    n = COMPILED_MIN_ELEMENTS
     vertices, t = rng.normal(size=(n, 3)), random_rigid(rng, 3)
     weights = sparse_weights(rng, n, 3, 2)
     for skin in SKINS:

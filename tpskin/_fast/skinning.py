@@ -1,10 +1,10 @@
-"""Compiled (numba) skinning kernels for large meshes: the fast twin of `tpskin.skinning`.
+"""Compiled (numba) skinning kernels: the fast twins of `tpskin.linear_blend_skinning` and
+`tpskin.dual_quaternion_skinning`.
 
-This module is an implementation detail: `tpskin.linear_blend_skinning` and
-`tpskin.dual_quaternion_skinning` call it for meshes of at least
-``tpskin.skinning.KERNEL_MIN_VERTICES`` vertices when numba is installed (see their ``kernels``
-keyword and the ``TPSKIN_KERNELS`` environment variable). The readable numpy versions in
-``skinning.py`` are the reference; ``tests/test_kernels.py`` checks that both agree to 1e-12.
+An implementation detail, called through `tpskin._fast.linear_blend_skinning` and
+`tpskin._fast.dual_quaternion_skinning`, which apply the switch (``kernels=``, ``TPSKIN_KERNELS``,
+`tpskin._fast.COMPILED_MIN_ELEMENTS`). The readable numpy versions in ``tpskin/skinning.py`` are the
+reference; ``tests/test_fast.py`` checks that both agree to 1e-12 and raise the same errors.
 
 Every kernel works on the sparse layout ``(bone_indices, bone_weights)``, two ``(n_vertices, k)``
 arrays (int64 and float64), and does all the work for one vertex at once (*fused*): gather its k
@@ -17,8 +17,9 @@ one thread runs them: the gain would be a millisecond or two at most, and on a b
 
 The kernels also *check* their inputs while they read them (finite numbers, weights
 ``>= -neg_tol`` with rows summing to 1 within ``sum_tol``, bone indices in range) and return the
-number of rows that failed; they never read outside the bone arrays. The caller then runs the
-readable validators, which raise the same error as the numpy path. Compiled functions are cached
+number of rows that failed; they never read outside the bone arrays. `linear_blend_skinning` and
+`dual_quaternion_skinning` below then return None, and the numpy version raises its error (or, for
+a row only within rounding of a tolerance, computes the frame). Compiled functions are cached
 on disk (``cache=True``): the first call in a fresh environment compiles for a few seconds, later
 processes load the machine code in a fraction of a second.
 """
@@ -29,13 +30,11 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-__all__ = [
-    "PARALLEL_MIN_VERTICES",
-    "count_influences",
-    "compact_weights",
-    "linear_blend_skinning",
-    "dual_quaternion_skinning",
-]
+from .._validate import WEIGHT_NEG_TOL, WEIGHT_SUM_TOL, as_points, as_transforms
+from ..skinning import bone_dual_quaternions
+from ..weights import validate_weights
+
+__all__ = ["PARALLEL_MIN_VERTICES", "linear_blend_skinning", "dual_quaternion_skinning"]
 
 #: Meshes with fewer vertices run on one thread.
 PARALLEL_MIN_VERTICES = 200_000
@@ -283,21 +282,103 @@ def _on_threads(kernel, n_vertices, *args):
         numba.set_num_threads(before)
 
 
-def count_influences(weights, neg_tol, sum_tol):
-    """`_count_influences` on the right number of threads."""
-    return _on_threads(_count_influences, len(weights), weights, neg_tol, sum_tol)
+# ----------------------------------------------------------------------------------------------
+# the glue: the public functions' arguments in, the kernels' arrays out
+# ----------------------------------------------------------------------------------------------
 
 
-def compact_weights(weights, k):
-    """`_compact_weights` on the right number of threads."""
-    return _on_threads(_compact_weights, len(weights), weights, k)
+def _plain(value, dtype, n_columns):
+    """``value`` itself when it is already a C-contiguous ``(n, n_columns)`` array of ``dtype``.
+
+    The kernels only read their inputs, so they need no copy of them; anything else (lists,
+    other dtypes, wrong shapes) gives None and goes through the readable validators.
+    """
+    if (
+        isinstance(value, np.ndarray)
+        and value.dtype == dtype
+        and value.ndim == 2
+        and (n_columns is None or value.shape[1] == n_columns)
+        and value.flags.c_contiguous
+    ):
+        return value
+    return None
 
 
-def linear_blend_skinning(vertices, *args):
-    """`_linear_blend_skinning` on the right number of threads."""
-    return _on_threads(_linear_blend_skinning, len(vertices), vertices, *args)
+def _kernel_arrays(vertices, weights, normals, n_bones):
+    """``(vertices, bone_indices, bone_weights, normals, n_bad)`` for a kernel, or None.
+
+    None when an array is not `_plain` (the validators' results always are). Dense weights become
+    the sparse layout with ``k`` = the largest number of non-zero weights in a row (at most
+    ``n_bones``): nothing is dropped, so both paths compute the same sums.
+    """
+    v = _plain(vertices, np.float64, 3)
+    if v is None:
+        return None
+    n = len(v)
+    if normals is None:
+        nrm = np.zeros((0, 3))
+    else:
+        nrm = _plain(normals, np.float64, 3)
+        if nrm is None or len(nrm) != n:
+            return None
+    n_bad = 0
+    if isinstance(weights, tuple):
+        if len(weights) != 2:
+            return None
+        idx, w = _plain(weights[0], np.int64, None), _plain(weights[1], np.float64, None)
+        if idx is None or w is None or idx.shape != w.shape or len(w) != n:
+            return None
+    else:
+        dense = _plain(weights, np.float64, None)
+        if dense is None or dense.shape != (n, n_bones):
+            return None
+        n_influences, n_bad = _on_threads(
+            _count_influences, n, dense, WEIGHT_NEG_TOL, WEIGHT_SUM_TOL
+        )
+        k = max(1, int(n_influences.max())) if n else 1
+        idx, w = _on_threads(_compact_weights, n, dense, k)
+    return v, idx, w, nrm, n_bad
 
 
-def dual_quaternion_skinning(vertices, *args):
-    """`_dual_quaternion_skinning` on the right number of threads."""
-    return _on_threads(_dual_quaternion_skinning, len(vertices), vertices, *args)
+def _validated(vertices, weights, normals, n_bones):
+    """The numpy path's checks after the bones', in its order: validated copies, or its error."""
+    vertices = as_points(vertices)
+    weights = validate_weights(weights, n_vertices=len(vertices), n_bones=n_bones)
+    if normals is not None:
+        normals = as_points(normals, "normals", sizes={"n_vertices": len(vertices)})
+    return vertices, weights, normals
+
+
+def _skin(kernel, bones, vertices, weights, normals):
+    """Run ``kernel``; None when a row fails its checks (the numpy path then says which)."""
+    arrays = _kernel_arrays(vertices, weights, normals, len(bones))
+    if arrays is None:  # lists, other dtypes or layouts, wrong shapes: convert, or raise
+        arrays = _kernel_arrays(*_validated(vertices, weights, normals, len(bones)), len(bones))
+    v, idx, w, nrm, n_bad = arrays
+    if n_bad:
+        return None
+    deformed, deformed_normals, n_bad = _on_threads(
+        kernel, len(v), v, idx, w, bones, nrm, normals is not None, WEIGHT_NEG_TOL, WEIGHT_SUM_TOL
+    )
+    if n_bad:
+        return None
+    if normals is None:
+        return deformed
+    return deformed, deformed_normals
+
+
+def linear_blend_skinning(vertices, weights, transforms, *, normals=None):
+    """`tpskin.linear_blend_skinning` on the fused kernel; None when an input fails a check."""
+    transforms = as_transforms(transforms)  # the first check on both paths
+    top_rows = np.ascontiguousarray(transforms[:, :3, :])
+    return _skin(_linear_blend_skinning, top_rows, vertices, weights, normals)
+
+
+def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None):
+    """`tpskin.dual_quaternion_skinning` on the fused kernel; None when an input fails a check."""
+    try:
+        dq = bone_dual_quaternions(transforms)
+    except ValueError:
+        as_points(vertices)  # the numpy path checks the vertices first: raise its error
+        raise
+    return _skin(_dual_quaternion_skinning, dq, vertices, weights, normals)
