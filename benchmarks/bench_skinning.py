@@ -4,15 +4,18 @@ Run on demand (not a test; it never gates CI)::
 
     env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE .venv/bin/python benchmarks/bench_skinning.py
 
-Options: ``--sizes 100000 1000000``, ``--bones 2 20``, ``--repeats 7``, ``--quick`` (10k and 100k
-vertices, 3 repeats). See ``benchmarks/README.md`` for the accounting and the last results.
+Options: ``--sizes 100000 1000000``, ``--bones 2 20``, ``--indices int64 int32``, ``--repeats 7``,
+``--quick`` (10k and 100k vertices, 3 repeats). See ``benchmarks/README.md`` for the accounting and
+the last results. The script only uses tpskin's public API, so it also times an older checkout
+(``PYTHONPATH=/path/to/checkout``) against the same bound.
 
 One *frame* is one call that turns bind-pose vertices into deformed ones for a new set of bone
 transforms, with 4 influences per vertex:
 
 * ``tpskin numba``: ``linear_blend_skinning`` / ``dual_quaternion_skinning`` with
   ``kernels="numba"`` on the sparse ``(bone_indices, bone_weights)`` layout, input checks
-  included (they are part of every call);
+  included (they are part of every call); the indices as numpy makes them (int64) or as glTF
+  stores them (int32, ``--indices``), float64 weights;
 * ``tpskin numba, 1 thread``: the same with ``numba.set_num_threads(1)`` (meshes below
   ``tpskin._fast.skinning.PARALLEL_MIN_VERTICES`` always run on one thread);
 * ``tpskin numba, dense W``: the same with dense ``(n_vertices, n_bones)`` weights, converted to the
@@ -20,13 +23,19 @@ transforms, with 4 influences per vertex:
 * ``tpskin numpy``: the readable reference, ``kernels="numpy"``, sparse layout;
 * ``libigl``: ``M = igl.lbs_matrix(V, W)`` once (not timed), then per frame only ``M @ T`` with
   ``T`` the stacked transposed 3x4 matrices (LBS only: libigl's Python bindings have no DQS);
-* ``memory bound``: the bytes a frame must move, divided by the copy bandwidth measured in this run.
+* ``copy, all cores``: a parallel copy moving as many bytes as the frame (read + write), timed in
+  the same rounds: what a pure memory pass achieves on the machine as busy as it is;
+* ``memory bound``: the bytes a frame must move, counted from the arrays the caller passes (vertices,
+  indices, weights read, positions written: 112 B per vertex with int64 indices and 4 influences,
+  96 B with int32), divided by the copy bandwidth with all cores (best of 10 copies of
+  256 MiB on all threads with ``np.copyto``, read + write bytes; the one-thread figure if a busy
+  core makes it higher) measured in this run.
 
 Every method runs once untimed (JIT loading, page faults), then the methods take turns for
 ``--repeats`` rounds (a fast method is called several times per round, about 50 ms of it), so
 that a busy machine slows them all alike; after each libigl call the run rests 0.3 s, untimed, until
 OpenBLAS's threads stop spinning. The table shows the median and the best frame time, and
-the median's ratio to the memory bound.
+the median's (and the best's) ratio to the memory bound.
 """
 
 from __future__ import annotations
@@ -35,6 +44,7 @@ import argparse
 import os
 import platform
 import time
+from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 from importlib.metadata import version
 
@@ -45,12 +55,13 @@ import numpy as np
 import tpskin
 from tpskin.skinning import dual_quaternion_skinning, linear_blend_skinning
 
+INDEX_DTYPES = {"int64": np.int64, "int32": np.int32}
+
 K = 4  # influences per vertex
 # OpenBLAS's worker threads keep spinning for a while after a call: without a rest the method
 # timed next would share the second core with them
 USES_BLAS = {"libigl M @ T"}
 BLAS_REST = 0.3  # s
-BYTES_PER_VERTEX = 3 * 8 + K * 8 + K * 8 + 3 * 8  # read vertex, indices, weights; write position
 
 
 def make_rig(n_vertices, n_bones, rng):
@@ -87,16 +98,45 @@ def make_rig(n_vertices, n_bones, rng):
     return vertices, (idx, w), dense, transforms
 
 
-def copy_bandwidth(n_bytes=256 * 2**20, repeats=10):
-    """Best ``np.copyto`` rate in bytes per second, counting the bytes read plus those written."""
+class ParallelCopy:
+    """``np.copyto(target, source)`` split into one slice per thread (numpy releases the GIL).
+
+    ``memcpy`` on every core: the fastest way this machine moves memory (a numba ``prange`` loop
+    copying element by element was slower here).
+    """
+
+    def __init__(self, source, target, threads):
+        self.pool = ThreadPoolExecutor(threads) if threads > 1 else None
+        edges = np.linspace(0, len(source), threads + 1).astype(int)
+        self.slices = [slice(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+        self.source, self.target = source, target
+
+    def _copy(self, part):
+        np.copyto(self.target[part], self.source[part])
+
+    def __call__(self):
+        if self.pool is None:
+            return self._copy(self.slices[0])
+        list(self.pool.map(self._copy, self.slices))
+
+
+def copy_bandwidth(n_bytes=256 * 2**20, repeats=10, *, threads):
+    """Best copy rate in bytes per second on ``threads`` threads, counting bytes read plus written."""
     src = np.ones(n_bytes // 8)
     dst = np.zeros_like(src)
+    copy = ParallelCopy(src, dst, threads)
+    copy()
     best = np.inf
     for _ in range(repeats):
         t0 = time.perf_counter()
-        np.copyto(dst, src)
+        copy()
         best = min(best, time.perf_counter() - t0)
     return 2 * src.nbytes / best
+
+
+def frame_bytes(vertices, bone_indices, bone_weights):
+    """Bytes one frame must move: the caller's vertices, indices and weights read, positions written."""
+    return vertices.nbytes + bone_indices.nbytes + bone_weights.nbytes + vertices.size * 8
 
 
 def one_thread(f):
@@ -113,10 +153,14 @@ def one_thread(f):
     return run
 
 
-def run_case(n_vertices, n_bones, repeats, rng, bandwidth):
-    vertices, sparse, dense, transforms = make_rig(n_vertices, n_bones, rng)
-    M = igl.lbs_matrix(vertices, dense)  # once per mesh: not part of a frame
-    T = np.ascontiguousarray(transforms[:, :3, :].transpose(0, 2, 1).reshape(-1, 3))
+def run_case(n_vertices, n_bones, index_dtype, repeats, rng, bandwidth, threads):
+    vertices, (idx, w), dense, transforms = make_rig(n_vertices, n_bones, rng)
+    idx = idx.astype(index_dtype)
+    sparse = (idx, w)
+    full = index_dtype == np.int64  # the other methods do not depend on the indices' dtype
+    n_bytes = frame_bytes(vertices, idx, w)
+    source = np.ones(n_bytes // 16)  # a copy of n_bytes / 2 moves n_bytes
+    target = np.zeros_like(source)
 
     methods = {}
     for label, skin in (("LBS", linear_blend_skinning), ("DQS", dual_quaternion_skinning)):
@@ -124,15 +168,24 @@ def run_case(n_vertices, n_bones, repeats, rng, bandwidth):
         methods[label] = {
             "tpskin numba": compiled,
             "tpskin numba, 1 thread": one_thread(compiled),
-            "tpskin numba, dense W": partial(skin, vertices, dense, transforms, kernels="numba"),
-            "tpskin numpy": partial(skin, vertices, sparse, transforms, kernels="numpy"),
         }
-    methods["LBS"]["libigl M @ T"] = lambda: M @ T
+        if full:
+            methods[label]["tpskin numba, dense W"] = partial(
+                skin, vertices, dense, transforms, kernels="numba"
+            )
+            methods[label]["tpskin numpy"] = partial(
+                skin, vertices, sparse, transforms, kernels="numpy"
+            )
+    if full:
+        M = igl.lbs_matrix(vertices, dense)  # once per mesh: not part of a frame
+        T = np.ascontiguousarray(transforms[:, :3, :].transpose(0, 2, 1).reshape(-1, 3))
+        methods["LBS"]["libigl M @ T"] = lambda: M @ T
+    methods["copy"] = {"copy, all cores": ParallelCopy(source, target, threads)}
     # the methods must agree before their times mean anything
-    lbs = methods["LBS"]["tpskin numpy"]()
+    lbs = linear_blend_skinning(vertices, sparse, transforms, kernels="numpy")
     for name, f in methods["LBS"].items():
         np.testing.assert_allclose(f(), lbs, atol=1e-9, err_msg=name)
-    dqs = methods["DQS"]["tpskin numpy"]()
+    dqs = dual_quaternion_skinning(vertices, sparse, transforms, kernels="numpy")
     for name, f in methods["DQS"].items():
         np.testing.assert_allclose(f(), dqs, atol=1e-9, err_msg=name)
 
@@ -153,20 +206,21 @@ def run_case(n_vertices, n_bones, repeats, rng, bandwidth):
                     times[skin, name].append(time.perf_counter() - t0)
                 if name in USES_BLAS:
                     time.sleep(BLAS_REST)
-    bound = n_vertices * BYTES_PER_VERTEX / bandwidth
+    bound = n_bytes / bandwidth
     rows = []
-    for skin, group in methods.items():
-        for name in group:
-            median, best = np.median(times[skin, name]), np.min(times[skin, name])
-            rows.append((skin, name, 1e3 * median, 1e3 * best, median / bound))
-        rows.append((skin, "memory bound", 1e3 * bound, 1e3 * bound, 1.0))
-    return rows
+    for skin in ("LBS", "DQS"):
+        for group, name in [*((skin, name) for name in methods[skin]), ("copy", "copy, all cores")]:
+            median, best = np.median(times[group, name]), np.min(times[group, name])
+            rows.append((skin, name, 1e3 * median, 1e3 * best, median / bound, best / bound))
+        rows.append((skin, "memory bound", 1e3 * bound, 1e3 * bound, 1.0, 1.0))
+    return n_bytes, rows
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[100_000, 1_000_000])
     parser.add_argument("--bones", type=int, nargs="+", default=[2, 20])
+    parser.add_argument("--indices", nargs="+", choices=INDEX_DTYPES, default=["int64", "int32"])
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--quick", action="store_true", help="10k and 100k vertices, 3 repeats")
     args = parser.parse_args()
@@ -174,11 +228,16 @@ def main():
         args.sizes, args.repeats = [10_000, 100_000], 3
 
     rng = np.random.default_rng(0)
-    # load (and if needed compile) the kernels before any timing
+    # load (and if needed compile) the kernels before any timing, for every index dtype
     tiny = make_rig(10, 2, rng)
-    linear_blend_skinning(tiny[0], tiny[1], tiny[3], kernels="numba")
+    for index_dtype in args.indices:
+        sparse = (tiny[1][0].astype(INDEX_DTYPES[index_dtype]), tiny[1][1])
+        linear_blend_skinning(tiny[0], sparse, tiny[3], kernels="numba")
+        dual_quaternion_skinning(tiny[0], sparse, tiny[3], kernels="numba")
     dual_quaternion_skinning(tiny[0], tiny[2], tiny[3], kernels="numba")
+    linear_blend_skinning(tiny[0], tiny[2], tiny[3], kernels="numba")
     print(
+        f"tpskin from {os.path.dirname(tpskin.__file__)}\n"
         f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__} "
         f"({numba.config.NUMBA_NUM_THREADS} threads, {numba.threading_layer()} layer), "
         f"libigl {version('libigl')}, "
@@ -193,31 +252,42 @@ def main():
         print(f"  {var}={os.environ.get(var, '(unset)')}")
     print(f"  load average at start: {os.getloadavg()[0]:.2f}")
 
-    bandwidth = copy_bandwidth()
+    threads = numba.get_num_threads()
+    one = copy_bandwidth(threads=1)
+    every = copy_bandwidth(threads=threads)
+    bandwidth = max(one, every)  # a busy core can make two threads slower than one
     print(
         f"copy bandwidth (np.copyto of 256 MiB, best of 10, read + write bytes): "
-        f"{bandwidth / 1e9:.1f} GB/s"
+        f"{threads} threads {every / 1e9:.1f} GB/s, 1 thread {one / 1e9:.1f} GB/s"
     )
     print(
-        f"memory bound per frame: {BYTES_PER_VERTEX} B per vertex (read 24 B vertex + {K}x8 B "
-        f"indices + {K}x8 B weights, write 24 B) / copy bandwidth\n"
+        "memory bound per frame: the bytes of the caller's vertices, indices and weights read and "
+        f"the positions written (int64 indices: 112 B per vertex) / {bandwidth / 1e9:.1f} GB/s\n"
     )
     header = (
-        f"{'skin':<5}{'n_vertices':>11}{'bones':>6}  {'method':<24}{'median ms':>10}{'best ms':>9}"
-        f"{'x bound':>9}"
+        f"{'skin':<5}{'n_vertices':>11}{'bones':>6}{'index':>7}  {'method':<24}{'median ms':>10}"
+        f"{'best ms':>9}{'x bound':>9}{'best x':>8}"
     )
     print(header)
     print("-" * len(header))
     for n_vertices in args.sizes:
         for n_bones in args.bones:
-            for skin, name, ms, best, ratio in run_case(
-                n_vertices, n_bones, args.repeats, rng, bandwidth
-            ):
-                print(
-                    f"{skin:<5}{n_vertices:>11}{n_bones:>6}  {name:<24}{ms:>10.2f}{best:>9.2f}"
-                    f"{ratio:>9.1f}"
+            for index_dtype in args.indices:
+                n_bytes, rows = run_case(
+                    n_vertices,
+                    n_bones,
+                    INDEX_DTYPES[index_dtype],
+                    args.repeats,
+                    rng,
+                    bandwidth,
+                    threads,
                 )
-            print()
+                for skin, name, ms, best, ratio, best_ratio in rows:
+                    print(
+                        f"{skin:<5}{n_vertices:>11}{n_bones:>6}{index_dtype:>7}  {name:<24}"
+                        f"{ms:>10.2f}{best:>9.2f}{ratio:>9.1f}{best_ratio:>8.1f}"
+                    )
+                print(f"  ({n_bytes / 1e6:.0f} MB per frame)\n")
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 

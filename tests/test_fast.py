@@ -211,6 +211,36 @@ def test_compiled_path_converts_other_dtypes_and_layouts_like_numpy():
 
 @needs_numba
 @pytest.mark.parametrize("skin", SKINS)
+@pytest.mark.parametrize("index_dtype", [np.int64, np.int32])
+@pytest.mark.parametrize("float_dtype", [np.float64, np.float32])
+def test_compiled_reads_int32_and_float32_as_they_are(skin, index_dtype, float_dtype):
+    """int32 indices, float32 weights, positions and normals: no copy, and the numpy result.
+
+    The numpy path converts them to int64 and float64 (exactly); the kernels read them as they are
+    and compute in float64, so both agree to 1e-12 as with float64 inputs.
+    """
+    from tpskin._fast.skinning import _kernel_arrays
+
+    rng = np.random.default_rng(
+        [11, np.dtype(index_dtype).itemsize, np.dtype(float_dtype).itemsize]
+    )
+    n, n_bones = 500, 6
+    vertices = rng.normal(size=(n, 3)).astype(float_dtype)
+    normals = unit_rows(rng, n).astype(float_dtype)
+    idx, w = sparse_weights(rng, n, n_bones, 4, n_zero=1)
+    idx = idx.astype(index_dtype)
+    w = w.astype(float_dtype)
+    w /= w.sum(axis=1, keepdims=True, dtype=np.float64).astype(float_dtype)  # sums of 1 +- 1e-7
+    transforms = random_rigid(rng, n_bones)
+    v, i, ww, nrm, n_bad = _kernel_arrays(vertices, (idx, w), normals, n_bones)
+    assert v is vertices and i is idx and ww is w and nrm is normals and n_bad == 0
+    for weights in ((idx, w), to_dense((idx, w), n_bones).astype(float_dtype)):
+        assert_same(*both(skin, vertices, weights, transforms))
+        assert_same(*both(skin, vertices, weights, transforms, normals=normals))
+
+
+@needs_numba
+@pytest.mark.parametrize("skin", SKINS)
 def test_compiled_path_does_not_touch_its_inputs(skin):
     rng = np.random.default_rng(7)
     vertices, normals = rng.normal(size=(30, 3)), unit_rows(rng, 30)
@@ -273,6 +303,24 @@ def _bad_inputs():
             (f"{name}: last row", skin, (v, (idx, w), changed(t, (1, 3, 0), 1.0)), {}),
             (f"{name}: two bad", skin, (v[:, :2], (idx, w), t[:, :3]), {}),
             (f"{name}: float index", skin, (v, (idx + 0.5, w), t), {}),
+            (
+                f"{name}: int32 bone index",
+                skin,
+                (v, (changed(idx, (5, 1), 3).astype(np.int32), w), t),
+                {},
+            ),
+            (
+                f"{name}: float32 NaN weight",
+                skin,
+                (v.astype(np.float32), (idx, changed(w, (2, 0), np.nan).astype(np.float32)), t),
+                {},
+            ),
+            (
+                f"{name}: float32 dense sum",
+                skin,
+                (v, changed(dense, (0, 0), 3.0).astype(np.float32), t),
+                {},
+            ),
         ]
     scaled = changed(t, (0, 0, 0), 2.0)
     cases += [

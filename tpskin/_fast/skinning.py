@@ -7,13 +7,15 @@ An implementation detail, called through `tpskin._fast.linear_blend_skinning` an
 reference; ``tests/test_fast.py`` checks that both agree to 1e-12 and raise the same errors.
 
 Every kernel works on the sparse layout ``(bone_indices, bone_weights)``, two ``(n_vertices, k)``
-arrays (int64 and float64), and does all the work for one vertex at once (*fused*): gather its k
-bones, blend, apply to the point and the normal, write the result. Nothing of size
-``(n_vertices, k, ...)`` is ever built, so a frame moves little more than the input and output
-arrays through memory (``benchmarks/bench_skinning.py`` compares it with that bound). From
-`PARALLEL_MIN_VERTICES` vertices on, the vertices are spread over the cores with ``prange``; below,
-one thread runs them: the gain would be a millisecond or two at most, and on a busy two-core machine
-(the browser drawing the live view) waiting for the second thread can cost more than the frame.
+arrays, read as the caller passed them (int64 or int32 indices, float64 or float32 weights and
+positions: numba compiles one version per combination, never a converted copy), and does all the
+work for one vertex at once (*fused*): gather its k bones, blend, apply to the point and the
+normal, write the result. Nothing of size ``(n_vertices, k, ...)`` is ever built, so a frame moves
+little more than the input and output arrays through memory (``benchmarks/bench_skinning.py``
+compares it with that bound). From `PARALLEL_MIN_VERTICES` vertices on, the vertices are spread
+over the cores with ``prange``; below, one thread runs them: the gain would be a millisecond or two
+at most, and on a busy two-core machine (the browser drawing the live view) waiting for the second
+thread can cost more than the frame.
 
 The kernels also *check* their inputs while they read them (finite numbers, weights
 ``>= -neg_tol`` with rows summing to 1 within ``sum_tol``, bone indices in range) and return the
@@ -76,13 +78,13 @@ def _count_influences(weights, neg_tol, sum_tol):
 def _compact_weights(weights, k):
     """Dense ``(n_vertices, n_bones)`` weights as the pair ``(bone_indices, bone_weights)``.
 
-    Both are ``(n_vertices, k)``: the non-zero weights of each row in bone order; ``k`` must be at
-    least the largest count from `_count_influences`. Unused slots are bone 0 with weight 0, as in
-    `tpskin.to_sparse`.
+    Both are ``(n_vertices, k)`` (int32, and the weights' own dtype): the non-zero weights of each
+    row in bone order; ``k`` must be at least the largest count from `_count_influences`. Unused
+    slots are bone 0 with weight 0, as in `tpskin.to_sparse`.
     """
     n_vertices, n_bones = weights.shape
-    bone_indices = np.zeros((n_vertices, k), dtype=np.int64)
-    bone_weights = np.zeros((n_vertices, k), dtype=np.float64)
+    bone_indices = np.zeros((n_vertices, k), dtype=np.int32)
+    bone_weights = np.zeros((n_vertices, k), dtype=weights.dtype)
     for v in prange(n_vertices):
         slot = 0
         for b in range(n_bones):
@@ -99,21 +101,43 @@ def _finite3(x, y, z):
     return abs(x) < np.inf and abs(y) < np.inf and abs(z) < np.inf  # False for NaN too
 
 
+@njit(cache=True, inline="always")
+def _unit_or_zero(out, v, x, y, z):
+    """``out[v] = (x, y, z) / |(x, y, z)|``, or 0 when the vector is 0 (no direction)."""
+    norm = np.sqrt(x * x + y * y + z * z)
+    if norm > 0.0:
+        inv = 1.0 / norm
+        out[v, 0] = x * inv
+        out[v, 1] = y * inv
+        out[v, 2] = z * inv
+    else:
+        out[v, 0] = 0.0
+        out[v, 1] = 0.0
+        out[v, 2] = 0.0
+
+
 @njit(cache=True, parallel=True, fastmath=_FMA)
 def _linear_blend_skinning(
-    vertices, bone_indices, bone_weights, matrices, normals, with_normals, neg_tol, sum_tol
+    vertices,
+    bone_indices,
+    bone_weights,
+    matrices,
+    normals,
+    deformed,
+    deformed_normals,
+    neg_tol,
+    sum_tol,
 ):
     """Fused LBS: ``x = (sum_j w_j M_j) [x0, 1]`` and the normal through the cofactor of the blend.
 
     Parameters: ``vertices`` ``(n_vertices, 3)``; ``bone_indices``, ``bone_weights``
     ``(n_vertices, k)``; ``matrices`` ``(n_bones, 3, 4)``, the top rows of the transforms;
-    ``normals`` ``(n_vertices, 3)``, read only when ``with_normals``. Returns
-    ``(deformed, deformed_normals, n_bad)``; ``deformed_normals`` has 0 rows without normals.
+    ``normals`` ``(n_vertices, 3)`` or ``(0, 3)`` for none. Writes ``deformed`` ``(n_vertices, 3)``
+    and ``deformed_normals`` (as many rows as ``normals``); returns the number of bad rows.
     """
     n_vertices, k = bone_indices.shape
     n_bones = matrices.shape[0]
-    deformed = np.empty((n_vertices, 3))
-    deformed_normals = np.empty((n_vertices if with_normals else 0, 3))
+    with_normals = normals.shape[0] > 0
     n_bad = 0
     for v in prange(n_vertices):
         # the blended 3x4 matrix, entry by entry
@@ -127,10 +151,8 @@ def _linear_blend_skinning(
             b = bone_indices[v, j]
             if not (w >= -neg_tol and w < np.inf) or b < 0 or b >= n_bones:
                 ok = False
-                continue
+                continue  # never read outside the bones
             total += w
-            if w == 0.0:
-                continue
             m = matrices[b]
             a00 += w * m[0, 0]
             a01 += w * m[0, 1]
@@ -161,22 +183,40 @@ def _linear_blend_skinning(
             oy += nz * (a20 * a01 - a00 * a21)
             oz = nx * (a01 * a12 - a11 * a02) + ny * (a02 * a10 - a12 * a00)
             oz += nz * (a00 * a11 - a10 * a01)
-            norm = np.sqrt(ox * ox + oy * oy + oz * oz)
-            if norm > 0.0:
-                inv = 1.0 / norm
-                deformed_normals[v, 0] = ox * inv
-                deformed_normals[v, 1] = oy * inv
-                deformed_normals[v, 2] = oz * inv
-            else:  # the blend flattens the surface: no direction left
-                deformed_normals[v, 0] = 0.0
-                deformed_normals[v, 1] = 0.0
-                deformed_normals[v, 2] = 0.0
-    return deformed, deformed_normals, n_bad
+            _unit_or_zero(deformed_normals, v, ox, oy, oz)  # 0: the blend flattens the surface
+    return n_bad
+
+
+@njit(cache=True, fastmath=_FMA)
+def _pivot_signs(dual_quaternions):
+    """``signs[p, a]`` = -1 where bone ``a``'s real part points away from bone ``p``'s, else +1.
+
+    ``q`` and ``-q`` are one motion: blended around a vertex whose main bone is ``p``, bone ``a``
+    enters with the sign that puts it on ``p``'s side (the table is symmetric). One
+    ``(n_bones, n_bones)`` table per frame replaces a 4-term dot product per influence and vertex.
+    """
+    n_bones = dual_quaternions.shape[0]
+    signs = np.empty((n_bones, n_bones))
+    for p in range(n_bones):
+        qp = dual_quaternions[p]
+        for a in range(n_bones):
+            qa = dual_quaternions[a]
+            dot = qa[0] * qp[0] + qa[1] * qp[1] + qa[2] * qp[2] + qa[3] * qp[3]
+            signs[p, a] = -1.0 if dot < 0.0 else 1.0
+    return signs
 
 
 @njit(cache=True, parallel=True, fastmath=_FMA)
 def _dual_quaternion_skinning(
-    vertices, bone_indices, bone_weights, dual_quaternions, normals, with_normals, neg_tol, sum_tol
+    vertices,
+    bone_indices,
+    bone_weights,
+    dual_quaternions,
+    normals,
+    deformed,
+    deformed_normals,
+    neg_tol,
+    sum_tol,
 ):
     """Fused DQS: gather k unit dual quaternions, flip them to the main bone's side, blend,
     normalise, and move the point (``R x + t``) and the normal (``R n``).
@@ -186,11 +226,11 @@ def _dual_quaternion_skinning(
     """
     n_vertices, k = bone_indices.shape
     n_bones = dual_quaternions.shape[0]
-    deformed = np.empty((n_vertices, 3))
-    deformed_normals = np.empty((n_vertices if with_normals else 0, 3))
+    with_normals = normals.shape[0] > 0
+    signs = _pivot_signs(dual_quaternions)
     n_bad = 0
     for v in prange(n_vertices):
-        # the pivot: the first slot with the largest weight (np.argmax's choice), and checks
+        # checks, and the pivot: the first slot with the largest weight (np.argmax's choice)
         total = 0.0
         ok = True
         pivot = 0
@@ -210,15 +250,12 @@ def _dual_quaternion_skinning(
             if with_normals:
                 deformed_normals[v, 0] = deformed_normals[v, 1] = deformed_normals[v, 2] = 0.0
             continue
-        p = dual_quaternions[bone_indices[v, pivot]]
+        side = signs[bone_indices[v, pivot]]  # q and -q are one motion: take the pivot's side
         b0 = b1 = b2 = b3 = b4 = b5 = b6 = b7 = 0.0
         for j in range(k):
-            w = bone_weights[v, j]
-            if w == 0.0:
-                continue
-            q = dual_quaternions[bone_indices[v, j]]
-            if q[0] * p[0] + q[1] * p[1] + q[2] * p[2] + q[3] * p[3] < 0.0:
-                w = -w  # q and -q are one motion: take the one on the pivot's side
+            b = bone_indices[v, j]
+            w = bone_weights[v, j] * side[b]
+            q = dual_quaternions[b]
             b0 += w * q[0]
             b1 += w * q[1]
             b2 += w * q[2]
@@ -253,17 +290,8 @@ def _dual_quaternion_skinning(
             ox = r00 * nx + r01 * ny + r02 * nz
             oy = r10 * nx + r11 * ny + r12 * nz
             oz = r20 * nx + r21 * ny + r22 * nz
-            length = np.sqrt(ox * ox + oy * oy + oz * oz)
-            if length > 0.0:
-                inv = 1.0 / length
-                deformed_normals[v, 0] = ox * inv
-                deformed_normals[v, 1] = oy * inv
-                deformed_normals[v, 2] = oz * inv
-            else:  # a zero normal stays zero
-                deformed_normals[v, 0] = 0.0
-                deformed_normals[v, 1] = 0.0
-                deformed_normals[v, 2] = 0.0
-    return deformed, deformed_normals, n_bad
+            _unit_or_zero(deformed_normals, v, ox, oy, oz)  # a zero normal stays zero
+    return n_bad
 
 
 def _on_threads(kernel, n_vertices, *args):
@@ -286,16 +314,23 @@ def _on_threads(kernel, n_vertices, *args):
 # the glue: the public functions' arguments in, the kernels' arrays out
 # ----------------------------------------------------------------------------------------------
 
+# The dtypes the kernels read as they are (numba compiles one specialisation per combination, on
+# first use, cached on disk): anything else goes through the validators, which convert it.
+_FLOATS = (np.dtype(np.float64), np.dtype(np.float32))
+_INTS = (np.dtype(np.int64), np.dtype(np.int32))
+_NO_NORMALS = np.zeros((0, 3))
+_TOLERANCES = (WEIGHT_NEG_TOL, WEIGHT_SUM_TOL)
 
-def _plain(value, dtype, n_columns):
-    """``value`` itself when it is already a C-contiguous ``(n, n_columns)`` array of ``dtype``.
 
-    The kernels only read their inputs, so they need no copy of them; anything else (lists,
-    other dtypes, wrong shapes) gives None and goes through the readable validators.
+def _plain(value, dtypes, n_columns=None):
+    """``value`` itself when it is a C-contiguous 2-d array of one of ``dtypes``, else None.
+
+    The kernels only read their inputs, so such an array needs no copy; anything else (lists,
+    other dtypes or layouts, wrong dimensions) goes through the readable validators.
     """
     if (
         isinstance(value, np.ndarray)
-        and value.dtype == dtype
+        and value.dtype in dtypes
         and value.ndim == 2
         and (n_columns is None or value.shape[1] == n_columns)
         and value.flags.c_contiguous
@@ -307,29 +342,26 @@ def _plain(value, dtype, n_columns):
 def _kernel_arrays(vertices, weights, normals, n_bones):
     """``(vertices, bone_indices, bone_weights, normals, n_bad)`` for a kernel, or None.
 
-    None when an array is not `_plain` (the validators' results always are). Dense weights become
-    the sparse layout with ``k`` = the largest number of non-zero weights in a row (at most
-    ``n_bones``): nothing is dropped, so both paths compute the same sums.
+    None when an array is not `_plain` or the shapes disagree (the validators' results always
+    fit). Dense weights become the sparse layout with ``k`` = the largest number of non-zero
+    weights in a row (at most ``n_bones``): nothing is dropped, so both paths compute the same sums.
     """
-    v = _plain(vertices, np.float64, 3)
+    v = _plain(vertices, _FLOATS, 3)
     if v is None:
         return None
     n = len(v)
-    if normals is None:
-        nrm = np.zeros((0, 3))
-    else:
-        nrm = _plain(normals, np.float64, 3)
-        if nrm is None or len(nrm) != n:
-            return None
+    nrm = _NO_NORMALS if normals is None else _plain(normals, _FLOATS, 3)
+    if nrm is None or (normals is not None and len(nrm) != n):
+        return None
     n_bad = 0
     if isinstance(weights, tuple):
         if len(weights) != 2:
             return None
-        idx, w = _plain(weights[0], np.int64, None), _plain(weights[1], np.float64, None)
+        idx, w = _plain(weights[0], _INTS), _plain(weights[1], _FLOATS)
         if idx is None or w is None or idx.shape != w.shape or len(w) != n:
             return None
     else:
-        dense = _plain(weights, np.float64, None)
+        dense = _plain(weights, _FLOATS)
         if dense is None or dense.shape != (n, n_bones):
             return None
         n_influences, n_bad = _on_threads(
@@ -357,8 +389,12 @@ def _skin(kernel, bones, vertices, weights, normals):
     v, idx, w, nrm, n_bad = arrays
     if n_bad:
         return None
-    deformed, deformed_normals, n_bad = _on_threads(
-        kernel, len(v), v, idx, w, bones, nrm, normals is not None, WEIGHT_NEG_TOL, WEIGHT_SUM_TOL
+    # numpy allocates the results (large blocks on transparent huge pages where the system allows:
+    # far fewer page faults on first touch than numba's allocator)
+    deformed = np.empty((len(v), 3))
+    deformed_normals = np.empty((len(nrm), 3))
+    n_bad = _on_threads(
+        kernel, len(v), v, idx, w, bones, nrm, deformed, deformed_normals, *_TOLERANCES
     )
     if n_bad:
         return None
