@@ -30,7 +30,10 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from numba import njit, prange
+from llvmlite import ir
+from numba import njit, prange, types
+from numba.core import cgutils
+from numba.extending import intrinsic, models, register_model
 
 from .._validate import WEIGHT_NEG_TOL, WEIGHT_SUM_TOL, as_points, as_transforms
 from ..skinning import bone_dual_quaternions
@@ -44,6 +47,102 @@ PARALLEL_MIN_VERTICES = 200_000
 # Fused multiply-add only: no reordering of sums, and NaN and infinity keep their IEEE meaning (the
 # checks rely on it). The results differ from numpy's in the last bits, far below 1e-12.
 _FMA = {"contract"}
+
+
+# ----------------------------------------------------------------------------------------------
+# 4-lane float64 vectors: the one piece written against numba's extension API
+# ----------------------------------------------------------------------------------------------
+# numba leaves LLVM's SLP vectoriser off (numba#8705), so the 12 (LBS) or 8 (DQS) sums per
+# influence would each be a scalar load and multiply-add. Blended as 4-lane vectors they take 4
+# (LBS) or 2 (DQS) vector loads and fused multiply-adds: about 1.4x less work per vertex. Written
+# against numba 0.68 / llvmlite 0.50 with the public extension API (a type, its LLVM model and
+# three intrinsics); ``tests/test_fast.py::test_vec4_intrinsics`` fails loudly if it changes.
+# Lane order is the array's; on CPUs without 256-bit vectors LLVM splits them in two.
+
+_V4 = ir.VectorType(ir.DoubleType(), 4)
+
+
+class _Vec4Type(types.Type):
+    def __init__(self):
+        super().__init__(name="tpskin.Vec4")
+
+
+_vec4 = _Vec4Type()
+
+
+@register_model(_Vec4Type)
+class _Vec4Model(models.PrimitiveModel):
+    def __init__(self, dmm, fe_type):
+        super().__init__(dmm, fe_type, _V4)
+
+
+@intrinsic
+def _v4_load(typingctx, array, offset):
+    """The 4 float64 at ``array.ravel()[offset:offset + 4]`` (C-contiguous; in bounds: checked by
+    the caller)."""
+    if not (
+        isinstance(array, types.Array)
+        and array.dtype == types.float64
+        and array.layout == "C"
+        and isinstance(offset, types.Integer)
+    ):
+        return None
+
+    def codegen(context, builder, signature, args):
+        data = context.make_array(signature.args[0])(context, builder, args[0]).data
+        pointer = builder.bitcast(builder.gep(data, [args[1]]), _V4.as_pointer())
+        return builder.load(pointer, align=8)
+
+    return _vec4(array, offset), codegen
+
+
+@intrinsic
+def _v4_fma(typingctx, acc, weight, x):
+    """``acc + weight * x`` in every lane, fused (``weight`` a float64 broadcast to 4 lanes)."""
+    if not (acc == _vec4 and x == _vec4 and weight == types.float64):
+        return None
+
+    def codegen(context, builder, signature, args):
+        acc_, weight_, x_ = args
+        zero = ir.Constant(ir.IntType(32), 0)
+        lanes = builder.insert_element(ir.Constant(_V4, ir.Undefined), weight_, zero)
+        lanes = builder.shuffle_vector(
+            lanes, lanes, ir.Constant(ir.VectorType(ir.IntType(32), 4), [0] * 4)
+        )
+        fma = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(_V4, [_V4, _V4, _V4]), "llvm.fma.v4f64"
+        )
+        return builder.call(fma, [lanes, x_, acc_])
+
+    return _vec4(_vec4, types.float64, _vec4), codegen
+
+
+@intrinsic
+def _v4_zero(typingctx):
+    """4 lanes of 0.0."""
+
+    def codegen(context, builder, signature, args):
+        return ir.Constant(_V4, [0.0] * 4)
+
+    return _vec4(), codegen
+
+
+@intrinsic
+def _v4_lane(typingctx, x, lane):
+    """Lane ``lane`` (a literal 0-3) of ``x``, as a float64."""
+    if not (x == _vec4 and isinstance(lane, types.IntegerLiteral) and 0 <= lane.literal_value < 4):
+        return None
+    index = lane.literal_value
+
+    def codegen(context, builder, signature, args):
+        return builder.extract_element(args[0], ir.Constant(ir.IntType(32), index))
+
+    return types.float64(_vec4, lane), codegen
+
+
+# ----------------------------------------------------------------------------------------------
+# the kernels
+# ----------------------------------------------------------------------------------------------
 
 
 @njit(cache=True, parallel=True, fastmath=_FMA)
@@ -121,7 +220,7 @@ def _linear_blend_skinning(
     vertices,
     bone_indices,
     bone_weights,
-    matrices,
+    columns,
     normals,
     deformed,
     deformed_normals,
@@ -131,51 +230,46 @@ def _linear_blend_skinning(
     """Fused LBS: ``x = (sum_j w_j M_j) [x0, 1]`` and the normal through the cofactor of the blend.
 
     Parameters: ``vertices`` ``(n_vertices, 3)``; ``bone_indices``, ``bone_weights``
-    ``(n_vertices, k)``; ``matrices`` ``(n_bones, 3, 4)``, the top rows of the transforms;
-    ``normals`` ``(n_vertices, 3)`` or ``(0, 3)`` for none. Writes ``deformed`` ``(n_vertices, 3)``
-    and ``deformed_normals`` (as many rows as ``normals``); returns the number of bad rows.
+    ``(n_vertices, k)``; ``columns`` ``(n_bones, 4, 4)`` C-contiguous float64, ``columns[b, c]`` =
+    column ``c`` of bone ``b``'s 3x4 top rows and a 0 (`_lbs_columns`); ``normals``
+    ``(n_vertices, 3)`` or ``(0, 3)`` for none. Writes ``deformed`` ``(n_vertices, 3)`` and
+    ``deformed_normals`` (as many rows as ``normals``); returns the number of bad rows.
     """
     n_vertices, k = bone_indices.shape
-    n_bones = matrices.shape[0]
+    n_bones = columns.shape[0]
     with_normals = normals.shape[0] > 0
     n_bad = 0
     for v in prange(n_vertices):
-        # the blended 3x4 matrix, entry by entry
-        a00 = a01 = a02 = a03 = 0.0
-        a10 = a11 = a12 = a13 = 0.0
-        a20 = a21 = a22 = a23 = 0.0
+        # the blended 3x4 matrix, column by column: c_i = sum_j w_j (column i of M_j)
+        c0 = c1 = c2 = c3 = _v4_zero()
         total = 0.0
         ok = True
         for j in range(k):
-            w = bone_weights[v, j]
+            w = np.float64(bone_weights[v, j])
             b = bone_indices[v, j]
             if not (w >= -neg_tol and w < np.inf) or b < 0 or b >= n_bones:
                 ok = False
                 continue  # never read outside the bones
             total += w
-            m = matrices[b]
-            a00 += w * m[0, 0]
-            a01 += w * m[0, 1]
-            a02 += w * m[0, 2]
-            a03 += w * m[0, 3]
-            a10 += w * m[1, 0]
-            a11 += w * m[1, 1]
-            a12 += w * m[1, 2]
-            a13 += w * m[1, 3]
-            a20 += w * m[2, 0]
-            a21 += w * m[2, 1]
-            a22 += w * m[2, 2]
-            a23 += w * m[2, 3]
-        x, y, z = vertices[v, 0], vertices[v, 1], vertices[v, 2]
+            first = 16 * b
+            c0 = _v4_fma(c0, w, _v4_load(columns, first))
+            c1 = _v4_fma(c1, w, _v4_load(columns, first + 4))
+            c2 = _v4_fma(c2, w, _v4_load(columns, first + 8))
+            c3 = _v4_fma(c3, w, _v4_load(columns, first + 12))
+        x, y, z = np.float64(vertices[v, 0]), np.float64(vertices[v, 1]), np.float64(vertices[v, 2])
         if not (ok and abs(total - 1.0) <= sum_tol and _finite3(x, y, z)):
             n_bad += 1
-        deformed[v, 0] = a00 * x + a01 * y + a02 * z + a03
-        deformed[v, 1] = a10 * x + a11 * y + a12 * z + a13
-        deformed[v, 2] = a20 * x + a21 * y + a22 * z + a23
+        moved = _v4_fma(_v4_fma(_v4_fma(c3, x, c0), y, c1), z, c2)
+        deformed[v, 0] = _v4_lane(moved, 0)
+        deformed[v, 1] = _v4_lane(moved, 1)
+        deformed[v, 2] = _v4_lane(moved, 2)
         if with_normals:
             nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
             if not _finite3(nx, ny, nz):
                 n_bad += 1
+            a00, a10, a20 = _v4_lane(c0, 0), _v4_lane(c0, 1), _v4_lane(c0, 2)
+            a01, a11, a21 = _v4_lane(c1, 0), _v4_lane(c1, 1), _v4_lane(c1, 2)
+            a02, a12, a22 = _v4_lane(c2, 0), _v4_lane(c2, 1), _v4_lane(c2, 2)
             # n' = cof(A) n = nx (c2 x c3) + ny (c3 x c1) + nz (c1 x c2), c_i the columns of A
             ox = nx * (a11 * a22 - a21 * a12) + ny * (a12 * a20 - a22 * a10)
             ox += nz * (a10 * a21 - a20 * a11)
@@ -221,8 +315,8 @@ def _dual_quaternion_skinning(
     """Fused DQS: gather k unit dual quaternions, flip them to the main bone's side, blend,
     normalise, and move the point (``R x + t``) and the normal (``R n``).
 
-    ``dual_quaternions`` is ``(n_bones, 8)``, ``[real (w, x, y, z), dual (w, x, y, z)]``; the other
-    arguments and the result are as in `_linear_blend_skinning`.
+    ``dual_quaternions`` is ``(n_bones, 8)`` C-contiguous float64, ``[real (w, x, y, z), dual (w,
+    x, y, z)]``; the other arguments and the result are as in `_linear_blend_skinning`.
     """
     n_vertices, k = bone_indices.shape
     n_bones = dual_quaternions.shape[0]
@@ -251,19 +345,14 @@ def _dual_quaternion_skinning(
                 deformed_normals[v, 0] = deformed_normals[v, 1] = deformed_normals[v, 2] = 0.0
             continue
         side = signs[bone_indices[v, pivot]]  # q and -q are one motion: take the pivot's side
-        b0 = b1 = b2 = b3 = b4 = b5 = b6 = b7 = 0.0
+        real = dual = _v4_zero()
         for j in range(k):
             b = bone_indices[v, j]
             w = bone_weights[v, j] * side[b]
-            q = dual_quaternions[b]
-            b0 += w * q[0]
-            b1 += w * q[1]
-            b2 += w * q[2]
-            b3 += w * q[3]
-            b4 += w * q[4]
-            b5 += w * q[5]
-            b6 += w * q[6]
-            b7 += w * q[7]
+            real = _v4_fma(real, w, _v4_load(dual_quaternions, 8 * b))
+            dual = _v4_fma(dual, w, _v4_load(dual_quaternions, 8 * b + 4))
+        b0, b1, b2, b3 = _v4_lane(real, 0), _v4_lane(real, 1), _v4_lane(real, 2), _v4_lane(real, 3)
+        b4, b5, b6, b7 = _v4_lane(dual, 0), _v4_lane(dual, 1), _v4_lane(dual, 2), _v4_lane(dual, 3)
         # c = b / |b_0| (b_0 has a positive dot product with the pivot, so |b_0| > 0). Written
         # with b itself: R(c) = I + s [...] and t = vec(2 c_eps c_0^*) = s vec(b_eps b_0^*), with
         # s = 2 / |b_0|^2, are quadratic in b, so no square root is needed
@@ -406,8 +495,7 @@ def _skin(kernel, bones, vertices, weights, normals):
 def linear_blend_skinning(vertices, weights, transforms, *, normals=None):
     """`tpskin.linear_blend_skinning` on the fused kernel; None when an input fails a check."""
     transforms = as_transforms(transforms)  # the first check on both paths
-    top_rows = np.ascontiguousarray(transforms[:, :3, :])
-    return _skin(_linear_blend_skinning, top_rows, vertices, weights, normals)
+    return _skin(_linear_blend_skinning, _lbs_columns(transforms), vertices, weights, normals)
 
 
 def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None):
@@ -417,4 +505,11 @@ def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None):
     except ValueError:
         as_points(vertices)  # the numpy path checks the vertices first: raise its error
         raise
-    return _skin(_dual_quaternion_skinning, dq, vertices, weights, normals)
+    return _skin(_dual_quaternion_skinning, np.ascontiguousarray(dq), vertices, weights, normals)
+
+
+def _lbs_columns(transforms):
+    """``(n_bones, 4, 4)``: ``[b, c, :3]`` = column ``c`` of ``transforms[b, :3, :]``, ``[b, c, 3]`` = 0."""
+    columns = np.zeros((len(transforms), 4, 4))
+    columns[:, :, :3] = transforms[:, :3, :].transpose(0, 2, 1)
+    return columns
