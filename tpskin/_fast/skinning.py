@@ -54,9 +54,10 @@ _FMA = {"contract"}
 # ----------------------------------------------------------------------------------------------
 # numba leaves LLVM's SLP vectoriser off (numba#8705), so the 12 (LBS) or 8 (DQS) sums per
 # influence would each be a scalar load and multiply-add. Blended as 4-lane vectors they take 4
-# (LBS) or 2 (DQS) vector loads and fused multiply-adds: about 1.4x less work per vertex. Written
-# against numba 0.68 / llvmlite 0.50 with the public extension API (a type, its LLVM model and
-# three intrinsics); ``tests/test_fast.py::test_vec4_intrinsics`` fails loudly if it changes.
+# (LBS) or 2 (DQS) vector loads and fused multiply-adds: LBS takes about 1.6x, DQS 1.3x less CPU
+# per vertex. Written against numba 0.68 / llvmlite 0.50 with numba's extension API (a type, its
+# LLVM model and four intrinsics, using ``cgutils`` and ``context.make_array`` as numba's own
+# extension examples do); ``tests/test_fast.py::test_vec4_intrinsics`` fails loudly if it changes.
 # Lane order is the array's; on CPUs without 256-bit vectors LLVM splits them in two.
 
 _V4 = ir.VectorType(ir.DoubleType(), 4)
