@@ -314,7 +314,8 @@ def _dual_quaternion_skinning(
     sum_tol,
 ):
     """Fused DQS: gather k unit dual quaternions, flip them to the main bone's side, blend,
-    normalise, and move the point (``R x + t``) and the normal (``R n``).
+    normalise, and move the point (``R x + t``) and the normal (``R n``), ``R`` applied with the
+    quaternion rotation formula (fewer operations than building the matrix).
 
     ``dual_quaternions`` is ``(n_bones, 8)`` C-contiguous float64, ``[real (w, x, y, z), dual (w,
     x, y, z)]``; the other arguments and the result are as in `_linear_blend_skinning`.
@@ -354,32 +355,29 @@ def _dual_quaternion_skinning(
             dual = _v4_fma(dual, w, _v4_load(dual_quaternions, 8 * b + 4))
         b0, b1, b2, b3 = _v4_lane(real, 0), _v4_lane(real, 1), _v4_lane(real, 2), _v4_lane(real, 3)
         b4, b5, b6, b7 = _v4_lane(dual, 0), _v4_lane(dual, 1), _v4_lane(dual, 2), _v4_lane(dual, 3)
-        # c = b / |b_0| (b_0 has a positive dot product with the pivot, so |b_0| > 0). Written
-        # with b itself: R(c) = I + s [...] and t = vec(2 c_eps c_0^*) = s vec(b_eps b_0^*), with
-        # s = 2 / |b_0|^2, are quadratic in b, so no square root is needed
+        # c = b / |b_0| (b_0 has a positive dot product with the pivot, so |b_0| > 0). With
+        # c_0 = (w, u), rotating p is p + 2 w (u x p) + 2 u x (u x p), and the translation is
+        # t = vec(2 c_eps c_0^*); written with b itself (e = (b_4, b_5, b_6, b_7), r = (b_1, b_2,
+        # b_3)) both are quadratic in b, scaled by s = 2 / |b_0|^2: no square root needed
         s = 2.0 / (b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3)
         tx = s * (b0 * b5 - b4 * b1 + (b2 * b7 - b3 * b6))
         ty = s * (b0 * b6 - b4 * b2 + (b3 * b5 - b1 * b7))
         tz = s * (b0 * b7 - b4 * b3 + (b1 * b6 - b2 * b5))
-        r00 = 1.0 - s * (b2 * b2 + b3 * b3)
-        r01 = s * (b1 * b2 - b0 * b3)
-        r02 = s * (b1 * b3 + b0 * b2)
-        r10 = s * (b1 * b2 + b0 * b3)
-        r11 = 1.0 - s * (b1 * b1 + b3 * b3)
-        r12 = s * (b2 * b3 - b0 * b1)
-        r20 = s * (b1 * b3 - b0 * b2)
-        r21 = s * (b2 * b3 + b0 * b1)
-        r22 = 1.0 - s * (b1 * b1 + b2 * b2)
-        deformed[v, 0] = r00 * x + r01 * y + r02 * z + tx
-        deformed[v, 1] = r10 * x + r11 * y + r12 * z + ty
-        deformed[v, 2] = r20 * x + r21 * y + r22 * z + tz
+        sw = s * b0
+        ux, uy, uz = b2 * z - b3 * y, b3 * x - b1 * z, b1 * y - b2 * x  # r x p
+        vx, vy, vz = b2 * uz - b3 * uy, b3 * ux - b1 * uz, b1 * uy - b2 * ux  # r x (r x p)
+        deformed[v, 0] = x + (sw * ux + s * vx) + tx
+        deformed[v, 1] = y + (sw * uy + s * vy) + ty
+        deformed[v, 2] = z + (sw * uz + s * vz) + tz
         if with_normals:
             nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
             if not _finite3(nx, ny, nz):
                 n_bad += 1
-            ox = r00 * nx + r01 * ny + r02 * nz
-            oy = r10 * nx + r11 * ny + r12 * nz
-            oz = r20 * nx + r21 * ny + r22 * nz
+            ux, uy, uz = b2 * nz - b3 * ny, b3 * nx - b1 * nz, b1 * ny - b2 * nx
+            vx, vy, vz = b2 * uz - b3 * uy, b3 * ux - b1 * uz, b1 * uy - b2 * ux
+            ox = nx + (sw * ux + s * vx)
+            oy = ny + (sw * uy + s * vy)
+            oz = nz + (sw * uz + s * vz)
             _unit_or_zero(deformed_normals, v, ox, oy, oz)  # a zero normal stays zero
     return n_bad
 
