@@ -111,7 +111,7 @@ def _n_rows(value):
 def linear_blend_skinning(vertices, weights, transforms, *, normals=None, kernels=None):
     """`tpskin.linear_blend_skinning` on the compiled kernel, or None where numpy should run.
 
-    None also when an input fails a check: the numpy version then raises the error.
+    None also when a row fails the kernel's checks: the numpy version then raises the error.
     """
     if not use_compiled(kernels, _n_rows(vertices)):
         return None
@@ -123,7 +123,7 @@ def linear_blend_skinning(vertices, weights, transforms, *, normals=None, kernel
 def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None, kernels=None):
     """`tpskin.dual_quaternion_skinning` on the compiled kernel, or None where numpy should run.
 
-    None also when an input fails a check: the numpy version then raises the error.
+    None also when a row fails the kernel's checks: the numpy version then raises the error.
     """
     if not use_compiled(kernels, _n_rows(vertices)):
         return None

@@ -406,7 +406,6 @@ def _on_threads(kernel, n_vertices, *args):
 # first use, cached on disk): anything else goes through the validators, which convert it.
 _FLOATS = (np.dtype(np.float64), np.dtype(np.float32))
 _INTS = (np.dtype(np.int64), np.dtype(np.int32))
-_NO_NORMALS = np.zeros((0, 3))
 _TOLERANCES = (WEIGHT_NEG_TOL, WEIGHT_SUM_TOL)
 
 
@@ -438,7 +437,7 @@ def _kernel_arrays(vertices, weights, normals, n_bones):
     if v is None:
         return None
     n = len(v)
-    nrm = _NO_NORMALS if normals is None else _plain(normals, _FLOATS, 3)
+    nrm = np.zeros((0, 3)) if normals is None else _plain(normals, _FLOATS, 3)
     if nrm is None or (normals is not None and len(nrm) != n):
         return None
     n_bad = 0
@@ -470,15 +469,19 @@ def _validated(vertices, weights, normals, n_bones):
 
 
 def _skin(kernel, bones, vertices, weights, normals):
-    """Run ``kernel``; None when a row fails its checks (the numpy path then says which)."""
+    """Run ``kernel``; None when a row fails its checks (the numpy path then says which).
+
+    Inputs the kernels cannot read as they are go through the numpy path's validators first, which
+    convert them or raise its error.
+    """
     arrays = _kernel_arrays(vertices, weights, normals, len(bones))
     if arrays is None:  # lists, other dtypes or layouts, wrong shapes: convert, or raise
         arrays = _kernel_arrays(*_validated(vertices, weights, normals, len(bones)), len(bones))
     v, idx, w, nrm, n_bad = arrays
     if n_bad:
         return None
-    # numpy allocates the results (large blocks on transparent huge pages where the system allows:
-    # far fewer page faults on first touch than numba's allocator)
+    # numpy allocates the results (it asks for transparent huge pages on large blocks where the
+    # system allows them)
     deformed = np.empty((len(v), 3))
     deformed_normals = np.empty((len(nrm), 3))
     n_bad = _on_threads(
@@ -492,13 +495,13 @@ def _skin(kernel, bones, vertices, weights, normals):
 
 
 def linear_blend_skinning(vertices, weights, transforms, *, normals=None):
-    """`tpskin.linear_blend_skinning` on the fused kernel; None when an input fails a check."""
+    """`tpskin.linear_blend_skinning` on the fused kernel; None when a row fails a check."""
     transforms = as_transforms(transforms)  # the first check on both paths
     return _skin(_linear_blend_skinning, _lbs_columns(transforms), vertices, weights, normals)
 
 
 def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None):
-    """`tpskin.dual_quaternion_skinning` on the fused kernel; None when an input fails a check."""
+    """`tpskin.dual_quaternion_skinning` on the fused kernel; None when a row fails a check."""
     try:
         dq = bone_dual_quaternions(transforms)
     except ValueError:
