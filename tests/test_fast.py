@@ -1,18 +1,15 @@
-"""The compiled skinning kernels (numba) against the readable numpy reference, and the dispatch."""
+"""The internal package `tpskin._fast`: the switch, and the compiled skinning kernels (numba)
+against the readable numpy reference (the compiled normals are tested in test_normals.py)."""
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
 import tpskin
-from tpskin import skinning
+from tpskin import _fast
+from tpskin._fast import COMPILED_MIN_ELEMENTS, use_compiled
 from tpskin.quaternions import dual_quaternion_from_transform
-from tpskin.skinning import (
-    KERNEL_MIN_VERTICES,
-    _select_kernels,
-    dual_quaternion_skinning,
-    linear_blend_skinning,
-)
+from tpskin.skinning import dual_quaternion_skinning, linear_blend_skinning
 from tpskin.weights import to_dense, to_sparse
 
 
@@ -99,7 +96,7 @@ def test_compiled_equals_numpy_sparse_and_dense(skin, k, n_vertices):
 @pytest.mark.parametrize("skin", SKINS)
 def test_compiled_equals_numpy_above_the_threshold(skin):
     rng = np.random.default_rng(1)
-    n_vertices = KERNEL_MIN_VERTICES + 123
+    n_vertices = COMPILED_MIN_ELEMENTS + 123
     vertices = rng.normal(size=(n_vertices, 3))
     normals = unit_rows(rng, n_vertices)
     transforms = random_rigid(rng, 20)
@@ -113,7 +110,7 @@ def test_compiled_equals_numpy_above_the_threshold(skin):
 @pytest.mark.parametrize("skin", SKINS)
 def test_compiled_on_all_threads_equals_numpy_and_sees_a_bad_last_row(skin):
     """From PARALLEL_MIN_VERTICES on, the threads share the vertices; their checks still add up."""
-    from tpskin._kernels import PARALLEL_MIN_VERTICES
+    from tpskin._fast.skinning import PARALLEL_MIN_VERTICES
 
     rng = np.random.default_rng(2)
     n_vertices = PARALLEL_MIN_VERTICES
@@ -214,6 +211,36 @@ def test_compiled_path_converts_other_dtypes_and_layouts_like_numpy():
 
 @needs_numba
 @pytest.mark.parametrize("skin", SKINS)
+@pytest.mark.parametrize("index_dtype", [np.int64, np.int32])
+@pytest.mark.parametrize("float_dtype", [np.float64, np.float32])
+def test_compiled_reads_int32_and_float32_as_they_are(skin, index_dtype, float_dtype):
+    """int32 indices, float32 weights, positions and normals: no copy, and the numpy result.
+
+    The numpy path converts them to int64 and float64 (exactly); the kernels read them as they are
+    and compute in float64, so both agree to 1e-12 as with float64 inputs.
+    """
+    from tpskin._fast.skinning import _kernel_arrays
+
+    rng = np.random.default_rng(
+        [11, np.dtype(index_dtype).itemsize, np.dtype(float_dtype).itemsize]
+    )
+    n, n_bones = 500, 6
+    vertices = rng.normal(size=(n, 3)).astype(float_dtype)
+    normals = unit_rows(rng, n).astype(float_dtype)
+    idx, w = sparse_weights(rng, n, n_bones, 4, n_zero=1)
+    idx = idx.astype(index_dtype)
+    w = w.astype(float_dtype)
+    w /= w.sum(axis=1, keepdims=True, dtype=np.float64).astype(float_dtype)  # sums of 1 +- 1e-7
+    transforms = random_rigid(rng, n_bones)
+    v, i, ww, nrm, n_bad = _kernel_arrays(vertices, (idx, w), normals, n_bones)
+    assert v is vertices and i is idx and ww is w and nrm is normals and n_bad == 0
+    for weights in ((idx, w), to_dense((idx, w), n_bones).astype(float_dtype)):
+        assert_same(*both(skin, vertices, weights, transforms))
+        assert_same(*both(skin, vertices, weights, transforms, normals=normals))
+
+
+@needs_numba
+@pytest.mark.parametrize("skin", SKINS)
 def test_compiled_path_does_not_touch_its_inputs(skin):
     rng = np.random.default_rng(7)
     vertices, normals = rng.normal(size=(30, 3)), unit_rows(rng, 30)
@@ -276,6 +303,24 @@ def _bad_inputs():
             (f"{name}: last row", skin, (v, (idx, w), changed(t, (1, 3, 0), 1.0)), {}),
             (f"{name}: two bad", skin, (v[:, :2], (idx, w), t[:, :3]), {}),
             (f"{name}: float index", skin, (v, (idx + 0.5, w), t), {}),
+            (
+                f"{name}: int32 bone index",
+                skin,
+                (v, (changed(idx, (5, 1), 3).astype(np.int32), w), t),
+                {},
+            ),
+            (
+                f"{name}: float32 NaN weight",
+                skin,
+                (v.astype(np.float32), (idx, changed(w, (2, 0), np.nan).astype(np.float32)), t),
+                {},
+            ),
+            (
+                f"{name}: float32 dense sum",
+                skin,
+                (v, changed(dense, (0, 0), 3.0).astype(np.float32), t),
+                {},
+            ),
         ]
     scaled = changed(t, (0, 0, 0), 2.0)
     cases += [
@@ -305,23 +350,25 @@ def test_compiled_path_raises_the_numpy_error(skin, args, kwargs):
 
 @needs_numba
 def test_auto_uses_numba_from_the_threshold_on(monkeypatch):
-    assert KERNEL_MIN_VERTICES == 20_000
-    assert _select_kernels(None, KERNEL_MIN_VERTICES - 1) == "numpy"
-    assert _select_kernels(None, KERNEL_MIN_VERTICES) == "numba"
-    assert _select_kernels("auto", 10**6) == "numba"
+    assert COMPILED_MIN_ELEMENTS == 50_000
+    assert not use_compiled(None, COMPILED_MIN_ELEMENTS - 1)
+    assert use_compiled(None, COMPILED_MIN_ELEMENTS)
+    assert use_compiled("auto", 10**6)
     monkeypatch.setenv("TPSKIN_KERNELS", "auto")
-    assert _select_kernels(None, 10) == "numpy"
+    assert not use_compiled(None, 10)
+    monkeypatch.setenv("TPSKIN_KERNELS", "")
+    assert use_compiled(None, 10**6) and not use_compiled(None, 10)
 
 
 @needs_numba
 def test_environment_variable_and_keyword_force_a_path(monkeypatch):
     monkeypatch.setenv("TPSKIN_KERNELS", "numpy")
-    assert _select_kernels(None, 10**6) == "numpy"
-    assert _select_kernels("numba", 10**6) == "numba"  # the keyword wins
+    assert not use_compiled(None, 10**6)
+    assert use_compiled("numba", 10**6)  # the keyword wins
     monkeypatch.setenv("TPSKIN_KERNELS", " Numba ")
-    assert _select_kernels(None, 1) == "numba"
-    assert _select_kernels("numpy", 1) == "numpy"
-    assert _select_kernels("auto", 1) == "numpy"
+    assert use_compiled(None, 1)
+    assert not use_compiled("numpy", 1)
+    assert not use_compiled("auto", 1)
 
 
 def test_unknown_kernels_are_rejected(monkeypatch):
@@ -330,27 +377,31 @@ def test_unknown_kernels_are_rejected(monkeypatch):
     monkeypatch.setenv("TPSKIN_KERNELS", "fast")
     with pytest.raises(ValueError, match=r"TPSKIN_KERNELS must be one of .*got 'fast'"):
         dual_quaternion_skinning([[0.0, 0, 0]], [[1.0]], np.eye(4)[None])
+    with pytest.raises(ValueError, match=r"TPSKIN_KERNELS must be one of .*got 'fast'"):
+        tpskin.vertex_normals(np.eye(3), [[0, 1, 2]], "area")  # one switch, one meaning
 
 
 @needs_numba
 @pytest.mark.parametrize("skin", SKINS)
 def test_the_public_functions_dispatch_as_announced(skin, monkeypatch):
-    """Spy on the compiled kernel: called from the threshold on, or when forced; never otherwise."""
-    kernels = skinning._compiled_kernels()
-    kernel = getattr(kernels, skin.__name__)
+    """Spy on the compiled path: taken from the threshold on, or when forced; never otherwise."""
+    import tpskin._fast.skinning as fast_skinning
+
+    compiled = getattr(fast_skinning, skin.__name__)
     calls = []
 
-    def spy(*args):
-        calls.append(len(args[0]))
-        return kernel(*args)
+    def spy(vertices, *args, **kwargs):
+        calls.append(len(vertices))
+        return compiled(vertices, *args, **kwargs)
 
-    monkeypatch.setattr(kernels, skin.__name__, spy)
+    monkeypatch.setattr(fast_skinning, skin.__name__, spy)
     rng = np.random.default_rng(9)
     t = random_rigid(rng, 2)
+    n_min = COMPILED_MIN_ELEMENTS
     for n, env, expected in [
-        (KERNEL_MIN_VERTICES - 1, None, []),
-        (KERNEL_MIN_VERTICES, None, [KERNEL_MIN_VERTICES]),
-        (KERNEL_MIN_VERTICES, "numpy", []),
+        (n_min - 1, None, []),
+        (n_min, None, [n_min]),
+        (n_min, "numpy", []),
         (5, "numba", [5]),
     ]:
         calls.clear()
@@ -362,11 +413,31 @@ def test_the_public_functions_dispatch_as_announced(skin, monkeypatch):
         assert calls == expected, (n, env)
 
 
+def test_small_meshes_never_import_numba():
+    """``import tpskin`` and the lab's meshes on auto stay on numpy: numba is never loaded."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, numpy as np, tpskin\n"
+        "m = tpskin.assets.icosphere(5)\n"
+        "w = np.full((len(m.vertices), 2), 0.5)\n"
+        "t = np.stack([np.eye(4)] * 2)\n"
+        "tpskin.linear_blend_skinning(m.vertices, w, t)\n"
+        "tpskin.dual_quaternion_skinning(m.vertices, w, t)\n"
+        "tpskin.vertex_normals(m.vertices, m.faces, 'area')\n"
+        "assert 'numba' not in sys.modules, 'numba was imported'\n"
+    )
+    env = {k: v for k, v in __import__("os").environ.items() if k != "TPSKIN_KERNELS"}
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert result.returncode == 0, result.stderr
+
+
 def test_without_numba_everything_runs_on_numpy(monkeypatch):
-    monkeypatch.setattr(skinning, "_compiled_kernels", lambda: None)
-    assert _select_kernels(None, 10**6) == "numpy"
+    monkeypatch.setattr(_fast, "numba_available", lambda: False)
+    assert not use_compiled(None, 10**6)
     rng = np.random.default_rng(10)
-    n = KERNEL_MIN_VERTICES
+    n = COMPILED_MIN_ELEMENTS
     vertices, t = rng.normal(size=(n, 3)), random_rigid(rng, 3)
     weights = sparse_weights(rng, n, 3, 2)
     for skin in SKINS:
@@ -377,3 +448,28 @@ def test_without_numba_everything_runs_on_numpy(monkeypatch):
     monkeypatch.setenv("TPSKIN_KERNELS", "numba")
     with pytest.raises(ImportError, match="TPSKIN_KERNELS='numba' needs the numba package"):
         tpskin.linear_blend_skinning(vertices, weights, t)
+
+
+# ------------------------------------------------------------------------------ numba internals
+
+
+@needs_numba
+def test_vec4_intrinsics():
+    """The kernels' 4-lane vectors (written against numba's extension API, see _fast/skinning.py):
+    load, fused multiply-add, lanes. If numba or llvmlite change under them, this fails first."""
+    from numba import njit
+
+    from tpskin._fast.skinning import _v4_fma, _v4_lane, _v4_load, _v4_zero
+
+    @njit
+    def blend(table, rows, weights):
+        acc = _v4_zero()
+        for i in range(len(rows)):
+            acc = _v4_fma(acc, weights[i], _v4_load(table, 4 * rows[i]))
+        return _v4_lane(acc, 0), _v4_lane(acc, 1), _v4_lane(acc, 2), _v4_lane(acc, 3)
+
+    rng = np.random.default_rng(12)
+    table = rng.normal(size=(5, 4))
+    rows, weights = np.array([3, 0, 4, 3]), rng.random(4)
+    expected = weights @ table[rows]
+    np.testing.assert_allclose(blend(table, rows, weights), expected, rtol=0, atol=1e-15)

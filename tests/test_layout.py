@@ -1,0 +1,118 @@
+"""The house layout: a test file per public module; notebooks and tests keep to public names."""
+
+import ast
+import json
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "tpskin"
+
+
+def _public_modules():
+    names = [p.stem for p in PACKAGE.glob("*.py") if not p.stem.startswith("_")]
+    names += [
+        p.parent.name for p in PACKAGE.glob("*/__init__.py") if not p.parent.name.startswith("_")
+    ]
+    return sorted(names)
+
+
+def test_every_public_module_has_its_test_file():
+    missing = [
+        name for name in _public_modules() if not (ROOT / "tests" / f"test_{name}.py").exists()
+    ]
+    assert not missing, f"no tests/test_<module>.py for: {missing}"
+    for internal in ("_validate", "_geometry"):
+        assert (ROOT / "tests" / f"test{internal}.py").exists()
+
+
+# tpskin._x, tpskin.off._x, from tpskin... import _x: a private name used from outside the package
+_PRIVATE_USE = re.compile(
+    r"\btpskin(?:\.[A-Za-z]\w*)*\._[A-Za-z]\w*|\bfrom\s+tpskin[\w.]*\s+import\s+[^\n#]*\b_[A-Za-z]\w*"
+)
+
+
+def test_private_use_pattern_catches_what_it_should():
+    for text in (
+        "tpskin.normals._vertex_normals_loop(v, f)",
+        "tpskin._fast.skinning",
+        "from tpskin.off import _parse",
+        "from tpskin import read_off, _validate",
+    ):
+        assert _PRIVATE_USE.search(text), text
+    for text in (
+        "tpskin.vertex_normals_loop(v, f)",
+        "from tpskin.checks import check",
+        "tpskin.__version__",
+    ):
+        assert not _PRIVATE_USE.search(text), text
+
+
+def test_no_notebook_calls_a_private_tpskin_name():
+    found = []
+    for path in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        for i, cell in enumerate(json.loads(path.read_text())["cells"]):
+            if cell["cell_type"] == "code":
+                found += [(path.name, i, m) for m in _PRIVATE_USE.findall("".join(cell["source"]))]
+    assert not found, f"notebooks use private tpskin names (cell index, name): {found}"
+
+
+def _private_uses_of_public_modules(tree):
+    """``(line, text)`` of each ``_name`` taken from a public tpskin module in a test's syntax tree."""
+    public = set(_public_modules())
+    aliases = {}  # local name -> dotted public module
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                parts = a.name.split(".")
+                if parts[0] == "tpskin" and not any(p.startswith("_") for p in parts):
+                    aliases[a.asname or parts[0]] = a.name if a.asname else "tpskin"
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == "tpskin":
+            parts = node.module.split(".")
+            if any(p.startswith("_") for p in parts):
+                continue  # an internal module: testing it directly is allowed
+            for a in node.names:
+                internal_module = len(parts) == 1 and (
+                    (PACKAGE / f"{a.name}.py").exists() or (PACKAGE / a.name).is_dir()
+                )
+                if a.name.startswith("_") and not internal_module:
+                    found.append((node.lineno, f"from {node.module} import {a.name}"))
+                elif len(parts) == 1 and a.name in public:
+                    aliases[a.asname or a.name] = f"tpskin.{a.name}"
+    for node in ast.walk(tree):
+        if (
+            isinstance(node, ast.Attribute)
+            and node.attr.startswith("_")
+            and not node.attr.startswith("__")
+        ):
+            base = node.value
+            dotted = []
+            while isinstance(base, ast.Attribute):
+                dotted.insert(0, base.attr)
+                base = base.value
+            if (
+                isinstance(base, ast.Name)
+                and base.id in aliases
+                and not any(p.startswith("_") for p in dotted)
+            ):
+                found.append((node.lineno, ".".join([base.id, *dotted, node.attr])))
+    return found
+
+
+def test_the_scan_finds_private_names_through_aliases():
+    code = "from tpskin import off as m\nimport tpskin.checks as c\nm._parse(1)\nc._fmt\nfrom tpskin.viewer import _x\n"
+    found = sorted(text for _, text in _private_uses_of_public_modules(ast.parse(code)))
+    assert found == ["c._fmt", "from tpskin.viewer import _x", "m._parse"]
+    allowed = "from tpskin import _geometry as g\nimport tpskin._fast.skinning as k\ng._x\nk._y\nobj._private\n"
+    assert _private_uses_of_public_modules(ast.parse(allowed)) == []
+
+
+def test_no_test_reaches_for_a_private_name_inside_a_public_module():
+    found = []
+    for path in sorted((ROOT / "tests").glob("*.py")):
+        found += [
+            (path.name, line, text)
+            for line, text in _private_uses_of_public_modules(ast.parse(path.read_text()))
+        ]
+    assert not found, f"tests use private names of public tpskin modules: {found}"
