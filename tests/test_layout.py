@@ -73,9 +73,8 @@ def _private_uses_of_public_modules(tree):
             if any(p.startswith("_") for p in parts):
                 continue  # an internal module: testing it directly is allowed
             for a in node.names:
-                internal_module = len(parts) == 1 and (
-                    (PACKAGE / f"{a.name}.py").exists() or (PACKAGE / a.name).is_dir()
-                )
+                folder = PACKAGE.joinpath(*parts[1:])
+                internal_module = (folder / f"{a.name}.py").exists() or (folder / a.name).is_dir()
                 if a.name.startswith("_") and not internal_module:
                     found.append((node.lineno, f"from {node.module} import {a.name}"))
                 elif len(parts) == 1 and a.name in public:
@@ -104,7 +103,10 @@ def test_the_scan_finds_private_names_through_aliases():
     code = "from tpskin import off as m\nimport tpskin.checks as c\nm._parse(1)\nc._fmt\nfrom tpskin.viewer import _x\n"
     found = sorted(text for _, text in _private_uses_of_public_modules(ast.parse(code)))
     assert found == ["c._fmt", "from tpskin.viewer import _x", "m._parse"]
-    allowed = "from tpskin import _geometry as g\nimport tpskin._fast.skinning as k\ng._x\nk._y\nobj._private\n"
+    allowed = (
+        "from tpskin.viewer import _trame_internals\nfrom tpskin import _geometry as g\n"
+        "import tpskin._fast.skinning as k\ng._x\nk._y\nobj._private\n"
+    )
     assert _private_uses_of_public_modules(ast.parse(allowed)) == []
 
 
