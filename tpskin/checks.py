@@ -13,6 +13,16 @@ Every exercise in the notebooks follows one pattern::
 rest of the notebook should use: the student's when every case passes, tpskin's reference otherwise, so an
 unfinished exercise never blocks the cells after it. Case output never contains timings, addresses or
 random numbers, so nbval can compare it with the reference notebook's when grading.
+
+Two things help a student who is stuck, and neither changes what a passing check prints:
+
+* **diagnoses**: after a case fails, the exercise's diagnoses are tried in order on the student's
+  result; the first that recognises a common wrong answer (a transposed matrix, a missing
+  normalisation, a forgotten centre...) adds one line ``↳ this looks like ...``. Most are built with
+  `looks_like`: "the result equals what this small wrong implementation returns";
+* **hints in steps**: a nudge sits in the exercise cell (its ``# HINT:`` lines); a failing check adds
+  the exercise's first hint step; ``hint("name", 2)``, ``hint("name", 3)``... give the next ones, the
+  full recipe last. `hint` keeps no state: the check's output never depends on the hints asked for.
 """
 
 from __future__ import annotations
@@ -27,7 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Case", "Exercise", "Mismatch", "check", "compare"]
+__all__ = ["Case", "Exercise", "Mismatch", "check", "close", "compare", "hint", "looks_like"]
 
 PASS, FAIL, TODO = "✅", "❌", "⏳"
 CASE_TIME_LIMIT = 20.0  # seconds a single case may run before it is reported as too slow
@@ -51,11 +61,16 @@ class Case:
 
 @dataclass
 class Exercise:
-    """An exercise: the name of the function students write, the reference, the cases and a hint.
+    """An exercise: the name of the function students write, the reference, the cases and hints.
 
     Declared in a chapter module of `tpskin.exercises` (its ``EXERCISES`` tuple), which is where
     `check` finds it by name. ``fallback_note`` replaces the default "the rest of the notebook uses
     tpskin's reference" line when the check fails.
+
+    ``hints`` are the steps after the nudge of the exercise cell, from the next step to the whole
+    recipe (a single ``hint`` string is one step). ``diagnoses`` are functions
+    ``(case, expected, got) -> str | None`` tried in order after a case fails: the first that returns
+    a text names the mistake (see `looks_like`).
     """
 
     name: str
@@ -64,6 +79,13 @@ class Exercise:
     hint: str = ""
     compare: Callable | None = None
     fallback_note: str = ""
+    hints: tuple[str, ...] = ()
+    diagnoses: tuple[Callable, ...] = ()
+
+    @property
+    def hint_steps(self) -> tuple[str, ...]:
+        """The hint steps, first to last (``hints``, or the single ``hint``)."""
+        return tuple(self.hints) or ((self.hint,) if self.hint else ())
 
 
 # ---------------------------------------------------------------------- comparing
@@ -163,6 +185,56 @@ def compare(expected, got, *, rtol=1e-7, atol=1e-9, where="result"):
         return
     if got != expected:
         raise Mismatch(f"{where}: expected {_fmt(expected)}, got {_fmt(got)}")
+
+
+# ---------------------------------------------------------------------- diagnosing
+def close(a, b, *, rtol=1e-6, atol=1e-8):
+    """True when ``a`` and ``b`` are arrays (or numbers) of one shape with close, finite-or-equal values.
+
+    Never raises: anything that cannot be compared (a ragged list, a string, None) is not close.
+    """
+    try:
+        a = np.asarray(a, dtype=float)
+        b = np.asarray(b, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return a.shape == b.shape and bool(np.allclose(a, b, rtol=rtol, atol=atol, equal_nan=True))
+
+
+def looks_like(wrong, says, *, same=close):
+    """A diagnosis: the student's result is what ``wrong`` returns, and not the expected result.
+
+    ``wrong(expected, *case.args, **case.kwargs)`` computes a typical wrong answer (``expected.T``,
+    the same formula in degrees, the rows left unnormalised...). ``says`` is the line shown, or a
+    function ``(case, expected, got) -> str`` for a line that quotes values. ``same(got, wrong
+    answer)`` decides the match (default: `close`); the diagnosis never fires when the student's
+    result is also close to the expected one (when the wrong answer happens to be right).
+    """
+
+    def diagnose(case, expected, got):
+        candidate = wrong(expected, *_copy_args(case.args), **_copy_args(case.kwargs))
+        if same(got, candidate) and not same(got, expected):
+            return says(case, expected, got) if callable(says) else says
+        return None
+
+    diagnose.says = says
+    return diagnose
+
+
+def _diagnose(ex, case, expected, got):
+    """The first diagnosis of ``ex`` that recognises ``got``, or None.
+
+    A diagnosis that cannot make sense of the result (it raises on a ragged list, say) has nothing
+    to say; it never turns a failing case into a crash.
+    """
+    for diagnosis in ex.diagnoses:
+        try:
+            text = diagnosis(case, expected, got)
+        except Exception:  # noqa: BLE001 - a wrong result of any shape may reach a diagnosis
+            text = None
+        if text:
+            return text
+    return None
 
 
 # ---------------------------------------------------------------------- running
@@ -267,7 +339,9 @@ def run_cases(ex: Exercise, func) -> list[tuple[str, str, str]]:
         try:
             cmp(expected, got)
         except Mismatch as mismatch:
-            results.append((FAIL, case.label, str(mismatch)))
+            diagnosis = _diagnose(ex, case, expected, got)
+            message = str(mismatch) + (f"\n   ↳ {diagnosis}" if diagnosis else "")
+            results.append((FAIL, case.label, message))
             continue
         results.append((PASS, case.label, "ok"))
     return results
@@ -309,8 +383,8 @@ def check(name, func=None, *, namespace=None, quiet=False):
             lines.append(
                 f"{TODO} {name}: not done yet — {len(results)} checks are waiting for your code."
             )
-            if ex.hint:
-                lines.append(f"   hint: {ex.hint}")
+            if ex.hint_steps:
+                lines.append(f'   stuck? hint("{name}") gives a first step.')
             passed = False
         else:
             for status, label, message in results:
@@ -321,8 +395,11 @@ def check(name, func=None, *, namespace=None, quiet=False):
                 lines.append(f"🎉 {name}: all {len(results)} checks pass.")
             else:
                 lines.append(f"   {name}: {n_pass} of {len(results)} checks pass.")
-                if ex.hint:
-                    lines.append(f"   hint: {ex.hint}")
+                steps = ex.hint_steps
+                if steps:
+                    lines.append(f"   hint: {steps[0]}")
+                if len(steps) > 1:
+                    lines.append(f'   more: hint("{name}", 2)')
     if not passed:
         note = (
             ex.fallback_note or f"the rest of the notebook uses tpskin's reference {name} meanwhile"
@@ -331,3 +408,32 @@ def check(name, func=None, *, namespace=None, quiet=False):
     if not quiet:
         print("\n".join(lines))
     return func if passed else ex.reference
+
+
+def hint(name, step=1, *, quiet=False):
+    """Print hint step ``step`` of the exercise ``name`` (1 is the first; the last is the recipe).
+
+    Stateless on purpose: the same call always prints the same text, and nothing a student asks for
+    here changes what `check` prints.
+
+    Returns
+    -------
+    str
+        The text printed.
+    """
+    from . import exercises
+
+    ex = exercises.get(name)
+    steps = ex.hint_steps
+    if not steps:
+        text = f"{name}: no hint for this exercise; the cases' names say what each one tests."
+    else:
+        step = min(max(int(step), 1), len(steps))
+        last = step == len(steps)
+        text = f"hint {step} of {len(steps)}{' (the recipe)' if last and step > 1 else ''} for {name}: "
+        text += steps[step - 1]
+        if not last:
+            text += f'\n   next: hint("{name}", {step + 1})'
+    if not quiet:
+        print(text)
+    return text

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from ..assets import LECTURE_CUBE_OFF, cube, grid, tetrahedron
-from ..checks import Case, Exercise, Mismatch, compare
+from ..checks import Case, Exercise, Mismatch, close, compare, looks_like
 from ..mesh import Mesh
 from ..off import OFFError, read_off, write_off
 from ..topology import one_ring
@@ -67,6 +67,54 @@ def _compare_triangles(expected, got):
         )
 
 
+def _same_triangles(got, candidate):
+    """The same set of triangles (any order, any starting corner, same turning)."""
+    try:
+        got, candidate = np.asarray(got), np.asarray(candidate)
+        if got.shape != candidate.shape or got.ndim != 2 or got.shape[1] != 3:
+            return False
+        return np.array_equal(_canonical_triangles(got), _canonical_triangles(candidate))
+    except (TypeError, ValueError):
+        return False
+
+
+def _grid_out_of_range(case, expected, got):
+    n_u, n_v = case.args
+    got = np.asarray(got)
+    if got.ndim == 2 and got.size and got.max() >= n_u * n_v:
+        return (
+            f"an index reaches {int(got.max())} but the {n_u} x {n_v} grid has vertices 0 .. "
+            f"{n_u * n_v - 1}: the cells are i < n_u - 1 and j < n_v - 1 (off by one)"
+        )
+    return None
+
+
+GRID_DIAGNOSES = (
+    looks_like(
+        lambda faces, n_u, n_v: faces[:, ::-1],
+        "every triangle turns clockwise: keep the corners in the order a, b, c and a, c, d",
+        same=_same_triangles,
+    ),
+    looks_like(
+        lambda faces, n_u, n_v: faces + 1,
+        "the indices start at 1: numpy (and OFF) count vertices from 0, k = i * n_v + j",
+        same=_same_triangles,
+    ),
+    looks_like(
+        lambda faces, n_u, n_v: (faces % n_v) * n_u + faces // n_v,
+        "the vertices are numbered k = i + j * n_u (column by column); the exercise numbers "
+        "them k = i * n_v + j, so b = a + n_v and d = a + 1",
+        same=_same_triangles,
+    ),
+    looks_like(
+        lambda faces, n_u, n_v: _grid_triangulation(n_v, n_u),
+        "this is the grid of n_v x n_u samples: n_u and n_v are swapped",
+        same=_same_triangles,
+    ),
+    _grid_out_of_range,
+)
+
+
 # ------------------------------------------------------------------------------- read_off_simple
 def _case_folder():
     return Path(tempfile.mkdtemp(prefix="tpskin-check-"))
@@ -116,9 +164,122 @@ def _read_off_simple_cases():
     ]
 
 
+def _words(path):
+    words = []
+    for line in Path(path).read_text().splitlines():
+        words += line.split("#")[0].split()
+    return words
+
+
+def _polygons(path):
+    """The file's polygons, as lists of indices (tpskin's reader, before the fans)."""
+    words = _words(path)
+    n_vertices, n_faces = int(words[1]), int(words[2])
+    position, polygons = 4 + 3 * n_vertices, []
+    for _ in range(n_faces):
+        size = int(words[position])
+        polygons.append([int(w) for w in words[position + 1 : position + 1 + size]])
+        position += 1 + size
+    return polygons
+
+
+def _pair(got):
+    if isinstance(got, (tuple, list)) and len(got) == 2:
+        return got
+    raise ValueError("not a pair")
+
+
+def _read_vertices_too_early(case, expected, got):
+    vertices, _ = _pair(got)
+    words = _words(case.args[0])
+    n = len(expected[0])
+    early = np.array([float(w) for w in words[3 : 3 + 3 * n]]).reshape(n, 3)
+    if close(vertices, early) and not close(vertices, expected[0]):
+        return (
+            "the vertices start one word too early: the counts line has three numbers, "
+            "n_vertices n_faces n_edges (the lecture's '8 6 12')"
+        )
+    return None
+
+
+def _read_faces_shifted(case, expected, got):
+    _, faces = _pair(got)
+    if close(faces, expected[1] - 1):
+        return "the indices are 1 less than in the file: OFF counts vertices from 0 (OBJ from 1)"
+    if close(faces, expected[1] + 1):
+        return "the indices are 1 more than in the file: OFF counts vertices from 0, keep them"
+    return None
+
+
+def _read_not_triangulated(case, expected, got):
+    _, faces = _pair(got)
+    polygons = _polygons(case.args[0])
+    if len(faces) == len(polygons) and len(polygons) != len(expected[1]):
+        return (
+            "one row per polygon: cut every polygon p into the triangles (p[0], p[k], p[k + 1]), "
+            "k = 1 .. len(p) - 2"
+        )
+    strip = [[p[k], p[k + 1], p[k + 2]] for p in _polygons(case.args[0]) for k in range(len(p) - 2)]
+    if close(faces, strip) and not close(faces, expected[1]):
+        return (
+            "the triangles (p[k], p[k + 1], p[k + 2]) make a strip, not a fan: every triangle of "
+            "polygon p starts at p[0]: (p[0], p[k], p[k + 1])"
+        )
+    return None
+
+
+READ_DIAGNOSES = (_read_vertices_too_early, _read_faces_shifted, _read_not_triangulated)
+
+
 # ------------------------------------------------------------------------------ write_off_simple
 def _write_off_arrays(path, vertices, faces):
     write_off(path, Mesh(vertices, faces))
+
+
+def _counts_line(path):
+    """The words of the first line after 'OFF' that is not blank or a comment (None if none)."""
+    lines = [line.split("#")[0].split() for line in Path(path).read_text().splitlines()]
+    lines = [words for words in lines if words]
+    if not lines or lines[0] != ["OFF"] or len(lines) < 2:
+        return None
+    return lines[1]
+
+
+def _written_lines(case):
+    return [line.split() for line in Path(case.args[0]).read_text().splitlines() if line.split()]
+
+
+def _write_no_keyword(case, expected, got):
+    lines = _written_lines(case)
+    if lines and lines[0] != ["OFF"]:
+        return f"the first line is {' '.join(lines[0][:4])!r}: an OFF file starts with the word OFF"
+    return None
+
+
+def _write_face_sizes(case, expected, got):
+    lines = _written_lines(case)
+    n_vertices, faces = len(expected[0]), expected[1]
+    face_lines = lines[2 + n_vertices :]
+    if len(face_lines) == len(faces) and all(len(words) == 3 for words in face_lines):
+        return "a face line starts with its number of vertices: '3 a b c', not 'a b c'"
+    written = np.array([[int(w) for w in words[1:]] for words in face_lines])
+    if written.shape == faces.shape and np.array_equal(written, faces + 1):
+        return "the indices are written from 1: OFF counts vertices from 0, write faces as they are"
+    return None
+
+
+def _write_missing_vertices(case, expected, got):
+    counts = _counts_line(case.args[0])
+    used = len(np.unique(expected[1]))
+    if counts and int(counts[0]) == used and used != len(expected[0]):
+        return (
+            f"{used} vertices written instead of {len(expected[0])}: write every vertex, also "
+            "those no face uses (the faces refer to them by index)"
+        )
+    return None
+
+
+WRITE_DIAGNOSES = (_write_no_keyword, _write_face_sizes, _write_missing_vertices)
 
 
 def _read_back(path):
@@ -128,6 +289,12 @@ def _read_back(path):
     def check_file(expected, got):
         if not Path(path).is_file():
             raise Mismatch(f"no file was written at the path given ({name})")
+        counts = _counts_line(path)
+        if counts is not None and len(counts) != 3:
+            raise Mismatch(
+                f"the counts line of your {name} is {' '.join(counts)!r}: it needs three numbers, "
+                "n_vertices n_faces n_edges (the edge count may be 0)"
+            )
         try:
             mesh = read_off(path)
         except OFFError as exc:
@@ -227,6 +394,71 @@ def _compare_rings(expected, got):
             raise Mismatch(f"one_ring[{k}]: expected {ring.tolist()}, got {mine.tolist()}")
 
 
+def _rings_from(pairs, n_vertices):
+    rings = [set() for _ in range(n_vertices)]
+    for a, b in pairs:
+        rings[a].add(b)
+    return [np.array(sorted(ring), dtype=np.int64) for ring in rings]
+
+
+def _same_rings(got, candidate):
+    try:
+        return len(got) == len(candidate) and all(
+            np.array_equal(np.sort(np.asarray(g, dtype=np.int64).ravel()), c)
+            for g, c in zip(got, candidate, strict=True)
+        )
+    except (TypeError, ValueError):
+        return False
+
+
+def _directed(faces, n_vertices):
+    return _rings_from(
+        [(int(f[i]), int(f[(i + 1) % len(f)])) for f in faces for i in range(len(f))], n_vertices
+    )
+
+
+def _whole_face(faces, n_vertices):
+    return _rings_from(
+        [(int(a), int(b)) for f in faces for a in f for b in f if a != b], n_vertices
+    )
+
+
+def _with_itself(rings):
+    return [np.union1d(ring, [k]) for k, ring in enumerate(rings)]
+
+
+def _ring_count(case, expected, got):
+    faces, n_vertices = case.args
+    largest = max(int(k) for face in faces for k in face)
+    if len(got) == largest + 1 and largest + 1 != n_vertices:
+        return (
+            f"{len(got)} rings, one per vertex up to the largest index in faces: use n_vertices "
+            f"({n_vertices}); a vertex used by no face still gets its (empty) ring"
+        )
+    return None
+
+
+RING_DIAGNOSES = (
+    looks_like(
+        lambda rings, faces, n: _with_itself(rings),
+        "every vertex is in its own ring: a vertex is not its own neighbour",
+        same=_same_rings,
+    ),
+    looks_like(
+        lambda rings, faces, n: _directed(faces, n),
+        "only the next vertex around each face is counted: an edge a-b makes b a neighbour of a "
+        "AND a a neighbour of b (it shows at a boundary, where an edge has one face)",
+        same=_same_rings,
+    ),
+    looks_like(
+        lambda rings, faces, n: _whole_face(faces, n),
+        "every other corner of a face is counted: in a quad the opposite corners are not "
+        "neighbours, only face[i] and face[(i + 1) % len(face)]",
+        same=_same_rings,
+    ),
+    _ring_count,
+)
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
@@ -239,33 +471,57 @@ EXERCISES = (
             Case("a 6 x 5 grid (40 triangles)", (6, 5)),
         ],
         compare=_compare_triangles,
-        hint="loop over the cells i in range(n_u - 1), j in range(n_v - 1); the corners are "
-        "a = i * n_v + j, b = a + n_v, c = a + n_v + 1, d = a + 1; append [a, b, c] and [a, c, d].",
+        hints=(
+            "a grid of n_u x n_v samples has (n_u - 1) x (n_v - 1) cells: loop over them, "
+            "i in range(n_u - 1), j in range(n_v - 1).",
+            "the corners of cell (i, j) are a = i * n_v + j, b = a + n_v (one step in i), "
+            "c = a + n_v + 1, d = a + 1 (one step in j).",
+            "for each cell append [a, b, c] and [a, c, d] to a list; return "
+            "np.array(faces, dtype=np.int64).",
+        ),
+        diagnoses=GRID_DIAGNOSES,
     ),
     Exercise(
         "read_off_simple",
         reference=_read_off_arrays,
         cases=_read_off_simple_cases,
         compare=_compare_vertices_faces,
-        hint="read the words of the file in order, as the lecture's fscanf does: drop what follows "
-        "'#' on each line, split, skip 'OFF', then counts, 3 floats per vertex, and for each polygon "
-        "its size then its indices; a polygon p gives the triangles (p[0], p[k], p[k + 1]).",
+        hints=(
+            "read the words of the file in order, as the lecture's fscanf does: for each line, "
+            "drop what follows '#', then split.",
+            "the words are 'OFF', three counts (n_vertices n_faces n_edges), 3 floats per vertex, "
+            "then for each polygon its size followed by its indices; keep an index into the words.",
+            "a polygon p gives the triangles (p[0], p[k], p[k + 1]) for k = 1 .. len(p) - 2; return "
+            "np.array(vertices, dtype=float), np.array(faces, dtype=np.int64).",
+        ),
+        diagnoses=READ_DIAGNOSES,
     ),
     Exercise(
         "write_off_simple",
         reference=_write_off_arrays,
         cases=_write_off_simple_cases,
-        hint="write 'OFF', then 'n_vertices n_faces 0', one 'x y z' line per vertex and one "
-        "'3 a b c' line per face; write floats with repr(x) (or '%.17g'), which reads back exactly, "
-        "not '%f' (6 decimals).",
+        hints=(
+            "the file is the lecture's cube turned around: 'OFF', the counts, the vertices, the faces.",
+            "the counts line is 'n_vertices n_faces 0'; a vertex line is ' '.join(repr(float(x)) "
+            "for x in vertex) (repr reads back exactly, '%f' keeps 6 decimals).",
+            "with open(path, 'w') as file: write 'OFF\\n', the counts line, one 'x y z' line per "
+            "vertex, and one '3 a b c' line per face.",
+        ),
+        diagnoses=WRITE_DIAGNOSES,
     ),
     Exercise(
         "one_ring",
         reference=lambda faces, n_vertices: one_ring(faces, n_vertices),
         cases=_one_ring_cases,
         compare=_compare_rings,
-        hint="start from a list of n_vertices empty sets; in each face, every vertex and the next "
-        "one around the face (face[i], face[(i + 1) % len(face)]) are neighbours, both ways; "
-        "return sorted arrays.",
+        hints=(
+            "start from one empty set per vertex, [set() for _ in range(n_vertices)]: sets ignore "
+            "the neighbours met twice.",
+            "in each face, face[i] and face[(i + 1) % len(face)] are neighbours: add each to the "
+            "other's set (both ways).",
+            "for face in faces: for i in range(len(face)): a, b = face[i], face[(i + 1) % len(face)]; "
+            "add b to ring a and a to ring b; return [np.array(sorted(r)) for r in rings].",
+        ),
+        diagnoses=RING_DIAGNOSES,
     ),
 )

@@ -3,7 +3,7 @@
 import numpy as np
 
 from ..assets import cube, icosphere, tetrahedron
-from ..checks import Case, Exercise
+from ..checks import Case, Exercise, looks_like
 from ..normals import face_normals, vertex_normals
 
 
@@ -33,6 +33,99 @@ def _face_normals_cases():
     ]
 
 
+def _crosses(vertices, faces):
+    v, f = np.asarray(vertices, dtype=float), np.asarray(faces)
+    return np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+
+
+def _nan_where_zero(case, expected, got):
+    got = np.asarray(got, dtype=float)
+    zero_rows = np.all(expected == 0, axis=1)
+    nan_rows = np.any(np.isnan(got), axis=1)
+    if np.any(nan_rows) and np.all(zero_rows[nan_rows]):
+        return (
+            "NaN where the answer is the zero vector: 0 / 0 is NaN; divide only the rows of "
+            "non-zero length (np.divide(n, length, out=np.zeros_like(n), where=length > 0))"
+        )
+    return None
+
+
+def _not_unit(says):
+    def diagnose(case, expected, got):
+        got = np.asarray(got, dtype=float)
+        lengths = np.linalg.norm(got, axis=1)
+        wanted = np.linalg.norm(expected, axis=1) > 0
+        if got.shape == expected.shape and np.any(np.abs(lengths[wanted] - 1) > 1e-6):
+            k = int(np.flatnonzero(wanted & (np.abs(lengths - 1) > 1e-6))[0])
+            return f"row {k} has length {lengths[k]:.4g}, not 1: {says}"
+        return None
+
+    return diagnose
+
+
+def _by_global_norm(expected, vertices, faces):
+    n = _crosses(vertices, faces)
+    return n / np.linalg.norm(n)
+
+
+FACE_DIAGNOSES = (
+    looks_like(
+        lambda n, vertices, faces: -n,
+        "every normal points the other way: (b − a) × (c − a), in this order (the right-hand "
+        "rule along a → b → c)",
+    ),
+    _nan_where_zero,
+    looks_like(
+        _by_global_norm,
+        "every row was divided by the norm of the whole array: take the norm of each row, "
+        "np.linalg.norm(n, axis=1, keepdims=True)",
+    ),
+    _not_unit("divide each normal by its length"),
+)
+
+
+def _area_weighted(expected, vertices, faces):
+    return vertex_normals(vertices, faces, "area")
+
+
+def _sum_of_normals(expected, vertices, faces):
+    f = np.asarray(faces)
+    total = np.zeros((len(vertices), 3))
+    np.add.at(total, f.ravel(), np.repeat(face_normals(vertices, f), 3, axis=0))
+    return total
+
+
+def _mean_of_normals(expected, vertices, faces):
+    f = np.asarray(faces)
+    count = np.bincount(f.ravel(), minlength=len(vertices))[:, None]
+    total = _sum_of_normals(expected, vertices, f)
+    return np.divide(total, count, out=np.zeros_like(total), where=count > 0)
+
+
+VERTEX_DIAGNOSES = (
+    looks_like(
+        _area_weighted,
+        "this is the area-weighted normal (the sum of the unnormalised cross products): the "
+        "lecture's formula, « faux mais répandue », adds the UNIT face normals n_i",
+    ),
+    looks_like(
+        lambda n, vertices, faces: -n,
+        "every normal points the other way: check the face normals' order, (b − a) × (c − a)",
+    ),
+    _nan_where_zero,
+    looks_like(
+        _mean_of_normals,
+        "this is the average (the sum divided by the number of faces): the lecture divides the "
+        "sum by its norm, so that n_k has length 1",
+    ),
+    looks_like(
+        _sum_of_normals,
+        "this is the sum of the face normals: divide each row by its length",
+    ),
+    _not_unit("normalise each row of the sum"),
+)
+
+
 def _vertex_normals_mean_cases():
     ico = icosphere(0)
     tet = tetrahedron()
@@ -55,7 +148,17 @@ def _vertex_normals_mean_cases():
             "a triangle glued to its reverse: the normals cancel, zero vectors",
             (back_to_back, np.array([[0, 1, 2], [0, 2, 1]])),
         ),
+        Case(
+            "a big and a small face around a vertex: each counts once, whatever its area",
+            _big_and_small_faces(),
+        ),
     ]
+
+
+def _big_and_small_faces():
+    """Two faces sharing the edge 0-1, one 100 times larger, folded by 90 degrees."""
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 10, 0], [0, 0, 0.1]], dtype=float)
+    return vertices, np.array([[0, 1, 2], [0, 3, 1]])
 
 
 #: This chapter's exercises, collected by `tpskin.exercises`.
@@ -64,16 +167,28 @@ EXERCISES = (
         "face_normals",
         reference=lambda vertices, faces: face_normals(vertices, faces),
         cases=_face_normals_cases,
-        hint="a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]; "
-        "n = np.cross(b - a, c - a); divide each row by its np.linalg.norm(..., axis=1, "
-        "keepdims=True), except where it is 0.",
+        hints=(
+            "a = vertices[faces[:, 0]] is the first corner of every face (one row each); "
+            "np.cross(b - a, c - a) works row by row.",
+            "the length of every row is np.linalg.norm(n, axis=1, keepdims=True); divide by it "
+            "only where it is > 0: np.divide(n, length, out=np.zeros_like(n), where=length > 0).",
+            "a, b, c = (vertices[faces[:, k]] for k in range(3)); n = np.cross(b - a, c - a); "
+            "return n divided by its row lengths as above (float arrays).",
+        ),
+        diagnoses=FACE_DIAGNOSES,
     ),
     Exercise(
         "vertex_normals_mean",
         reference=lambda vertices, faces: vertex_normals(vertices, faces, "uniform"),
         cases=_vertex_normals_mean_cases,
-        hint="start from zeros((n_vertices, 3)); for each face i and each of its three vertices k "
-        "add the face normal n_i to row k; then divide each row by its length, leaving rows of "
-        "length 0 at zero.",
+        hints=(
+            "go through the faces once: face i adds its UNIT normal n_i (your face_normals) to the "
+            "rows of its three vertices.",
+            "total = np.zeros((len(vertices), 3)); for i, face in enumerate(faces): for k in face: "
+            "total[k] += normals[i].",
+            "then normalise every row of total as in face_normals, leaving the rows of length 0 "
+            "at zero.",
+        ),
+        diagnoses=VERTEX_DIAGNOSES,
     ),
 )

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from ..checks import Case, Exercise, Mismatch
+from ..checks import Case, Exercise, Mismatch, looks_like
 from ..quaternions import quaternion_from_axis_angle, quaternion_slerp
 from ..rotations import apply_transform, rotation, rotation_matrix
 
@@ -37,6 +37,64 @@ def _rotation_matrix_cases():
             expected=_scipy_rotation_matrix([1.0, 2.0, -0.5], -2.0),
         ),
     ]
+
+
+def _slide_matrix(axis, angle, *, normalise=True, swap=False, typo=False):
+    """The slide's nine entries, optionally with its mistakes (no normalisation, cos/sin, typo)."""
+    n = np.asarray(axis, dtype=np.float64)
+    nx, ny, nz = n / np.linalg.norm(n) if normalise else n
+    c, s = np.cos(angle), np.sin(angle)
+    if swap:
+        c, s = s, c
+    C = 1.0 - c
+    bottom_left = nx * nz * C - (nx if typo else ny) * s
+    return np.array(
+        [
+            [c + nx * nx * C, nx * ny * C - nz * s, nx * nz * C + ny * s],
+            [nx * ny * C + nz * s, c + ny * ny * C, ny * nz * C - nx * s],
+            [bottom_left, ny * nz * C + nx * s, c + nz * nz * C],
+        ]
+    )
+
+
+ROTATION_DIAGNOSES = (
+    looks_like(
+        lambda R, axis, angle: R.T,
+        "this looks like R transposed (Rᵀ is the rotation by −φ): check the signs of the sin φ "
+        "terms, − n_z s is in row 1, column 2",
+    ),
+    looks_like(
+        lambda R, axis, angle: _slide_matrix(axis, angle, typo=True),
+        "the slide's typo: the bottom-left entry is n_x n_z C − n_y s, not − n_x s",
+    ),
+    looks_like(
+        lambda R, axis, angle: _slide_matrix(axis, angle, normalise=False),
+        "the axis is not normalised: the formula needs a unit n, divide the axis by its length",
+    ),
+    looks_like(
+        lambda R, axis, angle: _slide_matrix(axis, np.radians(angle)),
+        "the angle was converted as if in degrees: it is already in radians, use it as it is",
+    ),
+    looks_like(
+        lambda R, axis, angle: _slide_matrix(axis, np.degrees(angle)),
+        "the angle was turned into degrees: np.cos and np.sin take radians",
+    ),
+    looks_like(
+        lambda R, axis, angle: _slide_matrix(axis, angle, swap=True),
+        "cos φ and sin φ are swapped: c = np.cos(angle), s = np.sin(angle)",
+    ),
+    looks_like(
+        lambda R, axis, angle: R + _c_for_C(axis, angle),
+        "C is 1 − cos φ, not cos φ (the diagonal is c + n_x² C, with C = 1 − c)",
+    ),
+)
+
+
+def _c_for_C(axis, angle):
+    """What changes when C = cos(angle) is used instead of 1 - cos(angle): (2c - 1) n nᵀ."""
+    n = np.asarray(axis, dtype=np.float64)
+    n = n / np.linalg.norm(n)
+    return (2 * np.cos(angle) - 1) * np.outer(n, n)
 
 
 # ---------------------------------------------------------------------------------- rotate_about
@@ -80,6 +138,38 @@ def _rotate_about_cases():
     ]
 
 
+def _rotated(points, axis, angle, center, *, before, after, transposed=False):
+    R = rotation_matrix(axis, angle)
+    x = np.asarray(points, dtype=np.float64)
+    c = np.asarray(center, dtype=np.float64)
+    return (x - before * c) @ (R if transposed else R.T) + after * c
+
+
+ROTATE_ABOUT_DIAGNOSES = (
+    looks_like(
+        lambda x, p, n, a, c: _rotated(p, n, a, c, before=0, after=0),
+        "this is the rotation about the origin: centre it, x' = R (x − x0) + x0 (T R T⁻¹)",
+    ),
+    looks_like(
+        lambda x, p, n, a, c: _rotated(p, n, a, c, before=1, after=0),
+        "the centre was moved to the origin but not back: add x0 after rotating (the T of T R T⁻¹)",
+    ),
+    looks_like(
+        lambda x, p, n, a, c: _rotated(p, n, a, c, before=0, after=1),
+        "x0 was added without being subtracted first: x' = R (x − x0) + x0",
+    ),
+    looks_like(
+        lambda x, p, n, a, c: _rotated(p, n, a, c, before=-1, after=-1),
+        "the translations are the wrong way round (T⁻¹ R T): subtract x0 before rotating, add it "
+        "after",
+    ),
+    looks_like(
+        lambda x, p, n, a, c: _rotated(p, n, a, c, before=1, after=1, transposed=True),
+        "the points turned by −φ: with points as rows, R x is points @ R.T, not points @ R",
+    ),
+)
+
+
 # ------------------------------------------------------------------------------------------ slerp
 def _slerp(q0, q1, t):
     return quaternion_slerp(q0, q1, t)
@@ -103,6 +193,78 @@ def _same_rotation(expected, got):
         raise Mismatch(
             f"result: expected ±{np.round(exp, 4).tolist()}, got {np.round(arr, 4).tolist()}"
         )
+
+
+def _up_to_sign(got, candidate):
+    try:
+        got = np.asarray(got, dtype=np.float64)
+        candidate = np.asarray(candidate, dtype=np.float64)
+    except (TypeError, ValueError):
+        return False
+    return got.shape == candidate.shape and (
+        np.allclose(got, candidate, atol=1e-7) or np.allclose(got, -candidate, atol=1e-7)
+    )
+
+
+def _slerp_formula(q0, q1, t, *, flip=True, alpha_factor=1.0, normalise=True):
+    q0, q1 = np.asarray(q0, dtype=np.float64), np.asarray(q1, dtype=np.float64)
+    d = float(np.dot(q0, q1))
+    if flip and d < 0:
+        q1, d = -q1, -d
+    alpha = alpha_factor * np.arccos(np.clip(d, -1.0, 1.0))
+    q = (np.sin((1 - t) * alpha) * q0 + np.sin(t * alpha) * q1) / np.sin(alpha)
+    return q / np.linalg.norm(q) if normalise else q
+
+
+def _lerp(q0, q1, t, *, normalise):
+    q0, q1 = np.asarray(q0, dtype=np.float64), np.asarray(q1, dtype=np.float64)
+    if np.dot(q0, q1) < 0:
+        q1 = -q1
+    q = (1 - t) * q0 + t * q1
+    return q / np.linalg.norm(q) if normalise else q
+
+
+def _divided_by_zero(case, expected, got):
+    q0, q1, _ = case.args
+    if not np.all(np.isfinite(np.asarray(got, dtype=float))) and abs(np.dot(q0, q1)) > 1 - 1e-12:
+        return (
+            "q0 = ±q1, so alpha = 0 and sin(alpha) = 0: when alpha is tiny, blend linearly and "
+            "normalise instead of dividing by sin(alpha)"
+        )
+    return None
+
+
+SLERP_DIAGNOSES = (
+    _divided_by_zero,
+    looks_like(
+        lambda q, q0, q1, t: _slerp_formula(q0, q1, t, flip=False),
+        "this goes the long way round: when q0 · q1 < 0 use −q1 (the same rotation, the shorter arc)",
+        same=_up_to_sign,
+    ),
+    looks_like(
+        lambda q, q0, q1, t: _slerp_formula(q0, q1, 1 - t),
+        "t and 1 − t are swapped: t = 0 must give q0, t = 1 gives q1",
+        same=_up_to_sign,
+    ),
+    looks_like(
+        lambda q, q0, q1, t: _slerp_formula(q0, q1, t, alpha_factor=2.0, normalise=False),
+        "alpha was doubled: cos(alpha) = q0 · q1 makes alpha HALF the angle between the rotations "
+        "(a quaternion holds cos(φ/2), sin(φ/2) n), use it as it is",
+        same=_up_to_sign,
+    ),
+    looks_like(
+        lambda q, q0, q1, t: _lerp(q0, q1, t, normalise=False),
+        "this is the straight blend (1 − t) q0 + t q1: it cuts through the sphere; slerp follows it "
+        "with the sines of the formula",
+        same=_up_to_sign,
+    ),
+    looks_like(
+        lambda q, q0, q1, t: _lerp(q0, q1, t, normalise=True),
+        "this is nlerp, the normalised straight blend: the right path but not at constant speed; "
+        "use the sines of the formula",
+        same=_up_to_sign,
+    ),
+)
 
 
 def _slerp_cases():
@@ -131,22 +293,40 @@ EXERCISES = (
         "rotation_matrix",
         reference=rotation_matrix,
         cases=_rotation_matrix_cases,
-        hint="normalise the axis first; with c = cos(angle), s = sin(angle), C = 1 - c fill the "
-        "slide's nine entries, with -n_y * s (not -n_x * s) in the bottom-left one.",
+        hints=(
+            "the formula wants a unit axis: divide the axis by np.linalg.norm(axis) first.",
+            "name the pieces once, c = np.cos(angle), s = np.sin(angle), C = 1 - c, and copy the "
+            "notebook's matrix entry by entry (not the slide's: its bottom-left entry has a typo).",
+            "row 1: c + nx*nx*C, nx*ny*C - nz*s, nx*nz*C + ny*s; row 2: nx*ny*C + nz*s, c + ny*ny*C, "
+            "ny*nz*C - nx*s; row 3: nx*nz*C - ny*s, ny*nz*C + nx*s, c + nz*nz*C.",
+        ),
+        diagnoses=ROTATION_DIAGNOSES,
     ),
     Exercise(
         "rotate_about",
         reference=_rotate_about,
         cases=_rotate_about_cases,
-        hint="x' = R (x - x0) + x0: subtract the centre, rotate (rows: points @ R.T), "
-        "add the centre back.",
+        hints=(
+            "three moves: bring the centre to the origin, rotate, move the centre back.",
+            "with points as rows, the rotation R x of every row is points @ R.T; numpy broadcasts "
+            "points - center over the rows.",
+            "R = rotation_matrix(axis, angle); return (points - center) @ R.T + center (as float "
+            "arrays).",
+        ),
+        diagnoses=ROTATE_ABOUT_DIAGNOSES,
     ),
     Exercise(
         "slerp",
         reference=_slerp,
         cases=_slerp_cases,
         compare=_same_rotation,
-        hint="if q0 . q1 < 0 use -q1 (the shorter way); alpha = arccos(q0 . q1) clipped to [-1, 1]; "
-        "when alpha is tiny, fall back to (1 - t) q0 + t q1, normalised.",
+        hints=(
+            "d = np.dot(q0, q1) is cos(alpha); if d < 0, use -q1 and -d (the shorter way round).",
+            "alpha = np.arccos(np.clip(d, -1, 1)); then the formula's two sines, divided by "
+            "np.sin(alpha).",
+            "when alpha < 1e-8, sin(alpha) is 0: return (1 - t) q0 + t q1 divided by its norm "
+            "instead; otherwise normalise the formula's result too (rounding).",
+        ),
+        diagnoses=SLERP_DIAGNOSES,
     ),
 )

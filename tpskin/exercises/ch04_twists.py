@@ -3,9 +3,9 @@
 import numpy as np
 
 from ..assets import arm
-from ..checks import Case, Exercise
+from ..checks import Case, Exercise, looks_like
 from ..deformers import labels_by_plane, segment_transform, twist
-from ..rotations import rotation, translation
+from ..rotations import rotation, rotation_matrix, translation
 
 
 # ------------------------------------------------------------------------------------------ twist
@@ -72,21 +72,99 @@ def _segment_transform_cases():
     ]
 
 
+def _turned(points, angles, *, axis=(1.0, 0.0, 0.0), transposed=False):
+    """Each row x turned about ``axis`` by its own angle (``x @ R`` instead of ``R x`` if asked)."""
+    x = np.asarray(points, dtype=np.float64)
+    R = rotation_matrix(np.tile(axis, (len(x), 1)), np.asarray(angles, dtype=np.float64))
+    if transposed:
+        R = np.swapaxes(R, 1, 2)
+    return np.einsum("kij,kj->ki", R, x)
+
+
+def _angles(points, time):
+    return np.asarray(points, dtype=np.float64)[:, 0] * np.pi * time
+
+
+TWIST_DIAGNOSES = (
+    looks_like(
+        lambda new, x, time: _turned(x, _angles(x, time), transposed=True),
+        "every point turned the other way: for a row x, R x is R @ x (or x @ R.T), not x @ R",
+    ),
+    looks_like(
+        lambda new, x, time: _turned(x, np.asarray(x)[:, 0] * 180.0 * time),
+        "the angle is in degrees (x[0] * 180 * time): rotation_matrix takes radians, "
+        "x[0] * np.pi * time",
+    ),
+    looks_like(
+        lambda new, x, time: _turned(x, np.full(len(x), np.pi * time)),
+        "every point turned by the same angle pi * time: the lecture's angle grows along the bar, "
+        "x[0] * pi * time",
+    ),
+    looks_like(
+        lambda new, x, time: _turned(x, _angles(x, time), axis=(0.0, 0.0, 1.0)),
+        "the points turned about z: the lecture twists about x, Vec(1, 0, 0)",
+    ),
+    looks_like(
+        lambda new, x, time: np.zeros_like(new),
+        "every point is at the origin: fill the new array (new[k] = R @ x), or start from a copy",
+    ),
+)
+
+
+def _moved(points, labels, transforms, *, everywhere=False, linear_only=False, rows=False):
+    x = np.array(points, dtype=np.float64)
+    labels = np.asarray(labels)
+    for i in range(len(x)):
+        if labels[i] >= 0 or everywhere:
+            M = np.asarray(transforms[labels[i]], dtype=np.float64)
+            R = M[:3, :3]
+            t = 0.0 if linear_only else M[:3, 3]
+            x[i] = (x[i] @ R if rows else R @ x[i]) + t
+    return x
+
+
+SEGMENT_DIAGNOSES = (
+    looks_like(
+        lambda new, x, labels, M: _moved(x, labels, M, everywhere=True),
+        "the points labelled −1 moved too: transforms[-1] is the LAST matrix in Python; "
+        "leave the points with labels[i] < 0 where they are",
+    ),
+    looks_like(
+        lambda new, x, labels, M: _moved(x, labels, M, linear_only=True),
+        "the translation is missing: use the whole 4×4 matrix on [x, y, z, 1], not only its "
+        "3×3 block (and not [x, y, z, 0])",
+    ),
+    looks_like(
+        lambda new, x, labels, M: _moved(x, labels, M, rows=True),
+        "the rotation part is transposed: for a row x, M x is M @ [x, 1] (or x @ R.T + t), "
+        "not x @ R",
+    ),
+)
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
         "twist",
         reference=_lecture_twist,
         cases=_twist_cases,
-        hint="one vertex at a time: angle = x[0] * np.pi * time, "
-        "R = tpskin.rotation_matrix([1, 0, 0], angle), new[k] = R @ x; "
-        "write into a new array, not into points.",
+        hints=(
+            "translate the loop line by line: each of its four lines is one line of Python.",
+            "mesh.get_vertex(k) is points[k]; mesh.set_vertex(k, R*x) writes new[k] = R @ x into a "
+            "new array (start from np.zeros_like(points), float).",
+        ),
+        diagnoses=TWIST_DIAGNOSES,
     ),
     Exercise(
         "segment_transform",
         reference=segment_transform,
         cases=_segment_transform_cases,
-        hint="start from a copy of the points; for every i with labels[i] >= 0: "
-        "M = transforms[labels[i]], x' = (M @ [x, y, z, 1])[:3] (np.append(x, 1.0)).",
+        hints=(
+            "start from a float copy of the points: the points labelled -1 then stay as they are.",
+            "a 4×4 matrix acts on the homogeneous point [x, y, z, 1] = np.append(x, 1.0); keep the "
+            "first three numbers of M @ [x, y, z, 1].",
+            "new = np.array(points, dtype=float); for i in range(len(new)): if labels[i] >= 0: "
+            "new[i] = (transforms[labels[i]] @ np.append(new[i], 1.0))[:3].",
+        ),
+        diagnoses=SEGMENT_DIAGNOSES,
     ),
 )

@@ -1,11 +1,11 @@
-"""Exercises of 05-skeleton-and-rigid-skinning: forward kinematics and rigid skinning."""
+"""Exercises of 05-skeleton-and-rigid-skinning: forward kinematics and rigid skinning (with T(0)^-1)."""
 
 import numpy as np
 
 from .. import assets
-from ..checks import Case, Exercise
+from ..checks import Case, Exercise, looks_like
 from ..rotations import rotation_matrix, translation
-from ..skeleton import Skeleton, forward_kinematics
+from ..skeleton import Skeleton, forward_kinematics, skinning_transforms
 from ..skinning import rigid_skinning
 from ..weights import nearest_bone
 
@@ -63,9 +63,20 @@ def _fk_cases():
     ]
 
 
-def _rigid_case(label, vertices, labels, transforms):
+def _reference_rigid_skinning(vertices, labels, frames, bind_frames):
+    """The lecture's loop: x_k(t) = T_b(t) T_b(0)^-1 x_k(0), with b = labels[k]."""
+    return rigid_skinning(vertices, labels, skinning_transforms(frames, bind_frames))
+
+
+def _rigid_case(label, vertices, labels, frames, bind_frames):
     return Case(
-        label, (np.asarray(vertices, dtype=float), np.asarray(labels), np.asarray(transforms))
+        label,
+        (
+            np.asarray(vertices, dtype=float),
+            np.asarray(labels),
+            np.asarray(frames, dtype=float),
+            np.asarray(bind_frames, dtype=float),
+        ),
     )
 
 
@@ -73,37 +84,123 @@ def _rigid_cases():
     small_arm = assets.arm(8, 9).vertices
     arm = arm_skeleton()
     labels = nearest_bone(small_arm, arm.bone_segments())
-    shift = translation([0, 0, 1])
+    lifted = arm.bind_frames.copy()
+    lifted[1] = translation([0, 0, 1]) @ lifted[1]
     figure = stick_figure()
     rng = np.random.default_rng(3)
     points = rng.uniform([-0.8, -0.3, -0.1], [0.8, 0.3, 1.7], size=(40, 3))
-    figure_transforms = figure.skinning_transforms(_lecture_r3())
     return [
         _rigid_case(
-            "the bind pose: identity transforms leave the arm as it is",
+            "the bind pose, T(t) = T(0): the arm stays as it is",
             small_arm,
             labels,
-            np.tile(np.eye(4), (2, 1, 1)),
+            arm.bind_frames,
+            arm.bind_frames,
         ),
         _rigid_case(
-            "two points, two bones, the second bone lifted by 1",
+            "two points, two bones, the forearm's frame lifted by 1",
             [[0, 0, 0], [2, 0, 0]],
             [0, 1],
-            np.stack([np.eye(4), shift]),
+            lifted,
+            arm.bind_frames,
         ),
         _rigid_case(
-            "the arm, elbow bent by 90°",
+            "the arm, elbow bent by 90° (the forearm's bind frame sits at x = 1)",
             small_arm,
             labels,
-            arm.skinning_transforms(_arm_pose(0, 90)),
+            arm.pose(_arm_pose(0, 90)),
+            arm.bind_frames,
         ),
         _rigid_case(
             "points around the stick figure, R_3 = R((1,0,0), 45°)",
             points,
             nearest_bone(points, figure.bone_segments()),
-            figure_transforms,
+            figure.pose(_lecture_r3()),
+            figure.bind_frames,
         ),
     ]
+
+
+def _fk_loop(parents, local_frames, local_rotations, *, order="LR", root="eye"):
+    """Forward kinematics with the typical slips: the product's order, the root's parent."""
+    n = len(parents)
+    world = np.zeros((n, 4, 4))
+    for i in range(n):
+        R4 = np.eye(4)
+        R4[:3, :3] = local_rotations[i]
+        if parents[i] < 0:
+            parent = np.eye(4) if root == "eye" else world[parents[i]]
+        else:
+            parent = world[parents[i]] if root != "none" else np.eye(4)
+        L = local_frames[i]
+        world[i] = {"LR": parent @ L @ R4, "RL": parent @ R4 @ L, "LRt": parent @ L @ R4.T}[order]
+    return world
+
+
+FK_DIAGNOSES = (
+    looks_like(
+        lambda w, parents, L, R: _fk_loop(parents, L, R, order="RL"),
+        "the rotation comes before the local frame: T_i = T_p(i) L_i R_i, the joint's rotation "
+        "rightmost (it turns the bone in its own frame)",
+    ),
+    looks_like(
+        lambda w, parents, L, R: _fk_loop(parents, L, R, order="LRt"),
+        "every R_i is used transposed (the rotation by −φ): put local_rotations[i] itself in R4",
+    ),
+    looks_like(
+        lambda w, parents, L, R: _fk_loop(parents, L, R, root="none"),
+        "each frame ignores its parent: T_i = T_p(i) L_i R_i starts from world[parents[i]], so "
+        "that a bone carries its children",
+    ),
+    looks_like(
+        lambda w, parents, L, R: _fk_loop(parents, L, R, root="last"),
+        "for a root, parents[i] == −1 and world[-1] is the LAST bone's frame in Python: use "
+        "np.eye(4) as the root's parent frame",
+    ),
+    looks_like(
+        lambda w, parents, L, R: skinning_transforms(
+            w, _fk_loop(parents, L, np.tile(np.eye(3), (len(parents), 1, 1)))
+        ),
+        "these are the skinning transforms T_i(t) T_i(0)⁻¹ (the lecture's ∏ M_k R_k M_k⁻¹); "
+        "the exercise asks for the frames T_i(t) themselves",
+    ),
+)
+
+
+def _skinned(vertices, labels, matrices, *, rows=False, linear_only=False):
+    x = np.asarray(vertices, dtype=float)
+    M = np.asarray(matrices)[np.asarray(labels)]
+    R, t = M[:, :3, :3], (0.0 if linear_only else M[:, :3, 3])
+    if rows:
+        R = np.swapaxes(R, 1, 2)
+    return np.einsum("kij,kj->ki", R, x) + t
+
+
+RIGID_DIAGNOSES = (
+    looks_like(
+        lambda x, v, labels, T, B: _skinned(v, labels, T),
+        "this applies T(t) alone: the lecture's T*B has B = T(0)⁻¹, the inverse of the bind pose "
+        "(a vertex is first expressed in its bone's frame at bind time)",
+    ),
+    looks_like(
+        lambda x, v, labels, T, B: _skinned(v, labels, np.linalg.inv(B) @ T),
+        "the product is in the wrong order: T(t) T(0)⁻¹ (B acts first, on the right), not "
+        "T(0)⁻¹ T(t)",
+    ),
+    looks_like(
+        lambda x, v, labels, T, B: _skinned(v, labels, T @ B),
+        "B is the INVERSE of the bind frame: np.linalg.inv(bind_frames[b]), not bind_frames[b]",
+    ),
+    looks_like(
+        lambda x, v, labels, T, B: _skinned(v, labels, T @ np.linalg.inv(B), linear_only=True),
+        "the translation is missing: a point meets a 4×4 matrix as [x, y, z, 1], not [x, y, z, 0] "
+        "or the 3×3 block alone",
+    ),
+    looks_like(
+        lambda x, v, labels, T, B: _skinned(v, labels, T @ np.linalg.inv(B), rows=True),
+        "the rotation part is transposed: for a row x, M x is M @ [x, 1], not [x, 1] @ M",
+    ),
+)
 
 
 #: This chapter's exercises, collected by `tpskin.exercises`.
@@ -112,15 +209,25 @@ EXERCISES = (
         "forward_kinematics",
         reference=forward_kinematics,
         cases=_fk_cases,
-        hint="loop i over the bones; world[i] = parent_frame @ local_frames[i] @ R4, where R4 is "
-        "np.eye(4) with local_rotations[i] in its top-left 3x3 block and parent_frame is np.eye(4) for "
-        "a root (parents[i] == -1), world[parents[i]] otherwise.",
+        hints=(
+            "the bones come parents first: when you reach bone i, world[parents[i]] is already known.",
+            "R4 = np.eye(4); R4[:3, :3] = local_rotations[i] makes a 3×3 rotation a 4×4 transform; "
+            "a root's parent frame is np.eye(4) (parents[i] == -1).",
+            "world = np.zeros((n_bones, 4, 4)); for i in range(n_bones): world[i] = parent_frame @ "
+            "local_frames[i] @ R4.",
+        ),
+        diagnoses=FK_DIAGNOSES,
     ),
     Exercise(
         "rigid_skinning",
-        reference=rigid_skinning,
+        reference=_reference_rigid_skinning,
         cases=_rigid_cases,
-        hint="for each vertex k: M = transforms[labels[k]] (already T(t) T(0)^-1); "
-        "x = M @ [x, y, z, 1]; keep x[:3]. Return an (n_vertices, 3) array.",
+        hints=(
+            "the lecture's T is frames[b] and its B is the inverse of bind_frames[b] "
+            "(np.linalg.inv), with b = labels[k]; the vertex moves by T @ B.",
+            "a point meets a 4×4 matrix as the column [x, y, z, 1] = np.append(x, 1.0); keep the "
+            "first three numbers.",
+        ),
+        diagnoses=RIGID_DIAGNOSES,
     ),
 )

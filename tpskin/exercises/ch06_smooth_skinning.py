@@ -3,7 +3,7 @@
 import numpy as np
 
 from .. import assets
-from ..checks import Case, Exercise
+from ..checks import Case, Exercise, looks_like
 from ..rotations import rotation_matrix
 from ..skeleton import Skeleton
 from ..skinning import linear_blend_skinning
@@ -41,6 +41,102 @@ def _distance_cases():
             (rng.normal(size=(20, 3)), [0.2, -0.4, 0.1], [1.0, 0.6, -0.5]),
         ),
     ]
+
+
+def _distance(
+    points, a, b, *, low=0.0, high=1.0, over_length=False, without_a=False, squared=False
+):
+    """The cylindrical distance with the typical slips (no clamp, |u2| for |u2|², x_A forgotten...)."""
+    points, a, b = (np.asarray(p, dtype=float) for p in (points, a, b))
+    u1, u2 = points - a, b - a
+    rho = u1 @ u2 / (np.linalg.norm(u2) if over_length else u2 @ u2)
+    rho = np.clip(rho, low, high)
+    closest = (0.0 if without_a else a) + rho[:, None] * u2
+    d2 = np.sum((points - closest) ** 2, axis=1)
+    return d2 if squared else np.sqrt(d2)
+
+
+DISTANCE_DIAGNOSES = (
+    looks_like(
+        lambda d, x, a, b: _distance(x, a, b, low=-np.inf, high=np.inf),
+        "this is the distance to the whole line (AB): rho is not clamped to [0, 1] "
+        "(rho < 0: the closest point is x_A; rho > 1: x_B)",
+    ),
+    looks_like(
+        lambda d, x, a, b: _distance(x, a, b, high=np.inf),
+        "rho > 1 is not clamped: beyond B the closest point is x_B",
+    ),
+    looks_like(
+        lambda d, x, a, b: _distance(x, a, b, low=-np.inf),
+        "rho < 0 is not clamped: before A the closest point is x_A",
+    ),
+    looks_like(
+        lambda d, x, a, b: _distance(x, a, b, over_length=True),
+        "rho divides by |u2|, not |u2|²: rho = (u1 · u2) / (u2 · u2) is a fraction of the segment",
+    ),
+    looks_like(
+        lambda d, x, a, b: _distance(x, a, b, without_a=True),
+        "the closest point is x_A + rho u2: x_A is missing",
+    ),
+    looks_like(
+        lambda d, x, a, b: _distance(x, a, b, squared=True),
+        "this is the squared distance: take the square root (np.linalg.norm)",
+    ),
+)
+
+
+def _alpha(points, segments, power=1.0, epsilon=1e-6):
+    d = point_segment_distance(points, segments[:, 0], segments[:, 1])
+    return 1.0 / (d + epsilon) ** power, d
+
+
+def _rows_do_not_sum_to_one(case, expected, got):
+    sums = np.sum(np.asarray(got, dtype=float), axis=1)
+    if np.shape(got) == np.shape(expected) and not np.allclose(sums, 1.0):
+        k = int(np.argmax(np.abs(sums - 1.0)))
+        return f"row {k} sums to {sums[k]:.6g}: each row must sum to 1, divide it by its sum"
+    return None
+
+
+def _weights_nan(case, expected, got):
+    got = np.asarray(got, dtype=float)
+    if got.shape == np.shape(expected) and not np.all(np.isfinite(got)):
+        return (
+            "a point on a bone has d = 0 and 1/d is infinite: add epsilon to every distance, "
+            "1 / (d + epsilon) ** power"
+        )
+    return None
+
+
+def _normalised(alpha):
+    return alpha / alpha.sum(axis=1, keepdims=True)
+
+
+WEIGHT_DIAGNOSES = (
+    _weights_nan,
+    looks_like(
+        lambda w, x, s, power=1.0, epsilon=1e-6: _alpha(x, s, power, epsilon)[0],
+        "these are the alphas 1 / (d + epsilon)^p, not normalised: ω_j = α_j / Σ_k α_k, each row "
+        "must sum to 1",
+    ),
+    looks_like(
+        lambda w, x, s, power=1.0, epsilon=1e-6: _normalised(_alpha(x, s, 1.0, epsilon)[0]),
+        "the power is ignored: alpha_j = 1 / (d_j + epsilon) ** power",
+    ),
+    looks_like(
+        lambda w, x, s, power=1.0, epsilon=1e-6: _normalised(
+            _alpha(x, s, power, epsilon)[1] + epsilon
+        ),
+        "these weights GROW with the distance: alpha is the inverse, 1 / d",
+    ),
+    looks_like(
+        lambda w, x, s, power=1.0, epsilon=1e-6: _normalised(
+            1.0 / (_alpha(x, s)[1] ** power + epsilon)
+        ),
+        "epsilon goes inside the power: 1 / (d + epsilon) ** power, not 1 / (d ** power + epsilon)",
+    ),
+    _rows_do_not_sum_to_one,
+)
 
 
 def _reference_skinning_weights(points, segments, power=1.0, epsilon=1e-6):
@@ -128,28 +224,93 @@ def _lbs_cases():
     ]
 
 
+def _dense(weights, n_bones):
+    if isinstance(weights, tuple):
+        idx, w = (np.asarray(a) for a in weights)
+        dense = np.zeros((len(idx), n_bones))
+        np.add.at(dense, (np.repeat(np.arange(len(idx)), idx.shape[1]), idx.ravel()), w.ravel())
+        return dense
+    return np.asarray(weights, dtype=float)
+
+
+def _blend(
+    vertices,
+    weights,
+    transforms,
+    *,
+    main_only=False,
+    linear_only=False,
+    rows=False,
+    normalise=False,
+):
+    x = np.asarray(vertices, dtype=float)
+    T = np.asarray(transforms, dtype=float)
+    w = _dense(weights, len(T))
+    if main_only:
+        w = np.eye(len(T))[np.argmax(w, axis=1)]
+    if normalise:
+        w = w / np.linalg.norm(w, axis=1, keepdims=True)
+    D = np.einsum("kb,bij->kij", w, T)
+    R, t = D[:, :3, :3], (0.0 if linear_only else D[:, :3, 3])
+    if rows:
+        R = np.swapaxes(R, 1, 2)
+    return np.einsum("kij,kj->ki", R, x) + t
+
+
+LBS_DIAGNOSES = (
+    looks_like(
+        lambda out, v, w, T: _blend(v, w, T, main_only=True),
+        "each vertex follows only its main bone (rigid skinning): D adds weight * M for EVERY "
+        "bone of the vertex",
+    ),
+    looks_like(
+        lambda out, v, w, T: _blend(v, w, T, linear_only=True),
+        "the translation is missing: D @ [x, y, z, 1] (the 4×4 blend on the homogeneous point)",
+    ),
+    looks_like(
+        lambda out, v, w, T: _blend(v, w, T, rows=True),
+        "the blended rotation is transposed: for a row x, D x is D @ [x, 1], not [x, 1] @ D",
+    ),
+)
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
         "point_segment_distance",
         reference=_distance_to_one_segment,
         cases=_distance_cases,
-        hint="u1 = points - a (one row per point), u2 = b - a; rho = (u1 @ u2) / (u2 @ u2), then "
-        "np.clip(rho, 0, 1); the closest point is a + rho[:, None] * u2.",
+        hints=(
+            "u1 = points - a has one row per point and u2 = b - a is one vector: u1 @ u2 gives "
+            "every point's u1 · u2 at once.",
+            "rho = (u1 @ u2) / (u2 @ u2); the slide's three cases are one np.clip(rho, 0, 1).",
+            "closest = a + rho[:, None] * u2 (one row per point); return np.linalg.norm(points - "
+            "closest, axis=1).",
+        ),
+        diagnoses=DISTANCE_DIAGNOSES,
     ),
     Exercise(
         "skinning_weights",
         reference=_reference_skinning_weights,
         cases=_weights_cases,
-        hint="d[:, j] = point_segment_distance(points, segments[j, 0], segments[j, 1]); "
-        "alpha = 1 / (d + epsilon) ** power; divide every row by its sum (keepdims=True).",
+        hints=(
+            "first the distances, one column per bone: d[:, j] = point_segment_distance(points, "
+            "segments[j, 0], segments[j, 1]).",
+            "alpha = 1 / (d + epsilon) ** power, all at once on the (n_points, n_bones) array.",
+            "« puis on normalise »: divide every row by its sum, alpha / alpha.sum(axis=1, "
+            "keepdims=True).",
+        ),
+        diagnoses=WEIGHT_DIAGNOSES,
     ),
     Exercise(
         "linear_blend_skinning",
         reference=linear_blend_skinning,
         cases=_lbs_cases,
-        hint="for each vertex: D = np.zeros((4, 4)); D += weight * transforms[bone] for each of its "
-        "(bone, weight) pairs; then D @ [x, y, z, 1]. Sparse weights arrive as a tuple "
-        "(bone_indices, bone_weights); dense ones pair bone j with weights[k, j].",
+        hints=(
+            "make both layouts one: dense weights pair bone j with weights[k, j], i.e. bone_indices "
+            "= np.tile(np.arange(n_bones), (n_vertices, 1)) and bone_weights = weights.",
+            "then the lecture's loop over the vertices and their (bone, weight) pairs; D starts as "
+            "np.zeros((4, 4)) for each vertex and the point is [x, y, z, 1].",
+        ),
+        diagnoses=LBS_DIAGNOSES,
     ),
 )
