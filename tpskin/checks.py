@@ -31,6 +31,7 @@ import signal
 import sys
 import threading
 import traceback
+import warnings
 from collections.abc import Callable, Iterable
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -229,7 +230,9 @@ def _diagnose(ex, case, expected, got):
     """
     for diagnosis in ex.diagnoses:
         try:
-            text = diagnosis(case, expected, got)
+            with warnings.catch_warnings(), np.errstate(all="ignore"):
+                warnings.simplefilter("ignore")  # a wrong answer may make NaN: no stray stderr
+                text = diagnosis(case, expected, got)
         except Exception:  # noqa: BLE001 - a wrong result of any shape may reach a diagnosis
             text = None
         if text:

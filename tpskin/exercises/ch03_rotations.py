@@ -206,6 +206,17 @@ def _up_to_sign(got, candidate):
     )
 
 
+def _same_direction(got, candidate):
+    """Equal up to sign once both are normalised (a slip shows whether or not it was normalised)."""
+    try:
+        got = np.asarray(got, dtype=np.float64)
+        return _up_to_sign(
+            got / np.linalg.norm(got), np.asarray(candidate) / np.linalg.norm(candidate)
+        )
+    except (TypeError, ValueError, ZeroDivisionError):
+        return False
+
+
 def _slerp_formula(q0, q1, t, *, flip=True, alpha_factor=1.0, normalise=True):
     q0, q1 = np.asarray(q0, dtype=np.float64), np.asarray(q1, dtype=np.float64)
     d = float(np.dot(q0, q1))
@@ -247,10 +258,10 @@ SLERP_DIAGNOSES = (
         same=_up_to_sign,
     ),
     looks_like(
-        lambda q, q0, q1, t: _slerp_formula(q0, q1, t, alpha_factor=2.0, normalise=False),
+        lambda q, q0, q1, t: _slerp_formula(q0, q1, t, alpha_factor=2.0),
         "alpha was doubled: cos(alpha) = q0 · q1 makes alpha HALF the angle between the rotations "
         "(a quaternion holds cos(φ/2), sin(φ/2) n), use it as it is",
-        same=_up_to_sign,
+        same=_same_direction,
     ),
     looks_like(
         lambda q, q0, q1, t: _lerp(q0, q1, t, normalise=False),

@@ -129,7 +129,7 @@ def _fk_loop(parents, local_frames, local_rotations, *, order="LR", root="eye"):
         R4 = np.eye(4)
         R4[:3, :3] = local_rotations[i]
         if parents[i] < 0:
-            parent = np.eye(4) if root == "eye" else world[parents[i]]
+            parent = np.eye(4) if root in ("eye", "none") else world[parents[i]]
         else:
             parent = world[parents[i]] if root != "none" else np.eye(4)
         L = local_frames[i]

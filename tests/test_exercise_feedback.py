@@ -1,0 +1,553 @@
+"""Feedback that names the mistake: every exercise recognises typical wrong answers, never right ones.
+
+Each exercise gets small wrong implementations, written the way a student would write them (one
+slip each); the check must fail them and its diagnosis line (``↳ ...``) must say what the slip is.
+The reference, and other correct answers (q for -q, triangles in another order), pass with no
+diagnosis; no diagnosis fires on the expected result itself; hints never change a check's output.
+"""
+
+import contextlib
+import io
+
+import numpy as np
+import pytest
+
+import tpskin
+import tpskin.exercises
+from tpskin import checks
+from tpskin.checks import check, hint
+
+ARROW = "↳ "
+
+
+def diagnoses(name, func):
+    """The diagnosis lines of a check of ``func``, and whether some case failed."""
+    results = checks.run_cases(tpskin.exercises.get(name), func)
+    failed = any(status == checks.FAIL for status, _, _ in results)
+    found = [
+        line.split(ARROW, 1)[1]
+        for _, _, message in results
+        for line in message.splitlines()
+        if ARROW in line
+    ]
+    return failed, found
+
+
+def printed(name, func):
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        check(name, func)
+    return out.getvalue()
+
+
+def _f(x):
+    return np.asarray(x, dtype=float)
+
+
+# ----------------------------------------------------------------------------- 00 triangle_area
+def area(a, b, c, *, half=True, squared=False, vector=False):
+    n = np.cross(_f(b) - _f(a), _f(c) - _f(a))
+    if vector:
+        return 0.5 * n
+    length = float(n @ n) if squared else float(np.linalg.norm(n))
+    return 0.5 * length if half else length
+
+
+# ------------------------------------------------------------------------ 01 grid_triangulation
+def grid(n_u, n_v, *, clockwise=False, one_based=False, by_columns=False, cells=None):
+    faces = []
+    n_i, n_j = cells if cells else (n_u - 1, n_v - 1)
+    for i in range(n_i):
+        for j in range(n_j):
+            a = i + j * n_u if by_columns else i * n_v + j
+            b = a + 1 if by_columns else a + n_v
+            d = a + n_u if by_columns else a + 1
+            c = b + (n_u if by_columns else 1)
+            tris = [[a, c, b], [a, d, c]] if clockwise else [[a, b, c], [a, c, d]]
+            faces += tris
+    return np.array(faces) + (1 if one_based else 0)
+
+
+# --------------------------------------------------------------------------- 01 read_off_simple
+def read_off(path, *, start=4, index_shift=0, polygons="fan"):
+    words = []
+    with open(path) as file:
+        for line in file:
+            words += line.split("#")[0].split()
+    n_vertices, n_faces = int(words[1]), int(words[2])
+    position = start
+    vertices = []
+    for _ in range(n_vertices):
+        vertices.append([float(w) for w in words[position : position + 3]])
+        position += 3
+    faces = []
+    for _ in range(n_faces):
+        size = int(words[position])
+        p = [int(w) + index_shift for w in words[position + 1 : position + 1 + size]]
+        position += 1 + size
+        if polygons == "keep":
+            faces.append(p)
+        elif polygons == "strip":
+            faces += [[p[k], p[k + 1], p[k + 2]] for k in range(size - 2)]
+        else:
+            faces += [[p[0], p[k], p[k + 1]] for k in range(1, size - 1)]
+    return np.array(vertices), np.array(faces)
+
+
+# -------------------------------------------------------------------------- 01 write_off_simple
+def write_off(path, vertices, faces, *, keyword="OFF", counts=3, sizes=True, index_shift=0):
+    with open(path, "w") as file:
+        if keyword:
+            file.write(keyword + "\n")
+        file.write(" ".join([str(len(vertices)), str(len(faces)), "0"][:counts]) + "\n")
+        for v in vertices:
+            file.write(" ".join(repr(float(x)) for x in v) + "\n")
+        for f in faces:
+            file.write(
+                ("3 " if sizes else "") + " ".join(str(int(k) + index_shift) for k in f) + "\n"
+            )
+
+
+# ---------------------------------------------------------------------------------- 01 one_ring
+def rings(faces, n_vertices, *, itself=False, one_way=False, whole_face=False, count=None):
+    n = count(faces) if count else n_vertices
+    neighbours = [set() for _ in range(n)]
+    for face in faces:
+        for i in range(len(face)):
+            a, b = int(face[i]), int(face[(i + 1) % len(face)])
+            neighbours[a].add(b)
+            if not one_way:
+                neighbours[b].add(a)
+            if itself:
+                neighbours[a].add(a)
+            if whole_face:
+                neighbours[a].update(int(k) for k in face if k != a)
+    return [np.array(sorted(r), dtype=int) for r in neighbours]
+
+
+# ------------------------------------------------------------------------------ 02 face_normals
+def normals(vertices, faces, *, flip=False, unit=True, guard=True, whole_norm=False):
+    v, f = _f(vertices), np.asarray(faces)
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    n = np.cross(c - a, b - a) if flip else np.cross(b - a, c - a)
+    if not unit:
+        return n
+    if whole_norm:
+        return n / np.linalg.norm(n)
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    if not guard:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return n / length
+    return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+
+
+# ----------------------------------------------------------------------- 02 vertex_normals_mean
+def vertex_mean(vertices, faces, *, unit_faces=True, finish="norm", guard=True):
+    n = normals(vertices, faces, unit=unit_faces)
+    total = np.zeros((len(vertices), 3))
+    count = np.zeros((len(vertices), 1))
+    for i, face in enumerate(faces):
+        for k in face:
+            total[k] += n[i]
+            count[k] += 1
+    if finish == "none":
+        return total
+    if finish == "count":
+        return np.divide(total, count, out=np.zeros_like(total), where=count > 0)
+    length = np.linalg.norm(total, axis=1, keepdims=True)
+    if not guard:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return total / length
+    return np.divide(total, length, out=np.zeros_like(total), where=length > 0)
+
+
+# --------------------------------------------------------------------------- 03 rotation_matrix
+def rot(axis, angle, *, transpose=False, typo=False, normalise=True, degrees=False, swap=False):
+    n = _f(axis)
+    nx, ny, nz = n / np.linalg.norm(n) if normalise else n
+    if degrees:
+        angle = np.radians(angle)
+    c, s = np.cos(angle), np.sin(angle)
+    if swap:
+        c, s = s, c
+    C = 1 - c
+    R = np.array(
+        [
+            [c + nx * nx * C, nx * ny * C - nz * s, nx * nz * C + ny * s],
+            [nx * ny * C + nz * s, c + ny * ny * C, ny * nz * C - nx * s],
+            [nx * nz * C - (nx if typo else ny) * s, ny * nz * C + nx * s, c + nz * nz * C],
+        ]
+    )
+    return R.T if transpose else R
+
+
+# ------------------------------------------------------------------------------ 03 rotate_about
+def about(points, axis, angle, center, *, sub=1, add=1, rows_times_R=False):
+    R = rot(axis, angle)
+    x0 = _f(center)
+    moved = _f(points) - sub * x0
+    return (moved @ R if rows_times_R else moved @ R.T) + add * x0
+
+
+# ------------------------------------------------------------------------------------- 03 slerp
+def slerp(q0, q1, t, *, flip=True, lerp=False, normalise=True, double=False, guard=True):
+    q0, q1 = _f(q0), _f(q1)
+    d = np.dot(q0, q1)
+    if flip and d < 0:
+        q1, d = -q1, -d
+    if lerp:
+        q = (1 - t) * q0 + t * q1
+        return q / np.linalg.norm(q) if normalise else q
+    alpha = np.arccos(np.clip(d, -1, 1)) * (2 if double else 1)
+    if guard and alpha < 1e-8:
+        q = (1 - t) * q0 + t * q1
+    else:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            q = (np.sin((1 - t) * alpha) * q0 + np.sin(t * alpha) * q1) / np.sin(alpha)
+    return q / np.linalg.norm(q) if normalise else q
+
+
+# ------------------------------------------------------------------------------------- 04 twist
+def twist(points, time, *, times_R=False, degrees=False, same_angle=False, into_points=False):
+    points = _f(points)
+    new = np.zeros_like(points)
+    for k in range(len(points)):
+        x = points[k]
+        angle = (1 if same_angle else x[0]) * (180 if degrees else np.pi) * time
+        R = tpskin.rotation_matrix([1, 0, 0], angle)
+        if into_points:
+            points[k] = R @ x
+        else:
+            new[k] = x @ R if times_R else R @ x
+    return new
+
+
+# ------------------------------------------------------------------------- 04 segment_transform
+def segments(points, labels, transforms, *, skip_unlabelled=True, w=1.0, rows=False):
+    new = np.array(points, dtype=float)
+    for i in range(len(new)):
+        if labels[i] >= 0 or not skip_unlabelled:
+            M = transforms[labels[i]]
+            if rows:
+                new[i] = new[i] @ M[:3, :3] + M[:3, 3]
+            else:
+                new[i] = (M @ np.append(new[i], w))[:3]
+    return new
+
+
+# ------------------------------------------------------------------------ 05 forward_kinematics
+def fk(parents, local_frames, local_rotations, *, order="LR", parent=True, root="eye", tr=False):
+    n = len(parents)
+    world = np.zeros((n, 4, 4))
+    for i in range(n):
+        R4 = np.eye(4)
+        R4[:3, :3] = local_rotations[i].T if tr else local_rotations[i]
+        if parents[i] == -1:
+            frame = np.eye(4) if root == "eye" else world[parents[i]]
+        else:
+            frame = world[parents[i]] if parent else np.eye(4)
+        L = local_frames[i]
+        world[i] = frame @ L @ R4 if order == "LR" else frame @ R4 @ L
+    return world
+
+
+def fk_skinning(parents, local_frames, local_rotations):
+    """The lecture's product ∏ M_k R_k M_k^-1 instead of the frames."""
+    world = fk(parents, local_frames, local_rotations)
+    bind = fk(parents, local_frames, np.tile(np.eye(3), (len(parents), 1, 1)))
+    return world @ np.linalg.inv(bind)
+
+
+# ---------------------------------------------------------------------------- 05 rigid_skinning
+def rigid(vertices, labels, frames, bind_frames, *, bind="inverse", order="TB", w=1.0):
+    deformed = np.zeros((len(vertices), 3))
+    for k in range(len(vertices)):
+        b = labels[k]
+        T = frames[b]
+        B = {"inverse": np.linalg.inv(bind_frames[b]), "none": np.eye(4), "as is": bind_frames[b]}
+        M = T @ B[bind] if order == "TB" else B[bind] @ T
+        deformed[k] = (M @ np.append(vertices[k], w))[:3]
+    return deformed
+
+
+# -------------------------------------------------------------------- 06 point_segment_distance
+def distance(points, a, b, *, low=0.0, high=1.0, by_length=False, plus_a=True, root=True):
+    points, a, b = (_f(p) for p in (points, a, b))
+    u1, u2 = points - a, b - a
+    rho = u1 @ u2 / (np.linalg.norm(u2) if by_length else u2 @ u2)
+    rho = np.clip(rho, low, high)
+    closest = (a if plus_a else 0) + rho[:, None] * u2
+    d2 = np.sum((points - closest) ** 2, axis=1)
+    return np.sqrt(d2) if root else d2
+
+
+# -------------------------------------------------------------------------- 06 skinning_weights
+def weights(
+    points,
+    segs,
+    power=1.0,
+    epsilon=1e-6,
+    *,
+    normalise=True,
+    eps=True,
+    use_power=True,
+    inverse=True,
+    eps_outside=False,
+):
+    d = np.stack([tpskin.point_segment_distance(points, a, b) for a, b in segs], axis=1)
+    p = power if use_power else 1.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if not inverse:
+            alpha = d + epsilon
+        elif eps_outside:
+            alpha = 1.0 / (d**p + epsilon)
+        else:
+            alpha = 1.0 / (d + (epsilon if eps else 0.0)) ** p
+        return alpha / alpha.sum(axis=1, keepdims=True) if normalise else alpha
+
+
+# --------------------------------------------------------------------- 06 linear_blend_skinning
+def lbs(vertices, w, transforms, *, main_only=False, point_w=1.0, rows=False):
+    vertices = _f(vertices)
+    if isinstance(w, tuple):
+        idx, ww = w
+    else:
+        ww = _f(w)
+        idx = np.tile(np.arange(ww.shape[1]), (len(vertices), 1))
+    out = np.zeros((len(vertices), 3))
+    for k in range(len(vertices)):
+        D = np.zeros((4, 4))
+        pairs = list(zip(idx[k], ww[k], strict=True))
+        if main_only:
+            bone, _ = max(pairs, key=lambda p: p[1])
+            pairs = [(bone, 1.0)]
+        for bone, weight in pairs:
+            D += weight * transforms[bone]
+        if rows:
+            out[k] = vertices[k] @ D[:3, :3] + D[:3, 3]
+        else:
+            out[k] = (D @ np.append(vertices[k], point_w))[:3]
+    return out
+
+
+# --------------------------------------------------------------------- 07 dual_quaternion_blend
+def dq_blend(w, dq, *, flip=True, divide="real", dual_too=True, pivot_bone=None):
+    w, dq = _f(w), _f(dq)
+    main = np.argmax(w, axis=1) if pivot_bone is None else np.full(len(w), pivot_bone)
+    pivot = dq[main, :4]
+    b = np.zeros((len(w), 8))
+    for k in range(len(dq)):
+        s = np.where(pivot @ dq[k, :4] < 0, -1.0, 1.0) if flip else 1.0
+        b += (s * w[:, k])[:, None] * dq[k]
+    if divide is None:
+        return b
+    norm = np.linalg.norm(b[:, :4] if divide == "real" else b, axis=1, keepdims=True)
+    if not dual_too:
+        b[:, :4] /= norm
+        return b
+    return b / norm
+
+
+WRONG = [
+    ("triangle_area", lambda a, b, c: area(a, b, c, half=False), "twice the area"),
+    ("triangle_area", lambda a, b, c: area(a, b, c, squared=True), "squared length"),
+    ("triangle_area", lambda a, b, c: area(a, b, c, vector=True), "the vector (b − a) × (c − a)"),
+    ("grid_triangulation", lambda u, v: grid(u, v, clockwise=True), "turns clockwise"),
+    ("grid_triangulation", lambda u, v: grid(u, v, one_based=True), "start at 1"),
+    ("grid_triangulation", lambda u, v: grid(u, v, by_columns=True), "column by column"),
+    ("grid_triangulation", lambda u, v: grid(u, v, cells=(u, v - 1)), "off by one"),
+    ("read_off_simple", lambda p: read_off(p, start=3), "one word too early"),
+    ("read_off_simple", lambda p: read_off(p, index_shift=-1), "OFF counts vertices from 0"),
+    ("read_off_simple", lambda p: read_off(p, polygons="keep"), "one row per polygon"),
+    ("read_off_simple", lambda p: read_off(p, polygons="strip"), "a strip, not a fan"),
+    (
+        "write_off_simple",
+        lambda p, v, f: write_off(p, v, f, keyword=""),
+        "starts with the word OFF",
+    ),
+    ("write_off_simple", lambda p, v, f: write_off(p, v, f, sizes=False), "'3 a b c'"),
+    ("write_off_simple", lambda p, v, f: write_off(p, v, f, index_shift=1), "written from 1"),
+    ("one_ring", lambda f, n: rings(f, n, itself=True), "its own ring"),
+    ("one_ring", lambda f, n: rings(f, n, one_way=True), "only the next vertex"),
+    ("one_ring", lambda f, n: rings(f, n, whole_face=True), "opposite corners"),
+    (
+        "one_ring",
+        lambda f, n: rings(f, n, count=lambda fs: 1 + max(int(k) for x in fs for k in x)),
+        "use n_vertices",
+    ),
+    ("face_normals", lambda v, f: normals(v, f, flip=True), "points the other way"),
+    ("face_normals", lambda v, f: normals(v, f, unit=False), "not 1: divide each normal"),
+    ("face_normals", lambda v, f: normals(v, f, guard=False), "NaN where the answer is the zero"),
+    ("face_normals", lambda v, f: normals(v, f, whole_norm=True), "norm of the whole array"),
+    ("vertex_normals_mean", lambda v, f: vertex_mean(v, f, unit_faces=False), "area-weighted"),
+    ("vertex_normals_mean", lambda v, f: vertex_mean(v, f, finish="none"), "sum of the face"),
+    ("vertex_normals_mean", lambda v, f: vertex_mean(v, f, finish="count"), "the average"),
+    ("vertex_normals_mean", lambda v, f: vertex_mean(v, f, guard=False), "NaN where"),
+    ("rotation_matrix", lambda n, a: rot(n, a, transpose=True), "R transposed"),
+    ("rotation_matrix", lambda n, a: rot(n, a, typo=True), "the slide's typo"),
+    ("rotation_matrix", lambda n, a: rot(n, a, normalise=False), "axis is not normalised"),
+    ("rotation_matrix", lambda n, a: rot(n, a, degrees=True), "as if in degrees"),
+    ("rotation_matrix", lambda n, a: rot(n, a, swap=True), "cos φ and sin φ are swapped"),
+    ("rotate_about", lambda p, n, a, c: about(p, n, a, c, sub=0, add=0), "about the origin"),
+    ("rotate_about", lambda p, n, a, c: about(p, n, a, c, add=0), "but not back"),
+    ("rotate_about", lambda p, n, a, c: about(p, n, a, c, sub=-1, add=-1), "wrong way round"),
+    ("rotate_about", lambda p, n, a, c: about(p, n, a, c, rows_times_R=True), "not points @ R"),
+    ("slerp", lambda q0, q1, t: slerp(q0, q1, t, flip=False), "the long way round"),
+    ("slerp", lambda q0, q1, t: slerp(q0, q1, t, lerp=True), "this is nlerp"),
+    ("slerp", lambda q0, q1, t: slerp(q0, q1, t, lerp=True, normalise=False), "straight blend"),
+    ("slerp", lambda q0, q1, t: slerp(q0, q1, t, double=True), "alpha was doubled"),
+    ("slerp", lambda q0, q1, t: slerp(q0, q1, t, guard=False), "sin(alpha) = 0"),
+    ("slerp", lambda q0, q1, t: slerp(q0, q1, 1 - t), "t and 1 − t are swapped"),
+    ("twist", lambda x, t: twist(x, t, times_R=True), "turned the other way"),
+    ("twist", lambda x, t: twist(x, t, degrees=True), "in degrees"),
+    ("twist", lambda x, t: twist(x, t, same_angle=True), "the same angle"),
+    ("twist", lambda x, t: twist(x, t, into_points=True), "at the origin"),
+    ("segment_transform", lambda x, lab, M: segments(x, lab, M, skip_unlabelled=False), "LAST"),
+    ("segment_transform", lambda x, lab, M: segments(x, lab, M, w=0.0), "translation is missing"),
+    ("segment_transform", lambda x, lab, M: segments(x, lab, M, rows=True), "transposed"),
+    ("forward_kinematics", lambda p, L, R: fk(p, L, R, order="RL"), "rotation comes before"),
+    ("forward_kinematics", lambda p, L, R: fk(p, L, R, parent=False), "ignores its parent"),
+    ("forward_kinematics", lambda p, L, R: fk(p, L, R, root="last"), "LAST bone's frame"),
+    ("forward_kinematics", lambda p, L, R: fk(p, L, R, tr=True), "used transposed"),
+    ("forward_kinematics", fk_skinning, "these are the skinning transforms"),
+    ("rigid_skinning", lambda v, lab, T, B: rigid(v, lab, T, B, bind="none"), "T(t) alone"),
+    ("rigid_skinning", lambda v, lab, T, B: rigid(v, lab, T, B, bind="as is"), "INVERSE"),
+    ("rigid_skinning", lambda v, lab, T, B: rigid(v, lab, T, B, order="BT"), "wrong order"),
+    ("rigid_skinning", lambda v, lab, T, B: rigid(v, lab, T, B, w=0.0), "translation is missing"),
+    ("point_segment_distance", lambda x, a, b: distance(x, a, b, low=-9, high=9), "whole line"),
+    ("point_segment_distance", lambda x, a, b: distance(x, a, b, high=9), "rho > 1 is not"),
+    ("point_segment_distance", lambda x, a, b: distance(x, a, b, low=-9), "rho < 0 is not"),
+    ("point_segment_distance", lambda x, a, b: distance(x, a, b, by_length=True), "not |u2|²"),
+    ("point_segment_distance", lambda x, a, b: distance(x, a, b, plus_a=False), "x_A is missing"),
+    ("point_segment_distance", lambda x, a, b: distance(x, a, b, root=False), "squared distance"),
+    ("skinning_weights", lambda x, s, **kw: weights(x, s, **kw, normalise=False), "not normalised"),
+    ("skinning_weights", lambda x, s, **kw: weights(x, s, **kw, eps=False), "add epsilon"),
+    ("skinning_weights", lambda x, s, **kw: weights(x, s, **kw, use_power=False), "power is ign"),
+    ("skinning_weights", lambda x, s, **kw: weights(x, s, **kw, inverse=False), "GROW"),
+    ("skinning_weights", lambda x, s, **kw: weights(x, s, **kw, eps_outside=True), "goes inside"),
+    ("linear_blend_skinning", lambda v, w, T: lbs(v, w, T, main_only=True), "only its main bone"),
+    ("linear_blend_skinning", lambda v, w, T: lbs(v, w, T, point_w=0.0), "translation is missing"),
+    ("linear_blend_skinning", lambda v, w, T: lbs(v, w, T, rows=True), "rotation is transposed"),
+    ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, divide=None), "was not normalised"),
+    ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, divide="all"), "all 8 numbers"),
+    ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, dual_too=False), "only the real part"),
+    ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, flip=False), "no hemisphere flip"),
+]
+
+#: Correct answers that differ from the reference's (another order, the other sign, a vectorised line).
+RIGHT = [
+    ("grid_triangulation", lambda u, v: np.roll(grid(u, v), 1, axis=1)[::-1]),
+    ("slerp", lambda q0, q1, t: -slerp(q0, q1, t)),
+    ("rigid_skinning", lambda v, lab, T, B: rigid(v, lab, T, B)),
+    ("dual_quaternion_blend", lambda w, dq: -dq_blend(w, dq)),
+    ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, pivot_bone=0)),
+    (
+        "dual_quaternion_blend",
+        lambda w, dq: tpskin.dual_quaternion_normalize(dq_blend(w, dq, divide=None)),
+    ),
+]
+
+
+@pytest.mark.parametrize(
+    ("name", "wrong", "says"), WRONG, ids=[f"{n}-{s[:24]}" for n, _, s in WRONG]
+)
+def test_a_typical_wrong_answer_fails_with_its_diagnosis(name, wrong, says):
+    failed, found = diagnoses(name, wrong)
+    assert failed, f"{name}: the wrong answer ({says!r}) passes every case"
+    assert any(says in line for line in found), (name, says, found)
+
+
+def test_every_exercise_has_at_least_two_diagnosed_wrong_answers():
+    counted = {}
+    for name, _, _ in WRONG:
+        counted[name] = counted.get(name, 0) + 1
+    assert {name: counted.get(name, 0) for name in tpskin.exercises.names()} == {
+        name: max(2, counted.get(name, 0)) for name in tpskin.exercises.names()
+    }
+
+
+@pytest.mark.parametrize("name", tpskin.exercises.names())
+def test_the_reference_passes_with_no_diagnosis(name):
+    out = printed(name, tpskin.exercises.get(name).reference)
+    assert "checks pass." in out and "🎉" in out
+    assert ARROW not in out and "hint" not in out
+
+
+@pytest.mark.parametrize(("name", "right"), RIGHT, ids=[n for n, _ in RIGHT])
+def test_other_correct_answers_pass_with_no_diagnosis(name, right):
+    failed, found = diagnoses(name, right)
+    assert not failed and not found
+
+
+@pytest.mark.parametrize("name", tpskin.exercises.names())
+def test_no_diagnosis_fires_on_the_expected_result(name):
+    ex = tpskin.exercises.get(name)
+    assert ex.diagnoses, f"{name} has no diagnoses"
+    for case in ex.cases():
+        got = ex.reference(*checks._copy_args(case.args), **checks._copy_args(case.kwargs))
+        expected = case.expected if case.expected is not None else got
+        for diagnosis in ex.diagnoses:
+            with np.errstate(all="ignore"):
+                said = diagnosis(case, expected, got)
+            assert said is None, (name, case.label, said)
+
+
+@pytest.mark.parametrize("name", tpskin.exercises.names())
+def test_every_exercise_has_hint_steps_ending_in_a_recipe(name):
+    ex = tpskin.exercises.get(name)
+    assert len(ex.hint_steps) >= 2, name
+    texts = [hint(name, k, quiet=True) for k in range(1, len(ex.hint_steps) + 1)]
+    assert texts[0].startswith(f"hint 1 of {len(ex.hint_steps)} for {name}: ")
+    assert f'next: hint("{name}", 2)' in texts[0]
+    assert "(the recipe)" in texts[-1] and "next:" not in texts[-1]
+    assert hint(name, 99, quiet=True) == texts[-1]  # past the end: the recipe again
+
+
+def test_hints_are_stateless_and_never_change_what_a_check_prints(capsys):
+    wrong = WRONG[0][1]
+    before = printed("triangle_area", wrong)
+    not_done_before = printed("triangle_area", lambda a, b, c: area(a, b, c, vector=True))
+    first = hint("triangle_area")
+    hint("triangle_area", 2)
+    hint("rotation_matrix", 3)
+    assert hint("triangle_area") == first
+    assert printed("triangle_area", wrong) == before
+    assert printed("triangle_area", lambda a, b, c: area(a, b, c, vector=True)) == not_done_before
+    capsys.readouterr()
+
+
+def test_a_failing_check_shows_the_first_step_and_points_to_the_next(capsys):
+    out = printed("rotation_matrix", lambda n, a: rot(n, a, transpose=True))
+    ex = tpskin.exercises.get("rotation_matrix")
+    assert f"   hint: {ex.hint_steps[0]}" in out
+    assert 'more: hint("rotation_matrix", 2)' in out
+    assert ex.hint_steps[-1] not in out  # the recipe only on request
+
+
+def test_the_diagnosis_line_follows_its_case_line():
+    out = printed("rotation_matrix", lambda n, a: rot(n, a, transpose=True))
+    lines = out.splitlines()
+    k = next(i for i, line in enumerate(lines) if line.startswith("❌"))
+    assert lines[k + 1].startswith("   ↳ this looks like R transposed")
+
+
+def test_a_diagnosis_that_raises_says_nothing():
+    def broken(case, expected, got):
+        raise IndexError("a ragged result")
+
+    ex = checks.Exercise(
+        "area_again",
+        reference=tpskin.exercises.get("triangle_area").reference,
+        cases=lambda: [checks.Case("a right triangle", ([0, 0, 0], [1, 0, 0], [0, 1, 0]))],
+        diagnoses=(broken, checks.looks_like(lambda e, a, b, c: 2 * e, "twice")),
+    )
+    ((status, _, message),) = checks.run_cases(ex, lambda a, b, c: 1.0)
+    assert status == checks.FAIL and message.endswith("↳ twice")
+
+
+def test_writing_two_counts_is_refused_with_what_the_line_needs():
+    results = checks.run_cases(
+        tpskin.exercises.get("write_off_simple"), lambda p, v, f: write_off(p, v, f, counts=2)
+    )
+    assert all(status == checks.FAIL for status, _, _ in results)
+    assert "it needs three numbers, n_vertices n_faces n_edges" in results[0][2]
