@@ -472,8 +472,6 @@ EXERCISES = (
         ],
         compare=_compare_triangles,
         hints=(
-            "a grid of n_u x n_v samples has (n_u - 1) x (n_v - 1) cells: loop over them, "
-            "i in range(n_u - 1), j in range(n_v - 1).",
             "the corners of cell (i, j) are a = i * n_v + j, b = a + n_v (one step in i), "
             "c = a + n_v + 1, d = a + 1 (one step in j).",
             "for each cell append [a, b, c] and [a, c, d] to a list; return "
@@ -515,8 +513,6 @@ EXERCISES = (
         cases=_one_ring_cases,
         compare=_compare_rings,
         hints=(
-            "start from one empty set per vertex, [set() for _ in range(n_vertices)]: sets ignore "
-            "the neighbours met twice.",
             "in each face, face[i] and face[(i + 1) % len(face)] are neighbours: add each to the "
             "other's set (both ways).",
             "for face in faces: for i in range(len(face)): a, b = face[i], face[(i + 1) % len(face)]; "

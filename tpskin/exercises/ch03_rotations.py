@@ -305,7 +305,6 @@ EXERCISES = (
         reference=rotation_matrix,
         cases=_rotation_matrix_cases,
         hints=(
-            "the formula wants a unit axis: divide the axis by np.linalg.norm(axis) first.",
             "name the pieces once, c = np.cos(angle), s = np.sin(angle), C = 1 - c, and copy the "
             "notebook's matrix entry by entry (not the slide's: its bottom-left entry has a typo).",
             "row 1: c + nx*nx*C, nx*ny*C - nz*s, nx*nz*C + ny*s; row 2: nx*ny*C + nz*s, c + ny*ny*C, "
@@ -332,11 +331,12 @@ EXERCISES = (
         cases=_slerp_cases,
         compare=_same_rotation,
         hints=(
-            "d = np.dot(q0, q1) is cos(alpha); if d < 0, use -q1 and -d (the shorter way round).",
-            "alpha = np.arccos(np.clip(d, -1, 1)); then the formula's two sines, divided by "
-            "np.sin(alpha).",
+            "alpha = np.arccos(np.clip(d, -1.0, 1.0)) (clip: rounding can push d past 1); the formula's "
+            "two sines are then divided by np.sin(alpha).",
             "when alpha < 1e-8, sin(alpha) is 0: return (1 - t) q0 + t q1 divided by its norm "
-            "instead; otherwise normalise the formula's result too (rounding).",
+            "instead.",
+            "q = (np.sin((1 - t) * alpha) * q0 + np.sin(t * alpha) * q1) / np.sin(alpha); return "
+            "q / np.linalg.norm(q) (a unit quaternion, also after rounding).",
         ),
         diagnoses=SLERP_DIAGNOSES,
     ),

@@ -159,7 +159,6 @@ EXERCISES = (
         reference=segment_transform,
         cases=_segment_transform_cases,
         hints=(
-            "start from a float copy of the points: the points labelled -1 then stay as they are.",
             "a 4×4 matrix acts on the homogeneous point [x, y, z, 1] = np.append(x, 1.0); keep the "
             "first three numbers of M @ [x, y, z, 1].",
             "new = np.array(points, dtype=float); for i in range(len(new)): if labels[i] >= 0: "

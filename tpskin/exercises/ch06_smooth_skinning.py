@@ -293,8 +293,6 @@ EXERCISES = (
         reference=_reference_skinning_weights,
         cases=_weights_cases,
         hints=(
-            "first the distances, one column per bone: d[:, j] = point_segment_distance(points, "
-            "segments[j, 0], segments[j, 1]).",
             "alpha = 1 / (d + epsilon) ** power, all at once on the (n_points, n_bones) array.",
             "« puis on normalise »: divide every row by its sum, alpha / alpha.sum(axis=1, "
             "keepdims=True).",
