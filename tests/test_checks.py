@@ -21,7 +21,7 @@ def test_unfinished_exercise_says_not_done_and_returns_reference(capsys):
 
     used = check("triangle_area", triangle_area)
     out = capsys.readouterr().out
-    assert "⏳ triangle_area: not done yet" in out
+    assert "⏳ TODO triangle_area: not done yet" in out
     assert used is not triangle_area and used([0, 0, 0], [1, 0, 0], [0, 1, 0]) == 0.5
 
 
@@ -34,7 +34,9 @@ def test_missing_function_is_reported_not_raised(capsys):
 def test_wrong_answer_names_case_expected_and_got(capsys):
     check("triangle_area", lambda a, b, c: 2 * reference(a, b, c))
     out = capsys.readouterr().out
-    assert "❌ triangle_area — right triangle in the xy-plane: result: expected 0.5, got 1" in out
+    assert (
+        "❌ FAIL triangle_area — right triangle in the xy-plane: result: expected 0.5, got 1" in out
+    )
     assert "of 4 checks pass" in out
 
 
@@ -64,7 +66,16 @@ def test_passing_exercise_returns_student_function(capsys):
         return reference(a, b, c)
 
     assert check("triangle_area", triangle_area) is triangle_area
-    assert "🎉 triangle_area: all 4 checks pass." in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "✅ PASS triangle_area — right triangle in the xy-plane: ok" in out
+    assert "🎉 triangle_area: all 4 checks pass." in out
+
+
+def test_pass_and_fail_read_apart_without_the_glyphs(capsys):
+    check("triangle_area", lambda a, b, c: reference(a, b, c) if a[0] else 2 * reference(a, b, c))
+    lines = capsys.readouterr().out.splitlines()
+    words = [line.split()[1] for line in lines if line[:1] in "✅❌"]
+    assert words == ["FAIL", "PASS", "PASS", "PASS"]  # the first case is the one with a[0] == 0
 
 
 def test_student_cannot_change_reference_inputs(capsys):

@@ -527,7 +527,7 @@ def test_a_failing_check_shows_the_first_step_and_points_to_the_next(capsys):
 def test_the_diagnosis_line_follows_its_case_line():
     out = printed("rotation_matrix", lambda n, a: rot(n, a, transpose=True))
     lines = out.splitlines()
-    k = next(i for i, line in enumerate(lines) if line.startswith("❌"))
+    k = next(i for i, line in enumerate(lines) if line.startswith("❌ FAIL"))
     assert lines[k + 1].startswith("   ↳ this looks like R transposed")
 
 
@@ -551,3 +551,34 @@ def test_writing_two_counts_is_refused_with_what_the_line_needs():
     )
     assert all(status == checks.FAIL for status, _, _ in results)
     assert "it needs three numbers, n_vertices n_faces n_edges" in results[0][2]
+
+
+def twist_in_place(points, time):
+    """The lecture's mesh.set_vertex writes into the mesh; the exercise asks for a new array."""
+    for k in range(len(points)):
+        x = points[k]
+        points[k] = tpskin.rotation_matrix([1, 0, 0], x[0] * np.pi * time) @ x
+    return points
+
+
+def segments_in_place(points, labels, transforms):
+    for i in range(len(points)):
+        if labels[i] >= 0:
+            points[i] = (transforms[labels[i]] @ np.append(points[i], 1.0))[:3]
+    return points
+
+
+@pytest.mark.parametrize(
+    ("name", "func", "argument"),
+    [("twist", twist_in_place, "points"), ("segment_transform", segments_in_place, "points")],
+)
+def test_a_function_that_changes_its_input_fails_where_the_text_asks_for_a_new_array(
+    name, func, argument
+):
+    results = checks.run_cases(tpskin.exercises.get(name), func)
+    messages = [message for status, _, message in results if status == checks.FAIL]
+    assert messages, f"{name}: modifying the input passes"
+    assert all(
+        m == f"your function changed its input {argument}: leave it as it is and return a new array"
+        for m in messages
+    )

@@ -27,6 +27,7 @@ Two things help a student who is stuck, and neither changes what a passing check
 
 from __future__ import annotations
 
+import inspect
 import signal
 import sys
 import threading
@@ -40,7 +41,8 @@ import numpy as np
 
 __all__ = ["Case", "Exercise", "Mismatch", "check", "close", "compare", "hint", "looks_like"]
 
-PASS, FAIL, TODO = "✅", "❌", "⏳"
+# The words keep pass and fail apart where no emoji font is installed (the glyphs show as boxes).
+PASS, FAIL, TODO = "✅ PASS", "❌ FAIL", "⏳ TODO"
 CASE_TIME_LIMIT = 20.0  # seconds a single case may run before it is reported as too slow
 
 
@@ -71,7 +73,8 @@ class Exercise:
     ``hints`` are the steps after the nudge of the exercise cell, from the next step to the whole
     recipe (a single ``hint`` string is one step). ``diagnoses`` are functions
     ``(case, expected, got) -> str | None`` tried in order after a case fails: the first that returns
-    a text names the mistake (see `looks_like`).
+    a text names the mistake (see `looks_like`). ``inputs_unchanged`` fails a case whose function
+    modified an input array (for exercises whose text asks for a new array).
     """
 
     name: str
@@ -82,6 +85,7 @@ class Exercise:
     fallback_note: str = ""
     hints: tuple[str, ...] = ()
     diagnoses: tuple[Callable, ...] = ()
+    inputs_unchanged: bool = False
 
     @property
     def hint_steps(self) -> tuple[str, ...]:
@@ -271,6 +275,21 @@ def _copy_args(args):
     return copy.deepcopy(args)
 
 
+def _changed_input(func, before, after):
+    """The name of the first positional argument the student's function modified, or None."""
+    for k, (old, new) in enumerate(zip(before, after, strict=True)):
+        try:
+            same = np.array_equal(np.asarray(old), np.asarray(new))
+        except (TypeError, ValueError):
+            same = True  # not an array: nothing to say
+        if not same:
+            try:
+                return list(inspect.signature(func).parameters)[k]
+            except (TypeError, ValueError, IndexError):
+                return f"number {k + 1}"
+    return None
+
+
 def _where_in_student_code(exc, func):
     """'line N of your function' for the innermost frame of the student's code, if any."""
     try:
@@ -316,9 +335,10 @@ def run_cases(ex: Exercise, func) -> list[tuple[str, str, str]]:
                 )
             )
             continue
+        args, kwargs = _copy_args(case.args), _copy_args(case.kwargs)
         try:
             with _time_limit(CASE_TIME_LIMIT):
-                got = func(*_copy_args(case.args), **_copy_args(case.kwargs))
+                got = func(*args, **kwargs)
         except NotImplementedError:
             results.append((TODO, case.label, "not done yet"))
             continue
@@ -336,6 +356,17 @@ def run_cases(ex: Exercise, func) -> list[tuple[str, str, str]]:
                     FAIL,
                     case.label,
                     f"raised {type(exc).__name__}: {msg}{_where_in_student_code(exc, func)}",
+                )
+            )
+            continue
+        changed = _changed_input(func, case.args, args) if ex.inputs_unchanged else None
+        if changed:
+            results.append(
+                (
+                    FAIL,
+                    case.label,
+                    f"your function changed its input {changed}: leave it as it is and return a "
+                    "new array",
                 )
             )
             continue

@@ -153,6 +153,7 @@ EXERCISES = (
             "new array (start from np.zeros_like(points), float).",
         ),
         diagnoses=TWIST_DIAGNOSES,
+        inputs_unchanged=True,
     ),
     Exercise(
         "segment_transform",
@@ -165,5 +166,6 @@ EXERCISES = (
             "new[i] = (transforms[labels[i]] @ np.append(new[i], 1.0))[:3].",
         ),
         diagnoses=SEGMENT_DIAGNOSES,
+        inputs_unchanged=True,
     ),
 )
