@@ -582,3 +582,14 @@ def test_a_function_that_changes_its_input_fails_where_the_text_asks_for_a_new_a
         m == f"your function changed its input {argument}: leave it as it is and return a new array"
         for m in messages
     )
+
+
+def test_looks_like_is_silent_when_the_wrong_answer_happens_to_be_right():
+    transposed = checks.looks_like(lambda R, _: R.T, "transposed")
+    case = checks.Case("a symmetric matrix", (None,))
+    half_turn = np.diag([-1.0, -1.0, 1.0])  # its own transpose
+    assert transposed(case, half_turn, half_turn) is None
+    assert transposed(case, half_turn, np.eye(3)) is None
+    quarter = tpskin.rotation_matrix([0, 0, 1], np.pi / 2)
+    assert transposed(case, quarter, quarter.T) == "transposed"
+    assert transposed(case, quarter, [[1, 2], [3]]) is None  # ragged: not close to anything
