@@ -15,7 +15,7 @@ import pytest
 import tpskin
 import tpskin.exercises
 from tpskin import checks
-from tpskin.checks import check, hint
+from tpskin.checks import check, hint, hint_text
 
 ARROW = "↳ "
 
@@ -496,21 +496,23 @@ def test_no_diagnosis_fires_on_the_expected_result(name):
 def test_every_exercise_has_hint_steps_ending_in_a_recipe(name):
     ex = tpskin.exercises.get(name)
     assert len(ex.hint_steps) >= 2, name
-    texts = [hint(name, k, quiet=True) for k in range(1, len(ex.hint_steps) + 1)]
+    texts = [hint_text(name, k) for k in range(1, len(ex.hint_steps) + 1)]
     assert texts[0].startswith(f"hint 1 of {len(ex.hint_steps)} for {name}: ")
     assert f'next: hint("{name}", 2)' in texts[0]
     assert "(the recipe)" in texts[-1] and "next:" not in texts[-1]
-    assert hint(name, 99, quiet=True) == texts[-1]  # past the end: the recipe again
+    assert hint_text(name, 99) == texts[-1]  # past the end: the recipe again
 
 
 def test_hints_are_stateless_and_never_change_what_a_check_prints(capsys):
     wrong = WRONG[0][1]
     before = printed("triangle_area", wrong)
     not_done_before = printed("triangle_area", lambda a, b, c: area(a, b, c, vector=True))
-    first = hint("triangle_area")
+    first = hint_text("triangle_area")
+    assert hint("triangle_area") is None  # printed once, no Out[] repeating it
     hint("triangle_area", 2)
     hint("rotation_matrix", 3)
-    assert hint("triangle_area") == first
+    assert hint_text("triangle_area") == first
+    assert capsys.readouterr().out.startswith(first + "\n")
     assert printed("triangle_area", wrong) == before
     assert printed("triangle_area", lambda a, b, c: area(a, b, c, vector=True)) == not_done_before
     capsys.readouterr()

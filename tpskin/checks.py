@@ -39,7 +39,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Case", "Exercise", "Mismatch", "check", "close", "compare", "hint", "looks_like"]
+__all__ = [
+    "Case",
+    "Exercise",
+    "Mismatch",
+    "check",
+    "close",
+    "compare",
+    "hint",
+    "hint_text",
+    "looks_like",
+]
 
 # The words keep pass and fail apart where no emoji font is installed (the glyphs show as boxes).
 PASS, FAIL, TODO = "✅ PASS", "❌ FAIL", "⏳ TODO"
@@ -444,30 +454,30 @@ def check(name, func=None, *, namespace=None, quiet=False):
     return func if passed else ex.reference
 
 
-def hint(name, step=1, *, quiet=False):
-    """Print hint step ``step`` of the exercise ``name`` (1 is the first; the last is the recipe).
+def hint_text(name, step=1):
+    """The text of hint step ``step`` of the exercise ``name`` (1 is the first; the last is the recipe).
 
-    Stateless on purpose: the same call always prints the same text, and nothing a student asks for
-    here changes what `check` prints.
-
-    Returns
-    -------
-    str
-        The text printed.
+    Stateless on purpose: the same call always gives the same text, and nothing a student asks for
+    here changes what `check` prints. A step past the last gives the recipe again.
     """
     from . import exercises
 
     ex = exercises.get(name)
     steps = ex.hint_steps
     if not steps:
-        text = f"{name}: no hint for this exercise; the cases' names say what each one tests."
-    else:
-        step = min(max(int(step), 1), len(steps))
-        last = step == len(steps)
-        text = f"hint {step} of {len(steps)}{' (the recipe)' if last and step > 1 else ''} for {name}: "
-        text += steps[step - 1]
-        if not last:
-            text += f'\n   next: hint("{name}", {step + 1})'
-    if not quiet:
-        print(text)
+        return f"{name}: no hint for this exercise; the cases' names say what each one tests."
+    step = min(max(int(step), 1), len(steps))
+    last = step == len(steps)
+    text = f"hint {step} of {len(steps)}{' (the recipe)' if last and step > 1 else ''} for {name}: "
+    text += steps[step - 1]
+    if not last:
+        text += f'\n   next: hint("{name}", {step + 1})'
     return text
+
+
+def hint(name, step=1):
+    """Print hint step ``step`` of the exercise ``name``: ``hint("slerp")``, then ``hint("slerp", 2)``...
+
+    Prints `hint_text` and returns nothing (so a notebook shows the text once).
+    """
+    print(hint_text(name, step))
