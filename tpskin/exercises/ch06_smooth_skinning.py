@@ -233,23 +233,13 @@ def _dense(weights, n_bones):
     return np.asarray(weights, dtype=float)
 
 
-def _blend(
-    vertices,
-    weights,
-    transforms,
-    *,
-    main_only=False,
-    linear_only=False,
-    rows=False,
-    normalise=False,
-):
+def _blend(vertices, weights, transforms, *, main_only=False, linear_only=False, rows=False):
+    """LBS with the typical slips: the main bone only, no translation, the rotation transposed."""
     x = np.asarray(vertices, dtype=float)
     T = np.asarray(transforms, dtype=float)
     w = _dense(weights, len(T))
     if main_only:
         w = np.eye(len(T))[np.argmax(w, axis=1)]
-    if normalise:
-        w = w / np.linalg.norm(w, axis=1, keepdims=True)
     D = np.einsum("kb,bij->kij", w, T)
     R, t = D[:, :3, :3], (0.0 if linear_only else D[:, :3, 3])
     if rows:
