@@ -111,3 +111,32 @@ def test_every_registered_exercise_reference_passes_its_own_cases():
         results = checks.run_cases(ex, ex.reference)
         assert results, f"{name} has no cases"
         assert all(status == checks.PASS for status, _, _ in results), (name, results)
+
+
+def test_a_function_with_other_parameters_is_told_which_ones_the_exercise_gives(capsys):
+    def triangle_area(a, b):
+        return 0.0
+
+    check("triangle_area", triangle_area)
+    out = capsys.readouterr().out
+    assert "your function takes (a, b), the exercise gives (a, b, c)" in out
+
+
+def test_a_notebook_older_than_the_kit_runs_on(capsys):
+    """07 once checked dual_quaternion_skinning, 05's rigid_skinning took the products T(t) T(0)^-1."""
+    import tpskin
+
+    used = check("dual_quaternion_skinning", lambda v, w, t: None)
+    assert used is tpskin.dual_quaternion_skinning
+    assert "⏳ TODO dual_quaternion_skinning: this notebook is older than the kit" in (
+        capsys.readouterr().out
+    )
+
+    def rigid_skinning(vertices, labels, transforms):  # the old exercise
+        return tpskin.rigid_skinning(vertices, labels, transforms)
+
+    used = check("rigid_skinning", rigid_skinning)
+    assert "your function takes (vertices, labels, transforms)" in capsys.readouterr().out
+    vertices, labels = np.array([[0.0, 0, 0], [2, 0, 0]]), np.array([0, 1])
+    transforms = np.stack([np.eye(4), tpskin.translation([0, 0, 1])])
+    assert np.allclose(used(vertices, labels, transforms), [[0, 0, 0], [2, 0, 1]])

@@ -285,6 +285,31 @@ def _copy_args(args):
     return copy.deepcopy(args)
 
 
+def _parameters(func):
+    try:
+        return "(" + ", ".join(inspect.signature(func).parameters) + ")"
+    except (TypeError, ValueError):
+        return None
+
+
+def _signature_mismatch(func, reference, args, kwargs):
+    """Say so when the student's function cannot take the case's arguments (an old notebook, a typo)."""
+    try:
+        inspect.signature(func).bind(*args, **kwargs)
+    except TypeError:
+        theirs, ours = _parameters(func), _parameters(reference)
+        if theirs and ours:
+            return (
+                f"your function takes {theirs}, the exercise gives {ours}: write it as the "
+                "exercise's text asks (if the text says otherwise, this notebook is older than the "
+                "kit: rename it and launch the workbook again to get the new one)"
+            )
+        return None  # let the call itself say what is wrong
+    except ValueError:  # no signature to look at (a builtin): just call it
+        return None
+    return None
+
+
 def _changed_input(func, before, after):
     """The name of the first positional argument the student's function modified, or None."""
     for k, (old, new) in enumerate(zip(before, after, strict=True)):
@@ -346,6 +371,10 @@ def run_cases(ex: Exercise, func) -> list[tuple[str, str, str]]:
             )
             continue
         args, kwargs = _copy_args(case.args), _copy_args(case.kwargs)
+        mismatch = _signature_mismatch(func, ex.reference, args, kwargs)
+        if mismatch:
+            results.append((FAIL, case.label, mismatch))
+            continue
         try:
             with _time_limit(CASE_TIME_LIMIT):
                 got = func(*args, **kwargs)
@@ -410,6 +439,15 @@ def check(name, func=None, *, namespace=None, quiet=False):
     """
     from . import exercises  # the chapters' exercises import this module: load them on first use
 
+    if exercises.retired(name) and name not in exercises.names():
+        new_name, replacement = exercises.retired(name)
+        if not quiet:
+            print(
+                f"{TODO} {name}: this notebook is older than the kit, where this exercise is now "
+                f"{new_name}. To get the new notebook, rename this one (keep your work) and launch "
+                f"the workbook again; meanwhile the rest of it uses tpskin's {name}."
+            )
+        return replacement
     ex = exercises.get(name)
     if func is None:
         ns = namespace if namespace is not None else _caller_namespace()

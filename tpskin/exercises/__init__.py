@@ -9,7 +9,8 @@ exercises in a tuple ``EXERCISES`` of `tpskin.checks.Exercise`::
     )
 
 This package collects them: `get` finds one by name (what `tpskin.checks.check` calls) and `names`
-lists them all.
+lists them all. A chapter may also declare ``RETIRED = {old_name: (new_name, function)}`` for an
+exercise it replaced: `retired` tells `check`, which lets a notebook copied before the change run on.
 """
 
 from __future__ import annotations
@@ -17,9 +18,10 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-__all__ = ["get", "names"]
+__all__ = ["get", "names", "retired"]
 
 _BY_NAME = {}
+_RETIRED = {}
 for _info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
     _module = importlib.import_module(f"{__name__}.{_info.name}")
     for _exercise in _module.EXERCISES:
@@ -29,6 +31,7 @@ for _info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
                 f"{_BY_NAME[_exercise.name].reference.__module__})"
             )
         _BY_NAME[_exercise.name] = _exercise
+    _RETIRED.update(getattr(_module, "RETIRED", {}))
 
 
 def get(name):
@@ -42,3 +45,8 @@ def get(name):
 def names():
     """The names of every exercise, in notebook order."""
     return list(_BY_NAME)
+
+
+def retired(name):
+    """``(new_name, function)`` if ``name`` is an exercise the workbook replaced, else None."""
+    return _RETIRED.get(name)

@@ -63,8 +63,14 @@ def _fk_cases():
     ]
 
 
-def _reference_rigid_skinning(vertices, labels, frames, bind_frames):
-    """The lecture's loop: x_k(t) = T_b(t) T_b(0)^-1 x_k(0), with b = labels[k]."""
+def _reference_rigid_skinning(vertices, labels, frames, bind_frames=None):
+    """The lecture's loop: x_k(t) = T_b(t) T_b(0)^-1 x_k(0), with b = labels[k].
+
+    Without ``bind_frames``, ``frames`` are already the products T_b(t) T_b(0)^-1: the exercise's
+    contract before it asked for the bind-pose inverse, so that a notebook copied then still runs.
+    """
+    if bind_frames is None:
+        return rigid_skinning(vertices, labels, frames)
     return rigid_skinning(vertices, labels, skinning_transforms(frames, bind_frames))
 
 

@@ -13,6 +13,7 @@ from ..checks import Case, Exercise, Mismatch, looks_like
 from ..quaternions import dual_quaternion_from_transform, dual_quaternion_to_transform
 from ..rotations import rotation, rotation_matrix, translation
 from ..skeleton import Skeleton
+from ..skinning import dual_quaternion_skinning
 from ..weights import inverse_distance_weights
 
 
@@ -191,3 +192,7 @@ EXERCISES = (
         diagnoses=DIAGNOSES,
     ),
 )
+
+#: Exercises this chapter no longer has: their name -> (the exercise now, the function a notebook
+#: copied before the change gets, so that it still runs to the end).
+RETIRED = {"dual_quaternion_skinning": ("dual_quaternion_blend", dual_quaternion_skinning)}
