@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, Slerp
 
 from tpskin import (
+    Clip,
     Keyframes,
     Skeleton,
     interpolate_keyframes,
@@ -249,3 +250,120 @@ def test_the_lecture_channel_drives_the_elbow():
         tips[:, :3], np.stack([1 + np.cos(a), 0 * a, -np.sin(a)], axis=1), atol=1e-12
     )
     assert a[0] == angles[0] and a[-1] == angles[-1]
+
+
+# ------------------------------------------------------------------------------ interpolation ranges
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.floats(-10, 10), min_size=3, max_size=8),
+    st.floats(-1.0, 9.0),
+    st.sampled_from(["step", "linear"]),
+)
+def test_step_and_linear_stay_within_the_keys(values, t, kind):
+    times = np.arange(len(values), dtype=float)
+    v = interpolate_keyframes(times, values, t, kind=kind)
+    assert min(values) - 1e-12 <= v <= max(values) + 1e-12
+    np.testing.assert_allclose(interpolate_keyframes(times, values, times, kind=kind), values)
+
+
+def test_cubic_hits_its_keys_and_stays_close_to_their_range():
+    times = np.array([0.0, 0.3, 1.0, 1.2, 2.0])
+    values = np.array([0.0, 1.0, -1.0, 0.5, 0.2])
+    np.testing.assert_allclose(interpolate_keyframes(times, values, times, kind="cubic"), values)
+    dense = interpolate_keyframes(times, values, np.linspace(-1, 3, 401), kind="cubic")
+    spread = values.max() - values.min()
+    # a natural spline may overshoot, but not wildly: within half the keys' spread here
+    assert values.min() - 0.5 * spread < dense.min() and dense.max() < values.max() + 0.5 * spread
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(-1.0, 3.0))
+def test_slerp_keeps_unit_quaternions(seed, t):
+    quats = Rotation.random(4, random_state=np.random.default_rng(seed)).as_quat(scalar_first=True)
+    quats *= [[1.0], [-3.0], [0.5], [2.0]]  # any length and sign: normalised, the short way
+    q = interpolate_keyframes([0.0, 0.5, 1.5, 2.0], quats, t, kind="slerp")
+    assert abs(np.linalg.norm(q) - 1.0) < 1e-12
+
+
+# ------------------------------------------------------------------------------ clips
+
+
+def _wave_clip(**kwargs):
+    angles = np.radians([0.0, 90.0, 0.0])
+    q = quaternion_from_axis_angle([0, 0, 1], angles)
+    return Clip("wave", 2.0, {"fore": ([0.0, 1.0, 2.0], q)}, **kwargs)
+
+
+def test_clip_drives_the_skeleton_through_forward_kinematics():
+    skeleton = Skeleton.from_joints(
+        ["upper", "fore"], [-1, 0], [[0, 0, 0], [1, 0, 0]], tips={"fore": [2, 0, 0]}
+    )
+    clip = _wave_clip()
+    for t, degrees in [(0.0, 0.0), (0.5, 45.0), (1.0, 90.0), (1.5, 45.0), (2.0, 0.0)]:
+        R = clip.local_rotations(t, skeleton.names)
+        np.testing.assert_allclose(R[0], np.eye(3))
+        np.testing.assert_allclose(
+            R[1], rotation_matrix([0, 0, 1], np.radians(degrees)), atol=1e-12
+        )
+        tip = skeleton.pose(R)[1] @ [1.0, 0, 0, 1]
+        a = np.radians(degrees)
+        np.testing.assert_allclose(tip[:3], [1 + np.cos(a), np.sin(a), 0], atol=1e-12)
+
+
+def test_clamped_and_looping_clips():
+    clamped, looping = _wave_clip(), _wave_clip(loop=True)
+    names = ["upper", "fore"]
+    assert clamped.time(-1.0) == 0.0 and clamped.time(7.0) == 2.0
+    assert looping.time(2.5) == 0.5 and looping.time(-0.5) == 1.5
+    np.testing.assert_allclose(
+        looping.local_rotations(3.0, names), looping.local_rotations(1.0, names), atol=1e-12
+    )
+    np.testing.assert_allclose(clamped.local_rotations(3.0, names)[1], np.eye(3), atol=1e-12)
+    assert "looping" in repr(looping) and "clamped" in repr(clamped)
+
+
+def test_root_translation():
+    clip = Clip("hop", 1.0, translation=([0.0, 1.0], [[0, 0, 0], [0, 0, 2.0]]))
+    np.testing.assert_allclose(clip.root_translation(0.25), [0, 0, 0.5])
+    np.testing.assert_allclose(Clip("still", 1.0).root_translation(0.5), [0, 0, 0])
+    np.testing.assert_allclose(clip.local_rotations(0.5, ["a"]), [np.eye(3)])
+
+
+def test_clip_round_trips_through_plain_data():
+    clip = Clip(
+        "hop",
+        1.0,
+        {"fore": ([0.0, 1.0], [[1.0, 0, 0, 0], [1.0, 0, 0, 0]])},
+        ([0.0, 1.0], [[0, 0, 0], [0, 0, 0.0]]),
+        loop=True,
+    )
+    again = Clip.from_dict(clip.to_dict())
+    assert (again.name, again.duration, again.loop) == ("hop", 1.0, True)
+    np.testing.assert_array_equal(again.rotations["fore"].values, clip.rotations["fore"].values)
+    np.testing.assert_array_equal(again.translation.values, clip.translation.values)
+
+
+def test_clip_errors_are_clear():
+    q = [[1.0, 0, 0, 0], [0.0, 0, 0, 1]]
+    with pytest.raises(ValueError, match="duration must be positive, got 0.0"):
+        Clip("c", 0.0)
+    with pytest.raises(ValueError, match=r"keys must lie in \[0, duration\] = \[0, 1\] s"):
+        Clip("c", 1.0, {"a": ([0.0, 2.0], q)})
+    with pytest.raises(ValueError, match="must be a slerp channel"):
+        Clip("c", 1.0, {"a": Keyframes([0.0, 1.0], [0.0, 1.0])})
+    with pytest.raises(ValueError, match=r"slerp keyframes must be quaternions of shape"):
+        Clip("c", 1.0, {"a": ([0.0, 1.0], [0.0, 1.0])})
+    with pytest.raises(ValueError, match="a looping clip needs keys at 0 and at duration = 1 s"):
+        Clip("c", 1.0, {"a": ([0.0, 1.0], q)}, loop=True)
+    with pytest.raises(ValueError, match=r"translation must hold displacements of shape"):
+        Clip("c", 1.0, translation=([0.0, 1.0], [0.0, 1.0]))
+    with pytest.raises(ValueError, match=r"animates bones \['a'\] that are not in"):
+        Clip("c", 1.0, {"a": ([0.0, 1.0], q)}).local_rotations(0.5, ["b"])
+    with pytest.raises(ValueError, match="t must be finite"):
+        Clip("c", 1.0).time(np.nan)
+    with pytest.raises(ValueError, match="loop must be True or False"):
+        Clip("c", 1.0, loop="yes")
+    # q and -q close a loop just as well
+    Clip("c", 1.0, {"a": ([0.0, 1.0], [[1.0, 0, 0, 0], [-1.0, 0, 0, 0]])}, loop=True)

@@ -5,22 +5,30 @@ a list of key times and key values (a COLLADA ``<animation>`` stores them in two
 between keys the value is interpolated (`interpolate_keyframes`, or the `Keyframes` object), angles
 linearly and whole orientations as quaternions with slerp. `parse_collada_animation` reads a
 channel.
+
+A `Clip` is a whole animation of a skeleton: one slerp channel of local rotations per animated bone
+(the rotation ``R_i(t)`` of `tpskin.forward_kinematics`, as quaternions) and one channel for the
+root's translation, with a duration and a choice between looping (a walk cycle) and clamping (a
+gesture that ends in its last pose).
 """
 
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ._validate import as_array
-from .quaternions import quaternion_normalize, quaternion_slerp
+from .quaternions import quaternion_normalize, quaternion_slerp, quaternion_to_matrix
 
 __all__ = [
     "Keyframes",
+    "Clip",
     "interpolate_keyframes",
     "parse_collada_animation",
     "read_collada_animation",
@@ -216,6 +224,268 @@ class Keyframes:
     def __repr__(self) -> str:
         span = f"t in [{self.start:g}, {self.end:g}]"
         return f"Keyframes({self.n_keys} keys, {span}, kind={self.kind!r})"
+
+
+# ----------------------------------------------------------------------------------------------
+# clips: a skeleton's animation
+# ----------------------------------------------------------------------------------------------
+
+#: How far the first and last keys of a looping channel may differ (same value, or q and -q).
+LOOP_TOL = 1e-9
+
+
+def _as_time(t):
+    try:
+        t = float(t)
+    except (TypeError, ValueError):
+        raise ValueError(f"t must be a number of seconds, got {t!r}") from None
+    if not np.isfinite(t):
+        raise ValueError(f"t must be finite, got {t}")
+    return t
+
+
+def _as_channel(channel, where, kind):
+    if isinstance(channel, Keyframes):
+        keys = channel
+    else:
+        try:
+            times, values = channel
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"{where} must be a Keyframes or a pair (times, values), got {type(channel).__name__}"
+            ) from None
+        keys = Keyframes(times, values, kind=kind)
+    return keys
+
+
+@dataclass(frozen=True, eq=False)
+class Clip:
+    """An animation of a skeleton: per-bone rotation channels and the root's translation over time.
+
+    Parameters
+    ----------
+    name : str
+    duration : float
+        Length in seconds (> 0). Every key lies in ``[0, duration]``.
+    rotations : mapping of str to Keyframes or (times, quaternions)
+        For each animated bone (by name), its local rotation ``R_i(t)`` (`tpskin.forward_kinematics`,
+        in the joint's own frame) as unit quaternions ``[w, x, y, z]``, shape ``(n_keys, 4)``,
+        interpolated with slerp (``kind="slerp"``). Bones without a channel keep the identity (their
+        bind pose relative to their parent).
+    translation : Keyframes or (times, values), optional
+        The root's displacement from its bind position, in world coordinates, shape ``(n_keys,
+        3)`` (``kind="linear"`` for a pair; ``"cubic"`` or ``"step"`` Keyframes also work). No
+        displacement when omitted.
+    loop : bool, keyword-only
+        ``True``: the clip repeats, time ``t`` is read as ``t mod duration`` (a walk cycle). Then
+        every channel must have a key at 0 and a key at ``duration`` holding the same value (the
+        cycle closes; ``q`` and ``-q`` count as the same rotation). ``False`` (default): the clip is
+        *clamped*, before 0 it shows its first pose and after ``duration`` its last.
+
+    Raises
+    ------
+    ValueError
+        For a non-positive duration, a channel that is not a quaternion channel, keys outside
+        ``[0, duration]``, or a looping channel that does not close.
+
+    Notes
+    -----
+    At time ``t`` the pose is ``R_i = slerp(q_k, q_{k+1}, u)`` between the keys around ``t``
+    (`interpolate_keyframes`), turned into matrices for `tpskin.forward_kinematics`. Slerp, not a
+    linear blend of matrices: ``R1 + R2`` is not a rotation (the lecture's *interpolation des
+    transformations*).
+
+    Examples
+    --------
+    An elbow that bends by 90 degrees about z in one second, then holds:
+
+    >>> import numpy as np
+    >>> from tpskin.quaternions import quaternion_from_axis_angle
+    >>> bend = quaternion_from_axis_angle([0, 0, 1], np.radians([0.0, 90.0]))
+    >>> clip = Clip("bend", 2.0, {"fore": ([0.0, 1.0], bend)})
+    >>> R = clip.local_rotations(0.5, ["upper", "fore"])
+    >>> R.shape, np.round(R[1] @ [1, 0, 0], 12).tolist()  # half way: 45 degrees
+    ((2, 3, 3), [0.707106781187, 0.707106781187, 0.0])
+    >>> bool(np.allclose(clip.local_rotations(5.0, ["upper", "fore"])[1] @ [1, 0, 0], [0, 1, 0]))
+    True
+    """
+
+    name: str
+    duration: float
+    rotations: Mapping = None
+    translation: Keyframes | None = None
+    loop: bool = field(default=False, kw_only=True)
+
+    def __post_init__(self):
+        name = str(self.name)
+        try:
+            duration = float(self.duration)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"clip {name!r}: duration must be a number, got {self.duration!r}"
+            ) from None
+        if not (np.isfinite(duration) and duration > 0):
+            raise ValueError(f"clip {name!r}: duration must be positive, got {duration}")
+        if not isinstance(self.loop, (bool, np.bool_)):
+            raise ValueError(f"clip {name!r}: loop must be True or False, got {self.loop!r}")
+        rotations = {}
+        for bone, channel in dict(self.rotations or {}).items():
+            where = f"clip {name!r}, rotations[{bone!r}]"
+            keys = _as_channel(channel, where, "slerp")
+            if keys.kind != "slerp":
+                raise ValueError(
+                    f"{where} must be a slerp channel of quaternions, got kind {keys.kind!r}"
+                )
+            rotations[str(bone)] = self._checked(keys, where, duration, np.dot)
+        translation = self.translation
+        if translation is not None:
+            where = f"clip {name!r}, translation"
+            translation = _as_channel(translation, where, "linear")
+            if translation.values.shape[1:] != (3,) or translation.kind == "slerp":
+                raise ValueError(
+                    f"{where} must hold displacements of shape (n_keys, 3), got "
+                    f"{translation.values.shape} (kind {translation.kind!r})"
+                )
+            translation = self._checked(translation, where, duration, None)
+        object.__setattr__(self, "name", name)
+        object.__setattr__(self, "duration", duration)
+        object.__setattr__(self, "rotations", MappingProxyType(rotations))
+        object.__setattr__(self, "translation", translation)
+        object.__setattr__(self, "loop", bool(self.loop))
+
+    def _checked(self, keys, where, duration, dot):
+        span = duration * 1e-12
+        if keys.start < -span or keys.end > duration + span:
+            raise ValueError(
+                f"{where}: keys must lie in [0, duration] = [0, {duration:g}] s, got "
+                f"[{keys.start:g}, {keys.end:g}]"
+            )
+        if self.loop:
+            first, last = keys.values[0], keys.values[-1]
+            closes = keys.start <= span and keys.end >= duration - span
+            if dot is not None:  # q and -q: the same rotation
+                gap = 1.0 - abs(float(dot(first, last)))
+            else:
+                gap = float(np.abs(first - last).max())
+            if not closes or gap > LOOP_TOL:
+                raise ValueError(
+                    f"{where}: a looping clip needs keys at 0 and at duration = {duration:g} s "
+                    f"with the same value, got keys over [{keys.start:g}, {keys.end:g}] s, first "
+                    f"{first.tolist()} and last {last.tolist()}"
+                )
+        return keys
+
+    # --- time --------------------------------------------------------------------------------
+
+    def time(self, t) -> float:
+        """The clip's own time for ``t``: ``t mod duration`` when looping, else clamped to ``[0, duration]``.
+
+        Examples
+        --------
+        >>> Clip("c", 2.0, loop=True).time(5.0), Clip("c", 2.0).time(5.0), Clip("c", 2.0).time(-1.0)
+        (1.0, 2.0, 0.0)
+        """
+        t = _as_time(t)
+        if self.loop:
+            return float(np.mod(t, self.duration))
+        return float(np.clip(t, 0.0, self.duration))
+
+    # --- the pose ------------------------------------------------------------------------------
+
+    def quaternions(self, t, bone_names) -> np.ndarray:
+        """Local rotations at time ``t`` as unit quaternions, shape (n_bones, 4), ``[1, 0, 0, 0]`` for
+        bones without a channel.
+
+        Parameters
+        ----------
+        t : float
+            Seconds (see `time`).
+        bone_names : sequence of str, length n_bones
+            The skeleton's bone names, in its order (`tpskin.Skeleton.names`).
+
+        Raises
+        ------
+        ValueError
+            For a non-finite ``t``, or a channel naming a bone that is not in ``bone_names``.
+        """
+        names = [str(n) for n in bone_names]
+        unknown = sorted(set(self.rotations) - set(names))
+        if unknown:
+            raise ValueError(
+                f"clip {self.name!r} animates bones {unknown} that are not in the skeleton's "
+                f"bones {names}"
+            )
+        local = self.time(t)
+        q = np.tile([1.0, 0.0, 0.0, 0.0], (len(names), 1))
+        for bone, keys in self.rotations.items():
+            q[names.index(bone)] = keys(local)
+        return q
+
+    def local_rotations(self, t, bone_names) -> np.ndarray:
+        """Local rotation matrices at time ``t``, shape (n_bones, 3, 3): `tpskin.forward_kinematics`'s
+        ``local_rotations``. Parameters as in `quaternions`."""
+        return quaternion_to_matrix(self.quaternions(t, bone_names))
+
+    def root_translation(self, t) -> np.ndarray:
+        """The root's world displacement at time ``t``, shape (3,) (zeros without a channel)."""
+        local = self.time(t)
+        if self.translation is None:
+            return np.zeros(3)
+        return np.asarray(self.translation(local), dtype=np.float64)
+
+    # --- plain data ----------------------------------------------------------------------------
+
+    def to_dict(self) -> dict:
+        """The clip as plain lists (JSON-ready); `from_dict` reads it back.
+
+        Examples
+        --------
+        >>> clip = Clip("still", 1.0, {"a": ([0.0, 1.0], [[1, 0, 0, 0], [1, 0, 0, 0]])}, loop=True)
+        >>> again = Clip.from_dict(clip.to_dict())
+        >>> again.name, again.duration, again.loop, list(again.rotations)
+        ('still', 1.0, True, ['a'])
+        """
+        out = {"name": self.name, "duration": self.duration, "loop": self.loop, "rotations": {}}
+        for bone, keys in self.rotations.items():
+            out["rotations"][bone] = {
+                "times": keys.times.tolist(),
+                "quaternions": keys.values.tolist(),
+            }
+        if self.translation is not None:
+            out["translation"] = {
+                "times": self.translation.times.tolist(),
+                "values": self.translation.values.tolist(),
+                "kind": self.translation.kind,
+            }
+        return out
+
+    @classmethod
+    def from_dict(cls, data) -> Clip:
+        """The inverse of `to_dict`."""
+        try:
+            rotations = {
+                bone: Keyframes(c["times"], c["quaternions"], kind="slerp")
+                for bone, c in data.get("rotations", {}).items()
+            }
+            move = data.get("translation")
+            translation = (
+                None
+                if move is None
+                else Keyframes(move["times"], move["values"], kind=move.get("kind", "linear"))
+            )
+            return cls(
+                data["name"], data["duration"], rotations, translation, loop=bool(data["loop"])
+            )
+        except (KeyError, TypeError, AttributeError) as exc:
+            raise ValueError(f"not a clip: missing or malformed entry {exc}") from None
+
+    def __repr__(self) -> str:
+        how = "looping" if self.loop else "clamped"
+        moves = ", root translation" if self.translation is not None else ""
+        return (
+            f"Clip({self.name!r}, {self.duration:g} s, {how}, "
+            f"{len(self.rotations)} rotation channels{moves})"
+        )
 
 
 # ----------------------------------------------------------------------------------------------
