@@ -216,7 +216,9 @@ def test_bad_parameters(call, message):
 
 def test_shipped_files_are_what_make_assets_writes(tmp_path):
     written = _make_assets_module().write_all(tmp_path)
-    assert sorted(p.name for p in written) == sorted(f"{name}.off" for name in assets.SHIPPED)
+    expected = [f"{name}.off" for name in assets.SHIPPED]
+    expected += [f"{name}{suffix}" for name in assets.CHARACTERS for suffix in (".off", ".json")]
+    assert sorted(p.name for p in written) == sorted(expected)
     for fresh in written:
         shipped = assets.ASSETS_DIR / fresh.name
         assert shipped.read_bytes() == fresh.read_bytes(), (
@@ -287,3 +289,52 @@ def test_lecture_cube_listing_is_what_cube_generates():
     np.testing.assert_array_equal(listed.vertices, generated.vertices)
     np.testing.assert_array_equal(listed.faces, generated.faces)
     assert [p.tolist() for p in listed.polygons] == [p.tolist() for p in generated.polygons]
+
+
+# ------------------------------------------------------------------------------------ characters
+
+
+@pytest.mark.parametrize("name", assets.CHARACTERS)
+def test_shipped_characters_are_small_text_files(name):
+    off, rig = assets.ASSETS_DIR / f"{name}.off", assets.ASSETS_DIR / f"{name}.json"
+    assert off.stat().st_size < 400_000 and rig.stat().st_size < 50_000
+    assert off.read_text().startswith("OFF\n")
+    mesh = tpskin.read_off(off)
+    skeleton, clips, info = assets.rig_from_json(rig.read_text())
+    assert info["name"] == name and info["weights"] == {
+        "method": "bone_heat_weights",
+        "max_influences": 4,
+    }
+    loaded = getattr(assets, name)()
+    np.testing.assert_array_equal(loaded.mesh.vertices, mesh.vertices)
+    np.testing.assert_array_equal(loaded.skeleton.bind_frames, skeleton.bind_frames)
+    assert list(loaded.clips) == list(clips)
+
+
+@pytest.mark.parametrize("name", assets.CHARACTERS)
+def test_rig_json_round_trips_exactly(name):
+    text = (assets.ASSETS_DIR / f"{name}.json").read_text()
+    skeleton, clips, info = assets.rig_from_json(text)
+    again = assets.rig_to_json(
+        skeleton, list(clips.values()), name=info["name"], description=info["description"]
+    )
+    assert again == text
+
+
+def test_rig_errors():
+    with pytest.raises(ValueError, match="a rig file must be JSON"):
+        assets.rig_from_json("{nope")
+    with pytest.raises(ValueError, match="expected format 'tpskin-rig/1', got None"):
+        assets.rig_from_json("{}")
+    with pytest.raises(ValueError, match="missing or malformed entry 'bones'"):
+        assets.rig_from_json('{"format": "tpskin-rig/1"}')
+    with pytest.raises(ValueError, match=r"unknown character 'robot'.*\['character', 'hand'\]"):
+        assets._character_file("robot", ".off")
+    with pytest.raises(ValueError, match="method must be one of"):
+        assets.character_weights(assets.cube(outward=True), None, method="painted")
+
+
+def test_missing_character_files_say_how_to_make_them(tmp_path, monkeypatch):
+    monkeypatch.setattr(assets, "ASSETS_DIR", tmp_path)
+    with pytest.raises(FileNotFoundError, match="make_assets.py"):
+        assets._character_file("hand", ".off")

@@ -28,6 +28,7 @@ LECTURE_MODULES = (
     "weights",
     "skinning",
     "animation",
+    "character",
 )
 
 

@@ -9,7 +9,9 @@ other way, see there):
 * `icosphere`, `uv_sphere`, `torus`, `grid` -- shapes with known normals and topology;
 * `cylinder` -- a capped cylinder cut into very uneven triangles, where the vertex-normal
   weightings differ;
-* `arm` -- a capped tube along +x for two-bone skinning.
+* `arm` -- a capped tube along +x for two-bone skinning;
+* `character`, `hand` -- rigged, animated `tpskin.Character` s read from ``assets/character.*`` and
+  ``assets/hand.*`` (`rig_to_json` / `rig_from_json` for their skeleton and clips).
 
 Shipped files: `path` gives the path of ``assets/<name>.off`` for a name in `SHIPPED` (``"cube"``,
 ``"tetrahedron"``, ``"cylinder"``) and `load` reads it. The folder ``assets/`` sits next to the
@@ -22,15 +24,21 @@ that they match.
 
 from __future__ import annotations
 
+import functools
+import json
 import os
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from .animation import Clip
+from .character import Character
 from .mesh import Mesh
 from .off import read_off, write_off
+from .skeleton import Skeleton
 from .topology import unique_edges
+from .weights import bone_heat_weights, geodesic_weights, to_sparse
 
 __all__ = [
     "LECTURE_CUBE_OFF",
@@ -46,6 +54,12 @@ __all__ = [
     "ASSETS_DIR",
     "path",
     "load",
+    "CHARACTERS",
+    "character",
+    "hand",
+    "character_weights",
+    "rig_to_json",
+    "rig_from_json",
 ]
 
 #: The folder holding the shipped OFF files (may be missing outside the repository, see `path`).
@@ -530,3 +544,216 @@ def load(name):
     (8, 6, 12)
     """
     return read_off(path(name))
+
+
+# ------------------------------------------------------------------------------------- characters
+
+#: The rigged characters shipped as ``assets/<name>.off`` (the bind-pose mesh) and
+#: ``assets/<name>.json`` (skeleton and clips), made by ``assets/make_assets.py``.
+CHARACTERS = ("character", "hand")
+
+#: The format tag of the rig files.
+RIG_FORMAT = "tpskin-rig/1"
+
+
+def _json_line(value):
+    return json.dumps(value, separators=(", ", ": "))
+
+
+def rig_to_json(skeleton, clips, *, name, description="", weights=None):
+    """A skeleton and its clips as the text of a small, diff-friendly JSON file.
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+    clips : sequence of Clip
+    name : str, keyword-only
+    description : str, keyword-only
+    weights : dict, keyword-only, optional
+        How the loader computes the weights, e.g. ``{"method": "bone_heat_weights",
+        "max_influences": 4}`` (the default).
+
+    Returns
+    -------
+    str
+        One bone per line (``name``, ``parent``, ``joint``, ``tail`` in world coordinates), one
+        channel per line; floats as ``repr`` (they read back exactly). `rig_from_json` reads it.
+
+    Examples
+    --------
+    >>> from tpskin import Skeleton
+    >>> s = Skeleton.from_joints(["a", "b"], [-1, 0], [[0, 0, 0], [1, 0, 0]], tips={"b": [2, 0, 0]})
+    >>> again, clips, info = rig_from_json(rig_to_json(s, [], name="arm"))
+    >>> again.names, bool(np.array_equal(again.bind_frames, s.bind_frames)), info["name"]
+    (('a', 'b'), True, 'arm')
+    """
+    weights = dict(weights or {"method": "bone_heat_weights", "max_influences": 4})
+    head = {"format": RIG_FORMAT, "name": str(name), "description": str(description)}
+    lines = ["{"]
+    lines += [f" {json.dumps(k)}: {_json_line(v)}," for k, v in head.items()]
+    lines.append(f' "weights": {_json_line(weights)},')
+    lines.append(' "bones": [')
+    bones = [
+        {
+            "name": n,
+            "parent": int(p),
+            "joint": skeleton.bind_frames[i, :3, 3].tolist(),
+            "tail": skeleton.tails[i].tolist(),
+        }
+        for i, (n, p) in enumerate(zip(skeleton.names, skeleton.parents, strict=True))
+    ]
+    lines.append(",\n".join(f"  {_json_line(b)}" for b in bones))
+    lines.append(" ],")
+    lines.append(' "clips": [')
+    blocks = []
+    for clip in clips:
+        data = clip.to_dict()
+        rotations = data.pop("rotations")
+        translation = data.pop("translation", None)
+        block = ["  {"] + [f"   {json.dumps(k)}: {_json_line(v)}," for k, v in data.items()]
+        if translation is not None:
+            block.append(f'   "translation": {_json_line(translation)},')
+        block.append('   "rotations": {')
+        block.append(
+            ",\n".join(f"    {json.dumps(b)}: {_json_line(c)}" for b, c in rotations.items())
+        )
+        block += ["   }", "  }"]
+        blocks.append("\n".join(block))
+    lines.append(",\n".join(blocks))
+    lines += [" ]", "}", ""]
+    return "\n".join(lines)
+
+
+def rig_from_json(text):
+    """Read what `rig_to_json` writes.
+
+    Returns
+    -------
+    skeleton : Skeleton
+        `tpskin.Skeleton.from_joints` of the joints and tails.
+    clips : dict of str to Clip
+        In file order.
+    info : dict
+        ``name``, ``description`` and ``weights`` (how to compute them).
+
+    Raises
+    ------
+    ValueError
+        For text that is not JSON or not a rig (wrong ``format``, missing entries).
+    """
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"a rig file must be JSON: {exc}") from None
+    if not isinstance(data, dict) or data.get("format") != RIG_FORMAT:
+        got = data.get("format") if isinstance(data, dict) else type(data).__name__
+        raise ValueError(f"not a rig file: expected format {RIG_FORMAT!r}, got {got!r}")
+    try:
+        bones = data["bones"]
+        names = [b["name"] for b in bones]
+        skeleton = Skeleton.from_joints(
+            names,
+            [b["parent"] for b in bones],
+            [b["joint"] for b in bones],
+            tips={b["name"]: b["tail"] for b in bones},
+        )
+        clips = [Clip.from_dict(c) for c in data["clips"]]
+        info = {k: data[k] for k in ("name", "description", "weights")}
+    except (KeyError, TypeError) as exc:
+        raise ValueError(f"not a rig file: missing or malformed entry {exc}") from None
+    return skeleton, {c.name: c for c in clips}, info
+
+
+def _character_file(name, suffix):
+    if name not in CHARACTERS:
+        raise ValueError(f"unknown character {name!r}: expected one of {list(CHARACTERS)}")
+    found = ASSETS_DIR / f"{name}{suffix}"
+    if not found.is_file():
+        raise FileNotFoundError(
+            f"{found} is missing: the characters are shipped in the repository's assets/ folder "
+            "(regenerate them with python assets/make_assets.py, which needs VTK)"
+        )
+    return found
+
+
+def character_weights(mesh, skeleton, *, method="bone_heat_weights", max_influences=4):
+    """The weights the shipped characters use: `tpskin.bone_heat_weights` (or
+    `tpskin.geodesic_weights`), at most ``max_influences`` per vertex, as the sparse pair.
+
+    Returns
+    -------
+    tuple (bone_indices, bone_weights)
+        Two ``(n_vertices, max_influences)`` arrays (`tpskin.to_sparse`).
+    """
+    methods = {"bone_heat_weights": bone_heat_weights, "geodesic_weights": geodesic_weights}
+    if method not in methods:
+        raise ValueError(f"method must be one of {list(methods)}, got {method!r}")
+    dense = methods[method](mesh.vertices, mesh.faces, skeleton.bone_segments())
+    return to_sparse(dense, max_influences)
+
+
+@functools.cache
+def _rigged(name):
+    """Read a shipped character once per process (the weights take a fraction of a second)."""
+    mesh = read_off(_character_file(name, ".off"))
+    skeleton, clips, info = rig_from_json(_character_file(name, ".json").read_text())
+    weights = character_weights(mesh, skeleton, **info["weights"])
+    return mesh, skeleton, weights, clips, info
+
+
+def _character(name):
+    mesh, skeleton, weights, clips, info = _rigged(name)
+    return Character(mesh, skeleton, weights, clips, name=info["name"])  # copies mesh and weights
+
+
+def character():
+    """The kit's humanoid: a closed, outward, manifold mesh with a 19-bone skeleton and three clips.
+
+    Returns
+    -------
+    Character
+        About 6 000 vertices and 12 000 triangles, 1.75 m tall, z up, facing -y, in the T pose.
+        Bones: ``pelvis`` (the root), ``spine``, ``chest``, ``neck``, ``head`` and, with suffix
+        ``_l`` / ``_r``, ``clavicle``, ``upper_arm``, ``forearm``, ``hand``, ``thigh``, ``shin``,
+        ``foot``. Weights: `tpskin.bone_heat_weights`, 4 influences per vertex, computed on first
+        use and cached. Clips: ``walk`` (a 1.2 s cycle, looping), ``wave`` and ``elbow_bend`` (the
+        right elbow bends to 150 degrees: the lecture's collapsing elbow), both clamped.
+
+    Notes
+    -----
+    The mesh was made the way chapter 01 describes implicit surfaces: a smooth union of capsules
+    around the bones and an ellipsoid head, ``F(x) = 0``, sampled on a grid and triangulated by
+    marching cubes (``assets/make_assets.py``). Each call returns a fresh copy.
+
+    Examples
+    --------
+    >>> body = character()
+    >>> body.skeleton.n_bones, list(body.clips)
+    (19, ['walk', 'wave', 'elbow_bend'])
+    >>> from tpskin import enclosed_volume
+    >>> enclosed_volume(body.mesh.vertices, body.mesh.faces) > 0  # faces point outwards
+    True
+    """
+    return _character("character")
+
+
+def hand():
+    """A right hand with its fingers close together: where Euclidean weights leak between fingers.
+
+    Returns
+    -------
+    Character
+        Wrist at the origin, fingers along +x, palm facing -z, thumb towards +y (metres). 20 bones:
+        ``wrist`` (the root); ``index``, ``middle``, ``ring``, ``little`` each with ``_metacarpal``,
+        ``_proximal``, ``_middle``, ``_distal``; ``thumb_metacarpal``, ``thumb_proximal``,
+        ``thumb_distal``. Weights: `tpskin.bone_heat_weights`, 4 influences. Clips: ``fist`` (all
+        fingers close) and ``curl_middle`` (only the middle finger closes: with
+        `tpskin.inverse_distance_weights` its neighbours follow it, with heat weights they do not).
+
+    Examples
+    --------
+    >>> h = hand()
+    >>> h.skeleton.n_bones, list(h.clips)
+    (20, ['fist', 'curl_middle'])
+    """
+    return _character("hand")

@@ -1,0 +1,235 @@
+"""A rigged, animated character: a mesh, its skeleton, its skinning weights and its clips.
+
+The whole lecture in one object. The mesh is the bind pose (the pose in which it was modelled, the
+lecture's ``x(0)``); the skeleton's frames in that pose are ``T_i(0)``; the weights say how much each
+bone moves each vertex; a clip gives the local rotations ``R_i(t)``. Posing at time ``t`` is
+
+1. the clip's local rotations and root translation at ``t`` (`tpskin.Clip`),
+2. forward kinematics: the world frames ``T_i(t)`` and the skinning transforms
+   ``T_i(t) T_i(0)^-1`` (`tpskin.Skeleton.skinning_transforms`),
+3. skinning: rigid, linear blend (LBS) or dual quaternion (DQS) (`tpskin.skinning`).
+
+`tpskin.assets.character` and `tpskin.assets.hand` return the kit's two characters.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+
+from .animation import Clip, _as_time
+from .mesh import Mesh
+from .skeleton import Skeleton
+from .skinning import dual_quaternion_skinning, linear_blend_skinning, rigid_skinning
+from .weights import validate_weights
+
+__all__ = ["Character", "SKINNING_METHODS"]
+
+#: The skinning methods `Character.pose` knows.
+SKINNING_METHODS = ("lbs", "dqs", "rigid")
+
+
+def _readonly(arr):
+    arr = np.array(arr, copy=True)
+    arr.flags.writeable = False
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class Character:
+    """A skinned character: bind-pose mesh, skeleton, sparse weights and named clips.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The bind pose, in world coordinates (stored as a copy).
+    skeleton : Skeleton
+        Its bind frames ``T_i(0)`` match the mesh.
+    weights : tuple (bone_indices, bone_weights)
+        Two ``(n_vertices, k)`` arrays (`tpskin.to_sparse`), each row summing to 1; stored as
+        read-only copies.
+    clips : mapping of str to Clip
+        The animations, by name; the first one is the default of `pose`. Every clip may only animate
+        bones of ``skeleton``.
+    name : str, keyword-only
+
+    Raises
+    ------
+    ValueError
+        When the weights do not match the mesh and the skeleton, a clip animates an unknown bone, or
+        a key of ``clips`` differs from that clip's name.
+
+    Examples
+    --------
+    A two-bone arm whose elbow bends by 90 degrees in one second; the tip of the forearm goes from
+    (2, 0, 0) to (1, 1, 0):
+
+    >>> import numpy as np
+    >>> from tpskin import Clip, Mesh, Skeleton, rigid_weights, to_sparse
+    >>> from tpskin.quaternions import quaternion_from_axis_angle
+    >>> skeleton = Skeleton.from_joints(["upper", "fore"], [-1, 0], [[0, 0, 0], [1, 0, 0]],
+    ...                                 tips={"fore": [2, 0, 0]})
+    >>> mesh = Mesh([[0.5, 0, 0], [2, 0, 0], [1.5, 0.1, 0]], [[0, 1, 2]])
+    >>> weights = to_sparse(rigid_weights(mesh.vertices, skeleton.bone_segments()), 2)
+    >>> bend = Clip("bend", 1.0, {"fore": ([0, 1], quaternion_from_axis_angle([0, 0, 1], [0, np.pi / 2]))})
+    >>> arm = Character(mesh, skeleton, weights, {"bend": bend})
+    >>> np.round(arm.pose(1.0)[1], 12).tolist(), bool(np.allclose(arm.pose(0.0), mesh.vertices))
+    ([1.0, 1.0, 0.0], True)
+    """
+
+    mesh: Mesh
+    skeleton: Skeleton
+    weights: tuple
+    clips: Mapping
+    name: str = field(default="character", kw_only=True)
+
+    def __post_init__(self):
+        if not isinstance(self.mesh, Mesh):
+            raise ValueError(f"mesh must be a tpskin.Mesh, got {type(self.mesh).__name__}")
+        if not isinstance(self.skeleton, Skeleton):
+            raise ValueError(
+                f"skeleton must be a tpskin.Skeleton, got {type(self.skeleton).__name__}"
+            )
+        if not isinstance(self.weights, tuple):
+            raise ValueError(
+                "weights must be the pair (bone_indices, bone_weights) of tpskin.to_sparse, got "
+                f"{type(self.weights).__name__}"
+            )
+        idx, w = validate_weights(
+            self.weights, n_vertices=self.mesh.n_vertices, n_bones=self.skeleton.n_bones
+        )
+        clips = {}
+        for key, clip in dict(self.clips).items():
+            if not isinstance(clip, Clip):
+                raise ValueError(f"clips[{key!r}] must be a tpskin.Clip, got {type(clip).__name__}")
+            if clip.name != key:
+                raise ValueError(
+                    f"clips[{key!r}] is a clip named {clip.name!r}: use its name as key"
+                )
+            clip.quaternions(0.0, self.skeleton.names)  # names only known bones
+            clips[key] = clip
+        object.__setattr__(self, "mesh", self.mesh.copy())
+        object.__setattr__(self, "weights", (_readonly(idx), _readonly(w)))
+        object.__setattr__(self, "clips", MappingProxyType(clips))
+        object.__setattr__(self, "name", str(self.name))
+
+    # --- sizes --------------------------------------------------------------------------------
+
+    @property
+    def n_vertices(self) -> int:
+        return self.mesh.n_vertices
+
+    @property
+    def n_bones(self) -> int:
+        return self.skeleton.n_bones
+
+    # --- clips ---------------------------------------------------------------------------------
+
+    def clip(self, clip=None) -> Clip:
+        """The clip called ``clip`` (the first one when ``None``); a `Clip` is returned as is.
+
+        Raises
+        ------
+        ValueError
+            For an unknown name (the message lists the known clips), or a character without clips.
+        """
+        if isinstance(clip, Clip):
+            return clip
+        if not self.clips:
+            raise ValueError(f"{self.name} has no clips")
+        if clip is None:
+            return next(iter(self.clips.values()))
+        if clip not in self.clips:
+            raise ValueError(
+                f"unknown clip {clip!r} for {self.name}: expected one of {list(self.clips)}"
+            )
+        return self.clips[clip]
+
+    def local_rotations(self, t, clip=None) -> np.ndarray:
+        """The clip's local rotations at time ``t``, shape (n_bones, 3, 3)."""
+        return self.clip(clip).local_rotations(t, self.skeleton.names)
+
+    def world_frames(self, t, clip=None) -> np.ndarray:
+        """The bones' world frames ``T_i(t)``, shape (n_bones, 4, 4), root translation included."""
+        chosen = self.clip(clip)
+        world = self.skeleton.pose(chosen.local_rotations(t, self.skeleton.names))
+        world[:, :3, 3] += chosen.root_translation(t)
+        return world
+
+    def skinning_transforms(self, t, clip=None) -> np.ndarray:
+        """``T_i(t) T_i(0)^-1`` at time ``t`` of ``clip``, shape (n_bones, 4, 4).
+
+        Notes
+        -----
+        The root's translation ``d(t)`` (world coordinates) moves every frame: ``T_i(t) =
+        Trans(d) FK_i(R(t))``, so the skinning transforms are ``Trans(d) FK_i T_i(0)^-1``.
+        """
+        chosen = self.clip(clip)
+        moved = self.skeleton.skinning_transforms(chosen.local_rotations(t, self.skeleton.names))
+        moved[:, :3, 3] += chosen.root_translation(t)
+        return moved
+
+    def bone_segments(self, t=None, clip=None) -> np.ndarray:
+        """Each bone as [joint, tail] at time ``t``, shape (n_bones, 2, 3); the bind pose for None."""
+        if t is None:
+            return self.skeleton.bone_segments()
+        return self.skeleton.bone_segments(self.world_frames(t, clip))
+
+    # --- skinning ------------------------------------------------------------------------------
+
+    def deform(self, transforms, method="lbs") -> np.ndarray:
+        """Skin the bind-pose mesh with given skinning transforms, shape (n_vertices, 3).
+
+        Parameters
+        ----------
+        transforms : array_like, shape (n_bones, 4, 4)
+            ``T_i(t) T_i(0)^-1``, e.g. from `skinning_transforms` or
+            `tpskin.Skeleton.skinning_transforms`.
+        method : {"lbs", "dqs", "rigid"}
+            `tpskin.linear_blend_skinning`, `tpskin.dual_quaternion_skinning`, or
+            `tpskin.rigid_skinning` (each vertex follows its largest-weight bone).
+        """
+        if method not in SKINNING_METHODS:
+            raise ValueError(f"method must be one of {SKINNING_METHODS}, got {method!r}")
+        vertices = self.mesh.vertices
+        if method == "lbs":
+            return linear_blend_skinning(vertices, self.weights, transforms)
+        if method == "dqs":
+            return dual_quaternion_skinning(vertices, self.weights, transforms)
+        return rigid_skinning(vertices, self.weights, transforms)
+
+    def pose(self, t, clip=None, method="lbs") -> np.ndarray:
+        """World-space vertices at time ``t`` of ``clip``, shape (n_vertices, 3).
+
+        Parameters
+        ----------
+        t : float
+            Seconds; a looping clip wraps around, a clamped one holds its first / last pose
+            (`tpskin.Clip.time`).
+        clip : str or Clip, optional
+            A name in `clips`; the first clip by default.
+        method : {"lbs", "dqs", "rigid"}
+            The skinning method, see `deform`.
+
+        Raises
+        ------
+        ValueError
+            For a non-finite ``t``, an unknown clip (the known ones are listed) or method.
+        """
+        _as_time(t)
+        if method not in SKINNING_METHODS:
+            raise ValueError(f"method must be one of {SKINNING_METHODS}, got {method!r}")
+        return self.deform(self.skinning_transforms(t, clip), method)
+
+    def with_weights(self, weights) -> Character:
+        """The same character with other weights (a ``(bone_indices, bone_weights)`` pair)."""
+        return Character(self.mesh, self.skeleton, weights, self.clips, name=self.name)
+
+    def __repr__(self) -> str:
+        return (
+            f"Character({self.name!r}: {self.mesh.n_vertices} vertices, {self.mesh.n_faces} "
+            f"triangles, {self.n_bones} bones, clips {list(self.clips)})"
+        )
