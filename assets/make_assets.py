@@ -267,7 +267,7 @@ def body_field(points):
 
 
 def body_clips(skeleton):
-    """``walk`` (a looping cycle), ``wave`` and ``elbow_bend`` (clamped)."""
+    """``walk`` (a looping cycle), ``wave``, ``elbow_bend`` and ``twist`` (clamped)."""
     clips = []
     # walk: 1.2 s, 16 keys; the arms come down to the sides and swing against the legs
     duration = 1.2
@@ -313,6 +313,11 @@ def body_clips(skeleton):
     times = np.array([0.0, 0.5, 1.0, 1.5])
     poses = [{"forearm_r": ((Z, a),)} for a in (0.0, 50.0, 100.0, 150.0)]
     clips.append(_clip(skeleton, "elbow_bend", 2.0, times, poses))
+
+    # twist: the right hand turns about the forearm's axis by 170 degrees (the candy wrapper)
+    times = np.array([0.0, 0.5, 1.0])
+    poses = [{"hand_r": ((X, a),)} for a in (0.0, 85.0, 170.0)]
+    clips.append(_clip(skeleton, "twist", 1.5, times, poses))
     return clips
 
 

@@ -183,7 +183,7 @@ def test_the_bind_pose_is_the_identity(name):
 
 
 def test_clamped_clips_start_from_the_bind_pose():
-    for character, clip in [(BODY, "elbow_bend"), (BODY, "wave"), (HAND, "fist")]:
+    for character, clip in [(BODY, "elbow_bend"), (BODY, "wave"), (BODY, "twist"), (HAND, "fist")]:
         for method in tpskin.SKINNING_METHODS:
             np.testing.assert_allclose(
                 character.pose(0.0, clip, method), character.mesh.vertices, atol=1e-9
@@ -194,7 +194,7 @@ def test_clamped_clips_start_from_the_bind_pose():
 
 
 def test_the_clips():
-    assert list(BODY.clips) == ["walk", "wave", "elbow_bend"]
+    assert list(BODY.clips) == ["walk", "wave", "elbow_bend", "twist"]
     assert list(HAND.clips) == ["fist", "curl_middle"]
     assert BODY.clips["walk"].loop and not BODY.clips["wave"].loop
     for character in BOTH.values():
@@ -289,6 +289,30 @@ def test_lbs_collapses_the_150_degree_elbow_and_dqs_does_not():
     assert rest - volumes["lbs"] > 5 * (rest - volumes["dqs"])
 
 
+def test_lbs_wraps_the_twisted_wrist_like_a_candy_and_dqs_does_not():
+    skeleton = BODY.skeleton
+    hand = skeleton.index("hand_r")
+    wrist = skeleton.joints[hand]
+    t = BODY.clips["twist"].duration
+    frames = BODY.world_frames(t, "twist")
+    # the hand turned by 170 degrees about its own axis, which did not move
+    np.testing.assert_allclose(frames[hand, :3, 0], skeleton.bind_frames[hand, :3, 0], atol=1e-12)
+    cos = frames[hand, :3, 1] @ skeleton.bind_frames[hand, :3, 1]
+    assert np.degrees(np.arccos(cos)) == pytest.approx(170.0)
+    v = BODY.mesh.vertices
+    ring = np.flatnonzero(
+        (np.abs(v[:, 0] - wrist[0]) < 0.01)
+        & (np.hypot(v[:, 1] - wrist[1], v[:, 2] - wrist[2]) < 0.06)
+    )
+    assert len(ring) >= 8
+    axis = skeleton.bind_frames[hand, :3, 0]
+    radius = tpskin.ring_radius(v, ring, center=wrist, axis=axis)
+    lbs = tpskin.ring_radius(BODY.pose(t, "twist", "lbs"), ring, center=wrist, axis=axis)
+    dqs = tpskin.ring_radius(BODY.pose(t, "twist", "dqs"), ring, center=wrist, axis=axis)
+    assert lbs < 0.6 * radius  # the wrist is pinched towards the axis
+    assert dqs == pytest.approx(radius, rel=0.02)
+
+
 # ------------------------------------------------------------------------------------ the hand
 
 
@@ -347,7 +371,9 @@ def test_curling_one_finger_drags_its_neighbours_only_with_euclidean_weights():
 
 
 def test_bad_inputs_are_named():
-    with pytest.raises(ValueError, match=r"unknown clip 'run'.*\['walk', 'wave', 'elbow_bend'\]"):
+    with pytest.raises(
+        ValueError, match=r"unknown clip 'run'.*\['walk', 'wave', 'elbow_bend', 'twist'\]"
+    ):
         BODY.pose(0.0, "run")
     with pytest.raises(ValueError, match=r"method must be one of \('lbs', 'dqs', 'rigid'\)"):
         BODY.pose(0.0, method="magic")

@@ -707,7 +707,7 @@ def _character(name):
 
 
 def character():
-    """The kit's humanoid: a closed, outward, manifold mesh with a 19-bone skeleton and three clips.
+    """The kit's humanoid: a closed, outward, manifold mesh with a 19-bone skeleton and four clips.
 
     Returns
     -------
@@ -716,8 +716,9 @@ def character():
         Bones: ``pelvis`` (the root), ``spine``, ``chest``, ``neck``, ``head`` and, with suffix
         ``_l`` / ``_r``, ``clavicle``, ``upper_arm``, ``forearm``, ``hand``, ``thigh``, ``shin``,
         ``foot``. Weights: `tpskin.bone_heat_weights`, 4 influences per vertex, computed on first
-        use and cached. Clips: ``walk`` (a 1.2 s cycle, looping), ``wave`` and ``elbow_bend`` (the
-        right elbow bends to 150 degrees: the lecture's collapsing elbow), both clamped.
+        use and cached. Clips: ``walk`` (a 1.2 s cycle, looping); clamped: ``wave``,
+        ``elbow_bend`` (the right elbow bends to 150 degrees: the lecture's collapsing elbow) and
+        ``twist`` (the right hand turns by 170 degrees about the forearm: the candy wrapper).
 
     Notes
     -----
@@ -729,7 +730,7 @@ def character():
     --------
     >>> body = character()
     >>> body.skeleton.n_bones, list(body.clips)
-    (19, ['walk', 'wave', 'elbow_bend'])
+    (19, ['walk', 'wave', 'elbow_bend', 'twist'])
     >>> from tpskin import enclosed_volume
     >>> enclosed_volume(body.mesh.vertices, body.mesh.faces) > 0  # faces point outwards
     True
