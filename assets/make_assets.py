@@ -235,18 +235,18 @@ def body_field(points):
     torso = smooth_union(torso, ellipsoid(points, (0, -0.01, 1.625), (0.085, 0.1, 0.115)), 0.03)
     body = torso
     for s in (1.0, -1.0):
-        arm = round_cone(points, (s * 0.16, 0, 1.40), (s * 0.45, 0, 1.40), 0.05, 0.04)
+        arm = round_cone(points, (s * 0.16, 0, 1.40), (s * 0.45, 0, 1.40), 0.056, 0.044)
         arm = smooth_union(
-            arm, round_cone(points, (s * 0.45, 0, 1.40), (s * 0.70, 0, 1.40), 0.04, 0.03), 0.02
+            arm, round_cone(points, (s * 0.45, 0, 1.40), (s * 0.70, 0, 1.40), 0.043, 0.032), 0.02
         )
         arm = smooth_union(
             arm,
             round_cone(points, (s * 0.72, 0, 1.40), (s * 0.83, 0, 1.40), 0.036, 0.03, (1, 1, 0.55)),
             0.025,
         )
-        leg = round_cone(points, (s * 0.095, 0, 0.88), (s * 0.095, 0, 0.50), 0.08, 0.052)
+        leg = round_cone(points, (s * 0.095, 0, 0.88), (s * 0.095, 0, 0.50), 0.088, 0.058)
         leg = smooth_union(
-            leg, round_cone(points, (s * 0.095, 0, 0.50), (s * 0.095, 0, 0.09), 0.05, 0.035), 0.02
+            leg, round_cone(points, (s * 0.095, 0, 0.50), (s * 0.095, 0, 0.09), 0.056, 0.038), 0.02
         )
         leg = smooth_union(
             leg,
@@ -442,6 +442,12 @@ RIGGED = {
 }
 
 
+#: How `tpskin.assets` computes the characters' weights when it loads them (stored in the rig).
+#: ``heat=4``: sharper than Baran and Popovic's 1, so that the arms' heat does not reach the waist
+#: (their visibility test, which tpskin leaves out, would do that job).
+WEIGHTS = {"method": "bone_heat_weights", "max_influences": 4, "heat": 4.0}
+
+
 def make_character(name):
     """The bind-pose mesh, the skeleton and the clips of a rigged asset, from its recipe."""
     field, lower, upper, spacing, decimals, bones, clips, description = RIGGED[name]
@@ -468,7 +474,9 @@ def write_all(folder):
         tpskin.write_off(path, mesh)
         rig = folder / f"{name}.json"
         rig.write_text(
-            assets.rig_to_json(skeleton, clips, name=name, description=description),
+            assets.rig_to_json(
+                skeleton, clips, name=name, description=description, weights=WEIGHTS
+            ),
             encoding="utf-8",
         )
         written += [path, rig]

@@ -301,10 +301,8 @@ def test_shipped_characters_are_small_text_files(name):
     assert off.read_text().startswith("OFF\n")
     mesh = tpskin.read_off(off)
     skeleton, clips, info = assets.rig_from_json(rig.read_text())
-    assert info["name"] == name and info["weights"] == {
-        "method": "bone_heat_weights",
-        "max_influences": 4,
-    }
+    assert info["name"] == name
+    assert info["weights"] == {"method": "bone_heat_weights", "max_influences": 4, "heat": 4.0}
     loaded = getattr(assets, name)()
     np.testing.assert_array_equal(loaded.mesh.vertices, mesh.vertices)
     np.testing.assert_array_equal(loaded.skeleton.bind_frames, skeleton.bind_frames)
@@ -316,7 +314,11 @@ def test_rig_json_round_trips_exactly(name):
     text = (assets.ASSETS_DIR / f"{name}.json").read_text()
     skeleton, clips, info = assets.rig_from_json(text)
     again = assets.rig_to_json(
-        skeleton, list(clips.values()), name=info["name"], description=info["description"]
+        skeleton,
+        list(clips.values()),
+        name=info["name"],
+        description=info["description"],
+        weights=info["weights"],
     )
     assert again == text
 

@@ -676,9 +676,18 @@ def _character_file(name, suffix):
     return found
 
 
-def character_weights(mesh, skeleton, *, method="bone_heat_weights", max_influences=4):
-    """The weights the shipped characters use: `tpskin.bone_heat_weights` (or
-    `tpskin.geodesic_weights`), at most ``max_influences`` per vertex, as the sparse pair.
+def character_weights(mesh, skeleton, *, method="bone_heat_weights", max_influences=4, **options):
+    """The weights of a shipped character: `tpskin.bone_heat_weights` (or `tpskin.geodesic_weights`)
+    with at most ``max_influences`` bones per vertex, as the sparse pair.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    skeleton : Skeleton
+    method : {"bone_heat_weights", "geodesic_weights"}, keyword-only
+    max_influences : int, keyword-only
+    **options
+        Passed on, e.g. ``heat=4.0`` (the rig files list them next to ``method``).
 
     Returns
     -------
@@ -688,7 +697,13 @@ def character_weights(mesh, skeleton, *, method="bone_heat_weights", max_influen
     methods = {"bone_heat_weights": bone_heat_weights, "geodesic_weights": geodesic_weights}
     if method not in methods:
         raise ValueError(f"method must be one of {list(methods)}, got {method!r}")
-    dense = methods[method](mesh.vertices, mesh.faces, skeleton.bone_segments())
+    dense = methods[method](
+        mesh.vertices,
+        mesh.faces,
+        skeleton.bone_segments(),
+        max_influences=max_influences,
+        **options,
+    )
     return to_sparse(dense, max_influences)
 
 
@@ -715,8 +730,10 @@ def character():
         About 6 000 vertices and 12 000 triangles, 1.75 m tall, z up, facing -y, in the T pose.
         Bones: ``pelvis`` (the root), ``spine``, ``chest``, ``neck``, ``head`` and, with suffix
         ``_l`` / ``_r``, ``clavicle``, ``upper_arm``, ``forearm``, ``hand``, ``thigh``, ``shin``,
-        ``foot``. Weights: `tpskin.bone_heat_weights`, 4 influences per vertex, computed on first
-        use and cached. Clips: ``walk`` (a 1.2 s cycle, looping); clamped: ``wave``,
+        ``foot``. Weights: `tpskin.bone_heat_weights` with ``heat=4`` (sharper than the paper's 1:
+        it keeps the arms' influence off the waist when they come down, the job of the paper's
+        visibility test, which tpskin leaves out), 4 influences per vertex, computed on first use
+        (about half a second) and cached. Clips: ``walk`` (a 1.2 s cycle, looping); clamped: ``wave``,
         ``elbow_bend`` (the right elbow bends to 150 degrees: the lecture's collapsing elbow) and
         ``twist`` (the right hand turns by 170 degrees about the forearm: the candy wrapper).
 
@@ -747,7 +764,7 @@ def hand():
         Wrist at the origin, fingers along +x, palm facing -z, thumb towards +y (metres). 20 bones:
         ``wrist`` (the root); ``index``, ``middle``, ``ring``, ``little`` each with ``_metacarpal``,
         ``_proximal``, ``_middle``, ``_distal``; ``thumb_metacarpal``, ``thumb_proximal``,
-        ``thumb_distal``. Weights: `tpskin.bone_heat_weights`, 4 influences. Clips: ``fist`` (all
+        ``thumb_distal``. Weights: `tpskin.bone_heat_weights` (``heat=4``), 4 influences. Clips: ``fist`` (all
         fingers close) and ``curl_middle`` (only the middle finger closes: with
         `tpskin.inverse_distance_weights` its neighbours follow it, with heat weights they do not).
 
