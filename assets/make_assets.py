@@ -185,26 +185,33 @@ X, Y, Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
 #
 # Metres, z up, facing -y (its left hand at +x), in the T pose. (name, parent, joint, tail).
 
-BODY_BONES = [
-    ("pelvis", None, (0.0, 0.0, 0.93), (0.0, 0.0, 1.06)),
-    ("spine", "pelvis", (0.0, 0.0, 1.06), (0.0, 0.0, 1.22)),
-    ("chest", "spine", (0.0, 0.0, 1.22), (0.0, 0.0, 1.41)),
-    ("neck", "chest", (0.0, 0.0, 1.41), (0.0, 0.0, 1.52)),
-    ("head", "neck", (0.0, 0.0, 1.52), (0.0, -0.01, 1.68)),
-]
-for _side, _s in (("l", 1.0), ("r", -1.0)):
-    BODY_BONES += [
-        (f"clavicle_{_side}", "chest", (_s * 0.03, 0.0, 1.39), (_s * 0.17, 0.0, 1.40)),
-        (f"upper_arm_{_side}", f"clavicle_{_side}", (_s * 0.17, 0.0, 1.40), (_s * 0.45, 0.0, 1.40)),
-        (f"forearm_{_side}", f"upper_arm_{_side}", (_s * 0.45, 0.0, 1.40), (_s * 0.70, 0.0, 1.40)),
-        (f"hand_{_side}", f"forearm_{_side}", (_s * 0.70, 0.0, 1.40), (_s * 0.84, 0.0, 1.40)),
+
+def _body_bones():
+    bones = [
+        ("pelvis", None, (0.0, 0.0, 0.93), (0.0, 0.0, 1.06)),
+        ("spine", "pelvis", (0.0, 0.0, 1.06), (0.0, 0.0, 1.22)),
+        ("chest", "spine", (0.0, 0.0, 1.22), (0.0, 0.0, 1.41)),
+        ("neck", "chest", (0.0, 0.0, 1.41), (0.0, 0.0, 1.52)),
+        ("head", "neck", (0.0, 0.0, 1.52), (0.0, -0.01, 1.68)),
     ]
-for _side, _s in (("l", 1.0), ("r", -1.0)):
-    BODY_BONES += [
-        (f"thigh_{_side}", "pelvis", (_s * 0.095, 0.0, 0.90), (_s * 0.095, 0.0, 0.50)),
-        (f"shin_{_side}", f"thigh_{_side}", (_s * 0.095, 0.0, 0.50), (_s * 0.095, 0.0, 0.09)),
-        (f"foot_{_side}", f"shin_{_side}", (_s * 0.095, 0.0, 0.09), (_s * 0.095, -0.13, 0.04)),
-    ]
+    sides = (("l", 1.0), ("r", -1.0))  # the character's left is +x
+    for side, s in sides:
+        bones += [
+            (f"clavicle_{side}", "chest", (s * 0.03, 0, 1.39), (s * 0.17, 0, 1.40)),
+            (f"upper_arm_{side}", f"clavicle_{side}", (s * 0.17, 0, 1.40), (s * 0.45, 0, 1.40)),
+            (f"forearm_{side}", f"upper_arm_{side}", (s * 0.45, 0, 1.40), (s * 0.70, 0, 1.40)),
+            (f"hand_{side}", f"forearm_{side}", (s * 0.70, 0, 1.40), (s * 0.84, 0, 1.40)),
+        ]
+    for side, s in sides:
+        bones += [
+            (f"thigh_{side}", "pelvis", (s * 0.095, 0, 0.90), (s * 0.095, 0, 0.50)),
+            (f"shin_{side}", f"thigh_{side}", (s * 0.095, 0, 0.50), (s * 0.095, 0, 0.09)),
+            (f"foot_{side}", f"shin_{side}", (s * 0.095, 0, 0.09), (s * 0.095, -0.13, 0.04)),
+        ]
+    return bones
+
+
+BODY_BONES = _body_bones()
 
 
 def _skeleton(bones):
