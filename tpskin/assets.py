@@ -10,7 +10,7 @@ other way, see there):
 * `cylinder` -- a capped cylinder cut into very uneven triangles, where the vertex-normal
   weightings differ;
 * `arm` -- a capped tube along +x for two-bone skinning;
-* `character`, `hand` -- rigged, animated `tpskin.Character` s read from ``assets/character.*`` and
+* `character`, `hand` -- rigged, animated `tpskin.Character` objects read from ``assets/character.*`` and
   ``assets/hand.*`` (`rig_to_json` / `rig_from_json` for their skeleton and clips).
 
 Shipped files: `path` gives the path of ``assets/<name>.off`` for a name in `SHIPPED` (``"cube"``,
@@ -727,7 +727,7 @@ def character():
     Returns
     -------
     Character
-        About 6 000 vertices and 12 000 triangles, 1.75 m tall, z up, facing -y, in the T pose.
+        About 6 300 vertices and 12 600 triangles, 1.75 m tall, z up, facing -y, in the T pose.
         Bones: ``pelvis`` (the root), ``spine``, ``chest``, ``neck``, ``head`` and, with suffix
         ``_l`` / ``_r``, ``clavicle``, ``upper_arm``, ``forearm``, ``hand``, ``thigh``, ``shin``,
         ``foot``. Weights: `tpskin.bone_heat_weights` with ``heat=4`` (sharper than the paper's 1:
@@ -761,12 +761,14 @@ def hand():
     Returns
     -------
     Character
-        Wrist at the origin, fingers along +x, palm facing -z, thumb towards +y (metres). 20 bones:
-        ``wrist`` (the root); ``index``, ``middle``, ``ring``, ``little`` each with ``_metacarpal``,
-        ``_proximal``, ``_middle``, ``_distal``; ``thumb_metacarpal``, ``thumb_proximal``,
-        ``thumb_distal``. Weights: `tpskin.bone_heat_weights` (``heat=4``), 4 influences. Clips: ``fist`` (all
-        fingers close) and ``curl_middle`` (only the middle finger closes: with
-        `tpskin.inverse_distance_weights` its neighbours follow it, with heat weights they do not).
+        About 5 200 vertices and 10 400 triangles, 25 cm long with its wrist. Wrist at the origin,
+        fingers along +x, palm facing -z, thumb towards +y (metres); neighbouring fingers are 4 to
+        7 mm apart. 20 bones: ``wrist`` (the root); ``index``, ``middle``, ``ring``, ``little``
+        each with ``_metacarpal``, ``_proximal``, ``_middle``, ``_distal``; ``thumb_metacarpal``,
+        ``thumb_proximal``, ``thumb_distal``. Weights: `tpskin.bone_heat_weights` (``heat=4``), 4
+        influences. Clips: ``fist`` (all fingers close) and ``curl_middle`` (only the middle finger
+        closes: with `tpskin.inverse_distance_weights` its neighbours follow it, with heat weights
+        they do not). Both clamped.
 
     Examples
     --------
