@@ -330,13 +330,11 @@ def test_rig_errors():
         assets.rig_from_json("{}")
     with pytest.raises(ValueError, match="missing or malformed entry 'bones'"):
         assets.rig_from_json('{"format": "tpskin-rig/1"}')
-    with pytest.raises(ValueError, match=r"unknown character 'robot'.*\['character', 'hand'\]"):
-        assets._character_file("robot", ".off")
     with pytest.raises(ValueError, match="method must be one of"):
         assets.character_weights(assets.cube(outward=True), None, method="painted")
 
 
 def test_missing_character_files_say_how_to_make_them(tmp_path, monkeypatch):
     monkeypatch.setattr(assets, "ASSETS_DIR", tmp_path)
-    with pytest.raises(FileNotFoundError, match="make_assets.py"):
-        assets._character_file("hand", ".off")
+    with pytest.raises(FileNotFoundError, match=r"hand.off is missing: .*make_assets.py"):
+        assets.hand()

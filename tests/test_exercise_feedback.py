@@ -7,6 +7,7 @@ diagnosis; no diagnosis fires on the expected result itself; hints never change 
 """
 
 import contextlib
+import copy
 import io
 
 import numpy as np
@@ -484,7 +485,7 @@ def test_no_diagnosis_fires_on_the_expected_result(name):
     ex = tpskin.exercises.get(name)
     assert ex.diagnoses, f"{name} has no diagnoses"
     for case in ex.cases():
-        got = ex.reference(*checks._copy_args(case.args), **checks._copy_args(case.kwargs))
+        got = ex.reference(*copy.deepcopy(case.args), **copy.deepcopy(case.kwargs))
         expected = case.expected if case.expected is not None else got
         for diagnosis in ex.diagnoses:
             with np.errstate(all="ignore"):

@@ -118,3 +118,18 @@ def test_no_test_reaches_for_a_private_name_inside_a_public_module():
             for line, text in _private_uses_of_public_modules(ast.parse(path.read_text()))
         ]
     assert not found, f"tests use private names of public tpskin modules: {found}"
+
+
+def test_no_private_name_crosses_between_modules_of_the_package():
+    found = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level and node.module:
+                if any(part.startswith("_") for part in node.module.split(".")):
+                    continue  # from an internal module: that is what they are for
+                found += [
+                    (str(path.relative_to(ROOT)), node.lineno, a.name)
+                    for a in node.names
+                    if a.name.startswith("_") and not (path.parent / f"{a.name}.py").exists()
+                ]
+    assert not found, f"private names imported from another module: {found}"

@@ -22,6 +22,7 @@ __all__ = [
     "as_faces",
     "as_transforms",
     "as_parents",
+    "as_time",
     "unit_vectors",
     "check_affine",
     "rotation_errors",
@@ -186,6 +187,17 @@ def as_parents(parents, n_bones=None, name="parents"):
                 f"before it (0 <= parent < {i})"
             )
     return parents
+
+
+def as_time(t, name="t"):
+    """A finite number of seconds as a float; ``ValueError`` naming ``name`` otherwise."""
+    try:
+        t = float(t)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number of seconds, got {t!r}") from None
+    if not np.isfinite(t):
+        raise ValueError(f"{name} must be finite, got {t}")
+    return t
 
 
 def _label(name, index):

@@ -23,7 +23,7 @@ from types import MappingProxyType
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ._validate import as_array
+from ._validate import as_array, as_time
 from .quaternions import quaternion_normalize, quaternion_slerp, quaternion_to_matrix
 
 __all__ = [
@@ -234,16 +234,6 @@ class Keyframes:
 LOOP_TOL = 1e-9
 
 
-def _as_time(t):
-    try:
-        t = float(t)
-    except (TypeError, ValueError):
-        raise ValueError(f"t must be a number of seconds, got {t!r}") from None
-    if not np.isfinite(t):
-        raise ValueError(f"t must be finite, got {t}")
-    return t
-
-
 def _as_channel(channel, where, kind):
     if isinstance(channel, Keyframes):
         keys = channel
@@ -385,7 +375,7 @@ class Clip:
         >>> Clip("c", 2.0, loop=True).time(5.0), Clip("c", 2.0).time(5.0), Clip("c", 2.0).time(-1.0)
         (1.0, 2.0, 0.0)
         """
-        t = _as_time(t)
+        t = as_time(t)
         if self.loop:
             return float(np.mod(t, self.duration))
         return float(np.clip(t, 0.0, self.duration))

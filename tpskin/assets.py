@@ -664,10 +664,8 @@ def rig_from_json(text):
     return skeleton, {c.name: c for c in clips}, info
 
 
-def _character_file(name, suffix):
-    if name not in CHARACTERS:
-        raise ValueError(f"unknown character {name!r}: expected one of {list(CHARACTERS)}")
-    found = ASSETS_DIR / f"{name}{suffix}"
+def _character_file(name, suffix, folder):
+    found = Path(folder) / f"{name}{suffix}"
     if not found.is_file():
         raise FileNotFoundError(
             f"{found} is missing: the characters are shipped in the repository's assets/ folder "
@@ -708,16 +706,16 @@ def character_weights(mesh, skeleton, *, method="bone_heat_weights", max_influen
 
 
 @functools.cache
-def _rigged(name):
+def _rigged(name, folder):
     """Read a shipped character once per process (the weights take a fraction of a second)."""
-    mesh = read_off(_character_file(name, ".off"))
-    skeleton, clips, info = rig_from_json(_character_file(name, ".json").read_text())
+    mesh = read_off(_character_file(name, ".off", folder))
+    skeleton, clips, info = rig_from_json(_character_file(name, ".json", folder).read_text())
     weights = character_weights(mesh, skeleton, **info["weights"])
     return mesh, skeleton, weights, clips, info
 
 
 def _character(name):
-    mesh, skeleton, weights, clips, info = _rigged(name)
+    mesh, skeleton, weights, clips, info = _rigged(name, ASSETS_DIR)
     return Character(mesh, skeleton, weights, clips, name=info["name"])  # copies mesh and weights
 
 

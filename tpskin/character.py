@@ -20,7 +20,8 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .animation import Clip, _as_time
+from ._validate import as_time
+from .animation import Clip
 from .mesh import Mesh
 from .skeleton import Skeleton
 from .skinning import dual_quaternion_skinning, linear_blend_skinning, rigid_skinning
@@ -219,7 +220,7 @@ class Character:
         ValueError
             For a non-finite ``t``, an unknown clip (the known ones are listed) or method.
         """
-        _as_time(t)
+        as_time(t)
         if method not in SKINNING_METHODS:
             raise ValueError(f"method must be one of {SKINNING_METHODS}, got {method!r}")
         return self.deform(self.skinning_transforms(t, clip), method)
