@@ -31,6 +31,11 @@ class Mesh:
         Per-polygon colours read from a file, shape (n_polygons, k).
     vertex_colors : ndarray, optional
         Per-vertex colours (COFF), shape (n_vertices, k).
+    extras : dict, optional
+        What else a file carried, by name (`tpskin.read_off` documents its keys): ``"normals"``
+        (n_vertices, 3), ``"texture_coords"`` (n_vertices, 2), ``"face_to_polygon"`` (n_faces,),
+        ``"keyword"``, ``"n_edges"``, and for faces whose colours differ in kind
+        ``"face_color_sizes"`` and ``"face_colormap_index"`` (n_polygons,).
 
     Examples
     --------
