@@ -12,6 +12,9 @@
     (Instructors) grade ``SUBMISSIONS/<student>/NN-topic.ipynb`` with nbval; prints a table (``--csv`` too).
 ``tpskin doctor``
     Say what this installation can do (versions, rendering, live views).
+``tpskin demo [--out DIR]``
+    Render, off-screen, the collapsing elbow (rigid / LBS / DQS side by side) to ``DIR/elbow.png``
+    and one loop of the character's walk to ``DIR/walk.gif`` (default ``DIR``: ``./tpskin-demo``).
 """
 
 from __future__ import annotations
@@ -240,6 +243,120 @@ def _cmd_doctor(args):
     return 0
 
 
+DEMO_METHODS = ("lbs", "dqs", "rigid")
+
+
+def _demo_size(text):
+    """``(width, height)`` from ``"WxH"``, or None."""
+    parts = text.lower().replace("×", "x").split("x")
+    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+        return None
+    return int(parts[0]), int(parts[1])
+
+
+def _unwritable(folder):
+    """Why ``folder`` cannot be made or written into, or None (it exists afterwards)."""
+    import tempfile
+
+    if folder.exists() and not folder.is_dir():
+        return f"{folder} is a file, not a folder"
+    for parent in folder.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                return f"cannot make the folder {folder}: {parent} is a file"
+            break
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        return f"cannot write into {folder}: {exc.strerror or exc}"
+    return None
+
+
+def _progress_bar(label, width=30, stream=None):
+    """``progress(done, total)`` drawing a text bar on stderr, finished by a new line.
+
+    On a terminal the bar is redrawn in place; in a log (not a terminal) it is written at each quarter.
+    """
+    stream = sys.stderr if stream is None else stream
+    in_place = stream.isatty()
+    quarters = set()
+
+    def progress(done, total):
+        filled = round(width * done / total)
+        line = f"{label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}"
+        if in_place:
+            print("\r" + line, end="\n" if done >= total else "", file=stream, flush=True)
+        elif 4 * done // total not in quarters:
+            quarters.add(4 * done // total)
+            print(line, file=stream, flush=True)
+
+    return progress
+
+
+def _cmd_demo(args):
+    import time
+
+    def fail(message):
+        print(f"tpskin demo: {message}", file=sys.stderr)
+        return 2
+
+    try:
+        frames = int(args.frames)
+    except ValueError:
+        return fail(f"--frames must be a whole number, got {args.frames!r}")
+    if frames < 2:
+        return fail(f"--frames must be at least 2 (a loop needs two pictures), got {frames}")
+    size = _demo_size(args.size)
+    if size is None:
+        return fail(f"--size must be WIDTHxHEIGHT in pixels, e.g. 400x400, got {args.size!r}")
+    width, height = size
+    if not (16 <= width <= 4096 and 16 <= height <= 4096):
+        return fail(f"--size must be between 16x16 and 4096x4096 pixels, got {width}x{height}")
+    if args.method not in DEMO_METHODS:
+        return fail(f"--method must be one of {', '.join(DEMO_METHODS)}, got {args.method!r}")
+
+    from . import assets, demo
+
+    character = assets.character()
+    walk = character.clip(demo.WALK_CLIP)
+    try:
+        demo.gif_frame_durations(walk.duration, frames)
+    except ValueError as exc:
+        return fail(f"--{exc}")
+    out = Path(args.out)
+    problem = _unwritable(out)
+    if problem:
+        return fail(problem)
+    try:
+        start = time.perf_counter()
+        path = demo.elbow_comparison(out / "elbow.png", size=size, character=character)
+        seconds = time.perf_counter() - start
+        print(
+            f"wrote {path} ({3 * width}x{height}: rigid, LBS and DQS, right elbow at 150°) "
+            f"in {seconds:.1f} s",
+            flush=True,
+        )
+        start = time.perf_counter()
+        path = demo.walk_animation(
+            out / "walk.gif",
+            frames=frames,
+            size=size,
+            method=args.method,
+            character=character,
+            progress=_progress_bar(f"rendering the walk ({args.method.upper()})"),
+        )
+        seconds = time.perf_counter() - start
+    except OSError as exc:
+        return fail(f"cannot write into {out}: {exc.strerror or exc}")
+    print(
+        f"wrote {path} ({frames} frames of {width}x{height}, {frames / walk.duration:.3g} frames/s, "
+        f"a {walk.duration:g} s loop, {args.method.upper()}) in {seconds:.1f} s"
+    )
+    return 0
+
+
 def main(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(prog="tpskin", description=__doc__.split("\n\n")[0])
@@ -291,6 +408,37 @@ def main(argv=None):
 
     sub.add_parser("doctor", help="check this installation")
 
+    p = sub.add_parser(
+        "demo",
+        help="render the collapsing elbow (PNG) and the character's walk (GIF) off-screen",
+        description="Render, off-screen, the collapsing elbow (rigid / LBS / DQS side by side) to "
+        "DIR/elbow.png and one loop of the character's walk to DIR/walk.gif.",
+    )
+    p.add_argument(
+        "--out",
+        default="tpskin-demo",
+        metavar="DIR",
+        help="folder to write into (default ./tpskin-demo)",
+    )
+    p.add_argument(
+        "--frames",
+        default="24",
+        metavar="N",
+        help="frames in the walk's loop (default 24, 20 frames/s)",
+    )
+    p.add_argument(
+        "--size",
+        default="400x400",
+        metavar="WxH",
+        help="pixels of one view: each third of elbow.png and the GIF's frames (default 400x400)",
+    )
+    p.add_argument(
+        "--method",
+        default="dqs",
+        metavar="{lbs,dqs,rigid}",
+        help="skinning of the walk (default dqs)",
+    )
+
     args, extra = parser.parse_known_args(argv)
     if extra and args.command != "lab":
         parser.error(f"unrecognized arguments: {' '.join(extra)}")
@@ -304,6 +452,7 @@ def main(argv=None):
             "refresh": _cmd_refresh,
             "grade": _cmd_grade,
             "doctor": _cmd_doctor,
+            "demo": _cmd_demo,
         }
         return commands[args.command](args)
     except EditionError as exc:

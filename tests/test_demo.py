@@ -1,0 +1,167 @@
+"""``tpskin demo``: the collapsing-elbow picture and the walk's GIF, rendered off-screen."""
+
+import contextlib
+import io
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image, ImageSequence
+
+from tpskin.cli import main
+from tpskin.demo import gif_frame_durations
+
+WIDTH, HEIGHT, FRAMES = 200, 160, 4
+
+
+def _run(argv):
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(argv)
+    return code, out.getvalue(), err.getvalue()
+
+
+@pytest.fixture(scope="module")
+def demo_run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("demo") / "made-by-the-command"
+    size = f"{WIDTH}x{HEIGHT}"
+    code, out, err = _run(["demo", "--out", str(folder), "--size", size, "--frames", str(FRAMES)])
+    return folder, code, out, err
+
+
+def _panels(path):
+    with Image.open(path) as image:
+        picture = np.asarray(image.convert("RGB")).astype(int)
+    assert picture.shape == (HEIGHT, 3 * WIDTH, 3)
+    return [picture[:, k * WIDTH : (k + 1) * WIDTH] for k in range(3)]
+
+
+def _drawn(panel):
+    """Pixels that are not the white background."""
+    return np.any(panel < 245, axis=-1)
+
+
+def test_the_command_says_what_it_wrote_and_how_long_it_took(demo_run):
+    folder, code, out, err = demo_run
+    assert code == 0, err
+    lines = out.splitlines()
+    assert len(lines) == 2, out
+    for line, name in zip(lines, ("elbow.png", "walk.gif"), strict=True):
+        assert line.startswith(f"wrote {folder / name} ") and line.endswith(" s"), line
+        assert (folder / name).stat().st_size > 0
+    assert f"{FRAMES}/{FRAMES}" in err  # the progress bar got to its end
+
+
+def test_the_elbow_picture_is_three_drawn_views(demo_run):
+    folder = demo_run[0]
+    for panel in _panels(folder / "elbow.png"):
+        colours = np.unique(panel.reshape(-1, 3), axis=0)
+        assert len(colours) > 50  # shaded, not flat or blank
+        assert 0.15 < _drawn(panel).mean() < 0.9  # the arm fills the view without drowning it
+
+
+def test_lbs_and_dqs_differ_at_the_elbow(demo_run):
+    rigid, lbs, dqs = _panels(demo_run[0] / "elbow.png")
+    for a, b in ((rigid, lbs), (lbs, dqs)):
+        assert np.any(np.abs(a - b) > 30, axis=-1).mean() > 0.01
+
+    def blue(p):
+        return ((p[..., 2] - p[..., 0]) > 40).sum()
+
+    def red(p):
+        return ((p[..., 0] - p[..., 2]) > 40).sum()
+
+    # the colour is the skin's distance to the bones over that at rest: LBS collapses (blue), DQS bulges (red)
+    assert blue(lbs) > 1.3 * blue(dqs)
+    assert red(dqs) > 2 * red(lbs)
+
+
+def test_the_gif_loops_over_moving_frames_at_the_clip_speed(demo_run):
+    with Image.open(demo_run[0] / "walk.gif") as gif:
+        assert gif.n_frames == FRAMES
+        assert gif.info.get("loop") == 0  # forever
+        frames, durations = [], []
+        for frame in ImageSequence.Iterator(gif):
+            durations.append(frame.info["duration"])
+            frames.append(np.asarray(frame.convert("RGB")).astype(int))
+    assert frames[0].shape == (HEIGHT, WIDTH, 3)
+    assert sum(durations) == 1200  # one loop of the 1.2 s walk
+    for k, frame in enumerate(frames):
+        assert 0.05 < _drawn(frame).mean() < 0.9
+        following = frames[(k + 1) % FRAMES]  # the last frame is followed by the first
+        assert np.any(np.abs(frame - following) > 30, axis=-1).sum() > 50
+
+
+def test_help():
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), pytest.raises(SystemExit) as stop:
+        main(["demo", "--help"])
+    assert stop.value.code == 0
+    for option in ("--out", "--frames", "--size", "--method"):
+        assert option in out.getvalue()
+
+
+@pytest.mark.parametrize(
+    ("options", "said"),
+    [
+        (["--size", "3x"], "--size must be WIDTHxHEIGHT"),
+        (["--size", "wide"], "--size must be WIDTHxHEIGHT"),
+        (["--size", "10x10"], "--size must be between"),
+        (["--frames", "1"], "--frames must be at least 2"),
+        (["--frames", "two"], "--frames must be a whole number"),
+        (["--frames", "500"], "--frames must be at most 60"),
+        (["--method", "slerp"], "--method must be one of lbs, dqs, rigid"),
+    ],
+)
+def test_bad_options_exit_2_with_one_line(tmp_path, options, said):
+    code, out, err = _run(["demo", "--out", str(tmp_path / "out"), *options])
+    assert code == 2
+    assert err.startswith(f"tpskin demo: {said}") and err.count("\n") == 1, err
+    assert "Traceback" not in err and out == ""
+    assert not (tmp_path / "out").exists()  # nothing made
+
+
+def test_an_unwritable_folder_exits_2_with_one_line(tmp_path):
+    a_file = tmp_path / "notes.txt"
+    a_file.write_text("not a folder")
+    for out, said in ((a_file / "x", "is a file"), (a_file, "is a file, not a folder")):
+        code, _, err = _run(["demo", "--out", str(out)])
+        assert code == 2 and said in err and err.count("\n") == 1, err
+
+
+@pytest.mark.skipif(
+    not hasattr(os, "geteuid") or os.geteuid() == 0, reason="root writes into read-only folders"
+)
+def test_a_read_only_folder_exits_2(tmp_path):
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        code, _, err = _run(["demo", "--out", str(locked)])
+    finally:
+        locked.chmod(0o700)
+    assert code == 2 and "cannot write into" in err and err.count("\n") == 1, err
+
+
+def test_bad_options_fail_before_loading_the_numerics(tmp_path):
+    code = (
+        "import sys; from tpskin.cli import main; "
+        f"code = main(['demo', '--size', 'big', '--out', {str(tmp_path)!r}]); "
+        "heavy = [m for m in ('numpy', 'scipy', 'pyvista', 'vtk') if m in sys.modules]; "
+        "print('exit', code, 'heavy:', heavy)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "exit 2 heavy: []" in done.stdout, done.stdout + done.stderr
+
+
+def test_gif_frames_add_up_to_the_loop():
+    for duration, frames in ((1.2, 24), (1.2, 7), (1.0, 3), (2.0, 60)):
+        delays = gif_frame_durations(duration, frames)
+        assert len(delays) == frames and sum(delays) == round(duration * 100) * 10
+        assert max(delays) - min(delays) <= 10  # a steady rate, to the hundredth GIF allows
+    with pytest.raises(ValueError, match="at least 2"):
+        gif_frame_durations(1.2, 1)
+    with pytest.raises(ValueError, match="at most 60"):
+        gif_frame_durations(1.2, 61)
