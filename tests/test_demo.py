@@ -5,13 +5,15 @@ import io
 import os
 import subprocess
 import sys
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image, ImageSequence
 
 from tpskin.cli import main
-from tpskin.demo import gif_frame_durations
+from tpskin.demo import elbow_comparison, gif_frame_durations, walk_animation
 
 WIDTH, HEIGHT, FRAMES = 200, 160, 4
 
@@ -131,18 +133,31 @@ def test_an_unwritable_folder_exits_2_with_one_line(tmp_path):
         assert code == 2 and said in err and err.count("\n") == 1, err
 
 
-@pytest.mark.skipif(
-    not hasattr(os, "geteuid") or os.geteuid() == 0, reason="root writes into read-only folders"
-)
-def test_a_read_only_folder_exits_2(tmp_path):
-    locked = tmp_path / "locked"
-    locked.mkdir()
-    locked.chmod(0o500)
+def _read_only_folder(tmp_path):
+    """A folder this process cannot write into: a locked one, or (root ignores permissions) /sys's."""
+    if hasattr(os, "geteuid") and os.geteuid() != 0:
+        locked = tmp_path / "locked"
+        locked.mkdir()
+        locked.chmod(0o500)
+        return locked
+    kernel = Path("/sys/kernel")
     try:
-        code, _, err = _run(["demo", "--out", str(locked)])
+        with tempfile.TemporaryFile(dir=kernel):
+            pass
+    except OSError:
+        return kernel
+    pytest.skip("no folder that root cannot write into")
+
+
+def test_a_read_only_folder_exits_2(tmp_path):
+    folder = _read_only_folder(tmp_path)
+    try:
+        code, _, err = _run(["demo", "--out", str(folder)])
     finally:
-        locked.chmod(0o700)
-    assert code == 2 and "cannot write into" in err and err.count("\n") == 1, err
+        if folder.is_relative_to(tmp_path):
+            folder.chmod(0o700)
+    assert code == 2 and err.startswith(f"tpskin demo: cannot write into {folder}: "), err
+    assert err.count("\n") == 1
 
 
 def test_bad_options_fail_before_loading_the_numerics(tmp_path):
@@ -165,3 +180,21 @@ def test_gif_frames_add_up_to_the_loop():
         gif_frame_durations(1.2, 1)
     with pytest.raises(ValueError, match="at most 60"):
         gif_frame_durations(1.2, 61)
+
+
+def test_the_functions_return_their_paths_and_report_progress(tmp_path):
+    calls = []
+    path = walk_animation(
+        tmp_path / "w.gif",
+        frames=2,
+        size=(64, 64),
+        method="rigid",
+        progress=lambda done, total: calls.append((done, total)),
+    )
+    assert path == tmp_path / "w.gif" and path.exists()
+    assert calls == [(1, 2), (2, 2)]
+    with pytest.raises(ValueError, match="method must be one of"):
+        walk_animation(tmp_path / "x.gif", method="slerp")
+    with pytest.raises(ValueError, match="at least 16 x 16"):
+        elbow_comparison(tmp_path / "x.png", size=(8, 8))
+    assert not (tmp_path / "x.gif").exists() and not (tmp_path / "x.png").exists()

@@ -267,6 +267,9 @@ def _unwritable(folder):
             break
     try:
         folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        return f"cannot make the folder {folder}: {exc.strerror or exc}"
+    try:
         with tempfile.TemporaryFile(dir=folder):
             pass
     except OSError as exc:
