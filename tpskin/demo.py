@@ -198,22 +198,36 @@ def elbow_comparison(path, *, size=(400, 400), character=None, t=None):
         elbow, wrist = segments[forearm]
         # between the elbow and the middle of the forearm, so that the arm's two halves are in view
         center = elbow + 0.35 * (wrist - elbow)
-        fig.look_at(center, direction=(0.2, 0.5, -1.0), up=(0.0, 1.0, 0.0), distance=0.75)
+        # a narrow view sees less across: step back so that it still holds the elbow and the forearm
+        distance = 0.75 * max(1.0, height / width)
+        fig.look_at(center, direction=(0.2, 0.5, -1.0), up=(0.0, 1.0, 0.0), distance=distance)
         fig.screenshot(path)
     finally:
         fig.close()
     return Path(path)
 
 
-def _look_at_everything(fig, points, *, direction, aspect):
-    """Aim the camera along ``direction`` so that the bounding sphere of ``points`` fits the view."""
-    lo, hi = points.min(axis=0), points.max(axis=0)
-    center = (lo + hi) / 2
-    radius = float(np.linalg.norm(hi - lo)) / 2
-    half_angle = np.radians(15.0)  # VTK's vertical view angle is 30 degrees
-    if aspect < 1:
-        half_angle = np.arctan(np.tan(half_angle) * aspect)
-    fig.look_at(center, direction=direction, distance=0.92 * radius / np.sin(half_angle))
+def _look_at_everything(fig, points, *, direction, up=(0.0, 0.0, 1.0), aspect=1.0, margin=1.06):
+    """Aim the camera along ``direction`` at ``points``, as close as it can with all of them in view.
+
+    For a point at ``x`` across, ``y`` up and ``z`` deep from the centre of their box (camera axes), a
+    camera at ``distance`` sees it when ``|x| <= (distance + z) tan(a_x)`` and the same for ``y``, with
+    VTK's vertical view angle ``2 a_y = 30`` degrees and ``tan(a_x) = aspect tan(a_y)``.
+    """
+    forward = np.asarray(direction, dtype=float)
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, up)
+    right /= np.linalg.norm(right)
+    screen_up = np.cross(right, forward)
+    center = (points.min(axis=0) + points.max(axis=0)) / 2
+    offsets = points - center
+    tan_y = np.tan(np.radians(15.0))
+    tan_x = aspect * tan_y
+    depth = offsets @ forward
+    needed = np.maximum(
+        np.abs(offsets @ right) / tan_x - depth, np.abs(offsets @ screen_up) / tan_y - depth
+    )
+    fig.look_at(center, direction=forward, up=up, distance=margin * float(needed.max()))
 
 
 def walk_animation(
