@@ -68,6 +68,10 @@ def test_lbs_and_dqs_differ_at_the_elbow(demo_run):
     rigid, lbs, dqs = _panels(demo_run[0] / "elbow.png")
     for a, b in ((rigid, lbs), (lbs, dqs)):
         assert np.any(np.abs(a - b) > 30, axis=-1).mean() > 0.01
+    # where they differ: round the elbow, which the camera puts left of the middle (the bottom holds titles)
+    differ = np.any(np.abs(lbs - dqs) > 30, axis=-1)[: int(0.85 * HEIGHT)]
+    columns = np.nonzero(differ)[1]
+    assert np.percentile(columns, 90) < 0.5 * WIDTH
 
     def blue(p):
         return ((p[..., 2] - p[..., 0]) > 40).sum()
