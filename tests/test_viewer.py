@@ -229,3 +229,16 @@ def test_the_viewer_package_keeps_its_public_names():
     assert set(viewer.__all__) <= set(dir(viewer))
     with pytest.raises(TypeError):
         viewer.show(np.zeros((3, 3)), [[0, 1, 2]], (100, 100))  # options are keyword-only
+
+
+def test_image_shows_an_update_made_without_render():
+    from tpskin import assets
+
+    fig = Figure(window_size=(120, 90))
+    sphere = assets.icosphere(2)
+    fig.add_mesh(sphere, name="s")
+    before = fig.image()
+    fig.update("s", sphere.vertices * [1.0, 0.3, 1.0], render=False)
+    after = fig.image()
+    fig.close()
+    assert (before != after).any(axis=2).mean() > 0.02

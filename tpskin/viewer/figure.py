@@ -581,6 +581,8 @@ class Figure:
         self._ensure_camera()
         if self._live is not None:
             self._live.still()
+        else:  # pyvista's screenshot renders only the first time: show what update() changed since
+            self.plotter.render()
         return np.asarray(self.plotter.screenshot(None, return_img=True))
 
     def png(self) -> bytes:
