@@ -229,3 +229,27 @@ def test_inputs_are_not_modified():
     skinning_transforms(world, s.bind_frames)
     np.testing.assert_array_equal(rots, before[0])
     np.testing.assert_array_equal(local, before[1])
+
+
+def test_the_lecture_product_runs_over_the_chain_not_over_the_indices():
+    """On a branched skeleton, prod_{k=0..i} in index order would take in another branch."""
+    s = Skeleton.from_joints(
+        ["spine", "arm", "neck"],
+        [-1, 0, 0],
+        [[0, 0, 0], [0, 0, 1], [0, 0, 1.2]],
+        tips={"arm": [1, 0, 1], "neck": [0, 0, 1.6]},
+    )
+    rots = np.stack([np.eye(3), rotation_matrix([0, 1, 0], 0.8), np.eye(3)])  # only the arm turns
+    moved = skinning_transforms(forward_kinematics(s.parents, s.local_frames, rots), s.bind_frames)
+    np.testing.assert_allclose(moved[2], np.eye(4), atol=1e-12)  # the neck does not follow the arm
+    np.testing.assert_allclose(
+        skinning_transforms_loop(s.parents, s.bind_frames, rots), moved, atol=1e-12
+    )
+    factors = [
+        s.bind_frames[k]
+        @ np.block([[rots[k], np.zeros((3, 1))], [np.zeros((1, 3)), 1.0]])
+        @ np.linalg.inv(s.bind_frames[k])
+        for k in range(3)
+    ]
+    by_index = factors[0] @ factors[1] @ factors[2]  # k = 0, 1, 2: the arm's factor is in it
+    assert np.abs(by_index - moved[2]).max() > 0.1
