@@ -23,6 +23,7 @@ __all__ = [
     "as_transforms",
     "as_parents",
     "as_time",
+    "readonly_copy",
     "unit_vectors",
     "check_affine",
     "rotation_errors",
@@ -198,6 +199,13 @@ def as_time(t, name="t"):
     if not np.isfinite(t):
         raise ValueError(f"{name} must be finite, got {t}")
     return t
+
+
+def readonly_copy(arr, dtype=None):
+    """A C-contiguous copy of ``arr`` that cannot be written to (the arrays a frozen object holds)."""
+    out = np.array(arr, dtype=dtype, order="C", copy=True)
+    out.flags.writeable = False
+    return out
 
 
 def _label(name, index):

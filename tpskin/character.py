@@ -20,7 +20,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ._validate import as_time
+from ._validate import as_time, readonly_copy
 from .animation import Clip
 from .mesh import Mesh
 from .skeleton import Skeleton
@@ -31,12 +31,6 @@ __all__ = ["Character", "SKINNING_METHODS"]
 
 #: The skinning methods `Character.pose` knows.
 SKINNING_METHODS = ("lbs", "dqs", "rigid")
-
-
-def _readonly(arr):
-    arr = np.array(arr, copy=True)
-    arr.flags.writeable = False
-    return arr
 
 
 @dataclass(frozen=True, eq=False)
@@ -113,7 +107,7 @@ class Character:
             clip.quaternions(0.0, self.skeleton.names)  # names only known bones
             clips[key] = clip
         object.__setattr__(self, "mesh", self.mesh.copy())
-        object.__setattr__(self, "weights", (_readonly(idx), _readonly(w)))
+        object.__setattr__(self, "weights", (readonly_copy(idx), readonly_copy(w)))
         object.__setattr__(self, "clips", MappingProxyType(clips))
         object.__setattr__(self, "name", str(self.name))
 

@@ -20,7 +20,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_array, as_parents, as_points, as_transforms, check_affine, check_rigid
+from ._validate import (
+    as_array,
+    as_parents,
+    as_points,
+    as_transforms,
+    check_affine,
+    check_rigid,
+    readonly_copy,
+)
 from .rotations import rigid_inverse
 
 __all__ = [
@@ -289,12 +297,6 @@ def _frame_along(head, tail, name):
     return frame
 
 
-def _readonly(arr):
-    arr = np.array(arr, copy=True)
-    arr.flags.writeable = False
-    return arr
-
-
 @dataclass(frozen=True, eq=False)
 class Skeleton:
     """A hierarchy of bones and its bind pose (the lecture's ``class Frame {R; Bind; father}``).
@@ -358,9 +360,9 @@ class Skeleton:
                 f"both at {heads[i].tolist()}"
             )
         object.__setattr__(self, "names", names)
-        object.__setattr__(self, "parents", _readonly(parents))
-        object.__setattr__(self, "bind_frames", _readonly(bind))
-        object.__setattr__(self, "tails", _readonly(tails))
+        object.__setattr__(self, "parents", readonly_copy(parents))
+        object.__setattr__(self, "bind_frames", readonly_copy(bind))
+        object.__setattr__(self, "tails", readonly_copy(tails))
 
     @classmethod
     def from_joints(cls, names, parents, positions, *, tips=None):

@@ -28,7 +28,7 @@ from scipy.sparse import coo_array
 from scipy.sparse.csgraph import connected_components
 
 from ._geometry import edge_keys, sorted_unique
-from ._validate import as_array, as_faces
+from ._validate import as_array, as_faces, readonly_copy
 
 __all__ = [
     "one_ring",
@@ -768,12 +768,6 @@ def check_manifold(faces, n_vertices=None):
 # --------------------------------------------------------------------------------------- half-edges
 
 
-def _frozen(arr):
-    arr = np.ascontiguousarray(arr, dtype=np.int64)
-    arr.setflags(write=False)
-    return arr
-
-
 @dataclass(frozen=True, eq=False)
 class HalfEdges:
     """The half-edge structure (*structure en demi-arête*) of an oriented manifold triangle mesh.
@@ -939,12 +933,12 @@ def half_edges(faces, n_vertices=None):
     on_boundary = twin == -1
     vertex_half_edge[origin[on_boundary]] = h[on_boundary]  # prefer the boundary one
     return HalfEdges(
-        faces=_frozen(faces),
-        origin=_frozen(origin),
-        face=_frozen(h // 3),
-        next=_frozen(nxt),
-        prev=_frozen(prv),
-        twin=_frozen(twin),
-        vertex_half_edge=_frozen(vertex_half_edge),
-        face_half_edge=_frozen(3 * np.arange(m)),
+        faces=readonly_copy(faces, np.int64),
+        origin=readonly_copy(origin, np.int64),
+        face=readonly_copy(h // 3, np.int64),
+        next=readonly_copy(nxt, np.int64),
+        prev=readonly_copy(prv, np.int64),
+        twin=readonly_copy(twin, np.int64),
+        vertex_half_edge=readonly_copy(vertex_half_edge, np.int64),
+        face_half_edge=readonly_copy(3 * np.arange(m), np.int64),
     )
