@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import collections
+import math
 import threading
 import weakref
 from collections.abc import Callable, Mapping
@@ -12,7 +13,7 @@ import numpy as np
 
 from .figure import Figure
 
-__all__ = ["Interactive", "MainLoopScheduler", "interact", "make_slider", "thread_report"]
+__all__ = ["Interactive", "MainLoopScheduler", "interact", "make_slider", "nice_step", "thread_report"]
 
 
 class MainLoopScheduler:
@@ -82,6 +83,35 @@ class MainLoopScheduler:
             self._run(values)
 
 
+def nice_step(lo, hi, value):
+    """A slider step of about a hundredth of ``[lo, hi]`` on which ``value`` and ``hi`` fall exactly.
+
+    The step is 1, 2, 2.5 or 5 times a power of ten, no larger than a fiftieth of the range, the
+    largest such that ``value - lo`` and ``hi - lo`` are whole numbers of steps: a slider then starts
+    at its default and reaches its end, instead of snapping to the nearest multiple (1.01 for 1.0).
+    A hundredth of the range when no such step exists (within 1/10 000 of the range).
+
+    Examples
+    --------
+    >>> nice_step(0.5, 2.0, 1.0), nice_step(0.0, 180.0, 45.0), nice_step(0.0, 1.0, 1 / 3)
+    (0.025, 2.5, 0.01)
+    """
+    span = float(hi) - float(lo)
+    if not span > 0:
+        return 1.0
+    top = math.floor(math.log10(span / 100))
+    for exponent in range(top, top - 3, -1):
+        for mantissa in (5, 2.5, 2, 1):
+            step = mantissa * 10.0**exponent
+            if step > span / 50:
+                continue
+            if all(
+                abs(x / step - round(x / step)) < 1e-9 for x in (float(value) - float(lo), span)
+            ):
+                return float(f"{step:.12g}")
+    return span / 100
+
+
 def make_slider(name: str, spec):
     """An ipywidgets slider from `interact`'s short description of it.
 
@@ -91,7 +121,8 @@ def make_slider(name: str, spec):
         The slider's keyword in the callback; also its label unless ``spec`` gives a ``description``.
     spec : tuple, dict or ipywidgets.ValueWidget
         ``(min, max, value)`` or ``(min, max, value, step)`` (an ``IntSlider`` when all are integers, else a
-        ``FloatSlider`` with a default step of a hundredth of the range), a dict of slider options with
+        ``FloatSlider`` whose default step is `nice_step`: about a hundredth of the range, landing exactly
+        on ``value`` and ``max``), a dict of slider options with
         an optional ``"kind": "int"``, or a ready widget (returned as it is).
 
     Returns
@@ -102,7 +133,9 @@ def make_slider(name: str, spec):
     Examples
     --------
     >>> make_slider("angle", (0.0, 3.0, 1.0)).step
-    0.03
+    0.05
+    >>> make_slider("scale", (0.5, 2.0, 1.0)).value  # not 1.01: the steps land on the default
+    1.0
     >>> type(make_slider("n", (1, 10, 3))).__name__
     'IntSlider'
     """
@@ -123,7 +156,7 @@ def make_slider(name: str, spec):
             f"slider {name!r} must be (min, max, value) or (min, max, value, step), got {spec!r}"
         )
     lo, hi, value = values[:3]
-    step = values[3] if len(values) == 4 else (hi - lo) / 100
+    step = values[3] if len(values) == 4 else nice_step(lo, hi, value)
     if all(isinstance(v, (int, np.integer)) for v in values):
         return widgets.IntSlider(
             min=lo, max=hi, value=value, step=step or 1, description=name, continuous_update=True
