@@ -123,11 +123,16 @@ class Figure:
             raise ValueError(
                 f"titles must have one entry per view ({self.n_views}), got {len(titles)}"
             )
+        # One size for every pane's title, the largest (up to 14 px) at which the longest fits its
+        # pane (a corner annotation would scale each title with its own length instead)
+        pane_width = self.window_size[0] / self.n_views
+        longest = max((len(t) for t in titles if t), default=1)
+        title_size = int(max(8, min(14, (pane_width - 16) / (0.9 * longest))))
         for k, text in enumerate(titles):
             if text:
                 self.plotter.subplot(0, k)
-                # lower left: the live view's toolbar covers the top
-                self.plotter.add_text(text, position="lower_left", font_size=10, color="black")
+                # lower left, in pixels: the live view's toolbar covers the top
+                self.plotter.add_text(text, position=(8, 6), font_size=title_size, color="black")
         self._linked = bool(link_views)
         if self.n_views > 1 and link_views:
             self.plotter.link_views()
@@ -155,6 +160,7 @@ class Figure:
         normals=None,
         normals_scale=None,
         show_scalar_bar=False,
+        scalar_bar_title=None,
         at=0,
     ):
         """Draw a triangle mesh.
@@ -187,7 +193,11 @@ class Figure:
         normals_scale : float, optional
             Length of those segments; defaults to a tenth of the mesh's largest extent.
         show_scalar_bar : bool, default False
-            Draw the colour bar of ``cmap`` (one value per vertex only).
+            Draw the colour bar of ``cmap`` (one value per vertex only), upright at the right edge of
+            its view, with three ticks.
+        scalar_bar_title : str, optional
+            The quantity the colours show, written above the colour bar (``"weight of the forearm"``);
+            defaults to the layer's name. Two bars of one figure need two titles.
         at : int, default 0
             Which view of a figure made with ``n_views > 1`` (0 is the leftmost).
 
@@ -228,6 +238,20 @@ class Figure:
                 kwargs.update(
                     scalars="values", cmap=cmap, clim=clim, show_scalar_bar=show_scalar_bar
                 )
+                if show_scalar_bar:
+                    kwargs["scalar_bar_args"] = {
+                        "title": scalar_bar_title or name,
+                        "vertical": True,
+                        "position_x": 0.86,
+                        "position_y": 0.12,
+                        "width": 0.05,
+                        "height": 0.55,
+                        "n_labels": 3,
+                        "fmt": "%.2g",
+                        "title_font_size": 14,
+                        "label_font_size": 12,
+                        "color": "black",
+                    }
         else:
             kwargs["color"] = color
         smooth = shading == "smooth"

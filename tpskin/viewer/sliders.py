@@ -13,7 +13,14 @@ import numpy as np
 
 from .figure import Figure
 
-__all__ = ["Interactive", "MainLoopScheduler", "interact", "make_slider", "nice_step", "thread_report"]
+__all__ = [
+    "Interactive",
+    "MainLoopScheduler",
+    "interact",
+    "make_slider",
+    "nice_step",
+    "thread_report",
+]
 
 
 class MainLoopScheduler:
