@@ -32,6 +32,7 @@ LECTURE_MODULES = (
     "skinning",
     "animation",
     "character",
+    "gltf",
 )
 
 
