@@ -674,3 +674,44 @@ def test_fuzzed_bytes_raise_value_errors_or_read(scene_file, tmp_path):
         else:
             outcomes["read"] += 1
     assert outcomes["refused"] > 30, outcomes
+
+
+def _json_leaves(tree, prefix=()):
+    if isinstance(tree, dict):
+        for key, value in tree.items():
+            yield from _json_leaves(value, prefix + (key,))
+    elif isinstance(tree, list):
+        for i, value in enumerate(tree):
+            yield from _json_leaves(value, prefix + (i,))
+    else:
+        yield prefix
+
+
+def test_fuzzed_json_values_raise_value_errors_or_read(scene_file, tmp_path):
+    """Wrong kinds of values in the JSON (strings, floats, huge numbers...) never crash."""
+    gltf = g.GLTF2().load(str(scene_file[0]))
+    blob = gltf.binary_blob()
+    tree = json.loads(gltf.to_json())
+    leaves = list(_json_leaves(tree))
+    weird = [-1, 0, 1, 3, 10**12, 1.5, "x", None, [], {}, True, 1e308, 65535, 5126, 5121]
+    rng = np.random.default_rng(1)
+    bad = tmp_path / "fuzz.gltf"
+    uri = "data:application/octet-stream;base64," + base64.b64encode(blob).decode("ascii")
+    refused = 0
+    for _ in range(300):
+        mutated = json.loads(json.dumps(tree))
+        mutated["buffers"][0]["uri"] = uri
+        for _ in range(int(rng.integers(1, 4))):
+            path = leaves[int(rng.integers(len(leaves)))]
+            node = mutated
+            for key in path[:-1]:
+                node = node[key]
+            node[path[-1]] = weird[int(rng.integers(len(weird)))]
+        bad.write_text(json.dumps(mutated))
+        try:
+            leg = read_gltf(bad)
+            for name in leg.clips:
+                leg.pose(0.6, name)
+        except ValueError:
+            refused += 1
+    assert refused > 50

@@ -176,8 +176,21 @@ def _load(path):
     return gltf, buffers
 
 
+def _is_int(value):
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _int_field(value, name, where, default=0):
+    """A non-negative integer field of the JSON (``default`` when absent)."""
+    if value is None:
+        return default
+    if not _is_int(value) or value < 0:
+        raise GLTFError(f"{where}: {name} must be a non-negative integer, got {value!r}")
+    return value
+
+
 def _item(items, index, kind, where):
-    if not isinstance(index, int) or not 0 <= index < len(items or []):
+    if not _is_int(index) or not 0 <= index < len(items or []):
         raise GLTFError(f"{where}: {kind} index {index!r} out of range ({len(items or [])} {kind})")
     return items[index]
 
@@ -199,31 +212,34 @@ def read_accessor(gltf, buffers, index, where="accessor"):
     acc = _item(gltf.accessors, index, "accessors", where)
     if acc.sparse is not None:
         raise GLTFError(f"{where}: unsupported: sparse accessors")
-    if acc.componentType not in COMPONENT_TYPES or acc.type not in TYPE_SIZES:
+    known = _is_int(acc.componentType) and isinstance(acc.type, str)
+    if not known or acc.componentType not in COMPONENT_TYPES or acc.type not in TYPE_SIZES:
         raise GLTFError(f"{where}: unknown componentType {acc.componentType} or type {acc.type!r}")
     dtype, norm_max = COMPONENT_TYPES[acc.componentType]
     n_comp = TYPE_SIZES[acc.type]
     if acc.type in ("MAT2", "MAT3") and dtype.itemsize < 4:
         raise GLTFError(f"{where}: unsupported: {acc.type} of {dtype.itemsize}-byte components")
-    count = acc.count
-    if not isinstance(count, int) or count < 0:
-        raise GLTFError(f"{where}: count must be a non-negative integer, got {count!r}")
+    count = _int_field(acc.count, "count", where, default=None)
+    if count is None:
+        raise GLTFError(f"{where}: count is missing")
     if acc.bufferView is None:
         out = np.zeros((count, n_comp), dtype=dtype)
     else:
         view = _item(gltf.bufferViews, acc.bufferView, "bufferViews", where)
         buf = _item(buffers, view.buffer, "buffers", f"{where}, bufferViews[{acc.bufferView}]")
-        view_start, view_len = view.byteOffset or 0, view.byteLength or 0
+        here = f"{where}, bufferViews[{acc.bufferView}]"
+        view_start = _int_field(view.byteOffset, "byteOffset", here)
+        view_len = _int_field(view.byteLength, "byteLength", here)
         if view_start + view_len > len(buf):
             raise GLTFError(
                 f"{where}: bufferViews[{acc.bufferView}] spans bytes [{view_start}, "
                 f"{view_start + view_len}) beyond its buffer of {len(buf)} bytes (truncated?)"
             )
         size = dtype.itemsize * n_comp
-        stride = view.byteStride or size
+        stride = _int_field(view.byteStride, "byteStride", here) or size
         if stride < size:
             raise GLTFError(f"{where}: byteStride {stride} is shorter than one element ({size})")
-        start = acc.byteOffset or 0
+        start = _int_field(acc.byteOffset, "byteOffset", where)
         end = start + (stride * (count - 1) + size if count else 0)
         if end > view_len:
             raise GLTFError(
@@ -397,9 +413,21 @@ class GLTFClip(Clip):
         return rig.world(tr, rot, sc)
 
     def local_rotations(self, t, bone_names) -> np.ndarray:
-        """The bones' local transforms ``X_i(t)``, shape (n_bones, 4, 4) (see the class notes)."""
+        """The bones' local transforms ``X_i(t)``, shape (n_bones, 4, 4) (see the class notes).
+
+        Raises
+        ------
+        ValueError
+            For other bone names than the file's, or a pose whose numbers overflow or whose
+            matrices are singular (a node scaled to 0).
+        """
         self._check_names(bone_names)
-        return self.rig.local_transforms(self.world_matrices(t))
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                out = self.rig.local_transforms(self.world_matrices(t))
+        except FloatingPointError as exc:
+            raise ValueError(f"clip {self.name!r} at t = {t}: the pose overflows: {exc}") from None
+        return out
 
     def quaternions(self, t, bone_names) -> np.ndarray:
         """The rotation parts of `local_rotations` (polar decomposition), shape (n_bones, 4)."""
@@ -533,22 +561,14 @@ def _read_primitives(gltf, buffers, mesh_index, n_joints, where):
         for s in sets:
             if f"WEIGHTS_{s}" not in attrs:
                 raise GLTFError(f"{here}: JOINTS_{s} without WEIGHTS_{s}")
-            j_acc = (
-                gltf.accessors[attrs[f"JOINTS_{s}"]]
-                if attrs[f"JOINTS_{s}"] < len(gltf.accessors or [])
-                else None
-            )
-            w_acc = (
-                gltf.accessors[attrs[f"WEIGHTS_{s}"]]
-                if attrs[f"WEIGHTS_{s}"] < len(gltf.accessors or [])
-                else None
-            )
-            if j_acc is not None and j_acc.componentType not in (5121, 5123):
+            j_acc = _item(gltf.accessors, attrs[f"JOINTS_{s}"], "accessors", f"{here} JOINTS_{s}")
+            w_acc = _item(gltf.accessors, attrs[f"WEIGHTS_{s}"], "accessors", f"{here} WEIGHTS_{s}")
+            if j_acc.componentType not in (5121, 5123):
                 raise GLTFError(
                     f"{here}: JOINTS_{s} must be unsigned byte or short, got componentType "
                     f"{j_acc.componentType}"
                 )
-            if w_acc is not None and not (
+            if not (
                 w_acc.componentType == 5126
                 or (w_acc.componentType in (5121, 5123) and w_acc.normalized)
             ):
@@ -717,6 +737,22 @@ def read_gltf(path) -> Character:
     character. Every scene's nodes are used (the hierarchy does not depend on the scene).
     """
     where = str(path)
+    try:
+        with np.errstate(over="raise", invalid="raise", divide="raise"):
+            return _read(path, where)
+    except (
+        TypeError,
+        AttributeError,
+        KeyError,
+        IndexError,
+        OverflowError,
+        FloatingPointError,
+    ) as exc:
+        # the JSON held a value of the wrong kind somewhere the checks above do not look
+        raise GLTFError(f"{where}: malformed glTF: {type(exc).__name__}: {exc}") from exc
+
+
+def _read(path, where):
     gltf, buffers = _load(path)
     mesh_node = _skinned_node(gltf, where)
     skin_index = gltf.nodes[mesh_node].skin
