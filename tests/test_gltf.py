@@ -31,6 +31,11 @@ VALIDATOR = ROOT / ".node" / "node_modules" / "gltf-validator"
 #: unused joint slots with index 0 and weight 0, every object used.
 ALLOWED_WARNINGS = {}
 
+#: What the validator says of the test's own "foreign" file: it is valid glTF, and it places the
+#: skinned mesh under a parent node with a transform of its own, like Blender's exports, to check
+#: that the reader ignores both (the spec: the joints' world matrices alone move a skinned mesh).
+FOREIGN_WARNINGS = {"NODE_SKINNED_MESH_NON_ROOT", "NODE_SKINNED_MESH_LOCAL_TRANSFORMS"}
+
 
 # ----------------------------------------------------------------------------------------------
 # an independent reference: node hierarchy, samplers, inverse bind matrices, LBS
@@ -132,7 +137,7 @@ class Builder:
     def __init__(self):
         self.data, self.views, self.accessors = bytearray(), [], []
 
-    def add(self, array, ctype, kind, *, normalized=False, stride=None, min_max=False):
+    def add(self, array, ctype, kind, *, normalized=False, stride=None, min_max=False, target=None):
         array = np.ascontiguousarray(array)
         rows = array.reshape(len(array), -1)
         raw = rows.tobytes()
@@ -145,7 +150,11 @@ class Builder:
             self.data.append(0)
         self.views.append(
             g.BufferView(
-                buffer=0, byteOffset=len(self.data), byteLength=len(raw), byteStride=stride
+                buffer=0,
+                byteOffset=len(self.data),
+                byteLength=len(raw),
+                byteStride=stride,
+                target=target,
             )
         )
         self.data += raw
@@ -231,31 +240,45 @@ def make_scene(rng=None):
         if k == 0:  # u16 joints, normalised u8 weights, one empty slot
             j4 = np.tile([0, 1, 2, 0], (n, 1)).astype(np.uint16)
             w4 = _u8_weights(np.c_[w, np.zeros(n)])
+            j4[w4 == 0] = 0  # unused slots point at joint 0, as the spec recommends
             a = {
-                "POSITION": b.add(x, g.FLOAT, "VEC3", min_max=True),
-                "JOINTS_0": b.add(j4, g.UNSIGNED_SHORT, "VEC4"),
-                "WEIGHTS_0": b.add(w4, g.UNSIGNED_BYTE, "VEC4", normalized=True),
+                "POSITION": b.add(x, g.FLOAT, "VEC3", min_max=True, target=g.ARRAY_BUFFER),
+                "JOINTS_0": b.add(j4, g.UNSIGNED_SHORT, "VEC4", target=g.ARRAY_BUFFER),
+                "WEIGHTS_0": b.add(
+                    w4, g.UNSIGNED_BYTE, "VEC4", normalized=True, target=g.ARRAY_BUFFER
+                ),
             }
             joints_used, weights_used = j4.astype(int), w4 / 255.0
-            idx = b.add((np.arange(3 * (n - 2)) % n).astype(np.uint16), g.UNSIGNED_SHORT, "SCALAR")
+            idx = b.add(
+                (np.arange(3 * (n - 2)) % n).astype(np.uint16),
+                g.UNSIGNED_SHORT,
+                "SCALAR",
+                target=g.ELEMENT_ARRAY_BUFFER,
+            )
         else:  # strided positions, u8 joints in two sets, float + normalised u16 weights
-            w8 = np.c_[w[:, :1] * 0.5, w[:, 1:2], w[:, 2:3], np.zeros(n), w[:, :1] * 0.5]
-            w8 = np.c_[w8, np.zeros((n, 3))]
-            j8 = np.tile([1, 2, 0, 1, 1, 0, 0, 0], (n, 1)).astype(np.uint8)
+            w0 = np.round(w[:, 0] * 65535) / 65535  # exact in normalised u16
+            w12 = (w[:, 1:] * ((1 - w0) / w[:, 1:].sum(1))[:, None]).astype(np.float32)
+            w12[:, 0] = (1 - w0 - w12[:, 1]).astype(np.float32)  # the sum as close to 1 as f32
+            w8 = np.c_[w12, np.zeros((n, 2)), w0, np.zeros((n, 3))]
+            j8 = np.tile([1, 2, 0, 0, 0, 0, 0, 0], (n, 1)).astype(np.uint8)
             w_first = w8[:, :4].astype(np.float32)
             w_second = np.round(w8[:, 4:] * 65535).astype(np.uint16)
             a = {
-                "POSITION": b.add(x, g.FLOAT, "VEC3", stride=16, min_max=True),
-                "JOINTS_0": b.add(j8[:, :4].copy(), g.UNSIGNED_BYTE, "VEC4"),
-                "WEIGHTS_0": b.add(w_first, g.FLOAT, "VEC4"),
-                "JOINTS_1": b.add(j8[:, 4:].copy(), g.UNSIGNED_BYTE, "VEC4"),
-                "WEIGHTS_1": b.add(w_second, g.UNSIGNED_SHORT, "VEC4", normalized=True),
+                "POSITION": b.add(
+                    x, g.FLOAT, "VEC3", stride=16, min_max=True, target=g.ARRAY_BUFFER
+                ),
+                "JOINTS_0": b.add(j8[:, :4].copy(), g.UNSIGNED_BYTE, "VEC4", target=g.ARRAY_BUFFER),
+                "WEIGHTS_0": b.add(w_first, g.FLOAT, "VEC4", target=g.ARRAY_BUFFER),
+                "JOINTS_1": b.add(j8[:, 4:].copy(), g.UNSIGNED_BYTE, "VEC4", target=g.ARRAY_BUFFER),
+                "WEIGHTS_1": b.add(
+                    w_second, g.UNSIGNED_SHORT, "VEC4", normalized=True, target=g.ARRAY_BUFFER
+                ),
             }
             joints_used = j8.astype(int)
             weights_used = np.c_[w_first.astype(float), w_second / 65535.0]
             weights_used = weights_used / weights_used.sum(1, keepdims=True)
             tri = (np.arange(3 * (n - 2)) % n).astype(np.uint32)
-            idx = b.add(tri, g.UNSIGNED_INT, "SCALAR")
+            idx = b.add(tri, g.UNSIGNED_INT, "SCALAR", target=g.ELEMENT_ARRAY_BUFFER)
         attrs.append((a, idx))
         primitives.append((x.astype(float), joints_used, weights_used))  # skin slots
     ibm_acc = b.add(np.linalg.inv(bind).astype(np.float32).transpose(0, 2, 1), g.FLOAT, "MAT4")
@@ -466,6 +489,13 @@ def test_written_files_pass_the_khronos_validator(written, validate):
     assert codes <= set(ALLOWED_WARNINGS), issues["messages"]
 
 
+def test_the_foreign_test_file_is_valid_gltf(scene_file, validate):
+    issues = validate(scene_file[0])
+    assert issues["numErrors"] == 0, issues["messages"]
+    warnings = {m["code"] for m in issues["messages"] if m["severity"] == 1}
+    assert warnings == FOREIGN_WARNINGS, issues["messages"]
+
+
 def test_writer_layout(written):
     character, path = written
     gltf = g.GLTF2().load(str(path))
@@ -596,6 +626,18 @@ def test_weights_that_do_not_sum_to_one(tmp_path):
         gltf.set_binary_blob(bytes(blob))
 
     with pytest.raises(GLTFError, match=r"primitives\[0\]: weights of vertex 5 sum to"):
+        read_gltf(_broken(tmp_path, change))
+
+
+def test_a_joint_twice_in_one_vertex(tmp_path):
+    def change(gltf):
+        blob = bytearray(gltf.binary_blob())
+        acc = gltf.accessors[gltf.meshes[0].primitives[1].attributes.JOINTS_1]
+        start = gltf.bufferViews[acc.bufferView].byteOffset
+        blob[start + 4 * 3] = 1  # vertex 3: joint 1 in JOINTS_0 and in JOINTS_1
+        gltf.set_binary_blob(bytes(blob))
+
+    with pytest.raises(GLTFError, match=r"primitives\[1\]: joint 1 has two non-zero weights"):
         read_gltf(_broken(tmp_path, change))
 
 

@@ -593,6 +593,15 @@ def _read_primitives(gltf, buffers, mesh_index, n_joints, where):
                 f"{here}: joint index {int(j[v, slot])} beyond the skin's {n_joints} joints "
                 f"(vertex {v}, JOINTS_{slot // 4}[{slot % 4}])"
             )
+        used = np.where(w > 0, j, -1 - np.arange(j.shape[1]))  # unused slots never collide
+        ordered = np.sort(used, axis=1)
+        twice = np.argwhere(ordered[:, 1:] == ordered[:, :-1])
+        if len(twice):
+            v = int(twice[0, 0])
+            raise GLTFError(
+                f"{here}: joint {int(ordered[v, twice[0, 1]])} has two non-zero weights at "
+                f"vertex {v} (the spec forbids a joint twice in one vertex)"
+            )
         if np.any(w < 0):
             v, slot = (int(x) for x in np.argwhere(w < 0)[0])
             raise GLTFError(f"{here}: negative weight {w[v, slot]} at vertex {v}")
