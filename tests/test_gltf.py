@@ -196,7 +196,36 @@ def _u8_weights(w):
     return c.astype(np.uint8)
 
 
-def make_scene(rng=None):
+#: A Blender-like animation: LINEAR everywhere, every joint's translation and scale sampled at
+#: their rest values, only the root bone (the hip) really moves.
+BLENDER_LIKE = [
+    (
+        "walk",
+        [
+            (
+                1,
+                "rotation",
+                "LINEAR",
+                [0.0, 0.5, 1.0],
+                [_quat([1, 0, 0], 10), _quat([1, 0.3, 0], 40), _quat([1, 0, 0], -20)],
+            ),
+            (1, "translation", "LINEAR", [0.0, 1.0], [[0, 0, 1.0], [0.2, 0.1, 1.05]]),
+            (1, "scale", "LINEAR", [0.0, 1.0], [[1, 1, 1], [1, 1, 1]]),
+            (
+                3,
+                "rotation",
+                "LINEAR",
+                [0.0, 0.25, 1.0],
+                [_quat([0, 1, 0], 0), _quat([0, 1, 0], 60), -_quat([0, 1, 1], 30)],
+            ),
+            (3, "translation", "LINEAR", [0.0, 1.0], [[0, 0, -0.5], [0, 0, -0.5]]),
+            (3, "scale", "LINEAR", [0.0, 1.0], [[1, 1, 1], [1, 1, 1]]),
+        ],
+    )
+]
+
+
+def make_scene(rng=None, *, specs=None, bind_is_rest=False):
     """A leg with a parent node above it, a matrix joint, two primitives, two animations.
 
     Returns the pygltflib object and the plain description the reference poses.
@@ -226,7 +255,8 @@ def make_scene(rng=None):
     rest = ref_world(nodes)
     bind_tweak = Rotation.from_euler("z", [[5], [-8], [12]], degrees=True).as_matrix()
     bind = rest[joints].copy()
-    bind[:, :3, :3] = bind[:, :3, :3] @ bind_tweak  # bind pose != rest pose
+    if not bind_is_rest:
+        bind[:, :3, :3] = bind[:, :3, :3] @ bind_tweak  # bind pose != rest pose
     ibm = np.linalg.inv(bind).astype(np.float32).astype(float)
 
     b = Builder()
@@ -284,7 +314,7 @@ def make_scene(rng=None):
     ibm_acc = b.add(np.linalg.inv(bind).astype(np.float32).transpose(0, 2, 1), g.FLOAT, "MAT4")
 
     animations_ref, animations = [], []
-    specs = [
+    specs = specs or [
         (
             "cubic",
             [
@@ -367,7 +397,7 @@ def make_scene(rng=None):
             if key in n:
                 n[key] = np.asarray(n[key], np.float32).astype(float).tolist()
     scene = {"nodes": nodes, "joints": joints, "ibm": ibm, "primitives": primitives}
-    return gltf, scene, dict(zip(("cubic", "stretch"), animations_ref, strict=True))
+    return gltf, scene, dict(zip([name for name, _ in specs], animations_ref, strict=True))
 
 
 def as_gltf(glb, path, *, data_uri=False):
@@ -466,18 +496,22 @@ def test_round_trip_poses_equal_within_float32(written):
     dense = tpskin.to_dense(character.weights, character.n_bones)
     np.testing.assert_allclose(tpskin.to_dense(again.weights, again.n_bones), dense, atol=1e-6)
     assert list(again.clips) == list(character.clips)
+    exact = read_gltf(path, gltf_clips=True)
     worst = 0.0
     for name, clip in character.clips.items():
-        got = again.clips[name]
-        assert isinstance(got, GLTFClip)
-        assert got.duration == pytest.approx(clip.duration) and got.loop == clip.loop
+        assert type(again.clips[name]) is tpskin.Clip  # a plain clip holds what we wrote
+        assert isinstance(exact.clips[name], GLTFClip)
+        for got in (again.clips[name], exact.clips[name]):
+            assert got.duration == pytest.approx(clip.duration) and got.loop == clip.loop
         times = np.r_[
             -0.3, np.linspace(0, clip.duration, 9), 0.37 * clip.duration, 1.7 * clip.duration
         ]
         for t in times:
             for method in ("lbs", "dqs"):
-                err = np.abs(again.pose(t, name, method) - character.pose(t, name, method)).max()
-                worst = max(worst, err / scale)
+                expected = character.pose(t, name, method)
+                for got in (again, exact):
+                    err = np.abs(got.pose(t, name, method) - expected).max()
+                    worst = max(worst, err / scale)
     assert worst < 1e-5, worst
 
 
@@ -543,6 +577,30 @@ def test_poses_of_a_foreign_file_match_the_reference(scene_file, animation):
         expected = ref_pose(scene, t, channels)
         worst = max(worst, np.abs(leg.pose(t, animation) - expected).max())
     assert worst < 1e-6, worst
+
+
+def test_a_blender_like_file_reads_as_plain_clips(tmp_path):
+    gltf, scene, animations = make_scene(specs=BLENDER_LIKE, bind_is_rest=True)
+    path = _save(gltf, tmp_path / "blender.glb")
+    leg = read_gltf(path)
+    exact = read_gltf(path, gltf_clips=True)
+    assert type(leg.clips["walk"]) is tpskin.Clip
+    assert isinstance(exact.clips["walk"], GLTFClip)
+    assert sorted(leg.clips["walk"].rotations) == ["ankle", "hip"]
+    assert leg.clips["walk"].translation is not None
+    worst = 0.0
+    for t in np.r_[-1.0, np.linspace(0.0, 1.0, 13), 0.61, 3.0]:
+        expected = ref_pose(scene, t, animations["walk"])
+        for got in (leg, exact):
+            worst = max(worst, np.abs(got.pose(t, "walk") - expected).max())
+    assert worst < 1e-6, worst
+    again = read_gltf(write_gltf(tmp_path / "again.glb", leg))  # plain clips write back
+    np.testing.assert_allclose(again.pose(0.61, "walk"), leg.pose(0.61, "walk"), atol=1e-6)
+
+
+def test_animations_a_clip_cannot_hold_stay_gltf_clips(scene_file):
+    leg = read_gltf(scene_file[0])
+    assert all(isinstance(c, GLTFClip) for c in leg.clips.values())
 
 
 def test_foreign_file_as_gltf_with_external_and_data_uri_buffers(scene_file, tmp_path):

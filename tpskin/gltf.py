@@ -37,7 +37,7 @@ from urllib.parse import unquote
 
 import numpy as np
 
-from .animation import Clip
+from .animation import Clip, Keyframes
 from .character import Character
 from .mesh import Mesh
 from .normals import vertex_normals
@@ -707,13 +707,88 @@ def _read_channels(gltf, buffers, a, anim, nodes_count, where):
     return tuple(channels)
 
 
-def read_gltf(path) -> Character:
+def _is_rotation(m, tol):
+    return np.abs(m.T @ m - np.eye(3)).max() <= tol and np.linalg.det(m) > 0
+
+
+def _plain_clip(clip, skeleton, scale, tol=1e-6):
+    """``clip`` as a plain `tpskin.Clip` when one represents it exactly, else None.
+
+    Exact when every channel moves a joint; rotations are LINEAR (slerp of the node's quaternion,
+    which is slerp of ``M_i q(t)`` for the constant rotation ``M_i``); translations and scales hold
+    their rest value, except a LINEAR or STEP translation of the only root bone (the clip's root
+    translation, affine in the node's); and every bone's local transform at rest is a rotation.
+    """
+    rig = clip.rig
+    bone_of_node = {int(n): i for i, n in enumerate(rig.bone_nodes)}
+    roots = np.flatnonzero(skeleton.parents < 0)
+    rest_world = rig.world(rig.translations, rig.rotations, rig.scales)
+    rest_local = rig.local_transforms(rest_world)
+    rotating, moving = {}, None
+    for ch in clip.channels:
+        bone = bone_of_node.get(ch.node)
+        if bone is None:
+            return None
+        if ch.path == "rotation":
+            if ch.interpolation != "LINEAR" or bone in rotating:
+                return None
+            rotating[bone] = ch
+            continue
+        rest = rig.translations[ch.node] if ch.path == "translation" else rig.scales[ch.node]
+        size = scale if ch.path == "translation" else 1.0
+        tangents = [t for t in (ch.in_tangents, ch.out_tangents) if t is not None]
+        if np.abs(ch.values - rest).max() <= tol * size and all(
+            np.abs(t).max() <= tol * size for t in tangents
+        ):
+            continue  # a channel that holds the rest value (Blender samples every joint)
+        root_moves = ch.path == "translation" and len(roots) == 1 and bone == roots[0]
+        if not root_moves or ch.interpolation == "CUBICSPLINE" or moving is not None:
+            return None
+        moving = ch
+    for i in range(skeleton.n_bones):
+        m = rest_local[i]
+        if not _is_rotation(m[:3, :3], tol):
+            return None
+        if (moving is None or i != roots[0]) and np.abs(m[:3, 3]).max() > tol * scale:
+            return None
+        if i in rotating and np.abs(rig.scales[rig.bone_nodes[i]] - 1.0).max() > tol:
+            return None
+    rotations = {}
+    for i in range(skeleton.n_bones):
+        node_q = rig.rotations[rig.bone_nodes[i]]
+        fixed = quaternion_from_matrix(rest_local[i][:3, :3] @ quaternion_to_matrix(node_q).T)
+        if i in rotating:
+            ch = rotating[i]
+            rotations[skeleton.names[i]] = Keyframes(
+                ch.times, quaternion_multiply(fixed, ch.values), kind="slerp"
+            )
+        elif np.abs(rest_local[i][:3, :3] - np.eye(3)).max() > tol:  # a constant rotation
+            q = quaternion_from_matrix(rest_local[i][:3, :3])
+            rotations[skeleton.names[i]] = Keyframes([0.0, clip.duration], [q, q], kind="slerp")
+    translation = None
+    if moving is not None:
+        r = int(roots[0])
+        parent = rig.parents[rig.bone_nodes[r]]
+        above = rest_world[parent] if parent >= 0 else np.eye(4)
+        d = moving.values @ above[:3, :3].T + above[:3, 3] - skeleton.local_frames[r][:3, 3]
+        kind = "step" if moving.interpolation == "STEP" else "linear"
+        translation = Keyframes(moving.times, d, kind=kind)
+    return Clip(clip.name, clip.duration, rotations, translation, loop=clip.loop)
+
+
+def read_gltf(path, *, gltf_clips=False) -> Character:
     """Read a skinned, animated glTF 2.0 file (``.glb``, or ``.gltf`` with its buffers).
 
     Parameters
     ----------
     path : str or Path
         A ``.glb``, or a ``.gltf`` whose buffers are files beside it or ``data:`` URIs.
+    gltf_clips : bool, keyword-only
+        ``True``: every animation becomes a `GLTFClip`. ``False`` (default): a plain
+        `tpskin.Clip` where one represents the animation exactly (LINEAR rotations of joints, a
+        LINEAR or STEP translation of the single root bone, other translations and scales held at
+        their rest values, a bind pose equal to the nodes' rest pose up to rotations), a
+        `GLTFClip` otherwise.
 
     Returns
     -------
@@ -725,7 +800,7 @@ def read_gltf(path) -> Character:
         named after their nodes, with bind frames ``IBM_j^-1`` (identity without inverse bind
         matrices); a bone's parent is its nearest ancestor node that is a joint. ``weights``: the
         ``JOINTS_n`` / ``WEIGHTS_n`` sets side by side, normalised to sum to 1. ``clips``: one
-        `GLTFClip` per animation (named after it, ``animation<i>`` otherwise), clamped, lasting
+        clip per animation (see ``gltf_clips``; named after it, ``animation<i>`` otherwise), clamped, lasting
         until its last key (1 s for a single-key pose), or as the file's
         ``extras["tpskin"]`` says (`write_gltf`).
 
@@ -748,7 +823,7 @@ def read_gltf(path) -> Character:
     where = str(path)
     try:
         with np.errstate(over="raise", invalid="raise", divide="raise"):
-            return _read(path, where)
+            return _read(path, where, gltf_clips)
     except (
         TypeError,
         AttributeError,
@@ -761,7 +836,7 @@ def read_gltf(path) -> Character:
         raise GLTFError(f"{where}: malformed glTF: {type(exc).__name__}: {exc}") from exc
 
 
-def _read(path, where):
+def _read(path, where, gltf_clips):
     gltf, buffers = _load(path)
     mesh_node = _skinned_node(gltf, where)
     skin_index = gltf.nodes[mesh_node].skin
@@ -844,11 +919,16 @@ def _read(path, where):
     ):
         channels = _read_channels(gltf, buffers, a, anim, n_nodes, where)
         end = max((float(ch.times[-1]) for ch in channels), default=0.0)
-        info = (anim.extras or {}).get("tpskin", {}) if isinstance(anim.extras, dict) else {}
-        duration = float(info.get("duration", 0.0)) if isinstance(info, dict) else 0.0
-        duration = max(duration, end) if duration > 0 or end > 0 else 1.0
-        loop = bool(info.get("loop", False)) if isinstance(info, dict) else False
-        clips[clip_name] = GLTFClip(clip_name, duration, loop=loop, rig=rig, channels=channels)
+        info = anim.extras.get("tpskin") if isinstance(anim.extras, dict) else None
+        info = info if isinstance(info, dict) else {}
+        duration = info.get("duration", 0.0)
+        if not isinstance(duration, (int, float)) or not np.isfinite(duration):
+            raise GLTFError(f"{where}: animations[{a}].extras.tpskin.duration must be a number")
+        duration = max(float(duration), end) if duration > 0 or end > 0 else 1.0
+        loop = info.get("loop", False) is True
+        clip = GLTFClip(clip_name, duration, loop=loop, rig=rig, channels=channels)
+        plain = None if gltf_clips else _plain_clip(clip, skeleton, scale)
+        clips[clip_name] = clip if plain is None else plain
     mesh = Mesh(vertices, faces, extras=extras)
     name = gltf.meshes[gltf.nodes[mesh_node].mesh].name or Path(path).stem
     return Character(mesh, skeleton, (bone_idx, bone_w), clips, name=str(name))
