@@ -1048,6 +1048,27 @@ def write_gltf(path, character) -> Path:
     ValueError
         When ``character`` is not a `tpskin.Character`, or a clip is a `GLTFClip` (its node
         channels are not rewritten).
+
+    Examples
+    --------
+    A two-bone arm whose elbow bends by 90 degrees goes out and comes back posed the same, up to
+    float32 rounding:
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> from tpskin import Character, Clip, Mesh, Skeleton, rigid_weights, to_sparse
+    >>> from tpskin.quaternions import quaternion_from_axis_angle
+    >>> skeleton = Skeleton.from_joints(["upper", "fore"], [-1, 0], [[0, 0, 0], [1, 0, 0]],
+    ...                                 tips={"fore": [2, 0, 0]})
+    >>> mesh = Mesh([[0.5, 0, 0], [2, 0, 0], [1.5, 0.1, 0]], [[0, 1, 2]])
+    >>> weights = to_sparse(rigid_weights(mesh.vertices, skeleton.bone_segments()), 2)
+    >>> bend = Clip("bend", 1.0, {"fore": ([0, 1], quaternion_from_axis_angle([0, 0, 1], [0, np.pi / 2]))})
+    >>> arm = Character(mesh, skeleton, weights, {"bend": bend})
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     again = read_gltf(write_gltf(Path(folder) / "arm.glb", arm))
+    >>> np.round(again.pose(1.0)[1], 6).tolist(), again.skeleton.names
+    ([1.0, 1.0, 0.0], ('upper', 'fore'))
     """
     import pygltflib as g
 
