@@ -530,6 +530,26 @@ def test_the_foreign_test_file_is_valid_gltf(scene_file, validate):
     assert warnings == FOREIGN_WARNINGS, issues["messages"]
 
 
+def test_more_than_four_influences_go_to_joints_1(tmp_path, validate):
+    character = assets.character()
+    dense = tpskin.to_dense(character.weights, character.n_bones)
+    rng = np.random.default_rng(3)
+    extra = rng.random(dense.shape) * (rng.random(dense.shape) < 0.15)
+    six = tpskin.to_sparse(tpskin.normalize_weights(dense + 0.1 * extra), 6)
+    assert (six[1] > 0).sum(1).max() == 6
+    wide = character.with_weights(six)
+    path = write_gltf(tmp_path / "six.glb", wide)
+    prim = g.GLTF2().load(str(path)).meshes[0].primitives[0]
+    assert prim.attributes.JOINTS_1 is not None and prim.attributes.WEIGHTS_1 is not None
+    again = read_gltf(path)
+    np.testing.assert_allclose(
+        tpskin.to_dense(again.weights, again.n_bones), tpskin.to_dense(six, wide.n_bones), atol=1e-6
+    )
+    np.testing.assert_allclose(again.pose(0.5), wide.pose(0.5), atol=1e-5)
+    issues = validate(path)
+    assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues["messages"]
+
+
 def test_writer_layout(written):
     character, path = written
     gltf = g.GLTF2().load(str(path))
@@ -596,6 +616,14 @@ def test_a_blender_like_file_reads_as_plain_clips(tmp_path):
     assert worst < 1e-6, worst
     again = read_gltf(write_gltf(tmp_path / "again.glb", leg))  # plain clips write back
     np.testing.assert_allclose(again.pose(0.61, "walk"), leg.pose(0.61, "walk"), atol=1e-6)
+
+
+def test_two_channels_for_one_target_are_refused(tmp_path):
+    def change(gltf):
+        gltf.animations[0].channels.append(gltf.animations[0].channels[0])
+
+    with pytest.raises(GLTFError, match=r"a second channel for the rotation of nodes\[3\]"):
+        read_gltf(_broken(tmp_path, change))
 
 
 def test_animations_a_clip_cannot_hold_stay_gltf_clips(scene_file):

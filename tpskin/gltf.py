@@ -553,7 +553,10 @@ def _read_primitives(gltf, buffers, mesh_index, n_joints, where):
         if len(idx) and (idx.min() < 0 or idx.max() >= n):
             raise GLTFError(f"{here}: index {int(idx.max())} out of range ({n} vertices)")
         if "NORMAL" in attrs:
-            normals.append(read_accessor(gltf, buffers, attrs["NORMAL"], f"{here} NORMAL"))
+            normal = read_accessor(gltf, buffers, attrs["NORMAL"], f"{here} NORMAL")
+            if normal.shape != (n, 3) or normal.dtype != np.float64:
+                raise GLTFError(f"{here}: NORMAL must be float VEC3 with {n} elements")
+            normals.append(normal)
         sets = sorted(int(key[7:]) for key in attrs if key.startswith("JOINTS_"))
         if not sets:
             raise GLTFError(f"{here}: missing skin attributes: no JOINTS_0 / WEIGHTS_0")
@@ -703,6 +706,10 @@ def _read_channels(gltf, buffers, a, anim, nodes_count, where):
             if np.any(np.linalg.norm(values, axis=1) < 1e-12):
                 raise GLTFError(f"{here}: a rotation key is a zero quaternion")
             values = quaternion_normalize(values)
+        if any(c.node == target.node and c.path == target.path for c in channels):
+            raise GLTFError(
+                f"{here}: a second channel for the {target.path} of nodes[{target.node}]"
+            )
         channels.append(_Channel(target.node, target.path, interp, times, values, a_in, b_out))
     return tuple(channels)
 
