@@ -444,8 +444,8 @@ validator.validateBytes(new Uint8Array(fs.readFileSync(file)), {
 """
 
 
-@pytest.fixture(scope="module")
-def validate():
+def validate_file(path):
+    """The validator's report on ``path`` (its ``issues``); fails under CI without a validator."""
     node = shutil.which("node")
     if node is None or not (VALIDATOR / "package.json").exists():
         reason = (
@@ -455,19 +455,20 @@ def validate():
         if os.environ.get("CI"):
             pytest.fail(f"CI must run the glTF validator: .ci/run installs it. {reason}")
         pytest.skip(reason)
+    done = subprocess.run(
+        [node, "-e", VALIDATE_JS, str(VALIDATOR), str(path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout)
 
-    def run(path):
-        done = subprocess.run(
-            [node, "-e", VALIDATE_JS, str(VALIDATOR), str(path)],
-            capture_output=True,
-            text=True,
-            timeout=120,
-            check=False,
-        )
-        assert done.returncode == 0, done.stderr
-        return json.loads(done.stdout)
 
-    return run
+@pytest.fixture(scope="module")
+def validate():
+    return validate_file
 
 
 # ----------------------------------------------------------------------------------------------
@@ -530,7 +531,7 @@ def test_the_foreign_test_file_is_valid_gltf(scene_file, validate):
     assert warnings == FOREIGN_WARNINGS, issues["messages"]
 
 
-def test_more_than_four_influences_go_to_joints_1(tmp_path, validate):
+def test_more_than_four_influences_go_to_joints_1(tmp_path):
     character = assets.character()
     dense = tpskin.to_dense(character.weights, character.n_bones)
     rng = np.random.default_rng(3)
@@ -546,8 +547,9 @@ def test_more_than_four_influences_go_to_joints_1(tmp_path, validate):
         tpskin.to_dense(again.weights, again.n_bones), tpskin.to_dense(six, wide.n_bones), atol=1e-6
     )
     np.testing.assert_allclose(again.pose(0.5), wide.pose(0.5), atol=1e-5)
-    issues = validate(path)
-    assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues["messages"]
+    if shutil.which("node") and (VALIDATOR / "package.json").exists() or os.environ.get("CI"):
+        issues = validate_file(path)
+        assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues["messages"]
 
 
 def test_writer_layout(written):

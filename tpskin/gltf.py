@@ -15,9 +15,12 @@ the container; the numbers are read and the skinning is computed here, with the 
   file, ``[w, x, y, z]`` here) and scales over time, with ``STEP``, ``LINEAR`` (slerp for
   rotations) or ``CUBICSPLINE`` (Hermite) interpolation.
 
-`read_gltf` returns a `tpskin.Character` whose clips are `GLTFClip` objects (a `tpskin.Clip` that
-evaluates the whole node hierarchy); `write_gltf` writes a character as a ``.glb``. Bad files raise
-`GLTFError` (a `ValueError`) naming what is wrong and where. Conventions: ``docs/conventions.md``.
+`read_gltf` returns a `tpskin.Character`; each animation becomes a plain `tpskin.Clip` when one
+holds it exactly (slerp rotations of the joints, one root translation), a `GLTFClip` otherwise (a
+`tpskin.Clip` that evaluates the whole node hierarchy: STEP and CUBICSPLINE samplers, moving or
+scaled joints, animated nodes above the skeleton). `write_gltf` writes a character as a ``.glb``.
+Bad files raise `GLTFError` (a `ValueError`) naming what is wrong and where. Conventions:
+``docs/conventions.md``.
 
 References
 ----------
