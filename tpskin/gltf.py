@@ -198,7 +198,7 @@ def _item(items, index, kind, where):
     return items[index]
 
 
-def read_accessor(gltf, buffers, index, where="accessor"):
+def _read_accessor(gltf, buffers, index, where="accessor"):
     """The values of accessor ``index``, shape (count, n_components), float64 when normalised.
 
     Integer accessors keep their integer type (as int64); a normalised integer ``c`` becomes
@@ -541,14 +541,14 @@ def _read_primitives(gltf, buffers, mesh_index, n_joints, where):
         attrs = {key: val for key, val in raw.items() if val is not None}
         if "POSITION" not in attrs:
             raise GLTFError(f"{here}: no POSITION attribute")
-        pos = read_accessor(gltf, buffers, attrs["POSITION"], f"{here} POSITION")
+        pos = _read_accessor(gltf, buffers, attrs["POSITION"], f"{here} POSITION")
         if pos.shape[1] != 3 or pos.dtype != np.float64:
             raise GLTFError(f"{here}: POSITION must be float VEC3")
         n = len(pos)
         if prim.indices is None:
             idx = np.arange(n, dtype=np.int64)
         else:
-            idx = read_accessor(gltf, buffers, prim.indices, f"{here} indices").ravel()
+            idx = _read_accessor(gltf, buffers, prim.indices, f"{here} indices").ravel()
             if idx.dtype != np.int64:
                 raise GLTFError(f"{here}: indices must be unsigned integers")
         if len(idx) % 3:
@@ -556,7 +556,7 @@ def _read_primitives(gltf, buffers, mesh_index, n_joints, where):
         if len(idx) and (idx.min() < 0 or idx.max() >= n):
             raise GLTFError(f"{here}: index {int(idx.max())} out of range ({n} vertices)")
         if "NORMAL" in attrs:
-            normal = read_accessor(gltf, buffers, attrs["NORMAL"], f"{here} NORMAL")
+            normal = _read_accessor(gltf, buffers, attrs["NORMAL"], f"{here} NORMAL")
             if normal.shape != (n, 3) or normal.dtype != np.float64:
                 raise GLTFError(f"{here}: NORMAL must be float VEC3 with {n} elements")
             normals.append(normal)
@@ -582,8 +582,8 @@ def _read_primitives(gltf, buffers, mesh_index, n_joints, where):
                     f"{here}: WEIGHTS_{s} must be float or normalised unsigned byte/short, got "
                     f"componentType {w_acc.componentType} (normalized={w_acc.normalized})"
                 )
-            j = read_accessor(gltf, buffers, attrs[f"JOINTS_{s}"], f"{here} JOINTS_{s}")
-            w = read_accessor(gltf, buffers, attrs[f"WEIGHTS_{s}"], f"{here} WEIGHTS_{s}")
+            j = _read_accessor(gltf, buffers, attrs[f"JOINTS_{s}"], f"{here} JOINTS_{s}")
+            w = _read_accessor(gltf, buffers, attrs[f"WEIGHTS_{s}"], f"{here} WEIGHTS_{s}")
             if j.shape != (n, 4) or w.shape != (n, 4):
                 raise GLTFError(
                     f"{here}: JOINTS_{s} and WEIGHTS_{s} must be VEC4 with {n} elements, got "
@@ -682,14 +682,14 @@ def _read_channels(gltf, buffers, a, anim, nodes_count, where):
         interp = sampler.interpolation or "LINEAR"
         if interp not in ("STEP", "LINEAR", "CUBICSPLINE"):
             raise GLTFError(f"{here}: unsupported: interpolation {interp!r}")
-        times = read_accessor(gltf, buffers, sampler.input, f"{here} sampler input").ravel()
+        times = _read_accessor(gltf, buffers, sampler.input, f"{here} sampler input").ravel()
         if times.dtype != np.float64 or len(times) == 0:
             raise GLTFError(f"{here}: sampler input must be non-empty float times")
         if np.any(np.diff(times) <= 0):
             raise GLTFError(f"{here}: sampler input times must increase strictly")
         if times[0] < 0:
             raise GLTFError(f"{here}: negative key time {times[0]}")
-        out = read_accessor(gltf, buffers, sampler.output, f"{here} sampler output")
+        out = _read_accessor(gltf, buffers, sampler.output, f"{here} sampler output")
         width = 4 if target.path == "rotation" else 3
         per_key = 3 if interp == "CUBICSPLINE" else 1
         if out.shape != (per_key * len(times), width):
@@ -865,7 +865,7 @@ def _read(path, where, gltf_clips):
     if skin.inverseBindMatrices is None:
         ibm = np.tile(np.eye(4), (len(joints), 1, 1))
     else:
-        ibm = read_accessor(gltf, buffers, skin.inverseBindMatrices, f"{here} inverseBindMatrices")
+        ibm = _read_accessor(gltf, buffers, skin.inverseBindMatrices, f"{here} inverseBindMatrices")
         if ibm.shape != (len(joints), 4, 4):
             raise GLTFError(
                 f"{here}: inverseBindMatrices must be {len(joints)} MAT4, got shape {ibm.shape}"
