@@ -552,6 +552,45 @@ def test_more_than_four_influences_go_to_joints_1(tmp_path):
         assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues["messages"]
 
 
+@pytest.mark.parametrize("kind", ["linear", "step", "cubic"])
+def test_root_translation_kinds_round_trip(tmp_path, kind):
+    """A looping arm whose root moves: linear -> LINEAR, step -> STEP, cubic -> CUBICSPLINE."""
+    from tpskin.quaternions import quaternion_from_axis_angle
+
+    skeleton = tpskin.Skeleton.from_joints(
+        ["upper", "fore"], [-1, 0], [[0, 0, 0], [1, 0, 0]], tips={"fore": [2, 0, 0]}
+    )
+    mesh = tpskin.Mesh(
+        [[0.5, 0, 0], [2, 0, 0], [1.5, 0.1, 0], [1.0, -0.1, 0.1]], [[0, 1, 2], [0, 3, 1]]
+    )
+    weights = tpskin.to_sparse(
+        tpskin.inverse_distance_weights(mesh.vertices, skeleton.bone_segments()), 2
+    )
+    angles = np.radians([0.0, 70.0, 20.0, 0.0])
+    move = tpskin.Keyframes(
+        [0.0, 0.4, 1.1, 2.0], [[0, 0, 0], [0.3, 0.1, 0], [0.1, 0.5, 0.2], [0, 0, 0]], kind=kind
+    )
+    clip = tpskin.Clip(
+        "sway",
+        2.0,
+        {"fore": ([0.0, 0.5, 1.5, 2.0], quaternion_from_axis_angle([0, 0, 1], angles))},
+        move,
+        loop=True,
+    )
+    arm = tpskin.Character(mesh, skeleton, weights, {"sway": clip})
+    path = write_gltf(tmp_path / "arm.glb", arm)
+    interpolation = {"linear": "LINEAR", "step": "STEP", "cubic": "CUBICSPLINE"}[kind]
+    written = g.GLTF2().load(str(path))
+    assert interpolation in {s.interpolation for s in written.animations[0].samplers}
+    for again in (read_gltf(path), read_gltf(path, gltf_clips=True)):
+        assert again.clips["sway"].loop
+        for t in np.r_[np.linspace(-1.0, 5.0, 61), 0.4, 1.1]:
+            np.testing.assert_allclose(again.pose(t), arm.pose(t), atol=1e-6)
+    if shutil.which("node") and (VALIDATOR / "package.json").exists() or os.environ.get("CI"):
+        issues = validate_file(path)
+        assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues["messages"]
+
+
 def test_writer_layout(written):
     character, path = written
     gltf = g.GLTF2().load(str(path))

@@ -721,6 +721,17 @@ def _is_rotation(m, tol):
     return np.abs(m.T @ m - np.eye(3)).max() <= tol and np.linalg.det(m) > 0
 
 
+def _snapped(times, duration):
+    """Key times with a last key within float32 rounding of ``duration`` put at ``duration``
+    (`write_gltf` rounds times down to float32; a looping `tpskin.Clip` needs a key there)."""
+    times = times.copy()
+    if abs(times[-1] - duration) <= 1e-6 * max(1.0, duration) and (
+        len(times) == 1 or times[-2] < duration
+    ):
+        times[-1] = duration
+    return times
+
+
 def _plain_clip(clip, skeleton, scale, tol=1e-6):
     """``clip`` as a plain `tpskin.Clip` when one represents it exactly, else None.
 
@@ -770,7 +781,9 @@ def _plain_clip(clip, skeleton, scale, tol=1e-6):
         if i in rotating:
             ch = rotating[i]
             rotations[skeleton.names[i]] = Keyframes(
-                ch.times, quaternion_multiply(fixed, ch.values), kind="slerp"
+                _snapped(ch.times, clip.duration),
+                quaternion_multiply(fixed, ch.values),
+                kind="slerp",
             )
         elif np.abs(rest_local[i][:3, :3] - np.eye(3)).max() > tol:  # a constant rotation
             q = quaternion_from_matrix(rest_local[i][:3, :3])
@@ -782,7 +795,7 @@ def _plain_clip(clip, skeleton, scale, tol=1e-6):
         above = rest_world[parent] if parent >= 0 else np.eye(4)
         d = moving.values @ above[:3, :3].T + above[:3, 3] - skeleton.local_frames[r][:3, 3]
         kind = "step" if moving.interpolation == "STEP" else "linear"
-        translation = Keyframes(moving.times, d, kind=kind)
+        translation = Keyframes(_snapped(moving.times, clip.duration), d, kind=kind)
     return Clip(clip.name, clip.duration, rotations, translation, loop=clip.loop)
 
 
@@ -982,6 +995,18 @@ class _Blob:
         return len(self.accessors) - 1
 
 
+def _float32_times(times):
+    """Key times as float32 rounded down, so that a STEP key has switched at its own time and the
+    last key stays within the clip's duration; raises when two keys become one."""
+    times = np.asarray(times, dtype=np.float64)
+    out = times.astype(np.float32)
+    up = out.astype(np.float64) > times
+    out[up] = np.nextafter(out[up], np.float32(-np.inf))
+    if np.any(np.diff(out) <= 0):
+        raise ValueError(f"key times {times.tolist()} are not distinct in float32 (glTF's times)")
+    return out
+
+
 class _ChannelWriter:
     """Adds one animation sampler and its channel to the blob's lists (internal)."""
 
@@ -990,7 +1015,7 @@ class _ChannelWriter:
 
     def __call__(self, node, path, times, values, interpolation, tangents=None):
         g, blob = self.blob.lib, self.blob
-        t_acc = blob.add(np.asarray(times, np.float32), g.FLOAT, "SCALAR", min_max=True)
+        t_acc = blob.add(_float32_times(times), g.FLOAT, "SCALAR", min_max=True)
         out = np.asarray(values, np.float64)
         if tangents is not None:  # CUBICSPLINE: in-tangent, value, out-tangent per key
             out = np.stack([tangents, out, tangents], axis=1).reshape(-1, out.shape[1])
