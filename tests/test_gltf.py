@@ -756,6 +756,15 @@ def test_weights_that_do_not_sum_to_one(tmp_path):
         read_gltf(_broken(tmp_path, change))
 
 
+def test_a_mesh_without_skin_from_trimesh_is_refused(tmp_path):
+    import trimesh
+
+    path = tmp_path / "ico.glb"
+    trimesh.creation.icosphere(subdivisions=1).export(path)
+    with pytest.raises(GLTFError, match="missing skin: no node has both a mesh and a skin"):
+        read_gltf(path)
+
+
 def test_a_joint_twice_in_one_vertex(tmp_path):
     def change(gltf):
         blob = bytearray(gltf.binary_blob())
