@@ -831,10 +831,15 @@ def read_gltf(path, *, gltf_clips=False) -> Character:
     ------
     GLTFError
         A truncated file or buffer, an accessor beyond its bufferView, a joint index beyond the
-        skin, weights that do not sum to 1 (tolerance `WEIGHT_SUM_TOL`), no skinned mesh, a
-        non-rigid inverse bind matrix, and unsupported features (``extensionsRequired`` such as
-        ``KHR_draco_mesh_compression``, sparse accessors, morph targets, primitive extensions,
-        non-triangle primitives, morph weight animation), each naming where.
+        skin, a joint twice in one vertex, negative weights or weights that do not sum to 1
+        (tolerance `WEIGHT_SUM_TOL`), no skinned mesh (or several), a singular or non-rigid
+        inverse bind matrix, a node hierarchy with a cycle, two channels for one target, key
+        times that do not increase, values of the wrong kind in the JSON, and unsupported
+        features (``extensionsRequired`` such as ``KHR_draco_mesh_compression`` or
+        ``KHR_mesh_quantization``, sparse accessors, morph targets, any primitive extension,
+        non-triangle primitives, morph weight animation, ``STEP``/``LINEAR``/``CUBICSPLINE``
+        being the only interpolations), each naming where (accessor, primitive, animation and
+        channel indices).
 
     Notes
     -----
