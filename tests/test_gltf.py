@@ -802,6 +802,13 @@ def test_a_joint_twice_in_one_vertex(tmp_path):
         ),
         (lambda gl: setattr(gl.nodes[4], "skin", None), "missing skin"),
         (
+            lambda gl: (
+                setattr(gl.accessors[0], "bufferView", None),
+                setattr(gl.accessors[0], "count", 10**12),
+            ),
+            r"accessors\[0\]\): 1000000000000 elements without a bufferView",
+        ),
+        (
             lambda gl: setattr(gl.animations[1].channels[1].target, "path", "weights"),
             r"animations\[1\]\.channels\[1\]: unsupported: morph target weights",
         ),
@@ -820,6 +827,7 @@ def test_a_joint_twice_in_one_vertex(tmp_path):
         "draco-required",
         "draco-primitive",
         "no-skin",
+        "huge-zeros",
         "morph-weights",
         "interpolation",
         "lines",

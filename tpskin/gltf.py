@@ -71,6 +71,9 @@ TYPE_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9
 WEIGHT_SUM_TOL = 2e-3
 #: How far an inverse bind matrix may be from rigid (float32 files); it is then made exactly rigid.
 BIND_RIGID_TOL = 1e-4
+#: The most values an accessor without bufferView (zeros) may hold: a file cannot make the
+#: reader allocate gigabytes from a few bytes of JSON.
+MAX_ZERO_VALUES = 10**8
 GLB_MAGIC = b"glTF"
 CHUNK_JSON = 0x4E4F534A
 CHUNK_BIN = 0x004E4942
@@ -225,7 +228,12 @@ def _read_accessor(gltf, buffers, index, where="accessor"):
     count = _int_field(acc.count, "count", where, default=None)
     if count is None:
         raise GLTFError(f"{where}: count is missing")
-    if acc.bufferView is None:
+    if acc.bufferView is None:  # all zeros (the spec's accessor without bufferView)
+        if count * n_comp > MAX_ZERO_VALUES:
+            raise GLTFError(
+                f"{where}: {count} elements without a bufferView: more than {MAX_ZERO_VALUES} "
+                "zeros is not a mesh"
+            )
         out = np.zeros((count, n_comp), dtype=dtype)
     else:
         view = _item(gltf.bufferViews, acc.bufferView, "bufferViews", where)
