@@ -74,6 +74,9 @@ BIND_RIGID_TOL = 1e-4
 #: The most values an accessor without bufferView (zeros) may hold: a file cannot make the
 #: reader allocate gigabytes from a few bytes of JSON.
 MAX_ZERO_VALUES = 10**8
+#: The largest magnitude of a node's translation, scale or matrix entry, or a keyframe value:
+#: products of such numbers down a hierarchy stay finite.
+MAX_ABS = 1e30
 GLB_MAGIC = b"glTF"
 CHUNK_JSON = 0x4E4F534A
 CHUNK_BIN = 0x004E4942
@@ -463,6 +466,16 @@ class GLTFClip(Clip):
 # ----------------------------------------------------------------------------------------------
 
 
+def _check_size(values, where):
+    """Refuse numbers beyond `MAX_ABS`, which would overflow once composed down the hierarchy."""
+    big = np.abs(values) > MAX_ABS
+    if np.any(big):
+        raise GLTFError(
+            f"{where}: holds {float(np.abs(values).max()):g}, beyond the {MAX_ABS:g} a transform "
+            "may hold"
+        )
+
+
 def _node_hierarchy(gltf, where):
     nodes = gltf.nodes or []
     n = len(nodes)
@@ -510,6 +523,10 @@ def _node_hierarchy(gltf, where):
             if isinstance(exc, GLTFError):
                 raise
             raise GLTFError(f"{here}: bad transform: {exc}") from None
+    for label, values in (("translation", translations), ("scale", scales)):
+        _check_size(values, f"{where}: nodes' {label}s")
+    for i, m in matrices.items():
+        _check_size(m, f"{where}: nodes[{i}].matrix")
     return parents, np.array(order, dtype=np.int64), translations, rotations, scales, matrices
 
 
@@ -706,6 +723,7 @@ def _read_channels(gltf, buffers, a, anim, nodes_count, where):
                 f"components ({interp}, {len(times)} keys), got {out.shape}"
             )
         out = out.astype(np.float64)
+        _check_size(out, f"{here} sampler output")
         if target.path == "rotation":
             out = _xyzw_to_wxyz(out)
         if per_key == 3:
