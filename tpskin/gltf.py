@@ -878,6 +878,10 @@ def read_gltf(path, *, gltf_clips=False) -> Character:
     try:
         with np.errstate(over="raise", invalid="raise", divide="raise"):
             return _read(path, where, gltf_clips)
+    except GLTFError:
+        raise
+    except ValueError as exc:  # tpskin's own checks (a zero-length bone...): say which file
+        raise GLTFError(f"{where}: {exc}") from exc
     except (
         TypeError,
         AttributeError,
@@ -902,7 +906,7 @@ def _read(path, where, gltf_clips):
     parents_n, order, tr, rot, sc, matrices = _node_hierarchy(gltf, where)
     n_nodes = len(parents_n)
     for j in joints:
-        if not isinstance(j, int) or not 0 <= j < n_nodes:
+        if not _is_int(j) or not 0 <= j < n_nodes:
             raise GLTFError(f"{here}: joint node {j!r} out of range ({n_nodes} nodes)")
     if len(set(joints)) != len(joints):
         raise GLTFError(f"{here}: a node is listed twice among the joints {joints}")
