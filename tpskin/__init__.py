@@ -33,6 +33,7 @@ LECTURE_MODULES = (
     "skinning",
     "animation",
     "character",
+    "gltf",
 )
 
 
