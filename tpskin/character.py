@@ -144,7 +144,11 @@ class Character:
         return self.clips[clip]
 
     def local_rotations(self, t, clip=None) -> np.ndarray:
-        """The clip's local rotations at time ``t``, shape (n_bones, 3, 3)."""
+        """The clip's local rotations at time ``t``, shape (n_bones, 3, 3).
+
+        A `tpskin.GLTFClip` (a glTF animation that moves or scales joints) gives (n_bones, 4, 4)
+        local transforms instead; `world_frames` and `skinning_transforms` take either.
+        """
         return self.clip(clip).local_rotations(t, self.skeleton.names)
 
     def world_frames(self, t, clip=None) -> np.ndarray:
