@@ -242,3 +242,64 @@ def test_image_shows_an_update_made_without_render():
     after = fig.image()
     fig.close()
     assert (before != after).any(axis=2).mean() > 0.02
+
+
+def _border_is_background(image):
+    edges = [image[0], image[-1], image[:, 0], image[:, -1]]
+    return all(np.all(edge == 255) for edge in edges)
+
+
+def test_interact_frames_the_whole_motion_of_its_sliders(cube):
+    """00's stretched cube: at the top of the slider's range it still fits in the picture."""
+
+    def stretched(height=1.0):
+        new = cube.vertices * [1.0, 1.0, height]
+        return {"cube": new, "corners": new}
+
+    framed = {}
+    for frame_motion in (False, True):
+        fig = Figure(window_size=(200, 140))
+        fig.add_mesh(cube, name="cube")
+        fig.add_points(cube.vertices, name="corners", size=8)
+        fig.set_view("oblique")  # framed on the cube as it is drawn first, as 00 does
+        inter = viewer.interact(fig, stretched, frame_motion=frame_motion, height=(0.2, 3.0, 1.0))
+        inter.update(height=3.0)
+        framed[frame_motion] = _border_is_background(fig.image())
+        inter.update(height=1.0)
+        assert _colours(fig.image()) > 5
+        fig.close()
+    assert framed == {False: False, True: True}, "the tall cube must stay inside the frame"
+
+
+def test_motion_samples_cover_ends_defaults_and_values_between(cube):
+    fig = Figure(window_size=(100, 100))
+    fig.add_mesh(cube, name="cube")
+    seen = []
+
+    def move(a=0.5, b=2):
+        seen.append((a, b))
+        return cube.vertices + [a, b, 0.0]
+
+    inter = viewer.interact(fig, move, a=(0.0, 1.0, 0.5), b=(0, 4, 2))
+    assert seen[-1] == (0.5, 2), "the figure ends at the sliders' defaults"
+    samples = inter.motion_samples()
+    assert {"a": 0.5, "b": 2} in samples and {"a": 1.0, "b": 4} in samples
+    assert {"a": 0.25, "b": 2} in samples and {"a": 0.5, "b": 3} in samples
+    assert all(isinstance(s["b"], int) for s in samples)
+    bounds = inter.motion_bounds()[0]
+    np.testing.assert_allclose(bounds[0::2], cube.vertices.min(axis=0) + [0.0, 0.0, 0.0])
+    np.testing.assert_allclose(bounds[1::2], cube.vertices.max(axis=0) + [1.0, 4.0, 0.0])
+    fig.close()
+
+
+def test_a_look_at_close_up_is_not_refitted_by_interact(cube):
+    fig = Figure(window_size=(100, 100))
+    fig.add_mesh(cube, name="cube")
+    fig.look_at(cube.vertices[7], direction=(-1.0, -1.0, -1.0), distance=0.8)
+    camera = fig.plotter.camera
+    before = [camera.position, camera.focal_point, camera.view_angle]
+    viewer.interact(fig, lambda h=1.0: cube.vertices * [1, 1, h], h=(0.5, 3.0, 1.0))
+    after = [camera.position, camera.focal_point, camera.view_angle]
+    for a, b in zip(after, before, strict=True):
+        np.testing.assert_allclose(a, b)
+    fig.close()

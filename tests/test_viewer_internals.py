@@ -194,3 +194,12 @@ def test_a_failing_push_switches_to_plotter_render_and_warns_once(live_figure, m
         warnings.simplefilter("error")
         fig.render()  # pyvista's path now, quietly
     assert len(updates) == 2
+
+
+def test_the_live_view_starts_with_its_toolbar_folded(live_figure):
+    """``jupyter_kwargs={"collapse_menu": True}``: one small round button, not a bar over the mesh."""
+    fig, widget = live_figure
+    viewer = widget.viewer
+    key = getattr(viewer, "SHOW_UI", None)
+    assert isinstance(key, str), f"trame-pyvista's viewer has no SHOW_UI state key ({VERSIONS})"
+    assert viewer.server.state[key] is False, "the toolbar is unfolded over the view"

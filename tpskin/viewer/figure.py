@@ -36,8 +36,9 @@ def _as_vertices_faces(mesh, faces=None):
 class _Layer:
     """One drawn object: its pyvista data set, actor and how to refresh derived data."""
 
-    def __init__(self, kind, poly, actor, *, smooth=False, normals_glyph=None, faces=None):
+    def __init__(self, kind, poly, actor, *, smooth=False, normals_glyph=None, faces=None, at=0):
         self.kind = kind
+        self.at = at  # the view it is drawn in
         self.poly = poly
         self.actor = actor
         self.smooth = smooth
@@ -138,6 +139,10 @@ class Figure:
             self.plotter.link_views()
         self._layers: dict[str, _Layer] = {}
         self._camera_set = False
+        self._camera_request = None  # ("view", view, zoom) from set_view, "look_at", or None
+        self._motion_bounds: dict[
+            int, tuple
+        ] = {}  # per view: where moving layers go (frame_motion)
         self._image_widget = None
         self._view = None
         self._live = None  # LiveImages once the live view is shown
@@ -279,7 +284,7 @@ class Figure:
             self.plotter.add_mesh(glyph_poly, color="#c0392b", name=name + "-normals")
             glyph = (glyph_poly, scale, normals)
         self._layers[name] = _Layer(
-            "mesh", poly, actor, smooth=smooth, normals_glyph=glyph, faces=faces
+            "mesh", poly, actor, smooth=smooth, normals_glyph=glyph, faces=faces, at=int(at)
         )
         return name
 
@@ -313,7 +318,7 @@ class Figure:
         actor = self.plotter.add_mesh(
             poly, color=color, point_size=size, render_points_as_spheres=True, name=name
         )
-        self._layers[name] = _Layer("points", poly, actor)
+        self._layers[name] = _Layer("points", poly, actor, at=int(at))
         return name
 
     def add_labels(self, points, labels=None, *, name=None, size=14, at=0):
@@ -354,7 +359,7 @@ class Figure:
             always_visible=True,
             name=name,
         )
-        self._layers[name] = _Layer("labels", None, actor)
+        self._layers[name] = _Layer("labels", None, actor, at=int(at))
         return name
 
     def add_lines(self, segments, *, name=None, color="#2c3e50", width=4.0, at=0):
@@ -389,7 +394,7 @@ class Figure:
         lines = np.column_stack([np.full(n, 2), 2 * np.arange(n), 2 * np.arange(n) + 1]).ravel()
         poly = pv.PolyData(segs.reshape(-1, 3).copy(), lines=lines)
         actor = self.plotter.add_mesh(poly, color=color, line_width=width, name=name)
-        self._layers[name] = _Layer("lines", poly, actor)
+        self._layers[name] = _Layer("lines", poly, actor, at=int(at))
         return name
 
     def _select_view(self, at):
@@ -530,16 +535,40 @@ class Figure:
                 self.plotter.view_isometric(negative=negative)
             else:
                 getattr(self.plotter, f"view_{plane}")(negative=negative)
-            if (
-                self.n_views > 1 and self._linked
-            ):  # one shared camera: fit it to what every view shows
-                self.plotter.renderer.reset_camera(bounds=self._union_bounds())
-            else:
-                self.plotter.reset_camera()
+            linked = self.n_views > 1 and self._linked  # one shared camera: fit it to every view
+            self.plotter.renderer.reset_camera(
+                bounds=self._union_bounds() if linked else self._view_bounds(k)
+            )
             self.plotter.camera.zoom(0.9 * zoom)  # a margin around the bounds
-            if self.n_views > 1 and self._linked:
+            if linked:
                 break
         self._camera_set = True
+        self._camera_request = ("view", view, zoom)
+
+    def frame_motion(self, bounds_by_view):
+        """Frame also where layers will move: the camera then keeps the whole motion in the picture.
+
+        `interact` calls it with the bounds its callback reaches over the sliders' range. The camera set
+        by `set_view` (or the default one) is placed again with these bounds included; a camera placed by
+        `look_at` (a close-up) is left alone.
+
+        Parameters
+        ----------
+        bounds_by_view : mapping of int to (float, float, float, float, float, float)
+            ``{view index: (xmin, xmax, ymin, ymax, zmin, zmax)}``, added to what each view shows now
+            (and to the bounds given before).
+        """
+        self._check_open()
+        for k, bounds in bounds_by_view.items():
+            if not 0 <= int(k) < self.n_views:
+                raise ValueError(f"view index must be in [0, {self.n_views}), got {k}")
+            self._motion_bounds[int(k)] = _merge_bounds([self._motion_bounds.get(int(k)), bounds])
+        if self._camera_request == "look_at":
+            return
+        view, zoom = ("oblique", 1.0)
+        if self._camera_request is not None:
+            _, view, zoom = self._camera_request
+        self.set_view(view, zoom=zoom)
 
     def look_at(self, center, *, direction=(0.0, -1.0, 0.0), distance=None, up=(0.0, 0.0, 1.0)):
         """Point the camera at ``center`` from ``center - distance * direction`` (a close-up on a joint).
@@ -579,19 +608,18 @@ class Figure:
             if self.n_views > 1 and self._linked:
                 break
         self._camera_set = True
+        self._camera_request = "look_at"
+
+    def _view_bounds(self, k):
+        """What view ``k`` shows now, and where its layers move (`frame_motion`)."""
+        renderer = self.plotter.renderers[k]
+        shown = tuple(renderer.ComputeVisiblePropBounds())
+        merged = _merge_bounds([shown, self._motion_bounds.get(k)])
+        return merged if merged is not None else (-1.0, 1.0, -1.0, 1.0, -1.0, 1.0)
 
     def _union_bounds(self):
-        boxes = []
-        for renderer in self.plotter.renderers:
-            b = np.asarray(renderer.ComputeVisiblePropBounds(), dtype=float)
-            if np.all(np.isfinite(b)) and b[1] >= b[0]:
-                boxes.append(b)
-        if not boxes:
-            return (-1.0, 1.0, -1.0, 1.0, -1.0, 1.0)
-        boxes = np.array(boxes)
-        return tuple(
-            np.ravel(np.column_stack([boxes[:, 0::2].min(axis=0), boxes[:, 1::2].max(axis=0)]))
-        )
+        merged = _merge_bounds([self._view_bounds(k) for k in range(self.n_views)])
+        return merged if merged is not None else (-1.0, 1.0, -1.0, 1.0, -1.0, 1.0)
 
     def image(self) -> np.ndarray:
         """Render off-screen and return the picture.
@@ -646,7 +674,12 @@ class Figure:
             with contextlib.redirect_stdout(
                 io.StringIO()
             ):  # trame-vtklocal prints where its files are
-                self._view = self.plotter.show(jupyter_backend="trame", return_viewer=True)
+                # the toolbar starts folded into one small round button in the top-left corner
+                self._view = self.plotter.show(
+                    jupyter_backend="trame",
+                    return_viewer=True,
+                    jupyter_kwargs={"collapse_menu": True},
+                )
             self._live = LiveImages.for_view(self.plotter, self._view)
         else:
             import ipywidgets as widgets
@@ -704,6 +737,24 @@ class Figure:
 
     def __repr__(self):
         return f"<tpskin Figure ({self.mode}) with layers {sorted(self._layers)}>"
+
+
+def _merge_bounds(boxes):
+    """The box around every valid ``(xmin, xmax, ymin, ymax, zmin, zmax)`` in ``boxes`` (None if none)."""
+    valid = []
+    for box in boxes:
+        if box is None:
+            continue
+        b = np.asarray(box, dtype=float)
+        if b.shape == (6,) and np.all(np.isfinite(b)) and np.all(b[1::2] >= b[0::2]):
+            valid.append(b)
+    if not valid:
+        return None
+    valid = np.array(valid)
+    return tuple(
+        float(x)
+        for x in np.ravel(np.column_stack([valid[:, 0::2].min(axis=0), valid[:, 1::2].max(axis=0)]))
+    )
 
 
 def show(mesh, faces=None, *, window_size=(600, 400), title=None, view="oblique", **mesh_options):

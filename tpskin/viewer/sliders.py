@@ -6,6 +6,7 @@ import asyncio
 import collections
 import math
 import threading
+import time
 import weakref
 from collections.abc import Callable, Mapping
 
@@ -251,26 +252,103 @@ class Interactive:
         """The sliders' current values, ``{name: value}``."""
         return {key: s.value for key, s in self.sliders.items()}
 
+    def _layer_updates(self, values):
+        """``{layer name: (points or None, scalars or None)}`` the callback returns for ``values``."""
+        result = self.callback(**values)
+        if not isinstance(result, Mapping):
+            result = {self.target: result}
+        updates = {}
+        for name, value in result.items():
+            if isinstance(value, Mapping):  # {"points": ..., "scalars": ...}
+                unknown = set(value) - {"points", "scalars"}
+                if unknown:
+                    raise ValueError(
+                        f"layer {name!r}: unknown keys {sorted(unknown)}; use 'points' and 'scalars'"
+                    )
+                updates[name] = (value.get("points"), value.get("scalars"))
+            else:
+                updates[name] = (value, None)
+        return updates
+
+    def motion_samples(self, *, n_between=3, max_samples=40):
+        """Slider positions that show how far the motion goes: ends, defaults, a few in between.
+
+        Every slider at its default; each slider alone at its ends and at ``n_between`` evenly spaced
+        values between them (the others at their defaults); and, when there are at most 16, every
+        combination of the sliders' ends. At most ``max_samples`` of them, the single-slider ones first.
+
+        Returns
+        -------
+        list of dict
+            ``{slider name: value}`` for each position.
+        """
+        defaults = self.values
+        samples = [dict(defaults)]
+        ends = {}
+        for key, slider in self.sliders.items():
+            lo, hi = getattr(slider, "min", None), getattr(slider, "max", None)
+            if (
+                lo is None or hi is None
+            ):  # not a range slider (a dropdown, a checkbox): its value only
+                continue
+            ends[key] = (lo, hi)
+            for t in np.linspace(0.0, 1.0, n_between + 2):
+                value = lo + t * (hi - lo)
+                if isinstance(defaults[key], (int, np.integer)):
+                    value = int(round(value))
+                samples.append({**defaults, key: value})
+        if 1 < len(ends) and 2 ** len(ends) <= 16:
+            for corner in range(2 ** len(ends)):
+                samples.append(
+                    {**defaults, **{k: ends[k][(corner >> i) & 1] for i, k in enumerate(ends)}}
+                )
+        unique = []
+        for sample in samples:
+            if sample not in unique:
+                unique.append(sample)
+        return unique[:max_samples]
+
+    def motion_bounds(self, *, time_budget=1.0):
+        """Per view, the box the moving layers reach over `motion_samples` (the callback's results).
+
+        Positions where the callback raises are left out (the error shows when a slider gets there).
+        Stops sampling after ``time_budget`` seconds (a slow callback: the positions tried so far).
+
+        Returns
+        -------
+        dict of int to (float, float, float, float, float, float)
+            ``{view index: (xmin, xmax, ymin, ymax, zmin, zmax)}``.
+        """
+        from .figure import _merge_bounds
+
+        start = time.perf_counter()
+        boxes: dict[int, list] = {}
+        for sample in self.motion_samples():
+            if time.perf_counter() - start > time_budget:
+                break
+            try:
+                updates = self._layer_updates(sample)
+            except Exception:  # noqa: BLE001 - framing only; the view reports it when a slider gets there
+                continue
+            for name, (points, _) in updates.items():
+                if points is None or name not in self.figure._layers:
+                    continue
+                p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+                p = p[np.all(np.isfinite(p), axis=1)]
+                if len(p):
+                    lo, hi = p.min(axis=0), p.max(axis=0)
+                    box = (lo[0], hi[0], lo[1], hi[1], lo[2], hi[2])
+                    boxes.setdefault(self.figure._layers[name].at, []).append(box)
+        return {k: _merge_bounds(v) for k, v in boxes.items() if _merge_bounds(v) is not None}
+
     def _apply(self, _changed):
         values = self.values  # always draw the newest position of every slider
         self.threads["updated"][threading.current_thread().name.split("-")[0]] += 1
         try:
-            result = self.callback(**values)
-            if not isinstance(result, Mapping):
-                result = {self.target: result}
-            for name, value in result.items():
-                if isinstance(value, Mapping):  # {"points": ..., "scalars": ...}
-                    unknown = set(value) - {"points", "scalars"}
-                    if unknown:
-                        raise ValueError(
-                            f"layer {name!r}: unknown keys {sorted(unknown)}; use 'points' and 'scalars'"
-                        )
-                    points = value.get("points")
-                    if points is None:
-                        points = self.figure._layer(name).poly.points
-                    self.figure.update(name, points, scalars=value.get("scalars"), render=False)
-                else:
-                    self.figure.update(name, value, render=False)
+            for name, (points, scalars) in self._layer_updates(values).items():
+                if points is None:
+                    points = self.figure._layer(name).poly.points
+                self.figure.update(name, points, scalars=scalars, render=False)
             self.figure.render()
             self.error = None
             text = ""
@@ -330,7 +408,14 @@ class Interactive:
 
 
 def interact(
-    figure_or_mesh, callback: Callable, *, target=None, play=None, interval=100, **sliders
+    figure_or_mesh,
+    callback: Callable,
+    *,
+    target=None,
+    play=None,
+    interval=100,
+    frame_motion=True,
+    **sliders,
 ):
     """Bind sliders to a function returning new vertex positions, and display the result.
 
@@ -348,6 +433,10 @@ def interact(
         Name of a slider to drive with an ``ipywidgets.Play`` control (time, for animations).
     interval : int
         Milliseconds between two frames of the Play control.
+    frame_motion : bool, default True
+        Fit the camera to where the moving layers go over the sliders' range (`Interactive.motion_bounds`:
+        the callback is called at the sliders' ends, defaults and a few values between), so that the
+        motion never leaves the picture; a camera placed with `Figure.look_at` is kept as it is.
     **sliders
         One per keyword: ``(min, max, value)``, ``(min, max, value, step)``, a dict of slider options,
         or a ready ipywidgets slider.
@@ -391,6 +480,8 @@ def interact(
 
         play_widget.observe(to_slider, names="value")
     inter = Interactive(figure, made, callback, target=target, play=play_widget)
+    if frame_motion:
+        figure.frame_motion(inter.motion_bounds())  # the whole motion stays in the picture
     inter._apply({})  # draw the initial position (errors shown, not raised)
     if inter.error is not None:
         raise RuntimeError(f"the callback failed on the sliders' initial values: {inter.error}")
