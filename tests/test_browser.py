@@ -1,5 +1,9 @@
 """The live views in a real JupyterLab, in headless Chromium: every notebook runs, every view shows a picture,
-and a slider moves its view.
+and a slider moves its view; the final picture after the slider stops is the final value's.
+
+The time from the last key press on the slider to the first picture the browser shows of the final
+value is printed for each notebook (``release -> final picture``, run with ``-s`` to see it) and
+appended to tests/_artifacts/browser/release-times.txt; it is never asserted (CI machines are noisy).
 
 Needs a Chromium (Debian: ``apt-get install chromium``, which .ci/run does). Screenshots go to
 tests/_artifacts/browser/ (kept by CI, ignored by git).
@@ -48,6 +52,7 @@ def lab(tmp_path_factory):
     from tpskin.edition import make_student_edition
 
     root = tmp_path_factory.mktemp("lab")
+    (ARTIFACTS / "release-times.txt").unlink(missing_ok=True)  # this run's figures only
     make_student_edition(ROOT / "notebooks", root)  # what a student opens: exercises not done yet
     with JupyterLab(root) as server:
         yield server
@@ -63,6 +68,23 @@ def lab(tmp_path_factory):
 def browser():
     with chromium() as b:
         yield b
+
+
+# In every frame (the views' iframes too): when each picture arrived, and, in the notebook, each key press.
+PICTURE_CLOCK = r"""
+(() => {
+  const now = () => performance.timeOrigin + performance.now();
+  window.__tpskinPictures = [];
+  window.__tpskinKeys = [];
+  document.addEventListener('keydown', () => window.__tpskinKeys.push(now()), true);
+  document.addEventListener('load', (e) => {
+    const img = e.target;
+    if (img instanceof HTMLImageElement && img.naturalWidth >= 100) {
+      requestAnimationFrame(() => window.__tpskinPictures.push(now()));
+    }
+  }, true);
+})();
+"""
 
 
 def _picture(view, min_colours=20):
@@ -82,6 +104,7 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     stem = notebook.removesuffix(".ipynb")
     page = browser.new_page(viewport={"width": 1280, "height": 1000})
+    page.add_init_script(PICTURE_CLOCK)
     try:
         open_notebook(page, lab, notebook)
         run_all_cells(page, timeout=600)
@@ -122,6 +145,44 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
             for _ in range(30):
                 page.keyboard.press("ArrowLeft")
         assert readout.inner_text() != start, "the slider did not move"
+        released = page.evaluate("() => Math.max(...window.__tpskinKeys)")
+        final = float(readout.inner_text())
+
+        def final_drawn():  # the kernel has drawn the sliders' final values, and sent that picture
+            report = json.loads(
+                kernel_output(
+                    page,
+                    "import json, tpskin.viewer.sliders as s; print(json.dumps(s.draw_report()))",
+                )
+            )
+            newest = report[0] if report else None
+            if newest and newest["values"] == newest["sliders"]:
+                if any(  # of the value the slider reads
+                    isinstance(v, (int, float)) and abs(v - final) <= 1e-2 * max(1.0, abs(final))
+                    for v in newest["values"].values()
+                ):
+                    return newest
+            return None
+
+        drawn = wait_until(
+            final_drawn, 30, what=f"{notebook}'s kernel to draw the slider's final value {final}"
+        )
+        frame = view.element_handle().content_frame()
+        sent = 1e3 * drawn["at"]
+        shown = wait_until(
+            lambda: next(
+                (t for t in frame.evaluate("() => window.__tpskinPictures") if t >= sent), None
+            ),
+            30,
+            what=f"the view of {notebook} to show the final value's picture",
+        )
+        line = (
+            f"{stem}: release -> final picture {shown - released:.0f} ms "
+            f"(kernel sent it {sent - released:.0f} ms after release)"
+        )
+        print(line)
+        with open(ARTIFACTS / "release-times.txt", "a") as f:
+            f.write(line + "\n")
         wait_until(
             lambda: _changed(view, before), 30, what=f"the view of {notebook} to follow its slider"
         )

@@ -303,3 +303,35 @@ def test_a_look_at_close_up_is_not_refitted_by_interact(cube):
     for a, b in zip(after, before, strict=True):
         np.testing.assert_allclose(a, b)
     fig.close()
+
+
+def test_a_slow_update_skips_to_the_newest_value_instead_of_queueing():
+    """A Play control or a drag faster than the updates: no backlog, the last value is drawn at the end."""
+    import asyncio
+    import time
+
+    runs = []
+
+    def slow(values):
+        runs.append((time.perf_counter(), values["t"]))
+        time.sleep(0.03)  # an update that takes longer than a frame slot
+
+    async def main():
+        sched = MainLoopScheduler(slow, min_gap=0.01)
+
+        def play():  # a 200 frames/s clock on another thread, as comm messages arrive
+            for k in range(60):
+                sched.submit({"t": k})
+                time.sleep(0.005)
+
+        thread = threading.Thread(target=play, name="comm-thread")
+        thread.start()
+        while thread.is_alive():
+            await asyncio.sleep(0.005)
+        await asyncio.sleep(0.2)
+
+    asyncio.run(main())
+    assert runs[-1][1] == 59, "the last value must be drawn"
+    assert len(runs) < 30, f"{len(runs)} updates for 60 values: stale ones must be skipped"
+    starts = [t for t, _ in runs]
+    assert all(b - a >= 0.03 + 0.009 for a, b in zip(starts, starts[1:], strict=False))

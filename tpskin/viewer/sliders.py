@@ -17,6 +17,7 @@ from .figure import Figure
 __all__ = [
     "Interactive",
     "MainLoopScheduler",
+    "draw_report",
     "interact",
     "make_slider",
     "nice_step",
@@ -30,6 +31,11 @@ class MainLoopScheduler:
     Slider callbacks may arrive on another thread (JupyterLab 4.6's comms over subshells); VTK must only
     render on the main thread, where the kernel's asyncio loop and the trame server live.
 
+    Updates never queue up: while one runs, new submissions merge into one pending update, which starts
+    ``min_gap`` seconds after the previous one ended (time for the kernel to read the slider messages
+    that came meanwhile, and merge them too, when they arrive on the main thread). A slider drag or a
+    Play control therefore always draws its newest position, skipping the ones it has no time for.
+
     Parameters
     ----------
     run : callable
@@ -37,6 +43,8 @@ class MainLoopScheduler:
         call. It must be made on the main thread, in the kernel's running asyncio loop (a cell or a
         callback); without a running loop, `submit` runs ``run`` at once when called on the main thread and
         drops the update when called from another one (a skipped frame rather than a crashed kernel).
+    min_gap : float, default 0.01
+        Seconds between the end of one update and the start of the next.
 
     Examples
     --------
@@ -52,8 +60,10 @@ class MainLoopScheduler:
     [{'angle': 4}]
     """
 
-    def __init__(self, run):
+    def __init__(self, run, *, min_gap=0.01):
         self._run = run
+        self._min_gap = float(min_gap)
+        self._next_start = 0.0  # loop time before which no update starts
         self._lock = threading.Lock()
         self._pending: dict | None = None
         self._scheduled = False
@@ -85,10 +95,19 @@ class MainLoopScheduler:
                 self._scheduled = False
 
     def _flush(self):
+        if self._loop is not None and threading.current_thread() is self._main:
+            wait = self._next_start - self._loop.time()
+            if wait > 0:  # right after an update: let the messages that came meanwhile merge first
+                self._loop.call_later(wait, self._flush)
+                return
         with self._lock:
             values, self._pending, self._scheduled = self._pending, None, False
         if values is not None:
-            self._run(values)
+            try:
+                self._run(values)
+            finally:
+                if self._loop is not None:
+                    self._next_start = self._loop.time() + self._min_gap
 
 
 def nice_step(lo, hi, value):
@@ -185,6 +204,20 @@ def make_slider(name: str, spec):
 _INTERACTIVES: weakref.WeakSet = weakref.WeakSet()
 
 
+def draw_report() -> list[dict]:
+    """What each interactive figure of this kernel drew last, newest first (diagnostics, tests).
+
+    ``[{"values": {slider: value drawn}, "sliders": {slider: value now}, "at": epoch seconds}, ...]``;
+    after a slider stops, ``values == sliders`` once its final picture was sent.
+    """
+    report = [
+        {**inter.drawn, "sliders": inter.values}
+        for inter in list(_INTERACTIVES)
+        if inter.drawn is not None
+    ]
+    return sorted(report, key=lambda r: -r["at"])
+
+
 def thread_report() -> dict:
     """Where the slider messages of this kernel's interactive figures arrived, and where they were drawn.
 
@@ -229,6 +262,7 @@ class Interactive:
         self.target = target
         self.play = play
         self.error: str | None = None
+        self.drawn: dict | None = None  # what the view shows: {"values": ..., "at": epoch seconds}
         self._scheduler = MainLoopScheduler(self._apply)
         self._message = None
         self_ref = weakref.ref(self)
@@ -350,6 +384,7 @@ class Interactive:
                     points = self.figure._layer(name).poly.points
                 self.figure.update(name, points, scalars=scalars, render=False)
             self.figure.render()
+            self.drawn = {"values": values, "at": time.time()}
             self.error = None
             text = ""
         except Exception as exc:  # shown next to the sliders; the kernel and the view stay alive
