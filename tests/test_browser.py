@@ -99,6 +99,56 @@ def _changed(view, before):
     return image if (image != before).mean() > 0.002 else None
 
 
+def _release_to_final_picture(page, output, what):
+    """Move the output's first slider with the keyboard, then wait for the final value's picture.
+
+    Checks that the kernel drew the value the slider reads, and that the view showed a picture after
+    the kernel sent it. Returns (last key -> that picture, last key -> kernel sent it), in ms.
+    """
+    view = output.locator("iframe").first
+    slider = output.locator(".widget-slider [role=slider]").first
+    readout = output.locator(".widget-slider .widget-readout").first
+    start = readout.inner_text()
+    slider.focus()
+    for _ in range(15):
+        page.keyboard.press("ArrowRight")
+    if readout.inner_text() == start:  # at the top of its range: go the other way
+        for _ in range(30):
+            page.keyboard.press("ArrowLeft")
+    assert readout.inner_text() != start, f"the slider of {what} did not move"
+    released = page.evaluate("() => Math.max(...window.__tpskinKeys)")
+    final = float(readout.inner_text())
+
+    def final_drawn():  # the kernel has drawn the sliders' final values, and sent that picture
+        report = json.loads(
+            kernel_output(
+                page, "import json, tpskin.viewer.sliders as s; print(json.dumps(s.draw_report()))"
+            )
+        )
+        newest = report[0] if report else None
+        if newest and newest["values"] == newest["sliders"]:
+            if any(  # of the value the slider reads
+                isinstance(v, (int, float)) and abs(v - final) <= 1e-2 * max(1.0, abs(final))
+                for v in newest["values"].values()
+            ):
+                return newest
+        return None
+
+    drawn = wait_until(
+        final_drawn, 30, what=f"the kernel of {what} to draw the final value {final}"
+    )
+    frame = view.element_handle().content_frame()
+    sent = 1e3 * drawn["at"]
+    shown = wait_until(
+        lambda: next(
+            (t for t in frame.evaluate("() => window.__tpskinPictures") if t >= sent), None
+        ),
+        30,
+        what=f"{what} to show the final value's picture",
+    )
+    return shown - released, sent - released
+
+
 @pytest.mark.parametrize("notebook", NOTEBOOKS)
 def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, notebook):
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
@@ -135,58 +185,21 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
         time.sleep(1.0)
         before = wait_until(lambda: _picture(view), 30, what="the slider's view to show a picture")
         output.screenshot(path=str(ARTIFACTS / f"{stem}-slider-before.png"))
-        slider = output.locator(".widget-slider [role=slider]").first
-        readout = output.locator(".widget-slider .widget-readout").first
-        start = readout.inner_text()
-        slider.focus()
-        for _ in range(15):
-            page.keyboard.press("ArrowRight")
-        if readout.inner_text() == start:  # at the top of its range: go the other way
-            for _ in range(30):
-                page.keyboard.press("ArrowLeft")
-        assert readout.inner_text() != start, "the slider did not move"
-        released = page.evaluate("() => Math.max(...window.__tpskinKeys)")
-        final = float(readout.inner_text())
-
-        def final_drawn():  # the kernel has drawn the sliders' final values, and sent that picture
-            report = json.loads(
-                kernel_output(
-                    page,
-                    "import json, tpskin.viewer.sliders as s; print(json.dumps(s.draw_report()))",
-                )
-            )
-            newest = report[0] if report else None
-            if newest and newest["values"] == newest["sliders"]:
-                if any(  # of the value the slider reads
-                    isinstance(v, (int, float)) and abs(v - final) <= 1e-2 * max(1.0, abs(final))
-                    for v in newest["values"].values()
-                ):
-                    return newest
-            return None
-
-        drawn = wait_until(
-            final_drawn, 30, what=f"{notebook}'s kernel to draw the slider's final value {final}"
-        )
-        frame = view.element_handle().content_frame()
-        sent = 1e3 * drawn["at"]
-        shown = wait_until(
-            lambda: next(
-                (t for t in frame.evaluate("() => window.__tpskinPictures") if t >= sent), None
-            ),
-            30,
-            what=f"the view of {notebook} to show the final value's picture",
-        )
-        line = (
-            f"{stem}: release -> final picture {shown - released:.0f} ms "
-            f"(kernel sent it {sent - released:.0f} ms after release)"
-        )
-        print(line)
-        with open(ARTIFACTS / "release-times.txt", "a") as f:
-            f.write(line + "\n")
+        timings = [_release_to_final_picture(page, output, f"{notebook}, view 0")]
         wait_until(
             lambda: _changed(view, before), 30, what=f"the view of {notebook} to follow its slider"
         )
         output.screenshot(path=str(ARTIFACTS / f"{stem}-slider-after.png"))
+        for k in range(1, outputs.count()):  # every other live view's first slider: timed too
+            other = outputs.nth(k)
+            other.scroll_into_view_if_needed()
+            timings.append(_release_to_final_picture(page, other, f"{notebook}, view {k}"))
+        line = f"{stem}: release -> final picture (ms), per live view with sliders: " + ", ".join(
+            f"{shown:.0f} (kernel sent it at {sent:.0f})" for shown, sent in timings
+        )
+        print(line)
+        with open(ARTIFACTS / "release-times.txt", "a") as f:
+            f.write(line + "\n")
         assert not errors_in_outputs(page), errors_in_outputs(page)
         # JupyterLab 4.6 delivered the slider's messages on a kernel side thread; every update ran on
         # the main thread (rendering VTK on the side thread is what crashes kernels)
