@@ -103,21 +103,29 @@ def _release_to_final_picture(page, output, what):
     """Move the output's first slider with the keyboard, then wait for the final value's picture.
 
     Checks that the kernel drew the value the slider reads, and that the view showed a picture after
-    the kernel sent it. Returns (last key -> that picture, last key -> kernel sent it), in ms.
+    the kernel sent it. Returns (last key -> that picture, last key -> kernel sent it), in ms (0 or
+    less: the final value's picture was there before the last key's message, e.g. an integer slider
+    at its end).
     """
-    view = output.locator("iframe").first
     slider = output.locator(".widget-slider [role=slider]").first
     readout = output.locator(".widget-slider .widget-readout").first
     start = readout.inner_text()
+    low, now, high = (
+        float(slider.get_attribute(f"aria-value{key}")) for key in ("min", "now", "max")
+    )
     slider.focus()
-    for _ in range(15):
-        page.keyboard.press("ArrowRight")
-    if readout.inner_text() == start:  # at the top of its range: go the other way
-        for _ in range(30):
-            page.keyboard.press("ArrowLeft")
+    # five steps towards the farther end: never up against it, so the last key moves the slider
+    key = "ArrowRight" if high - now >= now - low else "ArrowLeft"
+    for _ in range(5):
+        page.keyboard.press(key)
     assert readout.inner_text() != start, f"the slider of {what} did not move"
     released = page.evaluate("() => Math.max(...window.__tpskinKeys)")
-    final = float(readout.inner_text())
+    return _final_picture(page, output, float(readout.inner_text()), released, what)
+
+
+def _final_picture(page, output, final, released, what):
+    """Wait until the kernel drew ``final`` and the view showed that picture; (shown, sent) - released."""
+    view = output.locator("iframe").first
 
     def final_drawn():  # the kernel has drawn the sliders' final values, and sent that picture
         report = json.loads(
@@ -147,6 +155,41 @@ def _release_to_final_picture(page, output, what):
         what=f"{what} to show the final value's picture",
     )
     return shown - released, sent - released
+
+
+def _play_then_pause(page, output, what, seconds=1.0):
+    """Run the output's Play control for ``seconds``, pause it; how it kept up (text).
+
+    From the Play's start (its slider left at an end by the key presses); ``seconds`` shorter than
+    the whole animation (03: 20 steps of 100 ms), so that it pauses somewhere in the middle.
+    """
+    frame = output.locator("iframe").first.element_handle().content_frame()
+    readout = output.locator(".widget-slider .widget-readout").first
+    output.scroll_into_view_if_needed()  # an iframe out of sight shows no new pictures
+    time.sleep(0.5)
+    n_before = frame.evaluate("() => window.__tpskinPictures.length")
+    first = readout.inner_text()
+    play = "import tpskin.viewer.sliders as s; [setattr(i.play, 'playing', {}) for i in s._INTERACTIVES if i.play]"
+    kernel_output(page, play.format(True))  # as its button does (a click did not reach it here)
+    time.sleep(seconds)
+    paused = time.time() * 1e3
+    kernel_output(page, play.format(False))
+
+    seen = [None]
+
+    def settled():  # the kernel echoes the Play's last step to the slider
+        text = readout.inner_text()
+        same, seen[0] = text == seen[0], text
+        return text if same else None
+
+    final = float(wait_until(settled, 10, interval=0.3, what=f"{what}'s slider to settle"))
+    assert readout.inner_text() != first, f"{what} did not move its slider"
+    n_pictures = frame.evaluate("() => window.__tpskinPictures.length") - n_before
+    shown, sent = _final_picture(page, output, final, paused, what)
+    return (
+        f"Play: {n_pictures / seconds:.1f} pictures/s, pause -> final picture {shown:.0f} ms "
+        f"(kernel sent it at {sent:.0f})"
+    )
 
 
 @pytest.mark.parametrize("notebook", NOTEBOOKS)
@@ -197,6 +240,8 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
         line = f"{stem}: release -> final picture (ms), per live view with sliders: " + ", ".join(
             f"{shown:.0f} (kernel sent it at {sent:.0f})" for shown, sent in timings
         )
+        if output.locator(".widget-play").count():  # Play for 1 s, pause: no backlog after it
+            line += "; " + _play_then_pause(page, output, f"{notebook}, Play")
         print(line)
         with open(ARTIFACTS / "release-times.txt", "a") as f:
             f.write(line + "\n")
