@@ -353,8 +353,6 @@ class Interactive:
         dict of int to (float, float, float, float, float, float)
             ``{view index: (xmin, xmax, ymin, ymax, zmin, zmax)}``.
         """
-        from .figure import _merge_bounds
-
         start = time.perf_counter()
         boxes: dict[int, list] = {}
         for sample in self.motion_samples():
@@ -373,7 +371,13 @@ class Interactive:
                     lo, hi = p.min(axis=0), p.max(axis=0)
                     box = (lo[0], hi[0], lo[1], hi[1], lo[2], hi[2])
                     boxes.setdefault(self.figure._layers[name].at, []).append(box)
-        return {k: _merge_bounds(v) for k, v in boxes.items() if _merge_bounds(v) is not None}
+        merged = {}
+        for k, views in boxes.items():
+            b = np.array(views)
+            merged[k] = tuple(
+                float(x) for x in np.ravel(np.column_stack([b[:, 0::2].min(0), b[:, 1::2].max(0)]))
+            )
+        return merged
 
     def _apply(self, _changed):
         values = self.values  # always draw the newest position of every slider
