@@ -1,5 +1,9 @@
 """The live views in a real JupyterLab, in headless Chromium: every notebook runs, every view shows a picture,
-and a slider moves its view.
+and a slider moves its view; the final picture after the slider stops is the final value's.
+
+The time from the last key press on the slider to the first picture the browser shows of the final
+value is printed for each notebook (``release -> final picture``, run with ``-s`` to see it) and
+appended to tests/_artifacts/browser/release-times.txt; it is never asserted (CI machines are noisy).
 
 Needs a Chromium (Debian: ``apt-get install chromium``, which .ci/run does). Screenshots go to
 tests/_artifacts/browser/ (kept by CI, ignored by git).
@@ -48,6 +52,7 @@ def lab(tmp_path_factory):
     from tpskin.edition import make_student_edition
 
     root = tmp_path_factory.mktemp("lab")
+    (ARTIFACTS / "release-times.txt").unlink(missing_ok=True)  # this run's figures only
     make_student_edition(ROOT / "notebooks", root)  # what a student opens: exercises not done yet
     with JupyterLab(root) as server:
         yield server
@@ -65,6 +70,23 @@ def browser():
         yield b
 
 
+# In every frame (the views' iframes too): when each picture arrived, and, in the notebook, each key press.
+PICTURE_CLOCK = r"""
+(() => {
+  const now = () => performance.timeOrigin + performance.now();
+  window.__tpskinPictures = [];
+  window.__tpskinKeys = [];
+  document.addEventListener('keydown', () => window.__tpskinKeys.push(now()), true);
+  document.addEventListener('load', (e) => {
+    const img = e.target;
+    if (img instanceof HTMLImageElement && img.naturalWidth >= 100) {
+      requestAnimationFrame(() => window.__tpskinPictures.push(now()));
+    }
+  }, true);
+})();
+"""
+
+
 def _picture(view, min_colours=20):
     image = element_pixels(view)
     return image if n_colours(image) >= min_colours else None
@@ -77,11 +99,105 @@ def _changed(view, before):
     return image if (image != before).mean() > 0.002 else None
 
 
+def _release_to_final_picture(page, output, what):
+    """Move the output's first slider with the keyboard, then wait for the final value's picture.
+
+    Checks that the kernel drew the value the slider reads, and that the view showed a picture after
+    the kernel sent it. Returns (last key -> that picture, last key -> kernel sent it), in ms (0 or
+    less: the final value's picture was there before the last key's message, e.g. an integer slider
+    at its end).
+    """
+    slider = output.locator(".widget-slider [role=slider]").first
+    readout = output.locator(".widget-slider .widget-readout").first
+    start = readout.inner_text()
+    low, now, high = (
+        float(slider.get_attribute(f"aria-value{key}")) for key in ("min", "now", "max")
+    )
+    slider.focus()
+    # five steps towards the farther end: never up against it, so the last key moves the slider
+    key = "ArrowRight" if high - now >= now - low else "ArrowLeft"
+    for _ in range(5):
+        page.keyboard.press(key)
+    assert readout.inner_text() != start, f"the slider of {what} did not move"
+    released = page.evaluate("() => Math.max(...window.__tpskinKeys)")
+    return _final_picture(page, output, float(readout.inner_text()), released, what)
+
+
+def _final_picture(page, output, final, released, what):
+    """Wait until the kernel drew ``final`` and the view showed that picture; (shown, sent) - released."""
+    view = output.locator("iframe").first
+
+    def final_drawn():  # the kernel has drawn the sliders' final values, and sent that picture
+        report = json.loads(
+            kernel_output(
+                page, "import json, tpskin.viewer.sliders as s; print(json.dumps(s.draw_report()))"
+            )
+        )
+        newest = report[0] if report else None
+        if newest and newest["values"] == newest["sliders"]:
+            if any(  # of the value the slider reads
+                isinstance(v, (int, float)) and abs(v - final) <= 1e-2 * max(1.0, abs(final))
+                for v in newest["values"].values()
+            ):
+                return newest
+        return None
+
+    drawn = wait_until(
+        final_drawn, 30, what=f"the kernel of {what} to draw the final value {final}"
+    )
+    frame = view.element_handle().content_frame()
+    sent = 1e3 * drawn["at"]
+    shown = wait_until(
+        lambda: next(
+            (t for t in frame.evaluate("() => window.__tpskinPictures") if t >= sent), None
+        ),
+        30,
+        what=f"{what} to show the final value's picture",
+    )
+    return shown - released, sent - released
+
+
+def _play_then_pause(page, output, what, seconds=1.0):
+    """Run the output's Play control for ``seconds``, pause it; how it kept up (text).
+
+    From the Play's start (its slider left at an end by the key presses); ``seconds`` shorter than
+    the whole animation (03: 20 steps of 100 ms), so that it pauses somewhere in the middle.
+    """
+    frame = output.locator("iframe").first.element_handle().content_frame()
+    readout = output.locator(".widget-slider .widget-readout").first
+    output.scroll_into_view_if_needed()  # an iframe out of sight shows no new pictures
+    time.sleep(0.5)
+    n_before = frame.evaluate("() => window.__tpskinPictures.length")
+    first = readout.inner_text()
+    play = "import tpskin.viewer.sliders as s; [setattr(i.play, 'playing', {}) for i in s._INTERACTIVES if i.play]"
+    kernel_output(page, play.format(True))  # as its button does (a click did not reach it here)
+    time.sleep(seconds)
+    paused = time.time() * 1e3
+    kernel_output(page, play.format(False))
+
+    seen = [None]
+
+    def settled():  # the kernel echoes the Play's last step to the slider
+        text = readout.inner_text()
+        same, seen[0] = text == seen[0], text
+        return text if same else None
+
+    final = float(wait_until(settled, 10, interval=0.3, what=f"{what}'s slider to settle"))
+    assert readout.inner_text() != first, f"{what} did not move its slider"
+    n_pictures = frame.evaluate("() => window.__tpskinPictures.length") - n_before
+    shown, sent = _final_picture(page, output, final, paused, what)
+    return (
+        f"Play: {n_pictures / seconds:.1f} pictures/s, pause -> final picture {shown:.0f} ms "
+        f"(kernel sent it at {sent:.0f})"
+    )
+
+
 @pytest.mark.parametrize("notebook", NOTEBOOKS)
 def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, notebook):
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     stem = notebook.removesuffix(".ipynb")
     page = browser.new_page(viewport={"width": 1280, "height": 1000})
+    page.add_init_script(PICTURE_CLOCK)
     try:
         open_notebook(page, lab, notebook)
         run_all_cells(page, timeout=600)
@@ -112,20 +228,23 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
         time.sleep(1.0)
         before = wait_until(lambda: _picture(view), 30, what="the slider's view to show a picture")
         output.screenshot(path=str(ARTIFACTS / f"{stem}-slider-before.png"))
-        slider = output.locator(".widget-slider [role=slider]").first
-        readout = output.locator(".widget-slider .widget-readout").first
-        start = readout.inner_text()
-        slider.focus()
-        for _ in range(15):
-            page.keyboard.press("ArrowRight")
-        if readout.inner_text() == start:  # at the top of its range: go the other way
-            for _ in range(30):
-                page.keyboard.press("ArrowLeft")
-        assert readout.inner_text() != start, "the slider did not move"
+        timings = [_release_to_final_picture(page, output, f"{notebook}, view 0")]
         wait_until(
             lambda: _changed(view, before), 30, what=f"the view of {notebook} to follow its slider"
         )
         output.screenshot(path=str(ARTIFACTS / f"{stem}-slider-after.png"))
+        for k in range(1, outputs.count()):  # every other live view's first slider: timed too
+            other = outputs.nth(k)
+            other.scroll_into_view_if_needed()
+            timings.append(_release_to_final_picture(page, other, f"{notebook}, view {k}"))
+        line = f"{stem}: release -> final picture (ms), per live view with sliders: " + ", ".join(
+            f"{shown:.0f} (kernel sent it at {sent:.0f})" for shown, sent in timings
+        )
+        if output.locator(".widget-play").count():  # Play for 1 s, pause: no backlog after it
+            line += "; " + _play_then_pause(page, output, f"{notebook}, Play")
+        print(line)
+        with open(ARTIFACTS / "release-times.txt", "a") as f:
+            f.write(line + "\n")
         assert not errors_in_outputs(page), errors_in_outputs(page)
         # JupyterLab 4.6 delivered the slider's messages on a kernel side thread; every update ran on
         # the main thread (rendering VTK on the side thread is what crashes kernels)
