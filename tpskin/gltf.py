@@ -66,9 +66,9 @@ COMPONENT_TYPES = {
 }
 #: accessor type -> number of components
 TYPE_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
-#: How far a vertex's weights may sum from 1 (float weights; normalised integers add half a unit
-#: of rounding per slot).
-WEIGHT_SUM_TOL = 2e-3
+#: How far a vertex's weights in a file may sum from 1: looser than tpskin's own
+#: ``_validate.WEIGHT_SUM_TOL`` (float32 weights; normalised integers add half a unit of rounding per slot).
+FILE_WEIGHT_SUM_TOL = 2e-3
 #: How far an inverse bind matrix may be from rigid (float32 files); it is then made exactly rigid.
 BIND_RIGID_TOL = 1e-4
 #: The most values an accessor without bufferView (zeros) may hold: a file cannot make the
@@ -637,12 +637,12 @@ def _read_primitives(gltf, buffers, mesh_index, n_joints, where):
             v, slot = (int(x) for x in np.argwhere(w < 0)[0])
             raise GLTFError(f"{here}: negative weight {w[v, slot]} at vertex {v}")
         sums = w.sum(axis=1)
-        bad = np.flatnonzero(np.abs(sums - 1.0) > WEIGHT_SUM_TOL)
+        bad = np.flatnonzero(np.abs(sums - 1.0) > FILE_WEIGHT_SUM_TOL)
         if len(bad):
             v = int(bad[0])
             raise GLTFError(
                 f"{here}: weights of vertex {v} sum to {sums[v]:.6g}, expected 1 (tolerance "
-                f"{WEIGHT_SUM_TOL}; {len(bad)} vertices off)"
+                f"{FILE_WEIGHT_SUM_TOL}; {len(bad)} vertices off)"
             )
         vertices.append(pos)
         faces.append(idx.reshape(-1, 3) + offset)
@@ -858,7 +858,7 @@ def read_gltf(path, *, gltf_clips=False) -> Character:
     GLTFError
         A truncated file or buffer, an accessor beyond its bufferView, a joint index beyond the
         skin, a joint twice in one vertex, negative weights or weights that do not sum to 1
-        (tolerance `WEIGHT_SUM_TOL`), no skinned mesh (or several), a singular or non-rigid
+        (tolerance `FILE_WEIGHT_SUM_TOL`), no skinned mesh (or several), a singular or non-rigid
         inverse bind matrix, a node hierarchy with a cycle, two channels for one target, key
         times that do not increase, values of the wrong kind in the JSON, and unsupported
         features (``extensionsRequired`` such as ``KHR_draco_mesh_compression`` or
