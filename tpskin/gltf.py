@@ -69,7 +69,8 @@ TYPE_SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9
 #: How far a vertex's weights in a file may sum from 1: looser than tpskin's own
 #: ``_validate.WEIGHT_SUM_TOL`` (float32 weights; normalised integers add half a unit of rounding per slot).
 FILE_WEIGHT_SUM_TOL = 2e-3
-#: How far an inverse bind matrix may be from rigid (float32 files); it is then made exactly rigid.
+#: How far an inverse bind matrix may be from rigid (float32 files) and be made exactly rigid; beyond
+#: it, its stretch (a scale above the skeleton) is taken off the joints' world matrices (``_Rig``).
 BIND_RIGID_TOL = 1e-4
 #: The most values an accessor without bufferView (zeros) may hold: a file cannot make the
 #: reader allocate gigabytes from a few bytes of JSON.
@@ -314,8 +315,9 @@ class _Rig:
     matrices: dict  # node -> (4, 4) for nodes given by a matrix
     bone_names: tuple
     bone_nodes: np.ndarray  # (n_bones,) node of each bone, skeleton order
-    bone_parent_nodes: np.ndarray  # (n_bones,) node of the parent bone, -1 for a root bone
+    bone_parents: np.ndarray  # (n_bones,) the parent bone, -1 for a root bone (skeleton.parents)
     inverse_local_frames: np.ndarray  # (n_bones, 4, 4) L_i^-1
+    unstretch: np.ndarray  # (n_bones, 4, 4) P_i^-1: the bind matrix's stretch, taken off the joint
 
     def world(self, translations, rotations, scales):
         """World matrices ``G`` of every node, shape (n_nodes, 4, 4)."""
@@ -330,13 +332,16 @@ class _Rig:
         return world
 
     def local_transforms(self, world):
-        """The bones' local transforms ``L_i^-1 G_parent^-1 G_i`` for `tpskin.forward_kinematics`."""
-        g = world[self.bone_nodes]
-        parent = np.where(
-            (self.bone_parent_nodes >= 0)[:, None, None],
-            world[np.maximum(self.bone_parent_nodes, 0)],
-            np.eye(4),
-        )
+        """The bones' local transforms ``L_i^-1 G'_parent^-1 G'_i`` for `tpskin.forward_kinematics`.
+
+        ``G'_i = G_i P_i^-1`` is the joint's world matrix without the stretch ``P_i`` of its bind
+        matrix (a scale on a node above the skeleton, say), so that ``G'_i B'_i^-1 = G_i IBM_i``
+        with the rigid bind frame ``B'_i = IBM_i^-1 P_i^-1`` of the skeleton.
+        """
+        g = world[self.bone_nodes] @ self.unstretch
+        has_parent = (self.bone_parents >= 0)[:, None, None]
+        p = np.maximum(self.bone_parents, 0)
+        parent = np.where(has_parent, world[self.bone_nodes[p]] @ self.unstretch[p], np.eye(4))
         return self.inverse_local_frames @ np.linalg.solve(parent, g)
 
 
@@ -939,15 +944,19 @@ def _read(path, where, gltf_clips):
         bind = np.linalg.inv(ibm[perm])
     except np.linalg.LinAlgError:
         raise GLTFError(f"{here}: an inverse bind matrix is singular") from None
+    # B = IBM^-1 = [M | t]: M = R P (polar decomposition), R the bone's frame, P its stretch (a scale
+    # on a node above the skeleton, e.g. Blender's armature object); the skeleton keeps [R | t]
     u, s, vt = np.linalg.svd(bind[:, :3, :3])
-    off = np.abs(s - 1.0).max(axis=1)
-    if np.any(off > BIND_RIGID_TOL) or np.any(np.linalg.det(bind[:, :3, :3]) <= 0):
-        i = int(np.argmax(off))
+    if np.any(np.linalg.det(bind[:, :3, :3]) <= 0) or np.any(s <= 1e-12 * max(1.0, s.max())):
+        i = int(np.argmin(np.linalg.det(bind[:, :3, :3])))
         raise GLTFError(
-            f"{here}: unsupported: inverse bind matrix of joint {perm[i]} (node {bone_nodes[i]}) "
-            f"is not rigid (singular values {s[i].tolist()}); tpskin's bind frames are rotations "
-            "plus translations"
+            f"{here}: unsupported: the bind matrix of joint {perm[i]} (node {bone_nodes[i]}) "
+            f"mirrors or flattens space (determinant {np.linalg.det(bind[i, :3, :3]):.3g})"
         )
+    unstretch = np.tile(np.eye(4), (len(joints), 1, 1))
+    unstretch[:, :3, :3] = np.einsum("bji,bj,bjk->bik", vt, 1.0 / s, vt)  # P^-1 = V S^-1 V^T
+    unstretch[np.abs(s - 1.0).max(axis=1) <= BIND_RIGID_TOL, :3, :3] = np.eye(3)
+    bind = bind @ unstretch
     bind[:, :3, :3] = u @ vt
     bind[:, 3] = [0, 0, 0, 1]
     node_names = _names(gltf.nodes, "node")
@@ -968,8 +977,9 @@ def _read(path, where, gltf_clips):
         matrices,
         names,
         bone_nodes,
-        bone_parent_nodes,
+        parents,
         np.linalg.inv(skeleton.local_frames),
+        unstretch,
     )
     clips = {}
     for a, (anim, clip_name) in enumerate(
