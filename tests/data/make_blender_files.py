@@ -123,8 +123,8 @@ def make_arm():
     return skin
 
 
-def record(skin, glb, npz):
-    scene = bpy.context.scene
+def export(glb):
+    """Blender's glTF exporter with its defaults (+Y up, every action sampled), no materials."""
     bpy.ops.object.select_all(action="SELECT")
     bpy.ops.export_scene.gltf(
         filepath=str(glb),
@@ -134,6 +134,11 @@ def record(skin, glb, npz):
         export_yup=True,
         export_materials="NONE",
     )
+
+
+def record(skin, glb, npz):
+    scene = bpy.context.scene
+    export(glb)
     scene.frame_set(scene.frame_start)
     rest = blender_to_gltf(world_vertices(skin, evaluated=False))
     posed = []
@@ -163,15 +168,7 @@ def round_trip(path, out):
     rig = skin.find_armature()
     name = Path(path).stem
     glb = out / f"blender_{name}.glb"
-    bpy.ops.object.select_all(action="SELECT")
-    bpy.ops.export_scene.gltf(
-        filepath=str(glb),
-        export_format="GLB",
-        export_animations=True,
-        export_skins=True,
-        export_yup=True,
-        export_materials="NONE",
-    )
+    export(glb)
     record = {"rest": blender_to_gltf(world_vertices(skin, evaluated=False)).astype(np.float32)}
     data = rig.animation_data
     for track in data.nla_tracks:
