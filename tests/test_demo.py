@@ -202,3 +202,36 @@ def test_the_functions_return_their_paths_and_report_progress(tmp_path):
     with pytest.raises(ValueError, match="at least 16 x 16"):
         elbow_comparison(tmp_path / "x.png", size=(8, 8))
     assert not (tmp_path / "x.gif").exists() and not (tmp_path / "x.png").exists()
+
+
+def test_any_clip_goes_to_a_gif_that_ends_on_its_last_pose(tmp_path):
+    from tpskin import assets
+    from tpskin.demo import clip_animation, clip_times
+
+    body = assets.character()
+    bend = body.clip("elbow_bend")
+    times = clip_times(bend, 5)
+    assert times[0] == 0.0 and times[-1] == bend.duration  # a clamped clip: both ends
+    walk_times = clip_times(body.clip("walk"), 4)
+    assert walk_times[-1] < body.clip("walk").duration  # a loop: its end is its start
+    calls = []
+    path = clip_animation(
+        tmp_path / "bend.gif",
+        "elbow_bend",
+        frames=5,
+        size=(96, 96),
+        method="lbs",
+        character=body,
+        progress=lambda done, total: calls.append(done),
+    )
+    assert calls == [1, 2, 3, 4, 5]
+    with Image.open(path) as gif:
+        frames = [np.asarray(f.convert("RGB")).astype(int) for f in ImageSequence.Iterator(gif)]
+        delays = [f.info["duration"] for f in ImageSequence.Iterator(gif)]
+    # the elbow is bent to 150 degrees from 1.5 s on: the GIF writer merges equal frames, their
+    # delays add up, and the whole still lasts the clip's 2 s
+    assert 2 <= len(frames) <= 5 and sum(delays) == round(bend.duration * 1000)
+    assert np.abs(frames[0] - frames[-1]).max() > 50  # the elbow ends bent
+    with pytest.raises(ValueError, match="unknown clip 'run'"):
+        clip_animation(tmp_path / "x.gif", "run", character=body)
+    assert not (tmp_path / "x.gif").exists()

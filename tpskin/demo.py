@@ -7,7 +7,7 @@ Two pictures made from the shipped character (`tpskin.assets.character`), withou
   coloured by `bone_distance_ratio`, its distance to the skeleton divided by that distance at rest:
   blue where it sinks towards the bones (LBS's collapsing elbow), red where it swells (DQS's bulge).
 * `walk_animation` -- one loop of the ``walk`` clip as a looping GIF, played at the clip's real speed
-  (`gif_frame_durations`).
+  (`gif_frame_durations`); `clip_animation` does the same for any clip of a character (notebook 08).
 
 Like every figure of the kit they go through `tpskin.viewer.Figure`; this module imports the viewer
 only inside the functions that draw, so that ``import tpskin.demo`` stays light.
@@ -27,6 +27,8 @@ __all__ = [
     "gif_frame_durations",
     "elbow_comparison",
     "walk_animation",
+    "clip_times",
+    "clip_animation",
 ]
 
 #: The clips the demo plays (the names of `tpskin.assets.character`'s clips).
@@ -241,19 +243,71 @@ def walk_animation(
 ):
     """One loop of the character's walk, written as a looping GIF that plays at the clip's speed.
 
+    `clip_animation` of `WALK_CLIP` (``character`` defaults to `tpskin.assets.character`; it needs a
+    looping clip of that name): 24 frames of the 1.2 s walk play at 20 frames per second. Parameters,
+    returns and errors as there.
+    """
+    return clip_animation(
+        path,
+        WALK_CLIP,
+        frames=frames,
+        size=size,
+        method=method,
+        character=character,
+        progress=progress,
+    )
+
+
+def clip_times(clip, frames) -> np.ndarray:
+    """The times at which `clip_animation` poses ``frames`` frames of ``clip``.
+
+    A looping clip's loop closes on itself: ``k * duration / frames`` for ``k = 0 .. frames - 1`` (the
+    next frame would be the first again). A clamped clip ends on its last pose: ``frames`` times
+    evenly from 0 to ``duration``, both included.
+
+    Examples
+    --------
+    >>> from tpskin import Clip
+    >>> np.round(clip_times(Clip("cycle", 1.2, loop=True), 4), 9).tolist()  # 1.2 s is the first again
+    [0.0, 0.3, 0.6, 0.9]
+    >>> clip_times(Clip("once", 1.5), 4).tolist()  # ends on the last pose
+    [0.0, 0.5, 1.0, 1.5]
+    """
+    frames = int(frames)
+    if frames < 2:
+        raise ValueError(f"frames must be at least 2, got {frames}")
+    if clip.loop:
+        return np.arange(frames) * clip.duration / frames
+    return np.linspace(0.0, clip.duration, frames)
+
+
+def clip_animation(
+    path,
+    clip,
+    *,
+    frames=24,
+    size=(400, 400),
+    method="dqs",
+    character=None,
+    progress=None,
+):
+    """One clip of a character, written as a looping GIF that plays at the clip's speed.
+
     Parameters
     ----------
     path : str or path-like
         The GIF to write (its folder must exist).
+    clip : str or tpskin.Clip
+        One of ``character.clips`` (`tpskin.Character.clip`).
     frames : int, default 24
-        Frames in the loop, at times ``k * duration / frames`` for ``k = 0 .. frames - 1`` (the loop's
-        end is its start); 24 frames of the 1.2 s walk play at 20 frames per second.
+        Frames of the GIF, posed at `clip_times` (a looping clip's loop closes, a clamped clip ends on
+        its last pose) and played in the clip's ``duration`` (`gif_frame_durations`).
     size : (int, int), default (400, 400)
         Width and height of the frames in pixels.
     method : {"lbs", "dqs", "rigid"}
         The skinning method (`tpskin.Character.pose`).
     character : tpskin.Character, optional
-        Defaults to `tpskin.assets.character`; it needs a looping clip named `WALK_CLIP`.
+        Defaults to `tpskin.assets.character`. Drawn z up (the kit's characters), standing on a floor.
     progress : callable, optional
         Called as ``progress(done, frames)`` after each frame is rendered.
 
@@ -265,11 +319,11 @@ def walk_animation(
     Raises
     ------
     ValueError
-        For an unknown ``method``, or a frame count `gif_frame_durations` refuses.
+        For an unknown ``method`` or clip, or a frame count `gif_frame_durations` refuses.
 
     Notes
     -----
-    The camera stays where it is for the whole loop, in front of the character, to its left and a
+    The camera stays where it is for the whole clip, in front of the character, to its left and a
     little above, far enough for every frame to fit. All frames share one 256-colour palette (made
     from the first and middle frames), so that the colours do not flicker from frame to frame.
     """
@@ -283,12 +337,11 @@ def walk_animation(
         raise ValueError(f"method must be one of {SKINNING_METHODS}, got {method!r}")
     width, height = _size(size)
     character = assets.character() if character is None else character
-    clip = character.clip(WALK_CLIP)
+    clip = character.clip(clip)
     durations = gif_frame_durations(clip.duration, frames)
-    times = np.arange(len(durations)) * clip.duration / len(durations)
-    poses = [character.pose(t, clip, method=method) for t in times]
+    poses = [character.pose(t, clip, method=method) for t in clip_times(clip, len(durations))]
 
-    fig = Figure(window_size=(width, height), title=f"walk, {_METHOD_TITLES[method]}")
+    fig = Figure(window_size=(width, height), title=f"{clip.name}, {_METHOD_TITLES[method]}")
     try:
         everything = np.concatenate(poses)
         lo, hi = everything.min(axis=0), everything.max(axis=0)
