@@ -349,6 +349,49 @@ def dq_blend(w, dq, *, flip=True, divide="real", dual_too=True, pivot_bone=None)
     return b / norm
 
 
+# ---------------------------------------------------------- 08 interpolate_channel / _rotation
+def key_search(times, t, *, clamp=True, late=False, early=False, seconds=False):
+    """The keys k, k + 1 around t and u, as a student's loop finds them (with one slip each)."""
+    times = [float(x) for x in times]
+    if clamp:
+        t = min(max(t, times[0]), times[-1])
+    k = 0
+    while k < len(times) - 2 and t > times[k + 1]:
+        k += 1
+    if late:  # stops at the first key at or after t, and blends from there
+        k = next((i for i, x in enumerate(times) if x >= t), len(times) - 2)
+        k = min(k, len(times) - 2)
+    if early:
+        k = max(k - 1, 0)
+    u = t - times[k] if seconds else (t - times[k]) / (times[k + 1] - times[k])
+    return k, u
+
+
+def channel(times, values, t, *, step=False, swap=False, degrees=False, **search):
+    k, u = key_search(times, t, **search)
+    if step:
+        return float(values[k])
+    if swap:
+        u = 1 - u
+    v = (1 - u) * values[k] + u * values[k + 1]
+    return float(np.degrees(v) if degrees else v)
+
+
+def rotation_channel(times, quaternions, t, *, how="slerp", flip=True, degrees=False, **search):
+    q = _f(quaternions)
+    k, u = key_search(times, t, **search)
+    if how == "slerp" and degrees:
+        q0, q1 = q[k], q[k + 1]
+        if q0 @ q1 < 0:
+            q1 = -q1
+        alpha = np.degrees(np.arccos(np.clip(q0 @ q1, -1, 1)))
+        out = (np.sin((1 - u) * alpha) * q0 + np.sin(u * alpha) * q1) / np.sin(alpha)
+        return out / np.linalg.norm(out)
+    if how == "slerp":
+        return slerp(q[k], q[k + 1], u, flip=flip)
+    return slerp(q[k], q[k + 1], u, lerp=True, normalise=how == "nlerp")
+
+
 WRONG = [
     ("triangle_area", lambda a, b, c: area(a, b, c, half=False), "twice the area"),
     ("triangle_area", lambda a, b, c: area(a, b, c, squared=True), "squared length"),
@@ -433,10 +476,44 @@ WRONG = [
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, divide="all"), "all 8 numbers"),
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, dual_too=False), "only the real part"),
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, flip=False), "no hemisphere flip"),
+    ("interpolate_channel", lambda ts, v, t: channel(ts, v, t, clamp=False), "no clamping"),
+    ("interpolate_channel", lambda ts, v, t: channel(ts, v, t, late=True), "off by one"),
+    ("interpolate_channel", lambda ts, v, t: channel(ts, v, t, early=True), "off by one"),
+    ("interpolate_channel", lambda ts, v, t: channel(ts, v, t, step=True), "(STEP"),
+    ("interpolate_channel", lambda ts, v, t: channel(ts, v, t, seconds=True), "u is in seconds"),
+    ("interpolate_channel", lambda ts, v, t: channel(ts, v, t, swap=True), "swapped"),
+    ("interpolate_channel", lambda ts, v, t: channel(ts, v, t, degrees=True), "into degrees"),
+    (
+        "interpolate_rotation",
+        lambda ts, q, t: rotation_channel(ts, q, t, clamp=False),
+        "no clamping",
+    ),
+    ("interpolate_rotation", lambda ts, q, t: rotation_channel(ts, q, t, late=True), "off by one"),
+    (
+        "interpolate_rotation",
+        lambda ts, q, t: rotation_channel(ts, q, t, flip=False),
+        "the long way round",
+    ),
+    ("interpolate_rotation", lambda ts, q, t: rotation_channel(ts, q, t, how="lerp"), "straight"),
+    ("interpolate_rotation", lambda ts, q, t: rotation_channel(ts, q, t, how="nlerp"), "nlerp"),
+    (
+        "interpolate_rotation",
+        lambda ts, q, t: rotation_channel(ts, q, t, degrees=True),
+        "alpha was turned into degrees",
+    ),
+    (
+        "interpolate_rotation",
+        lambda ts, q, t: rotation_channel(ts, q, t, seconds=True),
+        "u is in seconds",
+    ),
 ]
 
 #: Correct answers that differ from the reference's (another order, the other sign, a vectorised line).
 RIGHT = [
+    ("interpolate_channel", lambda ts, v, t: channel(ts, v, t)),
+    ("interpolate_channel", lambda ts, v, t: float(np.interp(t, ts, v))),
+    ("interpolate_rotation", lambda ts, q, t: -rotation_channel(ts, q, t)),
+    ("interpolate_rotation", lambda ts, q, t: tpskin.Keyframes(ts, q, kind="slerp")(t)),
     ("grid_triangulation", lambda u, v: np.roll(grid(u, v), 1, axis=1)[::-1]),
     ("slerp", lambda q0, q1, t: -slerp(q0, q1, t)),
     ("rigid_skinning", lambda v, lab, T, B: rigid(v, lab, T, B)),
