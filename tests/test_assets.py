@@ -268,17 +268,46 @@ def test_path_accepts_the_suffix():
     assert assets.path("tetrahedron.off") == assets.path("tetrahedron")
 
 
-def test_missing_files_are_generated(tmp_path, monkeypatch):
-    """Installed without the repository's assets/ folder: path() writes the generated mesh."""
+def test_missing_files_are_generated_into_the_user_cache(tmp_path, monkeypatch):
+    """No shipped file where tpskin looks: path() writes the generated mesh where the user can write."""
     monkeypatch.setattr(assets, "ASSETS_DIR", tmp_path / "not-shipped")
-    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    monkeypatch.setenv("TPSKIN_CACHE_DIR", str(tmp_path / "cache"))
     for name in assets.SHIPPED:
         p = assets.path(name)
-        assert p == tmp_path / "tpskin-assets" / f"{name}.off"
+        assert p == tmp_path / "cache" / "assets" / f"{name}.off"
         shipped = MAKE_ASSETS.parent / f"{name}.off"
         assert p.read_bytes() == shipped.read_bytes()
         assert assets.load(name).n_faces == assets.SHIPPED[name]().n_faces
-    assert not list((tmp_path / "tpskin-assets").glob("*.tmp"))
+    assert not list((tmp_path / "cache" / "assets").glob("*.tmp"))
+    assert not (tmp_path / "not-shipped").exists(), (
+        "nothing is written where the files were looked for"
+    )
+
+
+def test_the_user_cache_follows_xdg_and_falls_back_when_unwritable(tmp_path, monkeypatch):
+    from tpskin._kit import user_folder
+
+    monkeypatch.delenv("TPSKIN_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert user_folder() == tmp_path / "xdg" / "tpskin"
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))  # ~/.cache/tpskin cannot be made
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
+    assert user_folder().parent == tmp_path / "tmp" and user_folder().name.startswith("tpskin-")
+    monkeypatch.setenv("TPSKIN_CACHE_DIR", str(blocker / "sub"))
+    with pytest.raises(OSError, match="set TPSKIN_CACHE_DIR"):
+        user_folder()
+
+
+def test_assets_come_from_the_package_data_or_the_checkout():
+    from tpskin import _kit
+
+    assert _kit.origin("assets") == ("installed package" if _kit.PACKAGED.is_dir() else "checkout")
+    assert assets.ASSETS_DIR == _kit.folder("assets") and (assets.ASSETS_DIR / "cube.off").is_file()
+    with pytest.raises(ValueError, match="unknown workbook folder 'solutions'"):
+        _kit.folder("solutions")
 
 
 def test_lecture_cube_listing_is_what_cube_generates():
@@ -336,5 +365,7 @@ def test_rig_errors():
 
 def test_missing_character_files_say_how_to_make_them(tmp_path, monkeypatch):
     monkeypatch.setattr(assets, "ASSETS_DIR", tmp_path)
-    with pytest.raises(FileNotFoundError, match=r"hand.off is missing: .*make_assets.py"):
+    with pytest.raises(
+        FileNotFoundError, match=r"hand.off is missing: .*reinstall tpskin.*make_assets.py"
+    ):
         assets.hand()

@@ -7,9 +7,11 @@ import subprocess
 import sys
 import time
 import urllib.request
+from pathlib import Path
 
 from tpskin.cli import (
     COMMS_SETTING,
+    DEFAULT_WORKDIR,
     configure_jupyterlab,
     jupyterlab_overrides_path,
     lab_command,
@@ -51,7 +53,89 @@ def test_release_refuses_to_overwrite_with_a_clear_message(tmp_path, capsys):
     assert main(["release", str(out)]) == 0
     assert main(["release", str(out)]) == 2
     assert "refusing to overwrite" in capsys.readouterr().err
+    assert main(["release", str(out), "--only-missing"]) == 1  # nothing to do
+    assert "already has every notebook: nothing to add" in capsys.readouterr().err
+    (out / "01-surfaces-and-off.ipynb").unlink()
     assert main(["release", str(out), "--only-missing"]) == 0
+    assert "wrote " in capsys.readouterr().out and (out / "01-surfaces-and-off.ipynb").exists()
+
+
+def _read_only_folder(tmp_path):
+    folder = tmp_path / "locked"
+    folder.mkdir()
+    folder.chmod(0o500)
+    return folder
+
+
+def test_commands_exit_2_with_a_message_when_they_cannot_do_it(tmp_path, capsys):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["release", str(tmp_path / "out"), "--source", str(empty)]) == 2
+    assert f"no notebooks (NN-topic.ipynb) in {empty} (none found)" in capsys.readouterr().err
+    missing = tmp_path / "nowhere"
+    assert (
+        main(["lab", "--dry-run", "--workdir", str(tmp_path / "w"), "--source", str(missing)]) == 2
+    )
+    assert "(it does not exist)" in capsys.readouterr().err
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    assert main(["release", str(blocker / "out")]) == 2
+    assert "tpskin release: cannot make the folder" in capsys.readouterr().err
+    assert main(["lab", "--dry-run", "--workdir", str(blocker)]) == 2
+    err = capsys.readouterr().err
+    assert f"tpskin lab: {blocker} is a file, not a folder" in err and "--workdir" in err
+    assert main(["refresh", str(tmp_path / "no.ipynb")]) == 2
+    assert "no.ipynb: no such notebook" in capsys.readouterr().err
+    assert main(["tidy", str(blocker)]) == 2
+    assert "is not a notebook (.ipynb)" in capsys.readouterr().err
+
+
+def test_unwritable_folders_are_refused_with_a_message(tmp_path, capsys):
+    if os.geteuid() == 0:  # root writes anywhere: a read-only mount is what stops it
+        locked = Path("/proc/tpskin-work")
+    else:
+        locked = _read_only_folder(tmp_path) / "work"
+    assert main(["lab", "--dry-run", "--workdir", str(locked)]) == 2
+    assert "tpskin lab: cannot make the folder" in capsys.readouterr().err
+    assert main(["release", str(locked)]) == 2
+    assert "tpskin release: cannot make the folder" in capsys.readouterr().err
+    assert not locked.exists()
+
+
+def test_lab_makes_its_working_folder_in_the_current_directory(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["lab", "--dry-run"]) == 0
+    work = tmp_path / DEFAULT_WORKDIR
+    assert (work / "00-start-here.ipynb").exists()
+    out = capsys.readouterr().out
+    assert "now has 00-start-here.ipynb" in out and "/lab/tree/00-start-here.ipynb?token=" in out
+    assert "BEGIN SOLUTION" not in (work / "01-surfaces-and-off.ipynb").read_text()
+
+
+def test_tidy_check_exits_1_and_changes_nothing_then_tidy_fixes(tmp_path, capsys):
+    import nbformat
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("print(1)")]  # a random id, nbformat's
+    nb.cells[0].outputs = [nbformat.v4.new_output("stream", name="stdout", text="1\n")]
+    path = tmp_path / "00-x.ipynb"
+    nbformat.write(nb, path)
+    before = path.read_bytes()
+    assert main(["tidy", "--check", str(path)]) == 1
+    assert path.read_bytes() == before
+    assert f"would tidy {path}" in capsys.readouterr().out
+    assert main(["tidy", str(path)]) == 0
+    assert main(["tidy", "--check", str(path)]) == 0
+    assert '"outputs": []' in path.read_text() and '"id": "code-' in path.read_text()
+
+
+def test_doctor_exits_1_when_something_is_wrong(monkeypatch, capsys):
+    from tpskin import doctor
+
+    monkeypatch.setattr(doctor, "requirements", lambda: [("no-such-dist", "1.0")])
+    monkeypatch.setattr(doctor, "IMPORTED_WITH", {})
+    assert main(["doctor"]) == 1
+    assert "❌ no-such-dist: missing" in capsys.readouterr().out
 
 
 def test_overrides_path_is_under_the_prefix(tmp_path):

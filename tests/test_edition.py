@@ -1,9 +1,25 @@
 """The student edition: solutions become stubs, hints stay, outputs go, students' work is never overwritten."""
 
+import copy
+from pathlib import Path
+
 import nbformat
 import pytest
 
-from tpskin.edition import EditionError, make_student_edition, student_notebook, student_source
+from tpskin.edition import (
+    CELL_ID_RE,
+    EditionError,
+    content_cell_id,
+    make_student_edition,
+    notebook_paths,
+    refresh_outputs,
+    student_notebook,
+    student_source,
+    tidy_file,
+    tidy_notebook,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
 
 SOURCE = '''import numpy as np
 
@@ -92,3 +108,108 @@ def test_working_folder_is_never_overwritten(tmp_path):
     added = make_student_edition(source, work, only_missing=True)
     assert [p.name for p in added] == ["01-b.ipynb"]
     assert "my own work" in mine.read_text()
+
+
+# ---------------------------------------------------------------------------------- clean diffs
+
+
+def _authored():
+    """A notebook as an editor leaves it: random ids, outputs everywhere, timings, a split stream."""
+    nb = _notebook()
+    nb.cells.append(nbformat.v4.new_code_cell("x = 2"))
+    nb.cells[1].metadata["execution"] = {"iopub.execute_input": "2026-12-16T10:00:00"}
+    nb.cells[1].metadata["lines_to_next_cell"] = 1
+    nb.cells[2].outputs = [
+        nbformat.v4.new_output("stream", name="stdout", text="✅ PASS one\n"),
+        nbformat.v4.new_output("stream", name="stdout", text="🎉 all pass\n"),
+    ]
+    nb.cells[2].execution_count = 7
+    nb.metadata["language_info"] = {"name": "python", "version": "3.11.7"}
+    nb.metadata["widgets"] = {"application/vnd.jupyter.widget-state+json": {}}
+    return nb
+
+
+def test_tidy_keeps_check_outputs_merged_and_strips_the_rest():
+    nb = tidy_notebook(_authored())
+    code, check, last = nb.cells[1], nb.cells[2], nb.cells[3]
+    assert code.outputs == [] and code.execution_count is None and code.metadata == {}
+    assert [o["text"] for o in check.outputs] == ["✅ PASS one\n🎉 all pass\n"]  # one stream
+    assert check.execution_count == 1 and check.metadata["editable"] is False
+    assert last.outputs == [] and "widgets" not in nb.metadata
+    assert nb.metadata["language_info"] == {"name": "python"}
+
+
+def test_tidy_gives_ids_from_content_not_position_and_keeps_them_through_edits():
+    nb = tidy_notebook(_authored())
+    ids = [c.id for c in nb.cells]
+    assert all(CELL_ID_RE.match(i) for i in ids) and len(set(ids)) == len(ids)
+    assert ids[0].startswith("md-") and ids[1].startswith("code-")
+    # rebuilt from the same cells with fresh random ids (a script, jupytext): the same ids back
+    again = tidy_notebook(_authored())
+    assert [c.id for c in again.cells] == ids
+    # a cell inserted at the top changes no other id
+    inserted = _authored()
+    inserted.cells.insert(0, nbformat.v4.new_markdown_cell("A new introduction"))
+    assert [c.id for c in tidy_notebook(inserted).cells][1:] == ids
+    # an edited cell keeps its id (JupyterLab keeps it, and so does tidy)
+    nb.cells[3].source = "x = 3  # edited"
+    assert [c.id for c in tidy_notebook(nb).cells] == ids
+
+
+def test_tidy_gives_repeated_cells_distinct_ids_and_replaces_duplicates():
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("x = 1") for _ in range(3)]
+    ids = [c.id for c in tidy_notebook(nb).cells]
+    assert len(set(ids)) == 3 and ids[0] == content_cell_id(nb.cells[0])
+    nb.cells.append(copy.deepcopy(nb.cells[1]))  # a copied cell carries its id along
+    nb.cells[-1].source = "y = 2"
+    tidied = [c.id for c in tidy_notebook(nb).cells]
+    assert tidied[:3] == ids and tidied[3] not in ids
+
+
+def test_tidy_file_is_idempotent_to_the_byte(tmp_path):
+    path = tmp_path / "00-a.ipynb"
+    nbformat.write(_authored(), path)
+    assert tidy_file(path) is True
+    first = path.read_bytes()
+    assert tidy_file(path) is False and tidy_file(path, check=True) is False
+    assert path.read_bytes() == first
+    nb = nbformat.read(path, as_version=4)
+    nbformat.write(nb, path)  # what refresh_outputs and JupyterLab-like tools write
+    assert path.read_bytes() == first
+
+
+def test_refresh_twice_gives_the_same_bytes_and_one_stream(tmp_path):
+    """A check cell whose output arrives in two pieces (a flush, a pause) is stored as one stream."""
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [
+        nbformat.v4.new_code_cell("import time\nvalue = 2"),
+        nbformat.v4.new_code_cell(
+            "# NBVAL_CHECK_OUTPUT\nprint('✅ first', flush=True)\ntime.sleep(0.3)\nprint('🎉 value', value)"
+        ),
+    ]
+    path = tmp_path / "00-refresh.ipynb"
+    nbformat.write(nb, path)
+    refresh_outputs(path, timeout=60)
+    first = path.read_bytes()
+    refresh_outputs(path, timeout=60)
+    assert path.read_bytes() == first
+    stored = nbformat.read(path, as_version=4)
+    assert [o["text"] for o in stored.cells[1].outputs] == ["✅ first\n🎉 value 2\n"]
+    assert stored.cells[0].outputs == [] and all(CELL_ID_RE.match(c.id) for c in stored.cells)
+
+
+def test_student_edition_keeps_the_sources_cell_ids():
+    nb = tidy_notebook(_authored())
+    assert [c.id for c in student_notebook(nb).cells] == [c.id for c in nb.cells]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 12: the committed notebooks still carry nbformat's random ids; after merging run "
+    "`tpskin tidy notebooks/*.ipynb` once, commit, and delete this marker",
+)
+@pytest.mark.parametrize("path", notebook_paths(ROOT / "notebooks"), ids=lambda p: p.stem)
+def test_committed_notebooks_are_tidy(path):
+    """What git stores is what `tpskin tidy` writes: no random ids, no stray outputs or metadata."""
+    assert not tidy_file(path, check=True), f"run: tpskin tidy {path.relative_to(ROOT)}"

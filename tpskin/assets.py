@@ -14,12 +14,12 @@ other way, see there):
   ``assets/hand.*`` (`rig_to_json` / `rig_from_json` for their skeleton and clips).
 
 Shipped files: `path` gives the path of ``assets/<name>.off`` for a name in `SHIPPED` (``"cube"``,
-``"tetrahedron"``, ``"cylinder"``) and `load` reads it. The folder ``assets/`` sits next to the
-package in the repository (``Path(__file__).parents[1] / "assets"``). When the file is missing --
-tpskin installed from a wheel, without the repository -- `path` writes the same mesh, generated
-here, to ``<temporary directory>/tpskin-assets/<name>.off`` and returns that path instead.
-``assets/make_assets.py`` regenerates the shipped files from these generators, and the tests check
-that they match.
+``"tetrahedron"``, ``"cylinder"``) and `load` reads it. `ASSETS_DIR` is the installed package's copy
+(``tpskin/_workbook/assets``, package data of the wheel and the sdist) or, in a checkout of the
+repository, the ``assets/`` folder next to the package. When a file is missing there, `path` writes
+the same mesh, generated here, into the user's cache (``~/.cache/tpskin/assets``, see `path`) and
+returns that path instead; `tpskin doctor` says which folder is in use. ``assets/make_assets.py``
+regenerates the shipped files from these generators, and the tests check that they match.
 """
 
 from __future__ import annotations
@@ -27,11 +27,11 @@ from __future__ import annotations
 import functools
 import json
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from ._kit import folder, user_folder
 from .animation import Clip
 from .character import Character
 from .mesh import Mesh
@@ -62,8 +62,8 @@ __all__ = [
     "rig_from_json",
 ]
 
-#: The folder holding the shipped OFF files (may be missing outside the repository, see `path`).
-ASSETS_DIR = Path(__file__).resolve().parents[1] / "assets"
+#: The folder holding the shipped files: the installed package's data, or the checkout's ``assets/``.
+ASSETS_DIR = folder("assets")
 
 
 def _count(value, name, minimum):
@@ -505,10 +505,12 @@ def path(name):
     Returns
     -------
     pathlib.Path
-        ``ASSETS_DIR / "<name>.off"`` when it exists (a checkout of the repository). Otherwise the
-        mesh is generated (``SHIPPED[name]()``), written with `tpskin.write_off` to
-        ``<tempfile.gettempdir()>/tpskin-assets/<name>.off``, and that path is returned: the same
-        content, as the tests check that the shipped files are what the generators write.
+        ``ASSETS_DIR / "<name>.off"`` when it exists (an install or a checkout). Otherwise the mesh
+        is generated (``SHIPPED[name]()``), written with `tpskin.write_off` to
+        ``<user cache>/assets/<name>.off`` -- ``$TPSKIN_CACHE_DIR``, else ``$XDG_CACHE_HOME/tpskin``
+        (``~/.cache/tpskin``), else a folder in the temporary directory -- and that path is
+        returned: the same content, as the tests check that the shipped files are what the
+        generators write. Nothing is ever written into the package.
 
     Raises
     ------
@@ -526,7 +528,7 @@ def path(name):
     shipped = ASSETS_DIR / f"{key}.off"
     if shipped.is_file() and (ASSETS_DIR / "make_assets.py").is_file():  # our folder, not another
         return shipped
-    fallback = Path(tempfile.gettempdir()) / "tpskin-assets" / f"{key}.off"
+    fallback = user_folder() / "assets" / f"{key}.off"
     fallback.parent.mkdir(parents=True, exist_ok=True)
     partial = fallback.with_name(f"{key}.{os.getpid()}.tmp")
     write_off(partial, SHIPPED[key]())
@@ -668,8 +670,9 @@ def _character_file(name, suffix, folder):
     found = Path(folder) / f"{name}{suffix}"
     if not found.is_file():
         raise FileNotFoundError(
-            f"{found} is missing: the characters are shipped in the repository's assets/ folder "
-            "(regenerate them with python assets/make_assets.py, which needs VTK)"
+            f"{found} is missing: the characters are shipped with tpskin (package data of the wheel, "
+            "assets/ in the repository); reinstall tpskin, or in a checkout regenerate them with "
+            "python assets/make_assets.py (which needs VTK)"
         )
     return found
 

@@ -1,13 +1,17 @@
 """The ``tpskin`` command.
 
-``tpskin lab``
-    Open the student workbook in JupyterLab. The first launch writes the student edition into a working
-    folder (``work/`` next to the kit's notebooks); later launches only add notebooks that are new in the
-    kit, so a student's work is never overwritten.
+``tpskin lab [--workdir DIR]``
+    Open the student workbook in JupyterLab, on ``00-start-here``. The first launch writes the student
+    edition into a working folder (``./tpskin-work``, or ``DIR``); later launches only add notebooks that
+    are new in the kit, so a student's work is never overwritten.
 ``tpskin release OUTDIR``
     Write the student edition (solutions replaced by stubs, outputs cleared) into OUTDIR.
 ``tpskin refresh NOTEBOOK ...``
     (Instructors) run source notebooks and store the check cells' outputs that grading compares.
+``tpskin tidy NOTEBOOK ... [--check]``
+    (Authors) store source notebooks in the repository's form: outputs only in check cells, stable
+    cell ids (`tpskin.edition.tidy_notebook`). ``--check`` changes nothing and exits 1 if a file would
+    change (the pre-commit hook).
 ``tpskin grade SUBMISSIONS``
     (Instructors) grade ``SUBMISSIONS/<student>/NN-topic.ipynb`` with nbval; prints a table (``--csv`` too).
 ``tpskin doctor``
@@ -15,6 +19,12 @@
 ``tpskin demo [--out DIR]``
     Render, off-screen, the collapsing elbow (rigid / LBS / DQS side by side) to ``DIR/elbow.png``
     and one loop of the character's walk to ``DIR/walk.gif`` (default ``DIR``: ``./tpskin-demo``).
+
+The notebooks and assets come from the installed package (package data of the wheel and the sdist)
+or, in a checkout, from the repository's ``notebooks/`` and ``assets/``. Exit status: 0 when the
+command did its job, 1 when it had nothing to do or found problems (``release`` with nothing to add,
+``doctor`` with a problem, ``tidy --check`` with a file to tidy), 2 when it cannot do it (no source
+notebooks, a folder it cannot write, a bad argument), with a message on stderr saying why.
 """
 
 from __future__ import annotations
@@ -25,15 +35,29 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["main", "kit_root", "lab_command", "jupyterlab_overrides_path", "configure_jupyterlab"]
+__all__ = [
+    "main",
+    "kit_root",
+    "DEFAULT_WORKDIR",
+    "lab_command",
+    "jupyterlab_overrides_path",
+    "configure_jupyterlab",
+]
 
 #: The JupyterLab setting that would hand widget messages to a kernel side thread.
 COMMS_SETTING = ("@jupyterlab/apputils-extension:kernels-settings", "commsOverSubshells")
 
 
+#: The working folder `tpskin lab` makes in the current directory when no ``--workdir`` is given.
+DEFAULT_WORKDIR = "tpskin-work"
+
+
 def kit_root() -> Path:
-    """The folder holding ``notebooks/`` and ``assets/`` (the repository of an editable install)."""
-    return Path(__file__).resolve().parents[1]
+    """The folder holding the kit's ``notebooks/`` and ``assets/``: the installed package's data
+    folder, or the repository of a checkout."""
+    from .edition import source_folder
+
+    return source_folder().parent
 
 
 def jupyterlab_overrides_path(prefix=None) -> Path:
@@ -67,16 +91,27 @@ def configure_jupyterlab(prefix=None) -> Path:
     return path
 
 
+def _fail(command, message, status=2):
+    print(f"tpskin {command}: {message}", file=sys.stderr)
+    return status
+
+
+def _source(args):
+    from .edition import source_folder
+
+    return Path(args.source) if args.source else source_folder()
+
+
 def _cmd_release(args):
     from .edition import make_student_edition
 
     written = make_student_edition(
-        args.source, args.outdir, only_missing=args.only_missing, force=args.force
+        _source(args), args.outdir, only_missing=args.only_missing, force=args.force
     )
     for p in written:
         print(f"wrote {p}")
     if not written:
-        print(f"{args.outdir} is up to date: nothing to add")
+        return _fail("release", f"{args.outdir} already has every notebook: nothing to add", 1)
     return 0
 
 
@@ -173,9 +208,11 @@ def _cmd_lab(args, extra):
 
     from .edition import make_student_edition
 
-    source = kit_root() / "notebooks"
-    workdir = (Path(args.workdir) if args.workdir else kit_root() / "work").resolve()
-    added = make_student_edition(source, workdir, only_missing=True)
+    workdir = Path(args.workdir or DEFAULT_WORKDIR).resolve()
+    problem = _unwritable(workdir)
+    if problem:
+        return _fail("lab", f"{problem} (choose another folder with --workdir DIR)")
+    added = make_student_edition(_source(args), workdir, only_missing=True)
     if added:
         print(f"tpskin: your working folder {workdir} now has " + ", ".join(p.name for p in added))
     cmd, url, notes = lab_command(workdir, extra)
@@ -190,6 +227,10 @@ def _cmd_lab(args, extra):
         print(where)
         print(f"tpskin: would open {url}")
         return 0
+    import importlib.util
+
+    if importlib.util.find_spec("jupyterlab") is None:
+        return _fail("lab", f"JupyterLab is not installed in {sys.prefix}: pip install jupyterlab")
     configure_jupyterlab()
     process = subprocess.Popen(cmd, cwd=workdir)
     # Ctrl-C reaches JupyterLab directly (same terminal), which asks before it stops; a TERM sent to
@@ -209,12 +250,48 @@ def _cmd_lab(args, extra):
         signal.signal(signal.SIGTERM, previous_term)
 
 
+def _notebook_files(names, *, writable=True):
+    """The notebook files named, or an error message for the first that is not one."""
+    paths = [Path(n) for n in names]
+    for path in paths:
+        if not path.is_file():
+            return None, f"{path}: no such notebook"
+        if path.suffix != ".ipynb":
+            return None, f"{path} is not a notebook (.ipynb)"
+        if writable and not os.access(path, os.W_OK):
+            return None, f"cannot write {path} (read-only)"
+    return paths, None
+
+
 def _cmd_refresh(args):
+    from nbclient.exceptions import CellExecutionError
+
     from .edition import refresh_outputs
 
-    for path in args.notebooks:
+    paths, problem = _notebook_files(args.notebooks)
+    if problem:
+        return _fail("refresh", problem)
+    for path in paths:
         print(f"running {path} ...", flush=True)
-        refresh_outputs(path, timeout=args.timeout)
+        try:
+            refresh_outputs(path, timeout=args.timeout)
+        except CellExecutionError as exc:
+            first = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
+            return _fail("refresh", f"{path}: a cell failed, nothing written ({first})", 1)
+    return 0
+
+
+def _cmd_tidy(args):
+    from .edition import tidy_file
+
+    paths, problem = _notebook_files(args.notebooks, writable=not args.check)
+    if problem:
+        return _fail("tidy", problem)
+    changed = [p for p in paths if tidy_file(p, check=args.check)]
+    for path in changed:
+        print(f"{'would tidy' if args.check else 'tidied'} {path}")
+    if args.check and changed:
+        return _fail("tidy", f"{len(changed)} notebook(s) to tidy: run tpskin tidy on them", 1)
     return 0
 
 
@@ -237,10 +314,11 @@ def _cmd_grade(args):
 
 
 def _cmd_doctor(args):
-    from .doctor import report
+    from .doctor import diagnose, report
 
-    print(report())
-    return 0
+    findings = diagnose()
+    print(report(findings))
+    return 0 if all(f.ok for f in findings) else 1
 
 
 DEMO_METHODS = ("lbs", "dqs", "rigid")
@@ -368,18 +446,17 @@ def main(argv=None):
     p = sub.add_parser(
         "lab", help="open the student workbook in JupyterLab (extra arguments go to jupyter lab)"
     )
-    p.add_argument("--workdir", help="working folder (default: work/ in the kit)")
+    p.add_argument(
+        "--workdir", help=f"working folder (default: ./{DEFAULT_WORKDIR} in the current directory)"
+    )
     p.add_argument(
         "--dry-run", action="store_true", help="prepare the folder, print the command, don't start"
     )
+    p.add_argument("--source", help="source notebooks (default: the kit's)")
 
     p = sub.add_parser("release", help="write the student edition into OUTDIR")
     p.add_argument("outdir")
-    p.add_argument(
-        "--source",
-        default=str(kit_root() / "notebooks"),
-        help="source notebooks (default: the kit's)",
-    )
+    p.add_argument("--source", help="source notebooks (default: the kit's)")
     p.add_argument(
         "--only-missing", action="store_true", help="add only notebooks OUTDIR does not have"
     )
@@ -390,6 +467,14 @@ def main(argv=None):
     )
     p.add_argument("notebooks", nargs="+")
     p.add_argument("--timeout", type=int, default=600)
+
+    p = sub.add_parser(
+        "tidy", help="(authors) store notebooks in the repository's form (outputs, stable cell ids)"
+    )
+    p.add_argument("notebooks", nargs="+")
+    p.add_argument(
+        "--check", action="store_true", help="change nothing; exit 1 if a notebook would change"
+    )
 
     p = sub.add_parser("grade", help="(instructors) grade a folder of submissions with nbval")
     p.add_argument("submissions", help="a folder with one sub-folder of notebooks per student")
@@ -453,14 +538,14 @@ def main(argv=None):
         commands = {
             "release": _cmd_release,
             "refresh": _cmd_refresh,
+            "tidy": _cmd_tidy,
             "grade": _cmd_grade,
             "doctor": _cmd_doctor,
             "demo": _cmd_demo,
         }
         return commands[args.command](args)
     except EditionError as exc:
-        print(f"tpskin {args.command}: {exc}", file=sys.stderr)
-        return 2
+        return _fail(args.command, exc)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -77,7 +77,7 @@ def _versions():
                     False,
                     dist,
                     f"missing ({exc.__class__.__name__})",
-                    "run ./workbook again (it installs what is missing), or pip install -e .",
+                    "run ./workbook again (it installs what is missing), or pip install tpskin",
                 )
             )
             continue
@@ -147,6 +147,25 @@ def _jupyterlab_setting():
     )
 
 
+def _workbook_files():
+    from ._kit import folder, origin
+
+    notebooks, assets = folder("notebooks"), folder("assets")
+    found = sorted(notebooks.glob("[0-9][0-9]-*.ipynb"))
+    if not found or not (assets / "character.off").is_file():
+        return Finding(
+            False,
+            "workbook files",
+            f"missing: {len(found)} notebook(s) in {notebooks}, assets in {assets}",
+            "reinstall tpskin (pip install --force-reinstall tpskin), or use a full checkout",
+        )
+    return Finding(
+        True,
+        "workbook files",
+        f"{len(found)} notebooks and the assets, from the {origin('notebooks')} ({notebooks.parent})",
+    )
+
+
 def diagnose():
     """Every finding, as a list of `Finding`."""
     from .viewer import display_mode
@@ -160,6 +179,7 @@ def diagnose():
         )
     ]
     findings += _versions()
+    findings.append(_workbook_files())
     findings.append(_rendering())
     findings.append(_jupyterlab_setting())
     explain = {
@@ -175,9 +195,9 @@ def diagnose():
     return findings
 
 
-def report():
-    """A readable report of `diagnose`, ending with what to do if anything is wrong."""
-    findings = diagnose()
+def report(findings=None):
+    """A readable report of ``findings`` (default: `diagnose`), ending with what to do if anything is wrong."""
+    findings = diagnose() if findings is None else findings
     lines = [str(f) for f in findings]
     bad = [f for f in findings if not f.ok]
     lines.append(

@@ -15,13 +15,25 @@ nbgrader's markers, inside a function body::
 ``NotImplementedError``; `make_student_edition` does it for every notebook and clears all outputs.
 `refresh_outputs` runs a source notebook and keeps only the outputs that grading compares: those of the
 check cells (marked ``# NBVAL_CHECK_OUTPUT``), which it also locks against editing.
+
+Clean diffs: `tidy_notebook` puts a source notebook in the form the repository stores (what `tpskin tidy`,
+`tpskin refresh` and the pre-commit hook write): outputs only in check cells, one stream output per
+stream, check cells numbered 1, 2, ... in order, no execution timings, widget state or jupytext
+leftovers, no Python patch version in the metadata, and stable cell ids. A cell id of the kit's form
+(``code-<8 hex>``, ``md-<8 hex>``, ``raw-<8 hex>``) is kept, so a cell keeps its id when it is edited;
+any other id (random ones from JupyterLab, nbformat or a script that rebuilt the cells) is replaced by
+`content_cell_id`, derived from the cell's type and source only (not its position): an inserted cell
+changes no other id, and a notebook rebuilt from the same cells gets the same ids back.
 """
 
 from __future__ import annotations
 
 import copy
+import hashlib
 import re
 from pathlib import Path
+
+from ._kit import folder
 
 __all__ = [
     "BEGIN",
@@ -33,6 +45,11 @@ __all__ = [
     "make_student_edition",
     "refresh_outputs",
     "notebook_paths",
+    "source_folder",
+    "CELL_ID_RE",
+    "content_cell_id",
+    "tidy_notebook",
+    "tidy_file",
 ]
 
 BEGIN = "### BEGIN SOLUTION"
@@ -130,6 +147,11 @@ def student_notebook(nb, *, name="notebook"):
     return nb
 
 
+def source_folder() -> Path:
+    """The kit's source notebooks: the installed package's copy, or ``notebooks/`` of a checkout."""
+    return folder("notebooks")
+
+
 def notebook_paths(directory) -> list[Path]:
     """The workbook's notebooks, in order (``NN-topic.ipynb``)."""
     return sorted(p for p in Path(directory).glob("[0-9][0-9]-*.ipynb"))
@@ -153,9 +175,13 @@ def make_student_edition(source_dir, out_dir, *, only_missing=False, force=False
     """
     sources = notebook_paths(source_dir)
     if not sources:
-        raise EditionError(f"no notebooks (NN-topic.ipynb) in {source_dir}")
+        where = "it does not exist" if not Path(source_dir).is_dir() else "none found"
+        raise EditionError(f"no notebooks (NN-topic.ipynb) in {source_dir} ({where})")
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise EditionError(f"cannot make the folder {out_dir}: {exc.strerror or exc}") from None
     existing = [out_dir / p.name for p in sources if (out_dir / p.name).exists()]
     if existing and not (only_missing or force):
         names = ", ".join(p.name for p in existing)
@@ -173,8 +199,11 @@ def make_student_edition(source_dir, out_dir, *, only_missing=False, force=False
         nb = nbformat.read(path, as_version=4)
         student = student_notebook(nb, name=path.name)
         tmp = target.with_suffix(".ipynb.tmp")
-        nbformat.write(student, tmp)
-        tmp.replace(target)  # atomic: a half-written notebook never replaces a good one
+        try:
+            nbformat.write(student, tmp)
+            tmp.replace(target)  # atomic: a half-written notebook never replaces a good one
+        except OSError as exc:
+            raise EditionError(f"cannot write into {out_dir}: {exc.strerror or exc}") from None
         written.append(target)
     return written
 
@@ -205,22 +234,114 @@ def refresh_outputs(path, *, timeout=600, kernel_name="python3"):
             os.environ.pop("TPSKIN_VIEWER", None)
         else:
             os.environ["TPSKIN_VIEWER"] = env_before
+    tidy_notebook(nb)
+    nbformat.write(nb, path)
+    return nb
+
+
+#: The kit's cell ids: the cell's kind and 8 hex digits (see `content_cell_id`).
+CELL_ID_RE = re.compile(r"^(code|md|raw)-[0-9a-f]{8}$")
+_KIND = {"code": "code", "markdown": "md", "raw": "raw"}
+#: Cell metadata that editors add and nothing reads (jupytext's round trip, execution timings).
+_NOISE_METADATA = ("execution", "lines_to_next_cell", "collapsed", "scrolled", "ExecuteTime")
+
+
+def content_cell_id(cell, taken=()) -> str:
+    """The id a cell gets from its type and source: ``code-3f9a1b2e`` (not from its position).
+
+    ``taken`` holds ids already used in the notebook; a cell whose source repeats another's gets the
+    next free id of ``sha1(source + "#k")`` for k = 1, 2, ...
+    """
+    kind = _KIND.get(cell.get("cell_type"), "raw")
+    text = f"{kind}\n{_text(cell.get('source', ''))}"
+    salt = ""
+    for k in range(1, 10_000):
+        candidate = f"{kind}-{hashlib.sha1((text + salt).encode()).hexdigest()[:8]}"
+        if candidate not in taken:
+            return candidate
+        salt = f"#{k}"
+    raise RuntimeError("no free cell id")  # pragma: no cover - needs 10 000 identical cells
+
+
+def _merged_streams(outputs):
+    """Consecutive stream outputs of one stream joined: a print split by timing stores as one."""
+    merged = []
+    for out in outputs:
+        if out.get("output_type") == "stream":
+            out.pop("metadata", None)
+            out["text"] = _text(out.get("text", ""))
+            last = merged[-1] if merged else None
+            if (
+                last is not None
+                and last.get("output_type") == "stream"
+                and last["name"] == out["name"]
+            ):
+                last["text"] += out["text"]
+                continue
+        merged.append(out)
+    return merged
+
+
+def tidy_notebook(nb):
+    """Put a source notebook in the form the repository stores (in place; returns ``nb``).
+
+    Outputs and execution counts are kept only in check cells (numbered 1, 2, ... in order, streams
+    merged, locked against editing); editor metadata, widget state and the Python patch version go;
+    cell ids of the kit's form (`CELL_ID_RE`) are kept, others replaced by `content_cell_id`. Running
+    it twice changes nothing the second time.
+    """
+    nb.nbformat, nb.nbformat_minor = 4, max(int(nb.get("nbformat_minor", 5)), 5)  # 4.5: ids
     count = 0
     for cell in nb.cells:
-        cell.metadata.pop("execution", None)
+        for key in _NOISE_METADATA:
+            cell.metadata.pop(key, None)
         if cell.cell_type != "code":
+            cell.pop("outputs", None)
+            cell.pop("execution_count", None)
             continue
         if is_check_cell(cell):
             count += 1
             cell.execution_count = count
             cell.metadata["editable"] = False
             cell.metadata["deletable"] = False
-            for out in cell.outputs:
-                out.pop("metadata", None) if out.get("output_type") == "stream" else None
+            cell.outputs = _merged_streams(cell.outputs)
         else:
             cell.outputs = []
             cell.execution_count = None
-    nb.metadata.pop("widgets", None)
-    nb.metadata.pop("jupytext", None)
-    nbformat.write(nb, path)
+    kept = set()
+    for cell in nb.cells:
+        cid = cell.get("id", "")
+        if CELL_ID_RE.match(cid or "") and cid not in kept:
+            kept.add(cid)
+        else:
+            cell["id"] = None  # given below, once every kept id is known
+    for cell in nb.cells:
+        if cell["id"] is None:
+            cell["id"] = content_cell_id(cell, kept)
+            kept.add(cell["id"])
+    for key in ("widgets", "jupytext", "toc", "varInspector"):
+        nb.metadata.pop(key, None)
+    nb.metadata.get("language_info", {}).pop("version", None)
     return nb
+
+
+def tidy_file(path, *, check=False) -> bool:
+    """Tidy one notebook file (`tidy_notebook`); True if it was (``check=True``: would be) changed.
+
+    The file is written as nbformat writes it (one-space indent, keys sorted, a final new line), so
+    that tidying twice gives the same bytes.
+    """
+    import nbformat
+
+    path = Path(path)
+    before = path.read_text(encoding="utf-8")
+    nb = tidy_notebook(nbformat.reads(before, as_version=4))
+    after = nbformat.writes(nb)
+    after += "" if after.endswith("\n") else "\n"  # as nbformat.write does
+    if after == before:
+        return False
+    if not check:
+        tmp = path.with_suffix(".ipynb.tmp")
+        tmp.write_text(after, encoding="utf-8")
+        tmp.replace(path)
+    return True
