@@ -32,6 +32,7 @@ dependencies:
   - ruff>=0.6
   - pyyaml>=6
   - tomli>=2
+  - setuptools>=77.0.1  # tests/test_packaging.py builds tpskin without build isolation
   - pip:
       # pyvista's Jupyter extra (trame-pyvista, jupyter-server-proxy, ...) and tpskin itself
       - pyvista[jupyter]>=0.44

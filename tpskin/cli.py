@@ -158,7 +158,12 @@ def lab_command(workdir, extra, *, as_root=None):
     notes = []
     port = _option(extra, "--port", "--ServerApp.port")
     token = _option(extra, "--IdentityProvider.token", "--ServerApp.token", "--NotebookApp.token")
-    cmd = [sys.executable, "-m", "jupyter", "lab", *extra]
+    cmd = [
+        sys.executable,
+        "-m",
+        "jupyterlab",
+        *extra,
+    ]  # the module: no need for jupyter-lab on PATH
     if port is None:
         port = str(_free_port())
         cmd += [f"--port={port}", "--ServerApp.port_retries=0"]
