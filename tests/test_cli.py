@@ -129,6 +129,23 @@ def test_tidy_check_exits_1_and_changes_nothing_then_tidy_fixes(tmp_path, capsys
     assert '"outputs": []' in path.read_text() and '"id": "code-' in path.read_text()
 
 
+def test_refresh_of_a_failing_notebook_exits_2_and_writes_nothing(tmp_path, capsys):
+    import nbformat
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("raise ValueError('broken on purpose')")]
+    path = tmp_path / "00-broken.ipynb"
+    nbformat.write(nb, path)
+    before = path.read_bytes()
+    assert main(["refresh", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        f"tpskin refresh: {path}: a cell failed, nothing written" in err
+        and "broken on purpose" in err
+    )
+    assert path.read_bytes() == before
+
+
 def test_doctor_exits_1_when_something_is_wrong(monkeypatch, capsys):
     from tpskin import doctor
 

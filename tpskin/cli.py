@@ -282,7 +282,7 @@ def _cmd_refresh(args):
             refresh_outputs(path, timeout=args.timeout)
         except CellExecutionError as exc:
             first = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
-            return _fail("refresh", f"{path}: a cell failed, nothing written ({first})", 1)
+            return _fail("refresh", f"{path}: a cell failed, nothing written ({first})")
     return 0
 
 
