@@ -1,10 +1,11 @@
-"""Position-dependent transforms (twist, bend, taper, translation) and segmentation."""
+"""Position-dependent transforms (twist, bend, taper, translation), segmentation, blend shapes, FFD."""
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import tpskin
 from tpskin.deformers import (
     bend,
     labels_along_axis,
@@ -355,3 +356,150 @@ def test_deformers_do_not_modify_their_input(deform):
     assert out.shape == pts.shape
     out[:] = 0.0  # the result never aliases the input, not even for identities
     np.testing.assert_array_equal(pts, saved)
+
+
+# ------------------------------------------------------------------------------ blend shapes
+
+
+def test_blend_shapes_is_the_base_plus_the_weighted_deltas():
+    rng = np.random.default_rng(0)
+    base = rng.normal(size=(30, 3))
+    targets = rng.normal(size=(4, 30, 3))
+    weights = np.array([0.2, -0.5, 1.0, 0.0])
+    expected = base.copy()
+    for w, t in zip(weights, targets, strict=True):  # the formula, one target at a time
+        expected += w * (t - base)
+    np.testing.assert_allclose(tpskin.blend_shapes(base, targets, weights), expected, atol=1e-14)
+    # weight 0 everywhere: the base; a single weight 1: that target exactly
+    np.testing.assert_array_equal(tpskin.blend_shapes(base, targets, np.zeros(4)), base)
+    np.testing.assert_allclose(tpskin.blend_shapes(base, targets, [0, 0, 1, 0]), targets[2])
+
+
+def test_blend_shapes_add_up_and_translate_with_the_scene():
+    rng = np.random.default_rng(1)
+    base, targets = rng.normal(size=(10, 3)), rng.normal(size=(2, 10, 3))
+    both = tpskin.blend_shapes(base, targets, [0.3, 0.6])
+    one = tpskin.blend_shapes(base, targets[:1], [0.3]) - base
+    other = tpskin.blend_shapes(base, targets[1:], [0.6]) - base
+    np.testing.assert_allclose(both, base + one + other, atol=1e-14)
+    shift = np.array([1.0, -2.0, 0.5])
+    np.testing.assert_allclose(
+        tpskin.blend_shapes(base + shift, targets + shift, [0.3, 0.6]), both + shift, atol=1e-14
+    )
+
+
+def test_blend_shapes_errors_name_the_shapes():
+    base, targets = np.zeros((5, 3)), np.zeros((2, 5, 3))
+    with pytest.raises(
+        ValueError, match=r"targets must have shape .* = \(2, 5, 3\), got \(2, 4, 3\)"
+    ):
+        tpskin.blend_shapes(base, targets[:, :4], [1.0, 0.0])
+    with pytest.raises(
+        ValueError, match=r"weights must have shape \(n_targets,\) = \(2,\), got \(3,\)"
+    ):
+        tpskin.blend_shapes(base, targets, [1.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="base must have shape"):
+        tpskin.blend_shapes(base[:, :2], targets, [1.0, 0.0])
+
+
+# ------------------------------------------------------------------------------ FFD
+
+BOX = {"lower": [-1.0, 0.0, 0.5], "upper": [2.0, 1.0, 3.0]}
+
+
+def inside_points(rng, n=50):
+    lo, hi = np.array(BOX["lower"]), np.array(BOX["upper"])
+    return lo + rng.random((n, 3)) * (hi - lo)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.tuples(*(3 * [st.integers(2, 5)])))
+def test_ffd_rest_lattice_is_the_identity_and_affine_lattices_are_affine_maps(seed, shape):
+    rng = np.random.default_rng(seed)
+    points = inside_points(rng)
+    rest = tpskin.ffd_lattice(shape, **BOX)
+    np.testing.assert_allclose(tpskin.ffd(points, rest, **BOX), points, atol=1e-12)
+    A = np.eye(4)
+    A[:3, :3] = rng.normal(size=(3, 3))
+    A[:3, 3] = rng.normal(size=3)
+    moved = tpskin.ffd(
+        points, tpskin.apply_transform(A, rest.reshape(-1, 3)).reshape(rest.shape), **BOX
+    )
+    np.testing.assert_allclose(moved, tpskin.apply_transform(A, points), atol=1e-10)
+
+
+def de_casteljau(control, s):
+    """A Bézier curve by repeated linear interpolation (an independent evaluation)."""
+    pts = np.array(control, dtype=float)
+    while len(pts) > 1:
+        pts = (1 - s) * pts[:-1] + s * pts[1:]
+    return pts[0]
+
+
+def test_ffd_equals_nested_de_casteljau_on_a_random_lattice():
+    rng = np.random.default_rng(5)
+    lattice = tpskin.ffd_lattice((4, 3, 2), **BOX) + 0.3 * rng.normal(size=(4, 3, 2, 3))
+    points = inside_points(rng, 20)
+    got = tpskin.ffd(points, lattice, **BOX)
+    lo, hi = np.array(BOX["lower"]), np.array(BOX["upper"])
+    for p, x in zip(points, got, strict=True):
+        s, t, u = (p - lo) / (hi - lo)
+        along_z = [[de_casteljau(lattice[i, j], u) for j in range(3)] for i in range(4)]
+        along_y = [de_casteljau(along_z[i], t) for i in range(4)]
+        np.testing.assert_allclose(x, de_casteljau(along_y, s), atol=1e-12)
+
+
+def test_ffd_with_two_points_per_axis_is_trilinear_and_corners_are_interpolated():
+    rng = np.random.default_rng(2)
+    lattice = rng.normal(size=(2, 2, 2, 3))
+    lo, hi = np.array(BOX["lower"]), np.array(BOX["upper"])
+    corners = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    got = tpskin.ffd(lo + corners * (hi - lo), lattice, **BOX)
+    np.testing.assert_allclose(
+        got, lattice[corners[:, 0], corners[:, 1], corners[:, 2]], atol=1e-12
+    )
+    s, t, u = 0.25, 0.5, 0.75
+    trilinear = sum(
+        (s if i else 1 - s) * (t if j else 1 - t) * (u if k else 1 - u) * lattice[i, j, k]
+        for i, j, k in corners
+    )
+    np.testing.assert_allclose(
+        tpskin.ffd([lo + [s, t, u] * (hi - lo)], lattice, **BOX)[0], trilinear, atol=1e-12
+    )
+
+
+def test_bernstein_partition_of_unity_and_linear_precision():
+    s = np.linspace(0.0, 1.0, 11)
+    for n in (1, 2, 5):
+        B = tpskin.bernstein(n, s)
+        np.testing.assert_allclose(B.sum(axis=1), 1.0, atol=1e-14)
+        np.testing.assert_allclose(B @ (np.arange(n + 1) / n), s, atol=1e-14)
+        assert (B >= 0).all()
+
+
+def test_ffd_moving_one_control_point_moves_the_points_near_it_most():
+    lattice = tpskin.ffd_lattice((3, 3, 3), **BOX)
+    lattice[1, 1, 2] += [0.0, 0.0, 1.0]  # pull the middle of the top face up
+    lo, hi = np.array(BOX["lower"]), np.array(BOX["upper"])
+    points = lo + np.array([[0.5, 0.5, 0.9], [0.5, 0.5, 0.1], [0.05, 0.05, 0.9]]) * (hi - lo)
+    lift = tpskin.ffd(points, lattice, **BOX)[:, 2] - points[:, 2]
+    # the lift is B_1^2(s) B_1^2(t) B_2^2(u): 0.5 * 0.5 * 0.81 at the first point
+    np.testing.assert_allclose(lift, [0.5 * 0.5 * 0.81, 0.5 * 0.5 * 0.01, 0.095 * 0.095 * 0.81])
+
+
+def test_ffd_errors_name_what_and_where():
+    points = np.zeros((3, 3))
+    with pytest.raises(ValueError, match="at least 2 points on each axis"):
+        tpskin.ffd(points, np.zeros((3, 1, 2, 3)), lower=[0, 0, 0], upper=[1, 1, 1])
+    with pytest.raises(
+        ValueError, match=r"lattice must have shape \(l\+1, m\+1, p\+1, 3\), got \(3, 3, 3\)"
+    ):
+        tpskin.ffd(points, np.zeros((3, 3, 3)), lower=[0, 0, 0], upper=[1, 1, 1])
+    with pytest.raises(ValueError, match=r"upper > lower on every axis, got lower\[1\] = 1"):
+        tpskin.ffd(points, np.zeros((2, 2, 2, 3)), lower=[0, 1, 0], upper=[1, 1, 1])
+    with pytest.raises(ValueError, match="at least 2 points on each axis"):
+        tpskin.ffd_lattice((2, 2, 1), lower=[0, 0, 0], upper=[1, 1, 1])
+    with pytest.raises(ValueError, match="points must have shape"):
+        tpskin.ffd(np.zeros((3, 2)), np.zeros((2, 2, 2, 3)), lower=[0, 0, 0], upper=[1, 1, 1])
+    with pytest.raises(ValueError, match="lattice must be finite"):
+        tpskin.ffd(points, np.full((2, 2, 2, 3), np.nan), lower=[0, 0, 0], upper=[1, 1, 1])

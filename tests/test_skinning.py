@@ -361,3 +361,144 @@ def test_ring_radius_errors():
         ring_radius(np.zeros((3, 3)), [0, 9], center=[0, 0, 0])
     with pytest.raises(ValueError, match="axis must be a non-zero direction"):
         ring_radius(np.zeros((3, 3)), [0], center=[0, 0, 0], axis=[0, 0, 0])
+
+
+# ------------------------------------------------------------------------------ exponential map
+
+
+def expm_logm_blend(vertices, weights, transforms):
+    """The exponential map blend with scipy's matrix logarithm and exponential, vertex by vertex."""
+    from scipy.linalg import expm, logm
+
+    logs = np.array([np.real(logm(M)) for M in transforms])
+    out = np.empty_like(vertices)
+    for v, (x, w) in enumerate(zip(vertices, weights, strict=True)):
+        out[v] = (expm(np.einsum("b,bij->ij", w, logs)) @ np.append(x, 1.0))[:3]
+    return out
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_exponential_map_matches_scipy_logm_and_expm(seed):
+    rng = np.random.default_rng(seed)
+    transforms = np.stack([random_rigid(rng) for _ in range(4)])
+    # angles near 0 and near 180 degrees, where the closed forms switch to their series
+    transforms[1, :3, :3] = Rotation.from_rotvec([1e-7, -2e-7, 0.0]).as_matrix()
+    transforms[2, :3, :3] = Rotation.from_rotvec(
+        (np.pi - 1e-5) * np.array([0.0, 0.6, 0.8])
+    ).as_matrix()
+    vertices = rng.normal(size=(60, 3))
+    weights = random_weights(rng, 60, 4)
+    expected = expm_logm_blend(vertices, weights, transforms)
+    got = tpskin.exponential_map_skinning(vertices, weights, transforms)
+    np.testing.assert_allclose(got, expected, atol=1e-8)
+    sparse = to_sparse(weights, 4)
+    np.testing.assert_allclose(
+        tpskin.exponential_map_skinning(vertices, sparse, transforms), got, atol=1e-12
+    )
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 5))
+def test_exponential_map_one_bone_is_its_rigid_motion(seed, n_bones):
+    rng = np.random.default_rng(seed)
+    vertices = rng.normal(size=(30, 3))
+    normals = Rotation.random(30, random_state=rng).apply([1.0, 0.0, 0.0])
+    transforms = np.stack([random_rigid(rng) for _ in range(n_bones)])
+    for bone in range(n_bones):
+        weights = np.zeros((30, n_bones))
+        weights[:, bone] = 1.0
+        M = transforms[bone]
+        x, n = tpskin.exponential_map_skinning(vertices, weights, transforms, normals=normals)
+        np.testing.assert_allclose(x, vertices @ M[:3, :3].T + M[:3, 3], atol=1e-10)
+        np.testing.assert_allclose(n, normals @ M[:3, :3].T, atol=1e-10)
+    # one motion on every bone, any weights: that motion
+    same = np.tile(transforms[0], (n_bones, 1, 1))
+    x = tpskin.exponential_map_skinning(vertices, random_weights(rng, 30, n_bones), same)
+    np.testing.assert_allclose(x, apply_rigid(transforms[0], vertices), atol=1e-10)
+
+
+def apply_rigid(M, points):
+    return points @ M[:3, :3].T + M[:3, 3]
+
+
+@pytest.mark.parametrize("bend_degrees", [90, 150, 179])
+def test_exponential_map_blends_rotations_about_the_elbow_to_the_weighted_angle(arm, bend_degrees):
+    mesh, skeleton, weights, ring = arm
+    theta = np.radians(bend_degrees)
+    S = skeleton.skinning_transforms(np.stack([np.eye(3), rotation_matrix([0, 0, 1], theta)]))
+    x = tpskin.exponential_map_skinning(mesh.vertices, weights, S)
+    # every vertex turns about the elbow (1, 0, 0) by w_forearm * theta, about z
+    angles = weights[:, 1] * theta
+    expected = np.stack(
+        [
+            apply_rigid(rotation([0, 0, 1], a, center=[1, 0, 0]), p[None])[0]
+            for a, p in zip(angles, mesh.vertices, strict=True)
+        ]
+    )
+    np.testing.assert_allclose(x, expected, atol=1e-12)
+    assert ring_radius(x, ring, center=[1, 0, 0]) == pytest.approx(RADIUS, rel=1e-12)
+
+
+def test_exponential_map_has_no_candy_wrapper(arm):
+    mesh, skeleton, weights, ring = arm
+    S = skeleton.skinning_transforms(
+        np.stack([np.eye(3), rotation_matrix([1, 0, 0], np.radians(170))])
+    )
+    x = tpskin.exponential_map_skinning(mesh.vertices, weights, S)
+    lbs = linear_blend_skinning(mesh.vertices, weights, S)
+    kept = ring_radius(x, ring, center=[1, 0, 0], axis=[1, 0, 0])
+    assert kept == pytest.approx(RADIUS, rel=1e-12)
+    assert ring_radius(lbs, ring, center=[1, 0, 0], axis=[1, 0, 0]) < 0.2 * RADIUS
+
+
+def test_exponential_map_does_not_depend_on_where_the_origin_is():
+    rng = np.random.default_rng(7)
+    transforms = np.stack([random_rigid(rng) for _ in range(3)])
+    vertices, weights = rng.normal(size=(25, 3)), random_weights(rng, 25, 3)
+    T = random_rigid(rng)  # the same scene seen from another frame: M -> T M T^-1, x -> T x
+    moved = T @ transforms @ np.linalg.inv(T)
+    a = tpskin.exponential_map_skinning(apply_rigid(T, vertices), weights, moved)
+    b = apply_rigid(T, tpskin.exponential_map_skinning(vertices, weights, transforms))
+    np.testing.assert_allclose(a, b, atol=1e-10)
+
+
+def test_exponential_map_of_translations_is_linear_blending():
+    rng = np.random.default_rng(3)
+    transforms = np.tile(np.eye(4), (3, 1, 1))
+    transforms[:, :3, 3] = rng.normal(size=(3, 3))
+    vertices, weights = rng.normal(size=(20, 3)), random_weights(rng, 20, 3)
+    np.testing.assert_allclose(
+        tpskin.exponential_map_skinning(vertices, weights, transforms),
+        linear_blend_skinning(vertices, weights, transforms),
+        atol=1e-14,
+    )
+
+
+def test_exponential_map_rotation_part_matches_scipy_rotvec():
+    rotvec = np.array([0.3, -1.2, 2.0])
+    transforms = np.stack([np.eye(4), tpskin.homogeneous(Rotation.from_rotvec(rotvec).as_matrix())])
+    points = np.random.default_rng(0).normal(size=(7, 3))
+    for s in (0.0, 0.25, 0.5, 0.9, 1.0):
+        weights = np.tile([1.0 - s, s], (7, 1))
+        np.testing.assert_allclose(
+            tpskin.exponential_map_skinning(points, weights, transforms),
+            Rotation.from_rotvec(s * rotvec).apply(points),
+            atol=1e-12,
+        )
+
+
+def test_exponential_map_errors_and_inputs(arm):
+    mesh, skeleton, weights, _ = arm
+    S = skeleton.skinning_transforms(np.stack([np.eye(3), rotation_matrix([0, 0, 1], 1.0)]))
+    scaled = S.copy()
+    scaled[1] = scaled[1] @ np.diag([2.0, 1, 1, 1])
+    with pytest.raises(ValueError, match=r"transforms\[1\] is not rigid"):
+        tpskin.exponential_map_skinning(mesh.vertices, weights, scaled)
+    with pytest.raises(ValueError, match=r"weights must have shape \(n_vertices, n_bones\)"):
+        tpskin.exponential_map_skinning(mesh.vertices, weights[:, :1], S)
+    with pytest.raises(ValueError, match=r"transforms must have shape \(n_bones, 4, 4\)"):
+        tpskin.exponential_map_skinning(mesh.vertices, weights, S[:, :3])
+    copies = [mesh.vertices.copy(), weights.copy(), S.copy()]
+    tpskin.exponential_map_skinning(mesh.vertices, weights, S)
+    for a, b in zip([mesh.vertices, weights, S], copies, strict=True):
+        np.testing.assert_array_equal(a, b)

@@ -2,13 +2,15 @@
 
 Plain numpy arrays in, plain numpy arrays out; conventions in ``docs/conventions.md``.
 Modules follow the lecture: ``off`` (the OFF format), ``topology`` (one-ring, half-edges), ``normals``,
-``rotations`` and ``quaternions`` (transformations), ``deformers`` (twists and local transforms),
-``skeleton``, ``weights``, ``skinning``, ``animation`` (keyframes, clips) and ``character`` (a rigged,
-animated mesh), ``gltf`` (characters in and out of glTF 2.0); ``assets`` makes and loads the lab's
-meshes. The ``viewer`` package draws them (the only code that imports pyvista), ``checks`` and
-``exercises`` run the notebooks' exercise checks, ``demo`` renders the collapsing elbow and the walk
-without a browser (``tpskin demo``). Behind them, ``_validate`` and ``_geometry`` hold the shared
-input checks and mesh geometry, ``_fast`` the compiled kernels.
+``rotations`` and ``quaternions`` (transformations), ``deformers`` (twists, local transforms, blend
+shapes, free-form deformation), ``skeleton``, ``weights``, ``skinning``, ``animation`` (keyframes,
+clips) and ``character`` (a rigged, animated mesh), ``gltf`` (characters in and out of glTF 2.0);
+``laplacian`` (deformation under constraints), ``multires`` (multiresolution editing) and
+``painting`` (painted weights) go beyond skinning; ``assets`` makes and loads the lab's meshes. The
+``viewer`` package draws them (the only code that imports pyvista), ``checks`` and ``exercises`` run
+the notebooks' exercise checks, ``demo`` renders the collapsing elbow and the walk without a browser
+(``tpskin demo``). Behind them, ``_validate`` and ``_geometry`` hold the shared input checks and mesh
+geometry, ``_fast`` the compiled kernels.
 
 Every public function of the lecture modules is also a name of the package (``tpskin.read_off``). They
 are loaded on first use, so that the ``tpskin`` command (``tpskin lab``) starts without importing numpy
@@ -34,6 +36,9 @@ LECTURE_MODULES = (
     "animation",
     "character",
     "gltf",
+    "laplacian",
+    "multires",
+    "painting",
 )
 
 

@@ -5,6 +5,10 @@ dans l'espace" (twist ``R(n, z / z_max)``, translation depending on the position
 locales artificiellement morceau par morceau" (a segmentation ``E`` of the mesh, one transform per
 part, the identity on the parts that do not move). Barr's bend and taper belong to the same family.
 
+Two of the lecture's *autres méthodes* live here too: `blend_shapes` (*déformer un visage =
+interpolation de formes*) and `ffd`, free-form deformation by a lattice of control points
+(*déformations « molles »*), with its rest lattice `ffd_lattice` and basis `bernstein`.
+
 Every function is pure: ``(points, parameters) -> new points``, shape ``(n_points, 3)``; the input
 is never modified and the connectivity (faces) is untouched. Conventions: ``docs/conventions.md``.
 
@@ -12,6 +16,8 @@ References
 ----------
 .. [1] A. H. Barr, "Global and local deformations of solid primitives", SIGGRAPH '84, Computer
    Graphics 18(3), 21-30, 1984.
+.. [2] T. W. Sederberg and S. R. Parry, "Free-form deformation of solid geometric models",
+   SIGGRAPH '86, Computer Graphics 20(4), 151-160, 1986.
 """
 
 from __future__ import annotations
@@ -31,6 +37,10 @@ __all__ = [
     "segment_transform_loop",
     "labels_by_plane",
     "labels_along_axis",
+    "blend_shapes",
+    "ffd_lattice",
+    "bernstein",
+    "ffd",
 ]
 
 
@@ -553,3 +563,208 @@ def labels_along_axis(points, cuts, *, axis=(0.0, 0.0, 1.0)):
         raise ValueError(f"cuts must be strictly increasing, got {c.tolist()}")
     a = _direction(axis, "axis")
     return np.searchsorted(c, pts @ a, side="right").astype(np.int64)
+
+
+# --------------------------------------------------------------------------------------------------
+# blend shapes (the lecture's *interpolation de formes*)
+# --------------------------------------------------------------------------------------------------
+def blend_shapes(base, targets, weights):
+    """Blend shapes (*interpolation de formes*): ``base + sum_k w_k (target_k - base)``.
+
+    Parameters
+    ----------
+    base : array_like, shape (n_vertices, 3)
+        The neutral shape (a face at rest).
+    targets : array_like, shape (n_targets, n_vertices, 3)
+        Sculpted copies of ``base`` with the same connectivity (a smile, a blink, the jaw open).
+    weights : array_like, shape (n_targets,)
+        How much of each target: 0 is the base, 1 the whole target; values outside [0, 1]
+        exaggerate or invert a target, and the weights need not sum to 1.
+
+    Returns
+    -------
+    ndarray, shape (n_vertices, 3)
+
+    Raises
+    ------
+    ValueError
+        On bad shapes (``targets`` with another vertex count than ``base``, ``weights`` not one per
+        target) or non-finite values.
+
+    Notes
+    -----
+    .. math:: x = b + \\sum_k w_k\\, (t_k - b)
+
+    The *deltas* ``t_k - b`` add up: a smile and a blink sculpted apart combine without a sculpt of
+    their own. The blend is linear, so each vertex moves on straight lines (a jaw that opens with
+    one target goes straight down instead of turning about the jaw's hinge): faces are made with
+    blend shapes, limbs with a skeleton. With weights summing to 1 this is the affine combination
+    ``(1 - sum w) b + sum w_k t_k``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> base = np.zeros((2, 3))
+    >>> smile = base + [0.0, 0.0, 1.0]
+    >>> wide = base + [2.0, 0.0, 0.0]
+    >>> blend_shapes(base, [smile, wide], [0.5, 0.25]).tolist()
+    [[0.5, 0.0, 0.5], [0.5, 0.0, 0.5]]
+    """
+    b = as_points(base, "base")
+    t = as_array(targets, "targets", ("n_targets", "n_vertices", 3), sizes={"n_vertices": len(b)})
+    w = as_array(weights, "weights", ("n_targets",), sizes={"n_targets": len(t)})
+    return b + np.einsum("k,kvd->vd", w, t - b)
+
+
+# --------------------------------------------------------------------------------------------------
+# free-form deformation (Sederberg & Parry 1986)
+# --------------------------------------------------------------------------------------------------
+def _box(lower, upper):
+    lo = as_array(lower, "lower", (3,))
+    hi = as_array(upper, "upper", (3,))
+    if np.any(hi <= lo):
+        k = int(np.flatnonzero(hi <= lo)[0])
+        raise ValueError(
+            f"the box must have upper > lower on every axis, got lower[{k}] = {lo[k]:g} and "
+            f"upper[{k}] = {hi[k]:g}"
+        )
+    return lo, hi
+
+
+def _lattice_shape(shape):
+    try:
+        counts = tuple(int(n) for n in shape)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"shape must be three point counts (l+1, m+1, p+1), got {shape!r}"
+        ) from None
+    if len(counts) != 3 or any(n < 2 for n in counts):
+        raise ValueError(
+            f"a lattice needs at least 2 points on each axis: shape must be (l+1, m+1, p+1) with "
+            f"every count >= 2, got {shape!r}"
+        )
+    return counts
+
+
+def ffd_lattice(shape, *, lower, upper):
+    """The rest lattice of `ffd`: the regular grid of control points over the box ``[lower, upper]``.
+
+    Parameters
+    ----------
+    shape : (int, int, int)
+        ``(l + 1, m + 1, p + 1)`` control points along x, y and z, at least 2 on each axis.
+    lower, upper : array_like, shape (3,)
+        Opposite corners of the box, ``lower < upper`` on each axis.
+
+    Returns
+    -------
+    ndarray, shape (l + 1, m + 1, p + 1, 3)
+        ``lattice[i, j, k] = lower + (i / l, j / m, k / p) * (upper - lower)``.
+
+    Examples
+    --------
+    >>> ffd_lattice((2, 2, 3), lower=[0, 0, 0], upper=[1, 1, 2])[1, 0, 1].tolist()
+    [1.0, 0.0, 1.0]
+    """
+    counts = _lattice_shape(shape)
+    lo, hi = _box(lower, upper)
+    s, t, u = (np.linspace(0.0, 1.0, n) for n in counts)
+    unit = np.stack(np.meshgrid(s, t, u, indexing="ij"), axis=-1)
+    return lo + unit * (hi - lo)
+
+
+def bernstein(degree, s):
+    """The Bernstein polynomials of ``degree`` at ``s``: ``C(n, i) s^i (1 - s)^(n - i)``, i = 0..n.
+
+    Parameters
+    ----------
+    degree : int
+        ``n >= 1``.
+    s : array_like, shape (n_points,)
+        Parameters, usually in [0, 1].
+
+    Returns
+    -------
+    ndarray, shape (n_points, degree + 1)
+        Each row sums to 1 (partition of unity) and ``sum_i (i / n) B_i(s) = s`` (linear precision):
+        the two facts that make the rest lattice the identity.
+
+    Examples
+    --------
+    >>> bernstein(2, [0.0, 0.5, 1.0]).tolist()
+    [[1.0, 0.0, 0.0], [0.25, 0.5, 0.25], [0.0, 0.0, 1.0]]
+    """
+    from math import comb
+
+    s = as_array(s, "s", ("n_points",))
+    i = np.arange(degree + 1)
+    binomial = np.array([comb(degree, k) for k in i], dtype=np.float64)
+    return binomial * s[:, None] ** i * (1.0 - s[:, None]) ** (degree - i)
+
+
+def ffd(points, lattice, *, lower, upper):
+    """Free-form deformation (*déformation molle*): move a lattice of control points, the points follow.
+
+    Parameters
+    ----------
+    points : array_like, shape (n_points, 3)
+        Points to deform, normally inside the box ``[lower, upper]``.
+    lattice : array_like, shape (l + 1, m + 1, p + 1, 3)
+        The control points ``P_ijk`` (``i, j, k`` along x, y, z), at least 2 along each axis. Their
+        rest position is `ffd_lattice` ``(shape, lower=lower, upper=upper)``.
+    lower, upper : array_like, shape (3,)
+        The box of the rest lattice, ``lower < upper`` on each axis.
+
+    Returns
+    -------
+    ndarray, shape (n_points, 3)
+
+    Raises
+    ------
+    ValueError
+        On bad shapes, a lattice with fewer than 2 points along an axis, or ``upper <= lower``.
+
+    Notes
+    -----
+    Each point gets local coordinates ``(s, t, u) = (x - lower) / (upper - lower)`` in the rest
+    box, then goes to the trivariate Bernstein polynomial of the lattice,
+
+    .. math:: X(s, t, u) = \\sum_{i=0}^{l} \\sum_{j=0}^{m} \\sum_{k=0}^{p}
+              B_i^l(s)\\, B_j^m(t)\\, B_k^p(u)\\, P_{ijk}.
+
+    The rest lattice gives back every point (linear precision of `bernstein`), and moving the
+    lattice by an affine map moves every point by that map (the weights sum to 1). The lattice is
+    a Bézier volume: the space inside deforms smoothly, and the mesh with it, whatever its
+    connectivity. Points outside the box follow the same polynomial, which amplifies the lattice's
+    moves there: keep the box around what you deform.
+
+    References
+    ----------
+    T. W. Sederberg and S. R. Parry, "Free-form deformation of solid geometric models",
+    SIGGRAPH '86, Computer Graphics 20(4), 151-160, 1986.
+
+    Examples
+    --------
+    The rest lattice is the identity; a lattice moved up by 1 moves every point up by 1:
+
+    >>> import numpy as np
+    >>> rest = ffd_lattice((3, 2, 2), lower=[0, 0, 0], upper=[2, 1, 1])
+    >>> p = np.array([[0.5, 0.5, 0.5], [1.9, 0.1, 0.3]])
+    >>> bool(np.allclose(ffd(p, rest, lower=[0, 0, 0], upper=[2, 1, 1]), p))
+    True
+    >>> ffd(p, rest + [0, 0, 1], lower=[0, 0, 0], upper=[2, 1, 1]).round(12).tolist()
+    [[0.5, 0.5, 1.5], [1.9, 0.1, 1.3]]
+    """
+    pts = as_points(points, "points", count="n_points")
+    lo, hi = _box(lower, upper)
+    try:
+        shape = np.shape(lattice)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"lattice must be an array of shape (l+1, m+1, p+1, 3): {exc}") from None
+    if len(shape) != 4 or shape[3] != 3:
+        raise ValueError(f"lattice must have shape (l+1, m+1, p+1, 3), got {shape}")
+    _lattice_shape(shape[:3])
+    control = as_array(lattice, "lattice", shape)
+    local = (pts - lo) / (hi - lo)  # (s, t, u) of every point in the rest box
+    bs, bt, bu = (bernstein(n - 1, local[:, a]) for a, n in enumerate(shape[:3]))
+    return np.einsum("ni,nj,nk,ijkd->nd", bs, bt, bu, control)

@@ -8,7 +8,9 @@ Every function takes bind-pose ``vertices`` ``(n_vertices, 3)``, ``weights`` (de
 * `rigid_skinning`: each vertex follows one bone, ``x(t) = T_E(i)(t) T_E(i)(0)^-1 x(0)``;
 * `linear_blend_skinning`: ``x = (sum_i w_i M_i) x0`` (fast; the elbow collapses, the wrist twists
   into a candy wrapper, because ``R1 + R2`` is not a rotation);
-* `dual_quaternion_skinning`: blend unit dual quaternions instead of matrices (the lecture's fix).
+* `dual_quaternion_skinning`: blend unit dual quaternions instead of matrices (the lecture's fix);
+* `exponential_map_skinning`: blend the motions' logarithms (twists) and take the exponential back
+  (the lecture's *exponential map*: rigid too, and costlier).
 
 `enclosed_volume` and `ring_radius` turn those artefacts into numbers.
 
@@ -44,6 +46,7 @@ from ._validate import (
 from .quaternions import (
     dual_quaternion_from_transform,
     dual_quaternion_normalize,
+    quaternion_from_matrix,
     quaternion_to_matrix,
 )
 from .weights import validate_weights
@@ -55,6 +58,7 @@ __all__ = [
     "linear_blend_skinning_loop",
     "bone_dual_quaternions",
     "dual_quaternion_skinning",
+    "exponential_map_skinning",
     "enclosed_volume",
     "ring_radius",
 ]
@@ -507,6 +511,133 @@ def _dqs_inputs(vertices, weights, transforms, normals):
     if normals is not None:
         normals = as_points(normals, "normals", sizes={"n_vertices": n_vertices})
     return vertices, weights, dq, normals
+
+
+# ----------------------------------------------------------------------------------------------
+# exponential map skinning
+# ----------------------------------------------------------------------------------------------
+
+
+def _rigid_logarithms(transforms):
+    """The twist ``(omega, v)`` of each rigid ``(n_bones, 4, 4)`` transform: shape (n_bones, 6).
+
+    ``omega = theta n`` is the rotation's axis times its angle in ``[0, pi]`` (read from the unit
+    quaternion, robust at 0 and at 180 degrees), ``v = V(omega)^-1 t`` with ``V`` the matrix of
+    `_exp_apply`'s translation part.
+    """
+    q = quaternion_from_matrix(transforms[:, :3, :3])  # w >= 0: the angle is at most pi
+    w, u = q[:, :1], q[:, 1:]
+    s = np.linalg.norm(u, axis=1, keepdims=True)  # sin(theta / 2)
+    theta = 2.0 * np.arctan2(s, w)
+    # theta / sin(theta / 2), which tends to 2 at theta = 0
+    factor = np.divide(theta, s, out=np.full_like(s, 2.0), where=s > 1e-12)
+    omega = factor * u
+    t = transforms[:, :3, 3]
+    theta = theta[:, 0]
+    # V^-1 = I - [w]/2 + c [w]^2 with c = (1 - (theta/2) cot(theta/2)) / theta^2 (-> 1/12 at 0)
+    small = theta < 1e-4
+    safe = np.where(small, 1.0, theta)
+    c = np.where(
+        small, 1.0 / 12.0 + theta**2 / 720.0, (1.0 - (safe / 2) / np.tan(safe / 2)) / safe**2
+    )
+    c = c[:, None]
+    wxt = np.cross(omega, t)
+    v = t - 0.5 * wxt + c * np.cross(omega, wxt)
+    return np.concatenate([omega, v], axis=1)
+
+
+def _exp_coefficients(theta):
+    """``sin(theta)/theta``, ``(1 - cos theta)/theta^2``, ``(theta - sin theta)/theta^3`` (series near 0)."""
+    small = theta < 1e-4
+    t = np.where(small, 1.0, theta)
+    t2 = theta**2
+    a = np.where(small, 1.0 - t2 / 6.0, np.sin(t) / t)
+    b = np.where(small, 0.5 - t2 / 24.0, (1.0 - np.cos(t)) / t**2)
+    c = np.where(small, 1.0 / 6.0 - t2 / 120.0, (t - np.sin(t)) / t**3)
+    return a[:, None], b[:, None], c[:, None]
+
+
+def exponential_map_skinning(vertices, weights, transforms, *, normals=None):
+    """Exponential map skinning: blend the bones' rigid motions through their logarithms.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n_vertices, 3)
+        Bind-pose positions.
+    weights : array_like (n_vertices, n_bones), or tuple (bone_indices, bone_weights)
+        As in `linear_blend_skinning`.
+    transforms : array_like, shape (n_bones, 4, 4)
+        Rigid skinning transforms ``T_i(t) T_i(0)^-1``.
+    normals : array_like, shape (n_vertices, 3), optional
+        Bind-pose normals, rotated by each vertex's blended rotation.
+
+    Returns
+    -------
+    deformed : ndarray, shape (n_vertices, 3)
+    deformed_normals : ndarray, shape (n_vertices, 3)
+        Unit normals, only when ``normals`` is given.
+
+    Raises
+    ------
+    ValueError
+        For wrong shapes or weights, or a transform that is not rigid (naming the bone).
+
+    Notes
+    -----
+    The lecture's first answer to *comment interpoler une matrice de transformation ?*: a rigid
+    motion ``M = exp(xi)`` is the exponential of a *twist* ``xi = (omega, v)``, a rotation vector
+    ``omega = theta n`` and a velocity ``v``; twists live in a vector space (the Lie algebra
+    se(3)), where a weighted sum is meaningful. For each vertex
+
+    .. math:: \\xi = \\sum_i \\omega_i \\log(M_i), \\qquad x = \\exp(\\xi)\\, x_0,
+
+    with, for ``theta = |omega|``, ``A = sin(theta)/theta``, ``B = (1 - cos theta)/theta^2``,
+    ``C = (theta - sin theta)/theta^3`` (Rodrigues' formula and its integral):
+
+    .. math:: \\exp(\\xi)\\, x_0 = x_0 + A\\, \\omega \\times x_0 + B\\, \\omega \\times (\\omega \\times x_0)
+              + v + B\\, \\omega \\times v + C\\, \\omega \\times (\\omega \\times v).
+
+    The logarithms are taken once per bone; the exponential costs a few sines and cross products
+    per vertex, several times what LBS costs: the lecture's *problème de temps de calcul*. The
+    result is a rigid motion (no collapse), a bone alone gives its own motion, and rotations about
+    one joint blend to the rotation by the weighted angle about that joint. Moving the whole scene
+    (another origin) moves the result the same way: ``log(T M T^-1) = Ad_T log(M)`` is linear in
+    ``log M``. Each bone's log takes its angle in ``[0, 180]`` degrees: two bones at +170 and -170
+    degrees blend the long way round (through 0), which DQS's hemisphere flip avoids.
+
+    References
+    ----------
+    M. Alexa, "Linear combination of transformations", ACM Transactions on Graphics 21(3)
+    (SIGGRAPH), 2002.
+
+    Examples
+    --------
+    Half way between the identity and a rotation by 90 degrees about z through the point (1, 0, 0):
+    the rotation by 45 degrees about that point.
+
+    >>> import numpy as np
+    >>> from tpskin.rotations import rotation
+    >>> quarter = rotation([0, 0, 1], np.pi / 2, center=[1, 0, 0])
+    >>> x = exponential_map_skinning([[2, 0, 0]], [[0.5, 0.5]], np.stack([np.eye(4), quarter]))
+    >>> np.round(x, 6).tolist()
+    [[1.707107, 0.707107, 0.0]]
+    """
+    vertices, weights, transforms, normals = _inputs(vertices, weights, transforms, normals)
+    check_rigid(transforms, "transforms")
+    logs = _rigid_logarithms(transforms)  # (n_bones, 6), once per bone
+    if isinstance(weights, tuple):
+        idx, w = weights
+        xi = np.einsum("vk,vkj->vj", w, logs[idx])
+    else:
+        xi = weights @ logs  # (n_vertices, 6): the weighted sum in the Lie algebra
+    omega, v = xi[:, :3], xi[:, 3:]
+    a, b, c = _exp_coefficients(np.linalg.norm(omega, axis=1))
+    wx, wv = np.cross(omega, vertices), np.cross(omega, v)
+    deformed = vertices + a * wx + b * np.cross(omega, wx) + v + b * wv + c * np.cross(omega, wv)
+    if normals is None:
+        return deformed
+    wn = np.cross(omega, normals)
+    return deformed, unit_rows(normals + a * wn + b * np.cross(omega, wn))
 
 
 # ----------------------------------------------------------------------------------------------
