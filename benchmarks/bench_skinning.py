@@ -5,7 +5,9 @@ Run on demand (not a test; it never gates CI)::
     env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE .venv/bin/python benchmarks/bench_skinning.py
 
 Options: ``--sizes 100000 1000000``, ``--bones 2 20``, ``--indices int64 int32``, ``--repeats 7``,
-``--quick`` (10k and 100k vertices, 3 repeats). See ``benchmarks/README.md`` for the accounting and
+``--quick`` (10k and 100k vertices, 3 repeats), ``--blends`` (only the last table: LBS, DQS and
+``exponential_map_skinning``, numpy only, on the kit's character, 6 326 vertices, then on tubes of
+``--sizes`` vertices). See ``benchmarks/README.md`` for the accounting and
 the last results. The script only uses tpskin's public API, so it also times an older checkout
 (``PYTHONPATH=/path/to/checkout``) against the same bound.
 
@@ -53,7 +55,11 @@ import numba
 import numpy as np
 
 import tpskin
-from tpskin.skinning import dual_quaternion_skinning, linear_blend_skinning
+from tpskin.skinning import (
+    dual_quaternion_skinning,
+    exponential_map_skinning,
+    linear_blend_skinning,
+)
 
 INDEX_DTYPES = {"int64": np.int64, "int32": np.int32}
 
@@ -216,6 +222,65 @@ def run_case(n_vertices, n_bones, index_dtype, repeats, rng, bandwidth, threads)
     return n_bytes, rows
 
 
+# ------------------------------------------------------------------ LBS, DQS, exponential map
+
+
+def blend_rows(label, vertices, weights, transforms, repeats):
+    """Median and best frame time of the three blends on one rig (tpskin's default dispatch)."""
+    methods = {
+        "LBS": partial(linear_blend_skinning, vertices, weights, transforms),
+        "DQS": partial(dual_quaternion_skinning, vertices, weights, transforms),
+        "LBS numpy": partial(linear_blend_skinning, vertices, weights, transforms, kernels="numpy"),
+        "DQS numpy": partial(
+            dual_quaternion_skinning, vertices, weights, transforms, kernels="numpy"
+        ),
+        "exponential map": partial(exponential_map_skinning, vertices, weights, transforms),
+    }
+    calls = {}
+    for name, f in methods.items():
+        t0 = time.perf_counter()
+        f()
+        calls[name] = int(np.clip(0.05 / (time.perf_counter() - t0), 1, 20))
+    times = {name: [] for name in methods}
+    for _ in range(repeats):  # the methods take turns, so that a busy machine slows them alike
+        for name, f in methods.items():
+            for _ in range(calls[name]):
+                t0 = time.perf_counter()
+                f()
+                times[name].append(time.perf_counter() - t0)
+    lbs = np.median(times["LBS numpy"])
+    for name in methods:
+        median, best = np.median(times[name]), np.min(times[name])
+        print(
+            f"{label:<26}{len(vertices):>9}  {name:<16}{1e3 * median:>10.2f}{1e3 * best:>9.2f}"
+            f"{median / lbs:>12.1f}"
+        )
+    print()
+
+
+def compare_blends(sizes, repeats):
+    """The three blends at the character's size (its mesh, weights and a frame of a clip), then on
+    `make_rig` tubes of ``sizes`` vertices with 20 bones."""
+    print(
+        "\nLBS, DQS and the exponential map, one frame each (default kernels: numpy below "
+        "50 000 vertices, numba above when installed; 'numpy': the readable reference)"
+    )
+    header = (
+        f"{'rig':<26}{'n_vertices':>9}  {'method':<16}{'median ms':>10}{'best ms':>9}"
+        f"{'x LBS numpy':>12}"
+    )
+    print(header)
+    print("-" * len(header))
+    body = tpskin.assets.character()
+    transforms = body.skinning_transforms(0.6, "elbow_bend")
+    # body.weights: the (bone_indices, bone_weights) pair, 4 influences
+    blend_rows("character (elbow_bend)", body.mesh.vertices, body.weights, transforms, repeats)
+    rng = np.random.default_rng(1)
+    for n_vertices in sizes:
+        vertices, sparse, _, transforms = make_rig(n_vertices, 20, rng)
+        blend_rows("tube, 20 bones", vertices, sparse, transforms, repeats)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[100_000, 1_000_000])
@@ -223,6 +288,11 @@ def main():
     parser.add_argument("--indices", nargs="+", choices=INDEX_DTYPES, default=["int64", "int32"])
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--quick", action="store_true", help="10k and 100k vertices, 3 repeats")
+    parser.add_argument(
+        "--blends",
+        action="store_true",
+        help="only the table of LBS, DQS and the exponential map (the character, then --sizes)",
+    )
     args = parser.parse_args()
     if args.quick:
         args.sizes, args.repeats = [10_000, 100_000], 3
@@ -251,6 +321,10 @@ def main():
     ):
         print(f"  {var}={os.environ.get(var, '(unset)')}")
     print(f"  load average at start: {os.getloadavg()[0]:.2f}")
+    if args.blends:
+        compare_blends(args.sizes, args.repeats)
+        print(f"load average at end: {os.getloadavg()[0]:.2f}")
+        return
 
     threads = numba.get_num_threads()
     one = copy_bandwidth(threads=1)
@@ -288,6 +362,7 @@ def main():
                         f"{ms:>10.2f}{best:>9.2f}{ratio:>9.1f}{best_ratio:>8.1f}"
                     )
                 print(f"  ({n_bytes / 1e6:.0f} MB per frame)\n")
+    compare_blends(args.sizes, args.repeats)
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 

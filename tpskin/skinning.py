@@ -597,8 +597,9 @@ def exponential_map_skinning(vertices, weights, transforms, *, normals=None):
     .. math:: \\exp(\\xi)\\, x_0 = x_0 + A\\, \\omega \\times x_0 + B\\, \\omega \\times (\\omega \\times x_0)
               + v + B\\, \\omega \\times v + C\\, \\omega \\times (\\omega \\times v).
 
-    The logarithms are taken once per bone; the exponential costs a few sines and cross products
-    per vertex, several times what LBS costs: the lecture's *problème de temps de calcul*. The
+    The logarithms are taken once per bone; the exponential costs a sine, a cosine and five cross
+    products per vertex, about twice the numpy LBS (``benchmarks/bench_skinning.py --blends``),
+    where a compiled LBS is ten times faster still: the lecture's *problème de temps de calcul*. The
     result is a rigid motion (no collapse), a bone alone gives its own motion, and rotations about
     one joint blend to the rotation by the weighted angle about that joint. Moving the whole scene
     (another origin) moves the result the same way: ``log(T M T^-1) = Ad_T log(M)`` is linear in
