@@ -349,6 +349,38 @@ def dq_blend(w, dq, *, flip=True, divide="real", dual_too=True, pivot_bone=None)
     return b / norm
 
 
+# ------------------------------------------------------------------------------- 09 blend_shapes
+def blend(base, targets, weights, *, deltas=True, with_base=True, normalise=False):
+    base, targets, weights = _f(base), _f(targets), _f(weights)
+    if normalise:
+        weights = weights / weights.sum()
+    out = base.copy() if with_base else np.zeros_like(base)
+    for w, t in zip(weights, targets, strict=True):
+        out += w * ((t - base) if deltas else t)
+    return out
+
+
+# ---------------------------------------------------------------------------------------- 09 ffd
+def free_form(points, lattice, lower, upper, *, local=True, binomial=True, swapped=False):
+    from math import comb
+
+    points, lattice = _f(points), _f(lattice)
+    s = (points - _f(lower)) / (_f(upper) - _f(lower)) if local else points
+    out = np.zeros_like(points)
+    nx, ny, nz = (n - 1 for n in lattice.shape[:3])
+
+    def b(n, i, x):
+        c = comb(n, i) if binomial else 1
+        return c * (x ** (n - i) * (1 - x) ** i if swapped else x**i * (1 - x) ** (n - i))
+
+    for i in range(nx + 1):
+        for j in range(ny + 1):
+            for k in range(nz + 1):
+                weight = b(nx, i, s[:, 0]) * b(ny, j, s[:, 1]) * b(nz, k, s[:, 2])
+                out += weight[:, None] * lattice[i, j, k]
+    return out
+
+
 WRONG = [
     ("triangle_area", lambda a, b, c: area(a, b, c, half=False), "twice the area"),
     ("triangle_area", lambda a, b, c: area(a, b, c, squared=True), "squared length"),
@@ -433,6 +465,13 @@ WRONG = [
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, divide="all"), "all 8 numbers"),
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, dual_too=False), "only the real part"),
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, flip=False), "no hemisphere flip"),
+    ("blend_shapes", lambda b, t, w: blend(b, t, w, deltas=False), "added as they are"),
+    ("blend_shapes", lambda b, t, w: blend(b, t, w, deltas=False, with_base=False), "without the"),
+    ("blend_shapes", lambda b, t, w: blend(b, t, w, with_base=False), "the base is missing"),
+    ("blend_shapes", lambda b, t, w: blend(b, t, w, normalise=True), "divided by their sum"),
+    ("ffd", lambda x, lat, lo, hi: free_form(x, lat, lo, hi, local=False), "map each point"),
+    ("ffd", lambda x, lat, lo, hi: free_form(x, lat, lo, hi, binomial=False), "binomial"),
+    ("ffd", lambda x, lat, lo, hi: free_form(x, lat, lo, hi, swapped=True), "exponents are swap"),
 ]
 
 #: Correct answers that differ from the reference's (another order, the other sign, a vectorised line).
@@ -446,6 +485,8 @@ RIGHT = [
         "dual_quaternion_blend",
         lambda w, dq: tpskin.dual_quaternion_normalize(dq_blend(w, dq, divide=None)),
     ),
+    ("blend_shapes", lambda b, t, w: blend(b, t, w)),
+    ("ffd", lambda x, lat, lo, hi: free_form(x, lat, lo, hi)),
 ]
 
 
