@@ -407,3 +407,17 @@ def test_pose_accepts_a_clip_object_and_root_translation_moves_everything():
     frames = BODY.world_frames(1.0, spin)
     # the pelvis frame turns by 90 degrees about its own x-axis; its joint stays put
     np.testing.assert_allclose(frames[0, :3, 3], BODY.skeleton.joints[0], atol=1e-12)
+
+
+def test_local_transforms_hold_the_whole_pose_root_translation_included():
+    walk = BODY.clips["walk"]
+    for t in (0.0, 0.3, 0.9):
+        X = BODY.local_transforms(t, "walk")
+        np.testing.assert_allclose(X[:, :3, :3], BODY.local_rotations(t, "walk"), atol=1e-15)
+        # the pelvis (root, its x-axis up) carries the walk's world bob in its own frame
+        bind = BODY.skeleton.bind_frames[0]
+        np.testing.assert_allclose(bind[:3, :3] @ X[0, :3, 3], walk.root_translation(t), atol=1e-15)
+        world = BODY.world_frames(t, "walk")
+        np.testing.assert_allclose(
+            world[0, :3, 3], bind[:3, 3] + walk.root_translation(t), atol=1e-12
+        )

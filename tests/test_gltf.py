@@ -690,6 +690,9 @@ def test_gltf_clip_is_a_clip_with_honest_limits(scene_file):
     np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0)
     local = clip.local_rotations(1.0, leg.skeleton.names)
     assert local.shape == (3, 4, 4)
+    # the same interface as a plain Clip's: Character poses both kinds through local_transforms
+    np.testing.assert_array_equal(clip.local_transforms(1.0, leg.skeleton), local)
+    np.testing.assert_array_equal(leg.local_transforms(1.0, "stretch"), local)
     # the ankle's scale is in its local transform
     np.testing.assert_allclose(np.linalg.svd(local[2, :3, :3])[1], [1.5, 1.0, 0.8], atol=1e-6)
     with pytest.raises(ValueError, match="plain-data"):

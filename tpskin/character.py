@@ -151,12 +151,15 @@ class Character:
         """
         return self.clip(clip).local_rotations(t, self.skeleton.names)
 
+    def local_transforms(self, t, clip=None) -> np.ndarray:
+        """The clip's local transforms ``X_i(t)`` at time ``t``, shape (n_bones, 4, 4): the input of
+        `tpskin.forward_kinematics`, the root's translation included (`tpskin.Clip.local_transforms`;
+        a `tpskin.GLTFClip` gives the same)."""
+        return self.clip(clip).local_transforms(t, self.skeleton)
+
     def world_frames(self, t, clip=None) -> np.ndarray:
         """The bones' world frames ``T_i(t)``, shape (n_bones, 4, 4), root translation included."""
-        chosen = self.clip(clip)
-        world = self.skeleton.pose(chosen.local_rotations(t, self.skeleton.names))
-        world[:, :3, 3] += chosen.root_translation(t)
-        return world
+        return self.skeleton.pose(self.local_transforms(t, clip))
 
     def skinning_transforms(self, t, clip=None) -> np.ndarray:
         """``T_i(t) T_i(0)^-1`` at time ``t`` of ``clip``, shape (n_bones, 4, 4).
@@ -164,12 +167,10 @@ class Character:
         Notes
         -----
         The root's translation ``d(t)`` (world coordinates) moves every frame: ``T_i(t) =
-        Trans(d) FK_i(R(t))``, so the skinning transforms are ``Trans(d) FK_i T_i(0)^-1``.
+        Trans(d) FK_i(R(t))``, so the skinning transforms are ``Trans(d) FK_i T_i(0)^-1``; the clip's
+        `local_transforms` carry ``d`` in the root's local transform.
         """
-        chosen = self.clip(clip)
-        moved = self.skeleton.skinning_transforms(chosen.local_rotations(t, self.skeleton.names))
-        moved[:, :3, 3] += chosen.root_translation(t)
-        return moved
+        return self.skeleton.skinning_transforms(self.local_transforms(t, clip))
 
     def bone_segments(self, t=None, clip=None) -> np.ndarray:
         """Each bone as [joint, tail] at time ``t``, shape (n_bones, 2, 3); the bind pose for None."""

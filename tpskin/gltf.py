@@ -443,6 +443,18 @@ class GLTFClip(Clip):
             raise ValueError(f"clip {self.name!r} at t = {t}: the pose overflows: {exc}") from None
         return out
 
+    def local_transforms(self, t, skeleton) -> np.ndarray:
+        """The bones' local transforms ``X_i(t)``, shape (n_bones, 4, 4), root motion included: what
+        `tpskin.Clip.local_transforms` gives for a plain clip (here the same as `local_rotations`).
+
+        Parameters
+        ----------
+        t : float
+        skeleton : Skeleton
+            The character's skeleton (its bone names must be the file's).
+        """
+        return self.local_rotations(t, skeleton.names)
+
     def quaternions(self, t, bone_names) -> np.ndarray:
         """The rotation parts of `local_rotations` (polar decomposition), shape (n_bones, 4)."""
         m = self.local_rotations(t, bone_names)[:, :3, :3]
