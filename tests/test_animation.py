@@ -586,6 +586,18 @@ def test_collada_channel_errors_name_the_element_and_its_line(tmp_path):
     )
     with pytest.raises(ValueError, match=r"translates bone 'forearm_r', which is not a root"):
         collada_clip(moves, body.skeleton, bones)
+    both = parse_collada_channels(
+        _library(
+            [
+                ("t", "Hips/translate.X", [0, 1], [0.2, 0.3], 1, "LINEAR"),
+                ("m", "Hips/transform", [0], list(np.eye(4).ravel()), 16, "LINEAR"),
+            ]
+        )
+    )
+    with pytest.raises(
+        ValueError, match=r"bone 'pelvis' has both translation channels and a matrix"
+    ):
+        collada_clip(both, body.skeleton, bones)
     bezier = parse_collada_channels(
         _library([("b", "RElbow/rotateY.ANGLE", [0, 1], [0, 9], 1, "BEZIER")])
     )

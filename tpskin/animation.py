@@ -1104,6 +1104,12 @@ def collada_clip(
                 f"{first.where} and {kinds['matrix'][''].where}: bone {bone!r} has both angle "
                 "channels and a matrix channel"
             )
+        if "translation" in kinds and "matrix" in kinds:
+            first = next(iter(kinds["translation"].values()))
+            raise ValueError(
+                f"{first.where} and {kinds['matrix'][''].where}: bone {bone!r} has both "
+                "translation channels and a matrix channel"
+            )
         moves = None
         if "rotation" in kinds:
             axes = kinds["rotation"]
