@@ -605,6 +605,23 @@ def test_writer_layout(written):
     assert {s.interpolation for a in gltf.animations for s in a.samplers} <= {"LINEAR"}
 
 
+def test_the_kits_character_stands_up_in_the_file(written):
+    """glTF is +Y up: the file holds (x, z, -y) of the kit's (x, y, z), as Blender writes its +Z up."""
+    character, path = written
+    gltf = g.GLTF2().load(str(path))
+    position = gltf.accessors[gltf.meshes[0].primitives[0].attributes.POSITION]
+    lo, hi = character.mesh.vertices.min(axis=0), character.mesh.vertices.max(axis=0)
+    np.testing.assert_allclose(position.min, [lo[0], lo[2], -hi[1]], atol=1e-6)
+    np.testing.assert_allclose(position.max, [hi[0], hi[2], -lo[1]], atol=1e-6)
+    as_stored = read_gltf(path, z_up=False)
+    x, y, z = character.mesh.vertices.T
+    np.testing.assert_allclose(as_stored.mesh.vertices, np.column_stack([x, z, -y]), atol=1e-6)
+    name = next(iter(character.clips))
+    t = 0.37 * character.clips[name].duration
+    x, y, z = character.pose(t, name).T
+    np.testing.assert_allclose(as_stored.pose(t, name), np.column_stack([x, z, -y]), atol=1e-5)
+
+
 # ----------------------------------------------------------------------------------------------
 # files of another tool, against the independent reference
 # ----------------------------------------------------------------------------------------------
@@ -612,7 +629,7 @@ def test_writer_layout(written):
 
 def test_bind_pose_and_skeleton_of_a_foreign_file(scene_file):
     path, scene, _ = scene_file
-    leg = read_gltf(path)
+    leg = read_gltf(path, z_up=False)
     assert leg.skeleton.names == ("hip", "knee", "ankle")  # parents first
     assert leg.skeleton.parents.tolist() == [-1, 0, 1]
     np.testing.assert_allclose(
@@ -629,7 +646,7 @@ def test_bind_pose_and_skeleton_of_a_foreign_file(scene_file):
 @pytest.mark.parametrize("animation", ["cubic", "stretch"])
 def test_poses_of_a_foreign_file_match_the_reference(scene_file, animation):
     path, scene, animations = scene_file
-    leg = read_gltf(path)
+    leg = read_gltf(path, z_up=False)
     channels = animations[animation]
     key_times = np.unique(np.concatenate([c["times"] for c in channels]))
     times = np.r_[-0.5, key_times, (key_times[1:] + key_times[:-1]) / 2, 0.33, 1.23, 5.0]
@@ -640,11 +657,27 @@ def test_poses_of_a_foreign_file_match_the_reference(scene_file, animation):
     assert worst < 1e-6, worst
 
 
+@pytest.mark.parametrize("gltf_clips", [False, True])
+def test_a_foreign_file_reads_in_the_kits_axes(scene_file, gltf_clips):
+    """Default reading turns the file's +Y up into tpskin's +Z up: (x, y, z) -> (x, -z, y)."""
+    path = scene_file[0]
+    kit = read_gltf(path, gltf_clips=gltf_clips)
+    file = read_gltf(path, gltf_clips=gltf_clips, z_up=False)
+    up = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
+    np.testing.assert_allclose(kit.mesh.vertices, file.mesh.vertices @ up.T, atol=1e-12)
+    np.testing.assert_allclose(
+        kit.skeleton.bind_frames[:, :3], up @ file.skeleton.bind_frames[:, :3], atol=1e-12
+    )
+    for name in file.clips:
+        for t in (0.0, 0.45, 0.9):
+            np.testing.assert_allclose(kit.pose(t, name), file.pose(t, name) @ up.T, atol=1e-9)
+
+
 def test_a_blender_like_file_reads_as_plain_clips(tmp_path):
     gltf, scene, animations = make_scene(specs=BLENDER_LIKE, bind_is_rest=True)
     path = _save(gltf, tmp_path / "blender.glb")
-    leg = read_gltf(path)
-    exact = read_gltf(path, gltf_clips=True)
+    leg = read_gltf(path, z_up=False)
+    exact = read_gltf(path, gltf_clips=True, z_up=False)
     assert type(leg.clips["walk"]) is tpskin.Clip
     assert isinstance(exact.clips["walk"], GLTFClip)
     assert sorted(leg.clips["walk"].rotations) == ["ankle", "hip"]
@@ -674,11 +707,13 @@ def test_animations_a_clip_cannot_hold_stay_gltf_clips(scene_file):
 
 def test_foreign_file_as_gltf_with_external_and_data_uri_buffers(scene_file, tmp_path):
     path, scene, animations = scene_file
-    expected = read_gltf(path).pose(0.9, "cubic")
+    expected = read_gltf(path, z_up=False).pose(0.9, "cubic")
     external = as_gltf(path, tmp_path / "leg.gltf")
     inline = as_gltf(path, tmp_path / "inline.gltf", data_uri=True)
     for p in (external, inline):
-        np.testing.assert_allclose(read_gltf(p).pose(0.9, "cubic"), expected, atol=1e-12)
+        np.testing.assert_allclose(
+            read_gltf(p, z_up=False).pose(0.9, "cubic"), expected, atol=1e-12
+        )
     np.testing.assert_allclose(expected, ref_pose(scene, 0.9, animations["cubic"]), atol=1e-6)
 
 

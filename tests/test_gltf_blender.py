@@ -22,12 +22,27 @@ TOL = 2e-6
 
 @pytest.fixture(scope="module")
 def blender():
-    return dict(np.load(DATA / "blender_arm_poses.npz"))
+    """Blender's vertices in its own axes (+Z up): the file's (+Y up) turned back, (x, y, z) -> (x, -z, y).
+
+    tpskin's axes are Blender's, so `read_gltf` (``z_up=True``) must give these numbers.
+    """
+    data = dict(np.load(DATA / "blender_arm_poses.npz"))
+    for key in ("rest", "posed"):
+        x, y, z = np.moveaxis(data[key], -1, 0)
+        data[key] = np.stack([x, -z, y], axis=-1)
+    return data
 
 
 @pytest.fixture(scope="module", params=[False, True], ids=["plain-clip", "gltf-clip"])
 def arm(request):
     return tpskin.read_gltf(DATA / "blender_arm.glb", gltf_clips=request.param)
+
+
+def test_the_files_axes_are_kept_on_request(blender):
+    arm = tpskin.read_gltf(DATA / "blender_arm.glb", z_up=False)
+    x, y, z = blender["rest"].T
+    distance, _ = cKDTree(np.column_stack([x, z, -y])).query(arm.mesh.vertices)
+    assert distance.max() < TOL
 
 
 def _match(character, blender):

@@ -19,6 +19,10 @@ the container; the numbers are read and the skinning is computed here, with the 
 holds it exactly (slerp rotations of the joints, one root translation), a `GLTFClip` otherwise (a
 `tpskin.Clip` that evaluates the whole node hierarchy: STEP and CUBICSPLINE samplers, moving or
 scaled joints, animated nodes above the skeleton). `write_gltf` writes a character as a ``.glb``.
+glTF is +Y up, tpskin +Z up (as Blender): both functions turn the axes as Blender's importer and
+exporter do (`Z_UP_FROM_Y_UP`; ``z_up=False`` keeps the file's). A scale above the skeleton (Blender's
+armature object, say) is in the inverse bind matrices; it is taken off the joints, and the bind
+frames stay rigid.
 Bad files raise `GLTFError` (a `ValueError`) naming what is wrong and where. Conventions:
 ``docs/conventions.md``.
 
@@ -79,6 +83,12 @@ MAX_ZERO_VALUES = 10**8
 #: products of such numbers down a hierarchy stay finite.
 MAX_ABS = 1e30
 GLB_MAGIC = b"glTF"
+#: glTF is +Y up, tpskin (like Blender) +Z up: ``Z_UP_FROM_Y_UP @ p`` turns a file's point
+#: ``(x, y, z)`` into the kit's ``(x, -z, y)``, a rotation by +90 degrees about x, as Blender's
+#: importer does; its transpose turns the kit's into the file's, as Blender's exporter does.
+Z_UP_FROM_Y_UP = np.array(
+    [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
+)
 CHUNK_JSON = 0x4E4F534A
 CHUNK_BIN = 0x004E4942
 
@@ -318,6 +328,7 @@ class _Rig:
     bone_parents: np.ndarray  # (n_bones,) the parent bone, -1 for a root bone (skeleton.parents)
     inverse_local_frames: np.ndarray  # (n_bones, 4, 4) L_i^-1
     unstretch: np.ndarray  # (n_bones, 4, 4) P_i^-1: the bind matrix's stretch, taken off the joint
+    axes: np.ndarray  # (4, 4) from the file's world to tpskin's (`Z_UP_FROM_Y_UP` or the identity)
 
     def world(self, translations, rotations, scales):
         """World matrices ``G`` of every node, shape (n_nodes, 4, 4)."""
@@ -329,7 +340,7 @@ class _Rig:
             p = self.parents[node]
             if p >= 0:
                 world[node] = world[p] @ local[node]
-        return world
+        return self.axes @ world
 
     def local_transforms(self, world):
         """The bones' local transforms ``L_i^-1 G'_parent^-1 G'_i`` for `tpskin.forward_kinematics`.
@@ -835,14 +846,14 @@ def _plain_clip(clip, skeleton, scale, tol=1e-6):
     if moving is not None:
         r = int(roots[0])
         parent = rig.parents[rig.bone_nodes[r]]
-        above = rest_world[parent] if parent >= 0 else np.eye(4)
+        above = rest_world[parent] if parent >= 0 else rig.axes
         d = moving.values @ above[:3, :3].T + above[:3, 3] - skeleton.local_frames[r][:3, 3]
         kind = "step" if moving.interpolation == "STEP" else "linear"
         translation = Keyframes(_snapped(moving.times, clip.duration), d, kind=kind)
     return Clip(clip.name, clip.duration, rotations, translation, loop=clip.loop)
 
 
-def read_gltf(path, *, gltf_clips=False) -> Character:
+def read_gltf(path, *, gltf_clips=False, z_up=True) -> Character:
     """Read a skinned, animated glTF 2.0 file (``.glb``, or ``.gltf`` with its buffers).
 
     Parameters
@@ -855,6 +866,10 @@ def read_gltf(path, *, gltf_clips=False) -> Character:
         LINEAR or STEP translation of the single root bone, other translations and scales held at
         their rest values, a bind pose equal to the nodes' rest pose up to rotations), a
         `GLTFClip` otherwise.
+    z_up : bool, keyword-only
+        ``True`` (default): the file's +Y up becomes tpskin's +Z up, ``(x, y, z) -> (x, -z, y)``
+        (`Z_UP_FROM_Y_UP`, what Blender's importer does), so that a character stands in the kit's
+        views. ``False``: the file's own axes.
 
     Returns
     -------
@@ -894,7 +909,7 @@ def read_gltf(path, *, gltf_clips=False) -> Character:
     where = str(path)
     try:
         with np.errstate(over="raise", invalid="raise", divide="raise"):
-            return _read(path, where, gltf_clips)
+            return _read(path, where, gltf_clips, Z_UP_FROM_Y_UP if z_up else np.eye(4))
     except GLTFError:
         raise
     except ValueError as exc:  # tpskin's own checks (a zero-length bone...): say which file
@@ -911,7 +926,7 @@ def read_gltf(path, *, gltf_clips=False) -> Character:
         raise GLTFError(f"{where}: malformed glTF: {type(exc).__name__}: {exc}") from exc
 
 
-def _read(path, where, gltf_clips):
+def _read(path, where, gltf_clips, axes):
     gltf, buffers = _load(path)
     mesh_node = _skinned_node(gltf, where)
     skin_index = gltf.nodes[mesh_node].skin
@@ -953,7 +968,7 @@ def _read(path, where, gltf_clips):
         [-1 if p < 0 else int(new_of_old[slot[p]]) for p in bone_parent_nodes], dtype=np.int64
     )
     try:
-        bind = np.linalg.inv(ibm[perm])
+        bind = axes @ np.linalg.inv(ibm[perm])  # the bind frames in tpskin's axes
     except np.linalg.LinAlgError:
         raise GLTFError(f"{here}: an inverse bind matrix is singular") from None
     # B = IBM^-1 = [M | t]: M = R P (polar decomposition), R the bone's frame, P its stretch (a scale
@@ -978,6 +993,9 @@ def _read(path, where, gltf_clips):
         gltf, buffers, gltf.nodes[mesh_node].mesh, len(joints), where
     )
     bone_idx = new_of_old[bone_idx]
+    vertices = vertices @ axes[:3, :3].T
+    if "normals" in extras:
+        extras["normals"] = extras["normals"] @ axes[:3, :3].T
     scale = max(1e-9, float(np.ptp(vertices, axis=0).max()) if len(vertices) else 1.0)
     skeleton = Skeleton(names, parents, bind, _tails(bind, parents, scale))
     rig = _Rig(
@@ -992,6 +1010,7 @@ def _read(path, where, gltf_clips):
         parents,
         np.linalg.inv(skeleton.local_frames),
         unstretch,
+        axes,
     )
     clips = {}
     for a, (anim, clip_name) in enumerate(
@@ -1107,7 +1126,7 @@ def _weights_for_file(indices, weights):
     return idx, w32
 
 
-def write_gltf(path, character) -> Path:
+def write_gltf(path, character, *, z_up=True) -> Path:
     """Write a character as a binary glTF 2.0 file (``.glb``) that `read_gltf` reads back.
 
     Parameters
@@ -1115,6 +1134,10 @@ def write_gltf(path, character) -> Path:
     path : str or Path
         Where to write (the ``.glb`` suffix is the caller's choice).
     character : Character
+    z_up : bool, keyword-only
+        ``True`` (default): the character is in tpskin's +Z up and is written in glTF's +Y up,
+        ``(x, y, z) -> (x, z, -y)`` (what Blender's exporter does), so that it stands in Blender and
+        glTF viewers; `read_gltf` turns it back. ``False``: its coordinates as they are.
 
     Returns
     -------
@@ -1169,7 +1192,8 @@ def write_gltf(path, character) -> Path:
     skel = character.skeleton
     n_bones = skel.n_bones
     blob = _Blob(g)
-    vertices = character.mesh.vertices
+    up = Z_UP_FROM_Y_UP.T if z_up else np.eye(4)  # tpskin's axes to the file's
+    vertices = character.mesh.vertices @ up[:3, :3].T
     faces = character.mesh.faces
     attrs = g.Attributes(
         POSITION=blob.add(
@@ -1202,11 +1226,13 @@ def write_gltf(path, character) -> Path:
         "SCALAR",
         target=g.ELEMENT_ARRAY_BUFFER,
     )
-    ibm = np.linalg.inv(skel.bind_frames)
+    ibm = np.linalg.inv(up @ skel.bind_frames)
     ibm[:, 3] = [0, 0, 0, 1]
     ibm_acc = blob.add(ibm.transpose(0, 2, 1).astype(np.float32), g.FLOAT, "MAT4")
 
-    local = skel.local_frames
+    roots = [int(r) for r in np.flatnonzero(skel.parents < 0)]
+    local = skel.local_frames.copy()
+    local[roots] = up @ local[roots]  # a root's frame is in the world's axes
     local_q = quaternion_from_matrix(local)
     nodes = []
     for i in range(n_bones):
@@ -1218,7 +1244,6 @@ def write_gltf(path, character) -> Path:
                 children=[int(c) for c in np.flatnonzero(skel.parents == i)] or None,
             )
         )
-    roots = [int(r) for r in np.flatnonzero(skel.parents < 0)]
     nodes.append(g.Node(name=character.name, mesh=0, skin=0))
     animations = []
     for clip in character.clips.values():
@@ -1240,7 +1265,7 @@ def write_gltf(path, character) -> Path:
         move = clip.translation
         if move is not None:
             for r in roots:
-                values = local[r, :3, 3] + move.values
+                values = local[r, :3, 3] + move.values @ up[:3, :3].T
                 if move.kind == "cubic" and move.n_keys > 1:
                     from scipy.interpolate import CubicSpline
 
@@ -1251,7 +1276,7 @@ def write_gltf(path, character) -> Path:
                         move.times,
                         values,
                         "CUBICSPLINE",
-                        tangents=spline(move.times, 1),
+                        tangents=spline(move.times, 1) @ up[:3, :3].T,
                     )
                 else:
                     channel(
