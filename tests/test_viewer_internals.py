@@ -203,3 +203,12 @@ def test_the_live_view_starts_with_its_toolbar_folded(live_figure):
     key = getattr(viewer, "SHOW_UI", None)
     assert isinstance(key, str), f"trame-pyvista's viewer has no SHOW_UI state key ({VERSIONS})"
     assert viewer.server.state[key] is False, "the toolbar is unfolded over the view"
+
+
+def test_the_live_views_iframe_loads_lazily(live_figure):
+    """tpskin's handler makes trame-pyvista's own widget, with loading="lazy" on its iframe."""
+    fig, widget = live_figure
+    assert type(widget).__module__ == "trame_pyvista.jupyter", type(widget)
+    iframes = re.findall(r"<iframe [^>]*>", widget.value)
+    assert len(iframes) == 1, widget.value[:300]
+    assert 'loading="lazy"' in iframes[0] and f'src="{widget.src}"' in iframes[0], iframes[0]

@@ -26,6 +26,10 @@ What is used, and from where:
     browser's view shows any message of this layout whose ``id`` is its own (`publish_picture`).
 ``view.update_geometry()``
     trame-vtk's remote/local view: sends the scene for client-side rendering (`send_geometry`).
+``trame_pyvista.jupyter.Widget(viewer, src, iframe_attrs=...)``
+    The widget ``show_trame`` makes, built by tpskin's own ``handler`` (a documented option of
+    ``plotter.show(jupyter_kwargs=...)``) to add ``loading="lazy"`` to the view's iframe
+    (`lazy_view_widget`).
 
 The rest of the viewer calls only the functions here. When a piece is missing at run time, `live_view_parts`
 returns None and the figure keeps using ``plotter.render()``; this and every other fallback warns once
@@ -44,6 +48,7 @@ __all__ = [
     "WRITTEN_AGAINST",
     "LiveViewParts",
     "TrameInternalsWarning",
+    "lazy_view_widget",
     "live_view_parts",
     "prepare_render",
     "publish_picture",
@@ -310,3 +315,31 @@ def send_geometry(parts: LiveViewParts) -> None:
     for view in parts.views:
         if callable(getattr(type(view), "update_geometry", None)):
             view.update_geometry()
+
+
+def lazy_view_widget(viewer, src, *, iframe_attrs, **kwargs):
+    """trame-pyvista's view widget, its iframe loading only when the browser scrolls near it.
+
+    Given to ``plotter.show(jupyter_backend="trame", jupyter_kwargs={"handler": lazy_view_widget})``,
+    which calls it instead of making its ``Widget`` itself. A notebook's iframes otherwise all load at
+    once when Run All ends (each loads trame's page, 2.6 MB of scripts to run, and asks the kernel for
+    its first picture), and the one scrolled to waits for all of them.
+
+    Parameters
+    ----------
+    viewer : trame_pyvista viewer
+        The figure's trame viewer.
+    src : str
+        The view page's address.
+    iframe_attrs : dict
+        The iframe's other attributes (empty unless trame's Jupyter extension is used).
+    **kwargs
+        ``width``, ``height`` and the rest, passed on to the widget.
+
+    Returns
+    -------
+    trame_pyvista.jupyter.Widget
+    """
+    from trame_pyvista.jupyter import Widget
+
+    return Widget(viewer, src, iframe_attrs={**iframe_attrs, "loading": "lazy"}, **kwargs)

@@ -9,6 +9,7 @@ import numpy as np
 
 from .._validate import as_array, as_faces, as_points
 from ..mesh import Mesh
+from . import _trame_internals
 from .environment import (
     behind_jupyterhub,
     display_mode,
@@ -674,11 +675,16 @@ class Figure:
             with contextlib.redirect_stdout(
                 io.StringIO()
             ):  # trame-vtklocal prints where its files are
-                # the toolbar starts folded into one small round button in the top-left corner
+                # the toolbar starts folded into one small round button in the top-left corner;
+                # the view's page loads only when scrolled to (after Run All, eleven views loading
+                # at once took 11 s to show the first one)
                 self._view = self.plotter.show(
                     jupyter_backend="trame",
                     return_viewer=True,
-                    jupyter_kwargs={"collapse_menu": True},
+                    jupyter_kwargs={
+                        "collapse_menu": True,
+                        "handler": _trame_internals.lazy_view_widget,
+                    },
                 )
             self._live = LiveImages.for_view(self.plotter, self._view)
         else:
