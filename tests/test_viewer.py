@@ -335,3 +335,126 @@ def test_a_slow_update_skips_to_the_newest_value_instead_of_queueing():
     assert len(runs) < 30, f"{len(runs)} updates for 60 values: stale ones must be skipped"
     starts = [t for t, _ in runs]
     assert all(b - a >= 0.03 + 0.009 for a, b in zip(starts, starts[1:], strict=False))
+
+
+def _clock_run(coroutine):
+    import asyncio
+
+    return asyncio.run(coroutine())
+
+
+def _play_and_slider(lo=0.0, hi=0.6, value=0.0, n_frames=18):
+    import ipywidgets as widgets
+
+    play = widgets.Play(min=0, max=n_frames, step=1, interval=10**9)
+    slider = widgets.FloatSlider(min=lo, max=hi, value=value, step=0.05, continuous_update=True)
+    return play, slider
+
+
+def test_the_play_clock_keeps_the_animations_time_and_ends_on_its_last_time():
+    import asyncio
+    import time
+
+    from tpskin.viewer.sliders import PlayClock
+
+    play, slider = _play_and_slider()
+    frames = []
+
+    async def main():
+        clock = PlayClock(
+            play, slider, fps=50, on_frame=lambda v: frames.append((time.perf_counter(), v))
+        )
+        start = time.perf_counter()
+        play.playing = True  # what the play button does
+        assert slider.continuous_update is False, "no snapped echo from the browser while playing"
+        while clock.running and time.perf_counter() - start < 5:
+            await asyncio.sleep(0.01)
+        return clock, start
+
+    clock, start = _clock_run(main)
+    values = [v for _, v in frames]
+    assert values[-1] == 0.6 == slider.value, "the last frame is the slider's end, exactly"
+    assert all(b > a for a, b in zip(values, values[1:], strict=False)), "time only goes forward"
+    assert not play.playing and play.value == play.max, "the Play control shows it has ended"
+    assert slider.continuous_update is True, "the slider's own setting is back"
+    # the animation's own time: each frame shows the time elapsed since play was pressed
+    lags = [abs(v - (t - start)) for t, v in frames[:-1]]
+    assert max(lags) < 0.1, f"frames shown up to {max(lags):.3f} s off the animation's time"
+    assert 20 <= len(frames) <= 32, f"{len(frames)} frames for 0.6 s at 50 frames/s"
+
+
+def test_the_play_clock_drops_the_frames_it_has_no_time_for():
+    import asyncio
+    import time
+
+    from tpskin.viewer.sliders import PlayClock
+
+    play, slider = _play_and_slider()
+    frames = []
+
+    def slow_draw(value):  # a picture that takes 5 frame slots (100 ms at 50 frames/s)
+        frames.append(value)
+        time.sleep(0.1)
+
+    async def main():
+        clock = PlayClock(play, slider, fps=50, on_frame=slow_draw)
+        start = time.perf_counter()
+        play.playing = True
+        while clock.running and time.perf_counter() - start < 10:
+            await asyncio.sleep(0.01)
+        return time.perf_counter() - start
+
+    took = _clock_run(main)
+    assert frames[-1] == 0.6
+    # 30 frames would take 3 s if they queued; dropping keeps the clip's 0.6 s (plus one slow frame)
+    assert len(frames) <= 10, f"{len(frames)} frames drawn: late ones must be dropped"
+    assert took < 1.5, f"the 0.6 s clip took {took:.2f} s: frames queued up"
+
+
+def test_pause_resume_repeat_and_stop_of_the_play_clock():
+    import asyncio
+
+    from tpskin.viewer.sliders import PlayClock
+
+    play, slider = _play_and_slider(hi=0.3)
+    seen = []
+
+    async def main():
+        clock = PlayClock(play, slider, fps=50, on_frame=seen.append)
+        play.playing = True
+        await asyncio.sleep(0.12)
+        play.playing = False  # pause
+        paused_at = slider.value
+        await asyncio.sleep(0.1)
+        assert slider.value == paused_at and not clock.running, "a paused clock sets nothing"
+        assert 0.0 < paused_at < 0.3
+        n = len(seen)
+        play.playing = True  # resume: from where it paused
+        await asyncio.sleep(0.03)
+        assert seen[n] >= paused_at
+        play.repeat = True  # at the end, again from the start
+        await asyncio.sleep(0.4)
+        assert 0.3 in seen and any(v < paused_at for v in seen[seen.index(0.3) :])
+        assert clock.running
+        play.playing = False  # the stop button: pause, then the Play back to its start
+        play.value = play.min
+        await asyncio.sleep(0.02)
+        assert slider.value == 0.0 and not clock.running
+
+    _clock_run(main)
+
+
+def test_interact_plays_its_time_slider_with_the_kernels_clock(cube):
+    fig = Figure(window_size=(100, 100))
+    fig.add_mesh(cube, name="cube")
+    inter = viewer.interact(
+        fig, lambda t=0.0: cube.vertices * [1, 1, 1 + t], t=(0.0, 1.2, 0.0, 0.01), play="t", fps=25
+    )
+    assert inter.clock is not None and inter.clock.slider is inter.sliders["t"]
+    assert inter.clock.dt == pytest.approx(0.04)
+    assert inter.play.max == 30, "one Play position per frame"
+    with pytest.raises(ValueError, match="interval or its fps"):
+        viewer.interact(
+            fig, lambda t=0.0: cube.vertices, t=(0.0, 1.0, 0.0), play="t", fps=25, interval=40
+        )
+    fig.close()

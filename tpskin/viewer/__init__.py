@@ -36,7 +36,8 @@ The package, one part per file:
 ``live``
     ``LiveImages``: the kernel pushes each new picture of a live view itself.
 ``sliders``
-    `interact`, `Interactive`, the Play control, ``MainLoopScheduler`` and `thread_report`.
+    `interact`, `Interactive`, the Play control and its clock (``PlayClock``), ``MainLoopScheduler`` and
+    `thread_report`.
 ``_trame_internals``
     Everything taken from pyvista's, trame-pyvista's and trame-vtk's private internals, with the versions
     it was written against (``tests/test_viewer_internals.py`` fails when they change).

@@ -17,6 +17,7 @@ from .figure import Figure
 __all__ = [
     "Interactive",
     "MainLoopScheduler",
+    "PlayClock",
     "draw_report",
     "interact",
     "make_slider",
@@ -43,8 +44,10 @@ class MainLoopScheduler:
         call. It must be made on the main thread, in the kernel's running asyncio loop (a cell or a
         callback); without a running loop, `submit` runs ``run`` at once when called on the main thread and
         drops the update when called from another one (a skipped frame rather than a crashed kernel).
-    min_gap : float, default 0.01
-        Seconds between the end of one update and the start of the next.
+    min_gap : float, default 0.003
+        Seconds between the end of one update and the start of the next (a few milliseconds are
+        enough for the kernel to read the messages waiting on its main thread; a larger gap only
+        lowers the number of pictures per second).
 
     Examples
     --------
@@ -60,7 +63,7 @@ class MainLoopScheduler:
     [{'angle': 4}]
     """
 
-    def __init__(self, run, *, min_gap=0.01):
+    def __init__(self, run, *, min_gap=0.003):
         self._run = run
         self._min_gap = float(min_gap)
         self._next_start = 0.0  # loop time before which no update starts
@@ -108,6 +111,159 @@ class MainLoopScheduler:
             finally:
                 if self._loop is not None:
                     self._next_start = self._loop.time() + self._min_gap
+
+
+class PlayClock:
+    """Play a slider in the animation's own time, on the kernel's clock, dropping the frames it is late for.
+
+    The ``ipywidgets.Play`` control gives the buttons (play / pause, stop, repeat); the clock runs here,
+    in the kernel's main loop, not in the browser: a browser-side Play sends one message per frame,
+    and each message makes the kernel go busy and idle, which JupyterLab shows (status bar, tab icon)
+    at a cost for the browser of about half a core at 30 frames/s here. While playing, every
+    ``1 / fps`` seconds the clock sets the slider to the animation's time now,
+    ``start + speed * (seconds since play was pressed)``, and the figure draws it (through
+    `MainLoopScheduler`, which merges what it has no time for). A frame that comes late is dropped,
+    never queued: the animation keeps its own time and a slow machine shows fewer pictures. The
+    last frame is always the slider's end, exactly; then the clock stops (or, with the Play's
+    repeat button on, starts again from the beginning).
+
+    Parameters
+    ----------
+    play : ipywidgets.Play
+        Its ``playing``, ``repeat`` and ``value`` are read (and written when the clock stops).
+    slider : ipywidgets.ValueWidget
+        The slider played, from its ``min`` to its ``max``.
+    fps : float
+        Frames per second.
+    speed : float, default 1.0
+        Slider units per second of wall-clock time (1: the slider's value is the time in seconds).
+    on_frame : callable, optional
+        Called on the main thread after each frame's slider value is set (tests, diagnostics).
+
+    Attributes
+    ----------
+    frames : int
+        Frames set since the clock was made.
+    """
+
+    def __init__(self, play, slider, *, fps, speed=1.0, on_frame=None):
+        if not fps > 0:
+            raise ValueError(f"fps must be positive, got {fps}")
+        if not speed > 0:
+            raise ValueError(f"speed must be positive, got {speed}")
+        self.play = play
+        self.slider = slider
+        self.dt = 1.0 / float(fps)
+        self.speed = float(speed)
+        self.on_frame = on_frame
+        self.frames = 0
+        self.running = False
+        self._handle = None
+        self._syncing = False  # the clock writes play.value itself
+        try:
+            self._loop = asyncio.get_running_loop()
+        except RuntimeError:
+            self._loop = None
+        me = weakref.ref(self)
+
+        def on_playing(change):
+            clock = me()
+            if clock is not None:
+                clock._call(clock.start if change["new"] else clock.stop)
+
+        def on_value(change):  # the stop button sets the Play back to 0 while paused
+            clock = me()
+            if clock is not None and not clock._syncing and change["new"] == play.min:
+                clock._call(clock._rewind)
+
+        play.observe(on_playing, names="playing")
+        play.observe(on_value, names="value")
+
+    def _call(self, fn):
+        if self._loop is None or self._loop.is_closed():
+            return  # no kernel loop (a script): nothing plays
+        if threading.current_thread() is threading.main_thread():
+            fn()
+        else:  # JupyterLab 4.6 delivers widget messages on a side thread
+            self._loop.call_soon_threadsafe(fn)
+
+    def start(self):
+        """Start playing from the slider's value (from its start when it is at its end)."""
+        if self.running or self._loop is None:
+            return
+        lo, hi = float(self.slider.min), float(self.slider.max)
+        value = float(self.slider.value)
+        self._from = lo if value >= hi else value
+        self._t0 = self._loop.time()
+        self._k = 0
+        self.running = True
+        # The slider's browser side snaps each value to its step and, with continuous_update, sends
+        # the snapped value back: an older time, drawn again, between two frames. Off while playing.
+        self._continuous = getattr(self.slider, "continuous_update", None)
+        if self._continuous:
+            self.slider.continuous_update = False
+        self._tick()
+
+    def stop(self):
+        """Stop where it is (the pause button); the Play's position is set to the slider's."""
+        if self._handle is not None:
+            self._handle.cancel()
+            self._handle = None
+        if not self.running:
+            return
+        self.running = False
+        self._sync(playing=False)
+
+    def _rewind(self):
+        if not self.running:
+            self._set(float(self.slider.min))
+
+    def _sync(self, *, playing):
+        if getattr(self, "_continuous", None):
+            self.slider.continuous_update = self._continuous
+            self._continuous = None
+        lo, hi = float(self.slider.min), float(self.slider.max)
+        n = max(1, int(self.play.max) - int(self.play.min))
+        index = int(self.play.min) + round(n * (float(self.slider.value) - lo) / ((hi - lo) or 1.0))
+        self._syncing = True
+        try:
+            with self.play.hold_trait_notifications():
+                self.play.value = index
+                self.play.playing = playing
+        finally:
+            self._syncing = False
+
+    def _set(self, value):
+        if isinstance(self.slider.value, (int, np.integer)) and not isinstance(
+            self.slider.value, bool
+        ):
+            value = int(round(value))
+        self.slider.value = value
+        self.frames += 1
+        if self.on_frame is not None:
+            self.on_frame(value)
+
+    def _tick(self):
+        self._handle = None
+        if not self.running:
+            return
+        hi = float(self.slider.max)
+        now = self._loop.time()
+        value = min(hi, self._from + self.speed * (now - self._t0))
+        self._set(value)
+        if value >= hi:
+            if self.play.repeat:
+                self._from, self._t0, self._k = float(self.slider.min), now + self.dt, 0
+                self._handle = self._loop.call_at(self._t0, self._tick)
+            else:
+                self.running = False
+                self._sync(playing=False)
+            return
+        # the next frame due after now: frames the machine had no time for are dropped, not queued
+        self._k = max(self._k + 1, math.floor((now - self._t0) / self.dt) + 1)
+        due = self._t0 + self._k * self.dt
+        end = self._t0 + (hi - self._from) / self.speed  # the end lands exactly, not a frame late
+        self._handle = self._loop.call_at(min(due, end), self._tick)
 
 
 def nice_step(lo, hi, value):
@@ -199,6 +355,9 @@ def make_slider(name: str, spec):
     )
 
 
+DEFAULT_FPS = 30.0  # frames per second of a Play control, unless interact is told otherwise
+_NEVER_MS = 10**9  # the Play control's own timer: 11 days (setTimeout's limit is 2**31 - 1 ms)
+
 # Every live `Interactive`, weakly (it never keeps one alive): lets a test ask a kernel where its slider
 # messages arrived. Holds no state that figures share.
 _INTERACTIVES: weakref.WeakSet = weakref.WeakSet()
@@ -207,7 +366,8 @@ _INTERACTIVES: weakref.WeakSet = weakref.WeakSet()
 def draw_report() -> list[dict]:
     """What each interactive figure of this kernel drew last, newest first (diagnostics, tests).
 
-    ``[{"values": {slider: value drawn}, "sliders": {slider: value now}, "at": epoch seconds}, ...]``;
+    ``[{"values": {slider: value drawn}, "sliders": {slider: value now}, "at": epoch seconds,
+    "callback_ms": the callback's time, "draw_ms": moving the points, rendering and sending}, ...]``;
     after a slider stops, ``values == sliders`` once its final picture was sent.
     """
     report = [
@@ -249,6 +409,8 @@ class Interactive:
 
     Attributes
     ----------
+    clock : PlayClock or None
+        What plays the ``play`` slider (None without a Play control).
     error : str or None
         The last exception raised by ``callback`` (``"ValueError: ..."``), None after a successful update.
     threads : dict
@@ -261,6 +423,7 @@ class Interactive:
         self.callback = callback
         self.target = target
         self.play = play
+        self.clock: PlayClock | None = None  # set by interact when there is a Play control
         self.error: str | None = None
         self.drawn: dict | None = None  # what the view shows: {"values": ..., "at": epoch seconds}
         self._scheduler = MainLoopScheduler(self._apply)
@@ -383,12 +546,21 @@ class Interactive:
         values = self.values  # always draw the newest position of every slider
         self.threads["updated"][threading.current_thread().name.split("-")[0]] += 1
         try:
-            for name, (points, scalars) in self._layer_updates(values).items():
+            t0 = time.perf_counter()
+            updates = self._layer_updates(values)
+            t1 = time.perf_counter()
+            for name, (points, scalars) in updates.items():
                 if points is None:
                     points = self.figure._layer(name).poly.points
                 self.figure.update(name, points, scalars=scalars, render=False)
             self.figure.render()
-            self.drawn = {"values": values, "at": time.time()}
+            t2 = time.perf_counter()
+            self.drawn = {
+                "values": values,
+                "at": time.time(),
+                "callback_ms": 1e3 * (t1 - t0),
+                "draw_ms": 1e3 * (t2 - t1),
+            }
             self.error = None
             text = ""
         except Exception as exc:  # shown next to the sliders; the kernel and the view stay alive
@@ -452,7 +624,9 @@ def interact(
     *,
     target=None,
     play=None,
-    interval=100,
+    interval=None,
+    fps=None,
+    speed=1.0,
     frame_motion=True,
     **sliders,
 ):
@@ -469,9 +643,16 @@ def interact(
     target : str, optional
         The layer moved when ``callback`` returns an array; defaults to the figure's first layer.
     play : str, optional
-        Name of a slider to drive with an ``ipywidgets.Play`` control (time, for animations).
-    interval : int
-        Milliseconds between two frames of the Play control.
+        Name of a slider to drive with an ``ipywidgets.Play`` control (time, for animations): it
+        plays the slider from its value to its end in the animation's own time (`PlayClock`), the
+        slider's value being the time in seconds unless ``speed`` says otherwise.
+    interval : float, optional
+        Milliseconds between two frames of the Play control (another way to give ``fps``).
+    fps : float, optional
+        Frames per second of the Play control; 30 unless ``interval`` is given. A frame the machine
+        has no time for is dropped: the animation keeps its time, the picture comes less often.
+    speed : float, default 1.0
+        Slider units per second while playing (0.5: a slider in seconds plays at half speed).
     frame_motion : bool, default True
         Fit the camera to where the moving layers go over the sliders' range (`Interactive.motion_bounds`:
         the callback is called at the sliders' ends, defaults and a few values between), so that the
@@ -508,17 +689,19 @@ def interact(
     if play is not None:
         if play not in made:
             raise ValueError(f"play={play!r} is not one of the sliders {sorted(made)}")
+        if interval is not None and fps is not None:
+            raise ValueError("give the Play control's interval or its fps, not both")
+        fps = 1000.0 / float(interval) if interval is not None else float(fps or DEFAULT_FPS)
         s = made[play]
-        n_steps = max(1, round((s.max - s.min) / (s.step or 1)))
+        n_frames = max(1, math.ceil(round((s.max - s.min) / float(speed) * fps, 6)))
+        # The kernel keeps the time (PlayClock); the control's own browser-side timer would send a
+        # message every frame, so it is set never to fire (its buttons still start, pause and stop).
         play_widget = widgets.Play(
-            min=0, max=n_steps, step=1, interval=interval, description="play"
+            min=0, max=n_frames, step=1, interval=_NEVER_MS, description="play"
         )
-
-        def to_slider(change):
-            s.value = s.min + change["new"] * (s.max - s.min) / n_steps
-
-        play_widget.observe(to_slider, names="value")
     inter = Interactive(figure, made, callback, target=target, play=play_widget)
+    if play_widget is not None:
+        inter.clock = PlayClock(play_widget, made[play], fps=fps, speed=speed)
     if frame_motion:
         figure.frame_motion(inter.motion_bounds())  # the whole motion stays in the picture
     inter._apply({})  # draw the initial position (errors shown, not raised)
