@@ -15,6 +15,7 @@ import shutil
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from labdriver import (
     JupyterLab,
@@ -70,20 +71,90 @@ def browser():
         yield b
 
 
-# In every frame (the views' iframes too): when each picture arrived, and, in the notebook, each key press.
+# In every frame (the views' iframes too): when each picture arrived, and, in the notebook, each key press;
+# the last picture's pixels on request (as PNG).
 PICTURE_CLOCK = r"""
 (() => {
   const now = () => performance.timeOrigin + performance.now();
   window.__tpskinPictures = [];
   window.__tpskinKeys = [];
+  let last = null;
   document.addEventListener('keydown', () => window.__tpskinKeys.push(now()), true);
   document.addEventListener('load', (e) => {
     const img = e.target;
     if (img instanceof HTMLImageElement && img.naturalWidth >= 100) {
-      requestAnimationFrame(() => window.__tpskinPictures.push(now()));
+      requestAnimationFrame(() => { last = img; window.__tpskinPictures.push(now()); });
     }
   }, true);
+  window.__tpskinLastPicture = () => {
+    if (!last) return null;
+    const canvas = document.createElement('canvas');
+    canvas.width = last.naturalWidth;
+    canvas.height = last.naturalHeight;
+    canvas.getContext('2d').drawImage(last, 0, 0);
+    return canvas.toDataURL('image/png');
+  };
 })();
+"""
+
+# Notebooks that play an animation with a Play control: each is played to its end in the browser. A
+# name from NOTEBOOKS is run as it is; PLAYBACK_NOTEBOOK is written by the test (the kit's character).
+PLAYBACK_NOTEBOOK = "playback-character.ipynb"
+PLAYBACK = [PLAYBACK_NOTEBOOK]
+PLAYBACK_CELL = """\
+import tpskin
+from tpskin import assets, viewer
+
+print("tpskin from", tpskin.__file__)
+character = assets.character()
+clip = character.clips["walk"]
+fig = viewer.Figure(title="walk")
+fig.add_mesh(character.mesh, name="body", edges=False)
+viewer.interact(
+    fig,
+    lambda t: character.pose(t, clip="walk", method="lbs"),
+    t=(0.0, clip.duration, 0.0, 0.01),
+    play="t",
+    fps=30,
+)
+"""
+
+# Run in the kernel: the played view's final picture rendered again off the record (nothing sent to the
+# browser), at the Play slider's end and a little before it; the view's own state is put back.
+REFERENCE_PICTURES = """\
+import base64, io
+import numpy as np
+import tpskin.viewer.sliders as _s
+from PIL import Image as _Image
+from vtkmodules.util.numpy_support import vtk_to_numpy as _v2n
+from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter as _W2I
+
+def _reference_pictures(before):
+    inter = next(i for i in _s._INTERACTIVES if i.play is not None)
+    name = next(k for k, slider in inter.sliders.items() if slider is inter.clock.slider)
+    rw = inter.figure.plotter.render_window
+    end = inter.clock.slider.max
+    out = {}
+    for key, value in (("before", end - before), ("end", end)):  # the view is left at its end
+        result = inter.callback(**{**inter.values, name: value})
+        layers = result if isinstance(result, dict) else {inter.target: result}
+        for layer, points in layers.items():
+            points = points.get("points") if isinstance(points, dict) else points
+            if points is not None:
+                inter.figure.update(layer, points, render=False)
+        rw.Render()
+        w2i = _W2I()
+        w2i.SetInput(rw)
+        w2i.ReadFrontBufferOff()
+        w2i.ShouldRerenderOff()
+        w2i.Update()
+        image = w2i.GetOutput()
+        w, h, _ = image.GetDimensions()
+        pixels = _v2n(image.GetPointData().GetScalars()).reshape(h, w, -1)[::-1, :, :3]
+        buffer = io.BytesIO()
+        _Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="PNG")
+        out[key] = base64.b64encode(buffer.getvalue()).decode()
+    return out
 """
 
 
@@ -259,6 +330,114 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
             assert "subshell" in report["arrived"], (
                 f"messages did not come on a side thread: {report}"
             )
+    finally:
+        page.close()
+        lab.shutdown_kernels()
+
+
+def _png(data):
+    import base64
+    import io
+
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(base64.b64decode(data))).convert("RGB"))
+
+
+@pytest.mark.parametrize("notebook", PLAYBACK)
+def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, notebook):
+    """Press play: the view shows new pictures while the kernel's clock runs, and the last is the end's.
+
+    Prints the new pictures per second the browser showed while playing (never asserted).
+    """
+    import nbformat
+
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    if notebook == PLAYBACK_NOTEBOOK:
+        nb = nbformat.v4.new_notebook()
+        nb.cells = [nbformat.v4.new_code_cell(PLAYBACK_CELL)]
+        nb.metadata["kernelspec"] = {
+            "name": "python3",
+            "display_name": "Python 3",
+            "language": "python",
+        }
+        nbformat.write(nb, lab.root / notebook)
+    stem = notebook.removesuffix(".ipynb")
+    page = browser.new_page(viewport={"width": 1280, "height": 1000})
+    page.add_init_script(PICTURE_CLOCK)
+    try:
+        open_notebook(page, lab, notebook)
+        run_all_cells(page, timeout=600)
+        assert not errors_in_outputs(page), errors_in_outputs(page)
+        output = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-play)").first
+        output.scroll_into_view_if_needed()
+        view = output.locator("iframe").first
+        wait_until(
+            lambda: _picture(view), 60, what=f"the played view of {notebook} to show a picture"
+        )
+        time.sleep(1.0)  # the first anti-aliased picture has come
+        frame = view.element_handle().content_frame()
+        kernel_output(page, REFERENCE_PICTURES)
+        clock = "import tpskin.viewer.sliders as _s; _c = next(i.clock for i in _s._INTERACTIVES if i.play)"
+        kernel_output(page, clock)
+        fps, frames_before = json.loads(
+            kernel_output(page, "import json; print(json.dumps([1 / _c.dt, _c.frames]))")
+        )
+        pictures_before = frame.evaluate("() => window.__tpskinPictures.length")
+        pressed = time.time() * 1e3
+        output.locator(".widget-play button").first.click()  # play
+        wait_until(
+            lambda: kernel_output(page, "print(_c.running)").strip() == "True",
+            10,
+            interval=0.05,
+            what=f"{notebook}'s Play to start",
+        )
+        wait_until(
+            lambda: kernel_output(page, "print(_c.running)").strip() == "False",
+            120,
+            interval=0.1,
+            what=f"{notebook}'s Play to reach its end",
+        )
+        ended = time.time() * 1e3
+        report = json.loads(kernel_output(page, "import json; print(json.dumps(_s.draw_report()))"))
+        n_frames = json.loads(kernel_output(page, "print(_c.frames)")) - frames_before
+        end = json.loads(kernel_output(page, "print(json.dumps(_c.slider.max))"))
+        newest = report[0]
+        assert newest["values"] == newest["sliders"], report[:1]
+        assert end in newest["values"].values(), (
+            f"the last frame drawn was {newest['values']}, not t={end}"
+        )
+        drawn_at = 1e3 * newest["at"]
+        shown, _ = _final_picture(page, output, end, drawn_at, f"{notebook}, Play")
+        times = frame.evaluate("() => window.__tpskinPictures")[pictures_before:]
+        first = min(times)
+        playing = [t for t in times if t <= drawn_at + shown]
+        rate = (len(playing) - 1) / ((max(playing) - first) / 1e3) if len(playing) > 1 else 0.0
+        assert len(playing) >= 5, f"{notebook}: only {len(playing)} pictures while playing"
+        time.sleep(1.0)  # the anti-aliased picture of the end
+        output.screenshot(path=str(ARTIFACTS / f"{stem}-played.png"))
+        refs = json.loads(
+            kernel_output(page, "import json; print(json.dumps(_reference_pictures(0.25)))")
+        )
+        last = frame.evaluate("() => window.__tpskinLastPicture()")
+        picture = _png(last.split(",", 1)[1])
+        at_end, before = _png(refs["end"]), _png(refs["before"])
+        assert picture.shape == at_end.shape, (picture.shape, at_end.shape)
+        d_end = np.abs(picture.astype(int) - at_end).mean()
+        d_before = np.abs(picture.astype(int) - before).mean()
+        assert d_end < 0.5 * d_before, (
+            f"{notebook}: the last picture is not the end's (mean difference {d_end:.2f} to the end, "
+            f"{d_before:.2f} to 0.25 before it)"
+        )
+        line = (
+            f"{stem}: Play at {fps:.0f} frames/s: {rate:.1f} new pictures/s in the browser "
+            f"({len(playing)} pictures, the kernel drew {n_frames} frames in {(ended - pressed) / 1e3:.1f} s "
+            f"from the click), the end drawn -> on screen {shown:.0f} ms; "
+            f"load average {os.getloadavg()[0]:.1f}"
+        )
+        print(line)
+        with open(ARTIFACTS / "release-times.txt", "a") as f:
+            f.write(line + "\n")
     finally:
         page.close()
         lab.shutdown_kernels()
