@@ -458,3 +458,55 @@ def test_interact_plays_its_time_slider_with_the_kernels_clock(cube):
             fig, lambda t=0.0: cube.vertices, t=(0.0, 1.0, 0.0), play="t", fps=25, interval=40
         )
     fig.close()
+
+
+def test_a_removed_layer_can_be_drawn_again_and_a_static_figure_stays_off_screen(cube):
+    fig = Figure(window_size=(120, 90), mode="static")
+    assert fig.mode == "static" and fig.plotter.off_screen
+    fig.add_mesh(cube, name="cube", normals="faces")
+    n_actors = len(fig.plotter.actors)
+    fig.remove("cube")
+    assert "cube" not in fig._layers and len(fig.plotter.actors) == n_actors - 2
+    assert _colours(fig.image()) == 1, "nothing drawn once the only layer is removed"
+    fig.add_mesh(cube, name="cube")  # the name is free again
+    assert _colours(fig.image()) > 10
+    with pytest.raises(KeyError, match="no layer named 'arm'"):
+        fig.remove("arm")
+    fig.close()
+    with pytest.raises(ValueError, match="mode must be"):
+        Figure(mode="stattic")
+
+
+def test_refit_frames_a_mesh_that_moved_out_of_the_picture_and_keeps_the_direction(cube):
+    fig = Figure(window_size=(160, 120), mode="static")
+    fig.add_mesh(cube, name="cube")
+    fig.image()
+    camera = fig.plotter.camera
+    direction = np.subtract(camera.focal_point, camera.position)
+    fig.update("cube", cube.vertices + [0.0, 0.0, 6.0])  # out of the top of the picture
+    gone = fig.image()
+    assert _colours(gone) <= 2, "the moved cube should have left the picture"
+    fig.refit()
+    back = fig.image()
+    assert _colours(back) > 10, "refit must bring the cube back into the picture"
+    new_direction = np.subtract(camera.focal_point, camera.position)
+    np.testing.assert_allclose(
+        new_direction / np.linalg.norm(new_direction),
+        direction / np.linalg.norm(direction),
+        atol=1e-9,
+    )
+    fig.close()
+
+
+def test_interacts_widget_has_a_fit_view_button_above_the_picture(cube):
+    import ipywidgets as widgets
+
+    fig = Figure(window_size=(100, 100), mode="image")
+    fig.add_mesh(cube, name="cube")
+    inter = viewer.interact(fig, lambda h=1.0: cube.vertices * [1, 1, h], h=(0.5, 3.0, 1.0))
+    box = inter.widget()
+    first_row = box.children[0]
+    buttons = [w for w in first_row.children if isinstance(w, widgets.Button)]
+    assert [b.description for b in buttons] == ["fit view"]
+    assert box.children.index(first_row) < box.children.index(fig.widget()), "above the view"
+    fig.close()

@@ -65,6 +65,9 @@ class Figure:
     link_views : bool, default True
         With ``n_views > 1``: one camera shared by every view (rotating one rotates all), framed on
         everything drawn; otherwise each view has its own camera.
+    mode : {None, "live", "image", "static"}
+        How the figure is displayed; None (the default) takes `display_mode`. ``"static"`` draws
+        off-screen in any kernel (a figure only timed or saved, never shown live).
 
     Attributes
     ----------
@@ -76,7 +79,8 @@ class Figure:
     Raises
     ------
     ValueError
-        If ``n_views`` is less than 1 or ``titles`` has not one entry per view.
+        If ``n_views`` is less than 1, ``titles`` has not one entry per view, or ``mode`` is not one
+        of the above.
 
     Examples
     --------
@@ -102,11 +106,14 @@ class Figure:
         n_views=1,
         titles=None,
         link_views=True,
+        mode=None,
     ):
         import pyvista as pv
 
+        if mode not in (None, "live", "image", "static"):
+            raise ValueError(f"mode must be None, 'live', 'image' or 'static', got {mode!r}")
         prepare_offscreen()
-        self.mode = display_mode()
+        self.mode = mode or display_mode()
         self.window_size = tuple(int(s) for s in window_size)
         if int(n_views) < 1:
             raise ValueError(f"n_views must be at least 1, got {n_views}")
@@ -481,6 +488,26 @@ class Figure:
         if render:
             self.render()
 
+    def remove(self, name):
+        """Take a layer out of the figure (its actors too); draw it again with `add_mesh` & co.
+
+        Parameters
+        ----------
+        name : str
+            The layer's name.
+
+        Raises
+        ------
+        KeyError
+            If there is no layer ``name``.
+        """
+        self._check_open()
+        layer = self._layer(name)
+        self.plotter.remove_actor(layer.actor, render=False)
+        if layer.normals_glyph is not None:
+            self.plotter.remove_actor(name + "-normals", render=False)
+        del self._layers[name]
+
     def _layer(self, name):
         try:
             return self._layers[name]
@@ -570,6 +597,30 @@ class Figure:
         if self._camera_request is not None:
             _, view, zoom = self._camera_request
         self.set_view(view, zoom=zoom)
+
+    def refit(self):
+        """Frame what the views show now, the camera still looking from where it is; then redraw.
+
+        For a mesh a slider has moved out of the picture (the refit button next to `interact`'s
+        sliders calls it). The camera's direction and up are kept (a view rotated with the mouse stays
+        rotated); only its distance and target change.
+        """
+        self._check_open()
+        linked = self.n_views > 1 and self._linked
+        for k in range(self.n_views):
+            self.plotter.subplot(0, k)
+            shown = (
+                self._union_bounds()
+                if linked
+                else _merge_bounds([tuple(self.plotter.renderers[k].ComputeVisiblePropBounds())])
+            )
+            if shown is not None:
+                self.plotter.renderer.reset_camera(render=False, bounds=shown)
+                self.plotter.camera.zoom(0.9)
+            if linked:
+                break
+        self._camera_set = True
+        self.render()
 
     def look_at(self, center, *, direction=(0.0, -1.0, 0.0), distance=None, up=(0.0, 0.0, 1.0)):
         """Point the camera at ``center`` from ``center - distance * direction`` (a close-up on a joint).

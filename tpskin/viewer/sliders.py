@@ -427,6 +427,7 @@ class Interactive:
         self.error: str | None = None
         self.drawn: dict | None = None  # what the view shows: {"values": ..., "at": epoch seconds}
         self._scheduler = MainLoopScheduler(self._apply)
+        self._refitter = MainLoopScheduler(lambda _values: self.figure.refit())
         self._message = None
         self_ref = weakref.ref(self)
 
@@ -589,16 +590,27 @@ class Interactive:
         self._apply(values)
 
     def widget(self):
-        """The Play control, the sliders, the figure's view and the error line, in one ``ipywidgets.VBox``."""
+        """The Play control, the sliders, the figure's view and the error line, in one ``ipywidgets.VBox``.
+
+        A "fit view" button next to the first control refits the camera (`Figure.refit`) to where the
+        meshes are now; it sits above the picture, never on it.
+        """
         import ipywidgets as widgets
 
         self._message = widgets.HTML("")
         controls = list(self.sliders.values())
         if self.play is not None:
             controls = [self.play, *controls]
+        refit = widgets.Button(
+            description="fit view",
+            icon="expand",
+            tooltip="frame the meshes where they are now",
+            layout=widgets.Layout(width="auto"),
+        )
+        refit.on_click(lambda _button: self._refitter.submit({}))
         return widgets.VBox(
             [
-                widgets.HBox(controls[:1]),
+                widgets.HBox([*controls[:1], refit]),
                 *[widgets.HBox([c]) for c in controls[1:]],
                 self.figure.widget(),
                 self._message,
