@@ -1,5 +1,20 @@
 """Live 3D view latency in real JupyterLab, in headless Chromium: slider key press -> new picture.
 
+Three parts (``--parts``, all by default):
+
+``flow``
+    A student's flow on a real notebook (``--notebook``, 07 by default; tpskin only): Run All, scroll
+    to each live view in turn (time to its first picture), then drag the first slider for
+    ``--flow-drag-seconds``: new distinct pictures per second while the keys go, and release -> the
+    final value's picture (the kernel's `draw_report` says when it drew it).
+``playback``
+    ``tpskin.assets.character()`` playing ``--clip`` with a Play control at ``--fps``, plain pyvista
+    (a Play linked to a time slider whose callback renders, the browser's clock) against tpskin's
+    ``interact(..., play="t")`` (the kernel's clock): new distinct pictures per second in the browser
+    from the first picture to the end's, frames drawn, whether the last one is the clip's end.
+``drag``
+    The 50k-vertex arm below, key presses and a continuous drag, plain against tpskin.
+
 Run on demand (not a test; it never gates CI)::
 
     .venv/bin/python benchmarks/bench_live.py                # plain pyvista+trame, tpskin
@@ -85,6 +100,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 from labdriver import (  # noqa: E402
     JupyterLab,
     chromium,
+    kernel_output,
     open_notebook,
     run_all_cells,
     wait_until,
@@ -421,6 +437,77 @@ BENCH_VIEWER, BENCH_RENDER = (lambda: fig._view.viewer), fig.render
 inter
 """
 
+PLAY_SETUP = r"""
+import json, os, threading, time
+os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+import numpy as np
+import tpskin
+from tpskin import assets
+
+BENCH_LOG = open({log!r}, "a")
+def bench_log(**record):
+    BENCH_LOG.write(json.dumps(record) + "\n")
+    BENCH_LOG.flush()
+
+character = assets.character()
+CLIP = {clip!r}
+DURATION = character.clips[CLIP].duration
+def pose(t):
+    return character.pose(t, clip=CLIP, method="lbs")
+times = []
+for k in range(20):
+    t0 = time.perf_counter()
+    pose(k * DURATION / 20)
+    times.append(1e3 * (time.perf_counter() - t0))
+bench_log(kind="compute", method="pose", ms=times)
+print(character.mesh.n_vertices, "vertices", character.mesh.n_faces, "faces")
+"""
+
+# What a pyvista user writes: a Play control (the browser's clock, one message per frame) linked to a
+# time slider, whose callback moves the points and renders; comms over subshells disabled.
+PLAY_PLAIN = r"""
+import ipywidgets as widgets
+import pyvista as pv
+from IPython.display import display
+
+plotter = pv.Plotter(notebook=True, window_size={window!r})
+poly = pv.PolyData.from_regular_faces(character.mesh.vertices.copy(), character.mesh.faces)
+plotter.add_mesh(poly, color="#e8c07d", ambient=0.3, diffuse=0.75, specular=0.15, name="body")
+plotter.camera_position = [(1.0, -2.2, 1.3), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)]
+plotter.reset_camera()
+plotter.camera.zoom(0.9)
+view = plotter.show(jupyter_backend="server", return_viewer=True)
+N_FRAMES = round(DURATION * {fps})
+play = widgets.Play(min=0, max=N_FRAMES, step=1, interval=round(1000 / {fps}))
+slider = widgets.FloatSlider(min=0.0, max=DURATION, step=0.01, value=0.0, description="t")
+play.observe(lambda c: setattr(slider, "value", c["new"] * DURATION / N_FRAMES), names="value")
+
+def on_change(change):
+    t0 = time.time()
+    poly.points[:] = pose(change["new"])
+    plotter.render()
+    bench_log(kind="update", value=change["new"], t0=1e3 * t0, t1=1e3 * time.time())
+
+slider.observe(on_change, names="value")
+BENCH_PLAYING = lambda: play.playing
+display(widgets.VBox([play, slider, view]))
+"""
+
+PLAY_TPSKIN = r"""
+from tpskin import viewer
+fig = viewer.Figure(window_size={window!r})
+fig.add_mesh(character.mesh, name="body", edges=False)
+inter = viewer.interact(fig, pose, t=(0.0, DURATION, 0.0, 0.01), play="t", fps={fps})
+_run = inter._scheduler._run
+def _timed_run(values):
+    t0 = time.time()
+    _run(values)
+    bench_log(kind="update", value=inter.sliders["t"].value, t0=1e3 * t0, t1=1e3 * time.time())
+inter._scheduler._run = _timed_run
+BENCH_PLAYING = lambda: inter.clock.running or inter.play.playing
+inter
+"""
+
 IMPORT_TPSKIN = "from tpskin import viewer"
 IMPORT_PATCHED = r"""
 import importlib.util
@@ -681,6 +768,277 @@ def run_variant(browser, variant, workdir, args):
     return result
 
 
+def _new_notebook(path, cells):
+    import nbformat
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell(c.strip()) for c in cells]
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nbformat.write(nb, path)
+
+
+def distinct_pictures(pics, t0, t1):
+    """The pictures shown in ``(t0, t1]`` that differ from the one before them."""
+    new, prev = [], last_hash_before(pics, t0)
+    for p in pics:
+        if t0 < p["t"] <= t1:
+            if p["h"] != prev:
+                new.append(p)
+            prev = p["h"]
+    return new
+
+
+def run_playback(browser, variant, workdir, args):
+    """The kit's character playing a clip with a Play control; new pictures per second in the browser."""
+    root = Path(workdir) / f"play-{variant}"
+    root.mkdir(parents=True)
+    log_path = root / "kernel-log.jsonl"
+    log_path.touch()
+    body = PLAY_PLAIN if variant == "plain" else PLAY_TPSKIN
+    _new_notebook(
+        root / "play.ipynb",
+        [
+            PLAY_SETUP.format(log=str(log_path), clip=args.clip),
+            body.format(window=WINDOW, fps=args.fps),
+        ],
+    )
+    if variant == "plain":
+        settings = root / ".lab-settings" / "@jupyterlab" / "apputils-extension"
+        settings.mkdir(parents=True)
+        (settings / "kernels-settings.jupyterlab-settings").write_text(
+            '{"commsOverSubshells": "disabled"}'
+        )
+    result = {"variant": variant, "load_before": os.getloadavg(), "runs": []}
+    with JupyterLab(root) as lab:
+        page = browser.new_page(viewport={"width": 1280, "height": 1000})
+        page.add_init_script(INIT_SCRIPT)
+        try:
+            open_notebook(page, lab, "play.ipynb")
+            run_all_cells(page, timeout=600)
+            page.locator(
+                ".jp-OutputArea-output:has(.widget-play)"
+            ).last.scroll_into_view_if_needed()
+            frame = wait_until(lambda: view_frame(page), 60, what="the trame iframe")
+            wait_until(lambda: len(pictures(frame)) > 0, 60, what="a first picture")
+            wait_quiet(frame, 1.5, 30)
+            log = read_log(log_path)
+            result["compute_ms"] = statistics.median(
+                next(r["ms"] for r in log if r["kind"] == "compute")
+            )
+            buttons = page.locator(".widget-play button")
+            for _ in range(args.play_repeats):
+                buttons.nth(1).click()  # stop: back to the start
+                wait_quiet(frame, 1.0, 10)
+                n_log = len(read_log(log_path))
+                cpu_before, t_cpu = cpu_snapshot(), time.monotonic()
+                t_click = _now_ms()
+                buttons.first.click()
+                time.sleep(0.3)
+                wait_until(
+                    lambda: kernel_output(page, "print(BENCH_PLAYING())").strip() == "False",
+                    60,
+                    interval=0.1,
+                    what="the clip to end",
+                )
+                cpu_after, t_cpu = cpu_snapshot(), time.monotonic() - t_cpu
+                pics = wait_quiet(frame, 1.5, 30)
+                updates = [r for r in read_log(log_path)[n_log:] if r["kind"] == "update"]
+                if not updates:
+                    continue
+                last = updates[-1]
+                end_pic = next((p for p in pics if p["t"] > last["t1"]), None)
+                t_end = end_pic["t"] if end_pic else last["t1"]
+                first = next((p for p in pics if p["t"] > t_click), None)
+                t_first = first["t"] if first else t_click
+                new = distinct_pictures(pics, t_first - 1, t_end)
+                span = (t_end - t_first) / 1e3
+                result["runs"].append(
+                    {
+                        "pictures_per_s": (len(new) - 1) / span if span > 0 else 0.0,
+                        "frames": len(updates),
+                        "seconds": span,
+                        "last_time": last["value"],
+                        "end_to_picture_ms": (end_pic["t"] - last["t1"]) if end_pic else None,
+                        "update_ms": statistics.median(r["t1"] - r["t0"] for r in updates),
+                        "cpu_benchmark": (cpu_after[1] - cpu_before[1]) / t_cpu,
+                        "cpu_others": (cpu_after[0] - cpu_before[0] - cpu_after[1] + cpu_before[1])
+                        / t_cpu,
+                    }
+                )
+            result["duration"] = float(kernel_output(page, "print(DURATION)"))
+        except Exception:
+            with contextlib.suppress(Exception):
+                page.screenshot(path=str(root / "failed-page.png"), full_page=True)
+            raise
+        finally:
+            page.close()
+    result["load_after"] = os.getloadavg()
+    return result
+
+
+def run_notebook_flow(browser, workdir, args):
+    """A student's flow: Run All on a real notebook, scroll to each live view, drag the first slider."""
+    import shutil
+
+    root = Path(workdir) / "flow"
+    root.mkdir(parents=True)
+    shutil.copy(ROOT / "notebooks" / args.notebook, root / args.notebook)
+    result = {"notebook": args.notebook, "load_before": os.getloadavg()}
+    with JupyterLab(root) as lab:
+        page = browser.new_page(viewport={"width": 1280, "height": 1000})
+        page.add_init_script(INIT_SCRIPT)
+        try:
+            open_notebook(page, lab, args.notebook)
+            t0 = time.monotonic()
+            run_all_cells(page, timeout=900)
+            result["run_all_s"] = time.monotonic() - t0
+            views = page.locator(".jp-OutputArea-output iframe")
+            firsts = []
+            for k in range(views.count()):
+                view = views.nth(k)
+                t_scroll = _now_ms()
+                view.scroll_into_view_if_needed()
+                frame = view.element_handle().content_frame()
+
+                def first_picture(frame=frame):
+                    try:
+                        pics = frame.evaluate("() => window.__benchPics || []")
+                    except Exception:  # noqa: BLE001 - the iframe's page is still loading
+                        return None
+                    return pics[0]["t"] if pics else None
+
+                firsts.append(wait_until(first_picture, 60, interval=0.05) - t_scroll)
+            result["scroll_to_first_picture_ms"] = firsts
+            output = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-slider)").first
+            output.scroll_into_view_if_needed()
+            frame = output.locator("iframe").first.element_handle().content_frame()
+            wait_quiet(frame, 1.5, 30)
+            slider = output.locator(".widget-slider [role=slider]").first
+            slider.focus()
+            low, now, high = (
+                float(slider.get_attribute(f"aria-value{key}")) for key in ("min", "now", "max")
+            )
+            key = "ArrowRight" if high - now >= now - low else "ArrowLeft"
+            t_start = _now_ms()
+            end = time.monotonic() + args.flow_drag_seconds
+            while time.monotonic() < end:
+                page.keyboard.press(key)
+                time.sleep(args.drag_interval)
+            drag_keys = [k["t"] for k in keys(page) if k["key"] == key and k["t"] >= t_start - 1]
+            t_last = drag_keys[-1]
+            final = float(output.locator(".widget-slider .widget-readout").first.inner_text())
+
+            def final_drawn():
+                report = json.loads(
+                    kernel_output(
+                        page,
+                        "import json, tpskin.viewer.sliders as s; print(json.dumps(s.draw_report()))",
+                    )
+                )
+                newest = report[0] if report else None
+                if newest and newest["values"] == newest["sliders"]:
+                    if any(
+                        isinstance(v, (int, float)) and abs(v - final) <= 1e-2 * max(1, abs(final))
+                        for v in newest["values"].values()
+                    ):
+                        return newest
+                return None
+
+            drawn = wait_until(final_drawn, 30, what="the final value drawn")
+            pics = wait_quiet(frame, 1.5, 30)
+            shown = next((p for p in pics if p["t"] >= 1e3 * drawn["at"]), None)
+            new = distinct_pictures(pics, drag_keys[0], t_last)
+            result["drag"] = {
+                "keys": len(drag_keys),
+                "pictures_per_s": len(new) / ((t_last - drag_keys[0]) / 1e3),
+                "release_to_final_ms": (shown["t"] - t_last) if shown else None,
+            }
+        finally:
+            page.close()
+    result["load_after"] = os.getloadavg()
+    return result
+
+
+def report_flow(flow, playbacks, args):
+    lines = []
+    if flow is not None:
+        firsts = flow["scroll_to_first_picture_ms"]
+        lines += [
+            f"Student's flow on notebooks/{flow['notebook']} (tpskin; load average "
+            f"{flow['load_before'][0]:.1f} / {flow['load_after'][0]:.1f}):",
+            f"  Run All: {flow['run_all_s']:.1f} s; {len(firsts)} live views; scrolled to, each "
+            f"showed its first picture after (ms): {', '.join(f'{t:.0f}' for t in firsts)}",
+            f"  then its first slider dragged ({flow['drag']['keys']} keys in "
+            f"{args.flow_drag_seconds:.0f} s): {flow['drag']['pictures_per_s']:.1f} new pictures/s, "
+            f"release -> final picture {flow['drag']['release_to_final_ms']:.0f} ms",
+            "",
+        ]
+    if playbacks:
+        lines.append(
+            f"Playback: tpskin.assets.character() (6,326 vertices), clip {args.clip!r}, "
+            f"Play at {args.fps} frames/s, {args.play_repeats} plays each (median (range)):"
+        )
+        lines.append("")
+        names = [r["variant"] for r in playbacks]
+        lines.append("| | " + " | ".join(names) + " |")
+        lines.append("|---|" + "---|" * len(names))
+
+        def row(label, fn):
+            cells = []
+            for r in playbacks:
+                try:
+                    cells.append(fn(r))
+                except Exception as exc:  # noqa: BLE001 - a failed run still prints the rest
+                    cells.append(f"error: {exc}")
+            lines.append(f"| {label} | " + " | ".join(cells) + " |")
+
+        row("pose (ms)", lambda r: f"{r['compute_ms']:.1f}")
+        row(
+            "new pictures / s in the browser",
+            lambda r: _med_range_1([x["pictures_per_s"] for x in r["runs"]]),
+        )
+        row("frames drawn by the kernel", lambda r: _med_range([x["frames"] for x in r["runs"]]))
+        row("clip on screen (s)", lambda r: _med_range_1([x["seconds"] for x in r["runs"]]))
+        row("kernel update (ms)", lambda r: _med_range([x["update_ms"] for x in r["runs"]]))
+        row(
+            "last frame drawn = clip's end",
+            lambda r: (
+                "yes"
+                if all(abs(x["last_time"] - r["duration"]) < 1e-9 for x in r["runs"])
+                else "no ("
+                + ", ".join(f"{x['last_time']:.3f}" for x in r["runs"])
+                + f" of {r['duration']})"
+            ),
+        )
+        row(
+            "end drawn -> on screen (ms)",
+            lambda r: _med_range([x["end_to_picture_ms"] for x in r["runs"]]),
+        )
+        row(
+            "CPU cores, benchmark / others",
+            lambda r: (
+                f"{statistics.median(x['cpu_benchmark'] for x in r['runs']):.2f} / "
+                f"{statistics.median(x['cpu_others'] for x in r['runs']):.2f}"
+            ),
+        )
+        row(
+            "load average before / after",
+            lambda r: f"{r['load_before'][0]:.1f} / {r['load_after'][0]:.1f}",
+        )
+    return "\n".join(lines)
+
+
+def _med_range_1(values):
+    values = [v for v in values if v is not None]
+    if not values:
+        return "n/a"
+    return f"{statistics.median(values):.1f} ({min(values):.1f}-{max(values):.1f})"
+
+
 # ------------------------------------------------------------------------------------------ report
 def _med_range(values):
     values = [v for v in values if v is not None]
@@ -798,6 +1156,18 @@ def main(argv=None):
         action="store_false",
         help="skip timing the pieces of one update in the kernel afterwards",
     )
+    parser.add_argument(
+        "--parts",
+        nargs="+",
+        default=["drag", "flow", "playback"],
+        choices=["drag", "flow", "playback"],
+        help="drag: the 50k-vertex arm; flow: Run All on --notebook, then drag; playback: the character",
+    )
+    parser.add_argument("--notebook", default="07-collapsing-elbow.ipynb")
+    parser.add_argument("--flow-drag-seconds", type=float, default=3.0)
+    parser.add_argument("--clip", default="wave", help="the character's clip to play")
+    parser.add_argument("--fps", type=int, default=30, help="frames per second of the Play control")
+    parser.add_argument("--play-repeats", type=int, default=3)
     parser.add_argument("--json", type=Path, help="write the raw results here")
     parser.add_argument(
         "--workdir",
@@ -812,10 +1182,24 @@ def main(argv=None):
         if args.workdir
         else tempfile.TemporaryDirectory(prefix="bench-live-")
     )
-    results = []
+    results, playbacks, flow = [], [], None
     with workdir_cm as workdir, chromium() as browser:
         Path(workdir).mkdir(parents=True, exist_ok=True)
-        for variant in args.variants:
+        if "flow" in args.parts:
+            print(f"--- student's flow on {args.notebook} ...", flush=True)
+            try:
+                flow = run_notebook_flow(browser, workdir, args)
+            except Exception as exc:  # noqa: BLE001 - the other parts still run
+                print(f"flow failed: {type(exc).__name__}: {exc}", flush=True)
+        for variant in (
+            [v for v in args.variants if v != "patched"] if "playback" in args.parts else []
+        ):
+            print(f"--- playback, {variant} ...", flush=True)
+            try:
+                playbacks.append(run_playback(browser, variant, workdir, args))
+            except Exception as exc:  # noqa: BLE001
+                print(f"playback {variant} failed: {type(exc).__name__}: {exc}", flush=True)
+        for variant in args.variants if "drag" in args.parts else []:
             print(f"--- {variant} ...", flush=True)
             t = time.monotonic()
             try:
@@ -824,6 +1208,9 @@ def main(argv=None):
                 print(f"{variant} failed: {type(exc).__name__}: {exc}", flush=True)
                 continue
             print(f"    done in {time.monotonic() - t:.0f} s", flush=True)
+    print("\n" + report_flow(flow, playbacks, args))
+    if not results:
+        return 0 if (flow or playbacks) else 1
     print(
         f"\n{N_AROUND * N_RINGS + 2} vertices, {WINDOW[0]}x{WINDOW[1]} view, "
         f"skinning {args.skinning}, {os.cpu_count()} CPUs\n"
@@ -842,8 +1229,10 @@ def main(argv=None):
                 cells.append(f"{v:.1f}" if isinstance(v, float) else str(v))
             print(f"| {k} | " + " | ".join(cells) + " |")
     if args.json:
-        args.json.write_text(json.dumps(results, indent=1))
-    return 0 if results else 1
+        args.json.write_text(
+            json.dumps({"drag": results, "flow": flow, "playback": playbacks}, indent=1)
+        )
+    return 0
 
 
 if __name__ == "__main__":
