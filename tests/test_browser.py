@@ -228,20 +228,30 @@ def _final_picture(page, output, final, released, what):
     return shown - released, sent - released
 
 
-def _play_then_pause(page, output, what, seconds=1.0):
-    """Run the output's Play control for ``seconds``, pause it; how it kept up (text).
+def _play_then_pause(page, output, what):
+    """Play the output's Play control from its start for half its length, pause it; how it kept up (text).
 
-    From the Play's start (its slider left at an end by the key presses); ``seconds`` shorter than
-    the whole animation (03: 20 steps of 100 ms), so that it pauses somewhere in the middle.
+    The Play runs in the animation's own time (its slider's range in seconds, over its speed): half of
+    it, so that it pauses somewhere in the middle.
     """
     frame = output.locator("iframe").first.element_handle().content_frame()
     readout = output.locator(".widget-slider .widget-readout").first
     output.scroll_into_view_if_needed()  # an iframe out of sight shows no new pictures
+    clock = (
+        "import tpskin.viewer.sliders as s; c = next(i.clock for i in s._INTERACTIVES if i.play)"
+    )
+    seconds = 0.5 * float(
+        kernel_output(
+            page,
+            clock
+            + "; c.slider.value = c.slider.min; print((c.slider.max - c.slider.min) / c.speed)",
+        )
+    )
     time.sleep(0.5)
     n_before = frame.evaluate("() => window.__tpskinPictures.length")
     first = readout.inner_text()
-    play = "import tpskin.viewer.sliders as s; [setattr(i.play, 'playing', {}) for i in s._INTERACTIVES if i.play]"
-    kernel_output(page, play.format(True))  # as its button does (a click did not reach it here)
+    play = clock + "; c.play.playing = {}"
+    kernel_output(page, play.format(True))  # as its button does
     time.sleep(seconds)
     paused = time.time() * 1e3
     kernel_output(page, play.format(False))
