@@ -160,6 +160,7 @@ class PlayClock:
         self.running = False
         self._handle = None
         self._syncing = False  # the clock writes play.value itself
+        self._continuous = None  # the slider's continuous_update, put back when the clock stops
         try:
             self._loop = asyncio.get_running_loop()
         except RuntimeError:
@@ -219,7 +220,7 @@ class PlayClock:
             self._set(float(self.slider.min))
 
     def _sync(self, *, playing):
-        if getattr(self, "_continuous", None):
+        if self._continuous:
             self.slider.continuous_update = self._continuous
             self._continuous = None
         lo, hi = float(self.slider.min), float(self.slider.max)
