@@ -100,7 +100,7 @@ PICTURE_CLOCK = r"""
 # Notebooks that play an animation with a Play control: each is played to its end in the browser. A
 # name from NOTEBOOKS is run as it is; PLAYBACK_NOTEBOOK is written by the test (the kit's character).
 PLAYBACK_NOTEBOOK = "playback-character.ipynb"
-PLAYBACK = [PLAYBACK_NOTEBOOK]
+PLAYBACK = [PLAYBACK_NOTEBOOK, "08-character-animation.ipynb"]
 PLAYBACK_CELL = """\
 import tpskin
 from tpskin import assets, viewer
