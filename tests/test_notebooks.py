@@ -22,6 +22,12 @@ def test_workbook_has_its_notebooks():
 
 
 @pytest.mark.parametrize("path", SOURCES, ids=IDS)
+def test_notebook_files_are_valid_nbformat(path):
+    """JupyterLab and nbconvert refuse a notebook that nbformat's schema refuses (a cell type "md"...)."""
+    nbformat.validate(nbformat.read(path, as_version=4))
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=IDS)
 def test_source_check_cells_store_passing_outputs(path):
     """Grading compares against these outputs: every check cell must hold a fully passing result."""
     nb = nbformat.read(path, as_version=4)
