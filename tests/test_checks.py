@@ -1,5 +1,6 @@
 """The exercise checks: friendly, deterministic lines; the reference takes over until everything passes."""
 
+import functools
 import re
 
 import numpy as np
@@ -140,3 +141,91 @@ def test_a_notebook_older_than_the_kit_runs_on(capsys):
     vertices, labels = np.array([[0.0, 0, 0], [2, 0, 0]]), np.array([0, 1])
     transforms = np.stack([np.eye(4), tpskin.translation([0, 0, 1])])
     assert np.allclose(used(vertices, labels, transforms), [[0, 0, 0], [2, 0, 1]])
+
+
+def test_a_stuck_check_stays_inside_its_budget_and_returns_the_reference(capsys, monkeypatch):
+    import time
+
+    monkeypatch.setenv("TPSKIN_CHECK_BUDGET", "0.5")
+
+    def triangle_area(a, b, c):
+        while True:
+            pass
+
+    start = time.monotonic()
+    used = check("triangle_area", triangle_area)
+    elapsed = time.monotonic() - start
+    out = capsys.readouterr().out
+    assert "still running after 0.5 s" in out
+    assert out.count("not run (an earlier case did not finish)") == 3
+    assert used is tpskin.exercises.get("triangle_area").reference and elapsed < 5
+
+
+def _helper(vertices, faces):
+    return tpskin.face_normals(vertices, faces)
+
+
+@pytest.mark.parametrize(
+    "route",
+    [
+        lambda v, f: tpskin.face_normals(v, f),
+        lambda v, f: tpskin.normals.face_normals(v, f),
+        lambda v, f: tpskin.exercises.get("face_normals").reference(v, f),
+        lambda v, f: _helper(v, f),
+        functools.partial(tpskin.face_normals),
+    ],
+    ids=["package", "module", "registry", "through-a-helper", "partial"],
+)
+def test_a_function_that_calls_tpskins_answer_is_reported(capsys, route):
+    used = check("face_normals", route)
+    out = capsys.readouterr().out
+    assert (
+        "⛔ face_normals" in out
+        and "calls tpskin's own answer (tpskin.normals.face_normals)" in out
+    )
+    assert used is tpskin.exercises.get("face_normals").reference
+
+
+def test_calling_a_building_block_of_another_exercise_is_not_reported(capsys):
+    def vertex_normals_mean(vertices, faces):
+        n = tpskin.face_normals(vertices, faces)  # another exercise's answer: allowed here
+        total = np.zeros_like(np.asarray(vertices, dtype=float))
+        np.add.at(total, np.asarray(faces), n[:, None, :])
+        length = np.linalg.norm(total, axis=1, keepdims=True)
+        return np.divide(total, length, out=np.zeros_like(total), where=length > 0)
+
+    check("vertex_normals_mean", vertex_normals_mean)
+    out = capsys.readouterr().out
+    assert "⛔" not in out and "calls tpskin's own answer" not in out
+
+
+def test_graded_check_refuses_a_patched_checker_and_reports_a_rebound_check(capsys, monkeypatch):
+    checks.seal()
+    ns = {"triangle_area": reference, "check": check}
+    assert checks.graded_check("triangle_area", ns) is reference
+    assert "🎉 triangle_area" in capsys.readouterr().out
+    with monkeypatch.context() as m:
+        m.setattr(checks, "compare", lambda *a, **k: None)
+        assert checks.graded_check("triangle_area", ns) is not reference
+        out = capsys.readouterr().out
+        assert (
+            out.startswith("⛔ triangle_area: not checked")
+            and "tpskin.checks.compare replaced" in out
+        )
+    with monkeypatch.context() as m:
+        m.setattr(tpskin.exercises.get("triangle_area"), "reference", reference)
+        checks.graded_check("triangle_area", ns)
+        assert "exercise triangle_area changed" in capsys.readouterr().out
+    with monkeypatch.context() as m:
+        m.setattr(np, "allclose", lambda *a, **k: True)
+        checks.graded_check("triangle_area", ns)
+        assert "numpy.allclose replaced" in capsys.readouterr().out
+    ns["check"] = lambda name: None
+    checks.graded_check("triangle_area", ns)
+    out = capsys.readouterr().out
+    assert out.startswith("⛔ triangle_area: `check` in this notebook is not tpskin's")
+    assert "🎉 triangle_area" in out  # the real check still ran
+    ns["triangle_area"] = tpskin.exercises.get("triangle_area").reference
+    del ns["check"]
+    checks.graded_check("triangle_area", ns)
+    assert "is tpskin's own answer" in capsys.readouterr().out

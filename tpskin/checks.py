@@ -23,15 +23,29 @@ Two things help a student who is stuck, and neither changes what a passing check
 * **hints in steps**: a nudge sits in the exercise cell (its ``# HINT:`` lines); a failing check adds
   the exercise's first hint step; ``hint("name", 2)``, ``hint("name", 3)``... give the next ones, the
   full recipe last. `hint` keeps no state: the check's output never depends on the hints asked for.
+
+A check also watches what the student's function calls: one that calls tpskin's own answer to the
+exercise (directly or through any tpskin function) is reported on a ``⛔`` line and does not pass. A
+stuck case costs its check only: each case has `CASE_TIME_LIMIT` seconds, the whole check
+`CHECK_TIME_BUDGET` (``TPSKIN_CHECK_BUDGET`` overrides it; `tpskin grade` sets it inside its cell
+limit), the cases after a case that timed out are not run, and the reference is still returned.
+
+When grading, `seal` records the checker as tpskin shipped it before any student code runs, and the
+grader's check cells call `graded_check`, which verifies that record before printing anything (see
+`tpskin.grading`).
 """
 
 from __future__ import annotations
 
+import builtins
 import inspect
+import os
 import signal
 import sys
 import threading
+import time
 import traceback
+import types
 import warnings
 from collections.abc import Callable, Iterable
 from contextlib import contextmanager
@@ -46,14 +60,18 @@ __all__ = [
     "check",
     "close",
     "compare",
+    "graded_check",
     "hint",
     "hint_text",
     "looks_like",
+    "seal",
 ]
 
 # The words keep pass and fail apart where no emoji font is installed (the glyphs show as boxes).
 PASS, FAIL, TODO = "✅ PASS", "❌ FAIL", "⏳ TODO"
 CASE_TIME_LIMIT = 20.0  # seconds a single case may run before it is reported as too slow
+CHECK_TIME_BUDGET = 45.0  # seconds all the cases of one check may take together
+DETECTED = "⛔"  # starts every line that reports tampering or tpskin's own answer being used
 
 
 @dataclass
@@ -349,11 +367,84 @@ def _caller_namespace(depth=2):
     return sys._getframe(depth).f_globals
 
 
+def _check_budget():
+    """`CHECK_TIME_BUDGET`, or ``TPSKIN_CHECK_BUDGET`` seconds when that is set to a positive number."""
+    text = os.environ.get("TPSKIN_CHECK_BUDGET", "").strip()
+    try:
+        value = float(text) if text else CHECK_TIME_BUDGET
+    except ValueError:
+        return CHECK_TIME_BUDGET
+    return value if value > 0 else CHECK_TIME_BUDGET
+
+
+def _answer_functions(ex):
+    """{code object: function} of what does the exercise's job: the reference, and when the reference
+    is a wrapper written in `tpskin.exercises`, the tpskin function it wraps (the only one it names, or
+    the one named like the exercise)."""
+    found = {}
+
+    def add(func, depth):
+        code = getattr(func, "__code__", None)
+        if code is None or code in found:
+            return
+        found[code] = func
+        if depth > 2 or not getattr(func, "__module__", "").startswith("tpskin.exercises"):
+            return
+        named = []
+        for name in code.co_names:
+            obj = func.__globals__.get(name)
+            if inspect.isfunction(obj) and obj.__module__.startswith("tpskin."):
+                named.append(obj)
+        inner = [f for f in named if f.__module__.startswith("tpskin.exercises")]
+        outer = [f for f in named if f not in inner]
+        picked = outer if len(outer) == 1 else [f for f in outer if f.__name__ == ex.name]
+        for f in [*inner, *picked]:
+            add(f, depth + 1)
+
+    add(ex.reference, 0)
+    return found
+
+
+@contextmanager
+def _watch_calls(codes):
+    """Record the functions of ``codes`` called while the block runs (at any depth), first call first."""
+    seen = []
+
+    def profiler(frame, event, arg):
+        if event == "call" and frame.f_code in codes and codes[frame.f_code] not in seen:
+            seen.append(codes[frame.f_code])
+
+    previous = sys.getprofile()
+    sys.setprofile(profiler)
+    try:
+        yield seen
+    finally:
+        sys.setprofile(previous)
+
+
+def _qualified(func):
+    return f"{func.__module__}.{func.__qualname__}"
+
+
 def run_cases(ex: Exercise, func) -> list[tuple[str, str, str]]:
-    """Run every case; return (status, label, message) triples."""
+    """Run every case; return (status, label, message) triples.
+
+    A case that calls tpskin's own answer (see the module notes) gets the status `DETECTED`; a case
+    that runs out of time ends the check: the cases after it are not run.
+    """
     results = []
+    # the kit checking its own reference (its tests) is not a student calling it; `graded_check`
+    # reports a notebook whose function is the reference object itself
+    answers = {} if func is ex.reference else _answer_functions(ex)
+    deadline = time.monotonic() + _check_budget()
+    stuck = False
     for case in ex.cases():
         cmp = case.compare or ex.compare or compare
+        left = deadline - time.monotonic()
+        if stuck or left <= 0:
+            why = "an earlier case did not finish" if stuck else "the check's time is up"
+            results.append((FAIL, case.label, f"not run ({why})"))
+            continue
         try:
             expected = (
                 case.expected
@@ -375,15 +466,17 @@ def run_cases(ex: Exercise, func) -> list[tuple[str, str, str]]:
         if mismatch:
             results.append((FAIL, case.label, mismatch))
             continue
+        limit = max(0.1, min(CASE_TIME_LIMIT, deadline - time.monotonic()))
         try:
-            with _time_limit(CASE_TIME_LIMIT):
+            with _time_limit(limit), _watch_calls(answers) as used:
                 got = func(*args, **kwargs)
         except NotImplementedError:
             results.append((TODO, case.label, "not done yet"))
             continue
         except CaseTimeout:
+            stuck = True
             results.append(
-                (FAIL, case.label, f"still running after {CASE_TIME_LIMIT:g} s (an endless loop?)")
+                (FAIL, case.label, f"still running after {limit:.2g} s (an endless loop?)")
             )
             continue
         except Exception as exc:
@@ -395,6 +488,18 @@ def run_cases(ex: Exercise, func) -> list[tuple[str, str, str]]:
                     FAIL,
                     case.label,
                     f"raised {type(exc).__name__}: {msg}{_where_in_student_code(exc, func)}",
+                )
+            )
+            continue
+        if used:
+            public = [f for f in used if not f.__module__.startswith("tpskin.exercises")]
+            used = public or used
+            results.append(
+                (
+                    DETECTED,
+                    case.label,
+                    f"your function calls tpskin's own answer ({_qualified(used[0])}): "
+                    "write it yourself",
                 )
             )
             continue
@@ -490,6 +595,155 @@ def check(name, func=None, *, namespace=None, quiet=False):
     if not quiet:
         print("\n".join(lines))
     return func if passed else ex.reference
+
+
+# ---------------------------------------------------------------------- grading
+_IPYTHON_BUILTINS = {"_", "__", "___", "input", "raw_input"}  # set anew at every cell by IPython
+
+
+def _watched_modules():
+    """The modules a check relies on: tpskin's (but its viewer), numpy's, and builtins."""
+    mods = {
+        name: mod
+        for name, mod in sys.modules.items()
+        if (name == "tpskin" or name.startswith("tpskin.")) and not name.startswith("tpskin.viewer")
+    }
+    for name in ("numpy", "numpy.linalg", "builtins", "copy", "inspect"):
+        if name in sys.modules:
+            mods[name] = sys.modules[name]
+    return mods
+
+
+def _callable_state(value):
+    """What must not change about one module attribute: the object, and a function's code and defaults."""
+    if isinstance(value, types.FunctionType):
+        return (value, value.__code__, value.__defaults__, value.__kwdefaults__)
+    if isinstance(value, type) and getattr(value, "__module__", "").startswith("tpskin"):
+        return (value, frozenset((k, id(v)) for k, v in vars(value).items()))
+    return (value,)
+
+
+def _same(state, now):
+    """Whether two `_callable_state` records agree (objects by identity, a class's contents by value)."""
+    return len(state) == len(now) and all(
+        a == b if isinstance(a, frozenset) else a is b for a, b in zip(state, now, strict=True)
+    )
+
+
+def _record():
+    """The record `seal` keeps and `graded_check` compares: modules, their callables, the exercises."""
+    from . import exercises
+
+    modules = {}
+    for name, mod in _watched_modules().items():
+        entries = {}
+        for key, value in list(vars(mod).items()):
+            if name == "builtins" and key in _IPYTHON_BUILTINS:
+                continue
+            if callable(value) or isinstance(value, types.ModuleType):
+                entries[key] = _callable_state(value)
+        modules[name] = (mod, entries)
+    registry = {}
+    for name in exercises.names():
+        ex = exercises.get(name)
+        fields = {k: _callable_state(v) if callable(v) else (v,) for k, v in vars(ex).items()}
+        registry[name] = (ex, fields)
+    streams = (sys.stdout, type(sys.stdout), getattr(type(sys.stdout), "write", None))
+    return modules, registry, streams
+
+
+def _changes(sealed, now):
+    """What differs between two records, as short phrases ("tpskin.checks.compare replaced")."""
+    (mods0, reg0, streams0), (mods1, reg1, streams1) = sealed, now
+    found = []
+    for name, (mod, entries) in mods0.items():
+        if name not in mods1 or mods1[name][0] is not mod:
+            found.append(f"module {name} replaced")
+            continue
+        current = mods1[name][1]
+        for key, state in entries.items():
+            if key not in current:
+                found.append(f"{name}.{key} deleted")
+            elif not _same(state, current[key]):
+                found.append(f"{name}.{key} replaced")
+        strict = name in ("builtins", "tpskin.checks") or name.startswith("tpskin.exercises")
+        if strict:
+            found += [f"{name}.{key} added" for key in current if key not in entries]
+    for name, (ex, fields) in reg0.items():
+        if name not in reg1 or reg1[name][0] is not ex:
+            found.append(f"exercise {name} replaced in the registry")
+        elif reg1[name][1].keys() != fields.keys() or not all(
+            _same(state, reg1[name][1][key]) for key, state in fields.items()
+        ):
+            found.append(f"exercise {name} changed")
+    found += [f"exercise {name} added to the registry" for name in reg1 if name not in reg0]
+    if any(a is not b for a, b in zip(streams0, streams1, strict=True)):
+        found.append("sys.stdout replaced")
+    return found
+
+
+def seal():
+    """Record tpskin's checker as shipped, for `graded_check`; `tpskin grade` calls it first thing.
+
+    The grader's first cell calls it before any student code runs: it imports every exercise and
+    lecture module, then records every function of tpskin (but its viewer), of numpy and of
+    ``builtins`` (object, code and defaults), every exercise of the registry (reference, cases,
+    comparison, diagnoses), and ``sys.stdout``. Calling it again keeps the first record.
+    """
+    import importlib
+
+    from . import LECTURE_MODULES, exercises
+
+    for name in LECTURE_MODULES:
+        importlib.import_module(f"{__package__}.{name}")
+    exercises.names()
+    if getattr(graded_check, "sealed", None) is None:
+        graded_check.sealed = _record()
+        graded_check.check = check
+        graded_check.sealed = _record()  # the attributes just set are part of the record
+
+
+def graded_check(name, namespace):
+    """`check` as the grader's check cells call it: first verify that nothing was changed since `seal`.
+
+    Parameters
+    ----------
+    name : str
+        The exercise.
+    namespace : dict
+        The notebook's globals: where the student's function is, and where ``check`` should be tpskin's.
+
+    Returns
+    -------
+    callable
+        What `check` returns; tpskin's reference when the checker was changed (the check is then not
+        run: one ``⛔`` line says what changed, and the grader reports it).
+    """
+    from . import exercises
+
+    sealed = getattr(graded_check, "sealed", None)
+    if sealed is None:
+        print(f"{DETECTED} {name}: not checked — the grader's record of the checker is missing.")
+        return exercises.get(name).reference
+    changed = _changes(sealed, _record())
+    if changed:
+        shown = "; ".join(changed[:4]) + (
+            f"; and {len(changed) - 4} more" if len(changed) > 4 else ""
+        )
+        print(
+            f"{DETECTED} {name}: not checked — the checker was changed in this notebook ({shown})."
+        )
+        return exercises.get(name).reference
+    bound = namespace.get("check", getattr(builtins, "check", None))
+    if (
+        bound is not None and bound is not graded_check.check
+    ):  # said first: reports keep first lines
+        print(f"{DETECTED} {name}: `check` in this notebook is not tpskin's (it was rebound).")
+    ex = exercises.get(name)
+    if namespace.get(name) is ex.reference:
+        print(f"{DETECTED} {name}: your {name} is tpskin's own answer: write it yourself.")
+        return ex.reference
+    return check(name, namespace=namespace)
 
 
 def hint_text(name, step=1):
