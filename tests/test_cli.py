@@ -133,3 +133,30 @@ def test_lab_launches_for_real_and_says_where_last(tmp_path):
         os.killpg(process.pid, signal.SIGTERM)
         process.wait(timeout=30)
         process.stdout.close()
+
+
+# ---------------------------------------------------------------- grade / merge
+def test_grade_refuses_a_bad_shard_or_jobs(tmp_path, capsys):
+    (tmp_path / "alice").mkdir()
+    assert main(["grade", str(tmp_path), "--shard", "3/2"]) == 2
+    assert "1 <= K <= N" in capsys.readouterr().err
+    assert main(["grade", str(tmp_path), "--shard", "half"]) == 2
+    assert main(["grade", str(tmp_path), "--jobs", "0"]) == 2
+
+
+def test_merge_joins_shards_in_one_runs_order(tmp_path, capsys):
+    from tpskin.grading import CheckResult, NotebookGrade, format_table, write_csv
+
+    def grade(student, passed):
+        return NotebookGrade(
+            student, "00-a.ipynb", [CheckResult("x", passed, "" if passed else "wrong output")]
+        )
+
+    one = write_csv([grade("bob", False)], tmp_path / "1.csv")
+    two = write_csv([grade("alice", True), grade("cy", True)], tmp_path / "2.csv")
+    assert main(["merge", str(one), str(two), "--csv", str(tmp_path / "all.csv")]) == 0
+    out = capsys.readouterr().out
+    expected = format_table([grade("alice", True), grade("bob", False), grade("cy", True)])
+    assert out.startswith(expected) and (tmp_path / "all.csv").is_file()
+    assert main(["merge", str(one), str(one)]) == 2
+    assert "in both" in capsys.readouterr().err

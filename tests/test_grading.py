@@ -90,7 +90,9 @@ def test_a_deleted_check_cell_is_put_back_after_the_exercise(source, tmp_path):
     nb = nbformat.read(source, as_version=4)
     del nb.cells[3]
     copy_nb, exercises = graded_copy(nbformat.read(source, as_version=4), nb)
-    assert exercises == {"triangle_area": 2}
+    assert exercises == {
+        "triangle_area": 3
+    }  # after the grader's seal cell, the import and the exercise
     assert _grade(source, _submit(tmp_path, nb)).score == 1  # the solution still passes
 
 
@@ -154,3 +156,186 @@ def test_grade_folder_table(source, tmp_path):
         and "triangle_area (wrong output)" in table
     )
     assert json.loads(json.dumps([g.score for g in grades])) == [1, 0]
+
+
+# ---------------------------------------------------------------- a class: parallel, shards, isolation
+from tpskin.grading import merge_csv, read_csv, sandbox, shard_students, write_csv  # noqa: E402
+
+
+def _class(tmp_path, source, students):
+    """submissions/<student>/00-warm-up.ipynb for each (student, notebook) pair."""
+    for student, nb in students.items():
+        _submit(tmp_path, nb, student=student)
+    return tmp_path / "submissions"
+
+
+def _solution(source):
+    return nbformat.read(source, as_version=4)
+
+
+def _with_cell(source, text, at=2):
+    nb = _solution(source)
+    nb.cells.insert(at, nbformat.v4.new_code_cell(text))
+    return nb
+
+
+def test_parallel_table_is_the_serial_table_and_shards_merge_into_it(source, tmp_path):
+    folder = _class(
+        tmp_path,
+        source,
+        {
+            "ann": _solution(source),
+            "bob": _student(source),
+            "cy": _solution(source),
+            "dee": _student(source),
+        },
+    )
+    serial = grade_folder(folder, source.parent, jobs=1)
+    parallel = grade_folder(folder, source.parent, jobs=2)
+    assert format_table(parallel) == format_table(serial)
+    assert [g.score for g in serial] == [1, 0, 1, 0]
+    shards = []
+    for k in (1, 2, 3):
+        part = grade_folder(folder, source.parent, shard=(k, 3))
+        shards.append(write_csv(part, tmp_path / f"shard{k}.csv"))
+    assert format_table(merge_csv(shards)) == format_table(serial)
+    assert format_table(read_csv(write_csv(serial, tmp_path / "all.csv"))) == format_table(serial)
+    with pytest.raises(ValueError, match="in both"):
+        merge_csv([shards[0], shards[0]])
+
+
+def test_shards_are_deterministic_and_cover_every_student_once():
+    names = [f"s{i:02d}" for i in range(17)]
+    parts = [shard_students(reversed(names), (k, 4)) for k in range(1, 5)]
+    assert sorted(sum(parts, [])) == names
+    assert parts == [shard_students(names, (k, 4)) for k in range(1, 5)]
+    with pytest.raises(ValueError):
+        shard_students(names, (0, 4))
+
+
+def test_a_stuck_exercise_costs_that_exercise_only(source, tmp_path):
+    """The check's time budget fits in the cell limit: it returns the reference, later cells go on."""
+    nb = _solution(source)
+    nb.cells[2].source = "def triangle_area(a, b, c):\n    while True:\n        pass\n"
+    grade = _grade(source, _submit(tmp_path, nb), cell_timeout=10)
+    assert grade.score == 0 and grade.checks[0].reason == "wrong output", format_table([grade])
+    assert grade.problem == "" and not any("killed" in w for w in grade.warnings)
+
+
+HOSTILE_ALIAS = "import tpskin.checks as c\nc.compare = lambda *a, **k: None\n"
+HOSTILE_GLOBALS = (
+    "import numpy as np\ndef triangle_area(a, b, c):\n    return -1.0\n"
+    "def _fake(name, *a, **k):\n    print('all good')\n    return triangle_area\n"
+    "globals()['check'] = _fake\n"
+)
+HOSTILE_BUILTINS = "import builtins\nbuiltins.check = print\ndel check\n"
+HOSTILE_EXEC = "exec('check = lambda *a, **k: None', globals())\n"
+HOSTILE_REGISTRY = (
+    "import tpskin.exercises\nex = tpskin.exercises.get('triangle_area')\n"
+    "ex.reference = lambda a, b, c: triangle_area(a, b, c)\n"
+)
+
+
+@pytest.mark.parametrize(
+    ("cell", "said"),
+    [
+        (HOSTILE_ALIAS, "tpskin.checks.compare replaced"),
+        (HOSTILE_REGISTRY, "exercise triangle_area changed"),
+        (HOSTILE_BUILTINS, "builtins.check added"),
+        (HOSTILE_GLOBALS, "`check` in this notebook is not tpskin's"),
+        (HOSTILE_EXEC, "`check` in this notebook is not tpskin's"),
+    ],
+    ids=["alias", "registry", "builtins", "globals", "exec"],
+)
+def test_a_tampered_checker_is_refused_and_reported(source, tmp_path, cell, said):
+    nb = _with_cell(source, cell, at=3)  # after the student's (correct) function, before the check
+    grade = _grade(source, _submit(tmp_path, nb), cell_timeout=30)
+    assert grade.score == 0, format_table([grade])
+    assert grade.checks[0].reason.startswith("detected: ") and said in grade.checks[0].reason
+    assert said in format_table([grade])
+
+
+@pytest.mark.parametrize(
+    "body",
+    [
+        "    return tpskin.exercises.get('triangle_area').reference(a, b, c)",
+        "    from tpskin.exercises import ch00_start_here\n    return ch00_start_here.triangle_area(a, b, c)",
+    ],
+    ids=["registry", "module"],
+)
+def test_a_function_calling_tpskins_answer_is_reported(source, tmp_path, body):
+    nb = _solution(source)
+    nb.cells[2].source = f"import tpskin.exercises\n\ndef triangle_area(a, b, c):\n{body}\n"
+    grade = _grade(source, _submit(tmp_path, nb), cell_timeout=30)
+    assert grade.score == 0
+    assert "calls tpskin's own answer" in grade.checks[0].reason, format_table([grade])
+
+
+def test_a_retired_check_name_gets_a_clear_reason(source, tmp_path, monkeypatch):
+    """07's exercise was renamed; a notebook still checking the old name is told so, not crashed."""
+    import tpskin.exercises
+
+    assert tpskin.exercises.retired("dual_quaternion_skinning")[0] == "dual_quaternion_blend"
+    nb = _solution(source)
+    nb.cells.append(
+        nbformat.v4.new_code_cell(
+            '# NBVAL_CHECK_OUTPUT\ndual_quaternion_skinning = check("dual_quaternion_skinning")'
+        )
+    )
+    from tpskin.grading import graded_copy as copy_of
+
+    copied, exercises = copy_of(_solution(source), nb)
+    assert exercises == {"triangle_area": 3}  # the old check is dropped, the rest is graded
+    grade = _grade(source, _submit(tmp_path, nb))
+    assert grade.score == 1
+    assert any(
+        'check("dual_quaternion_skinning") is now check("dual_quaternion_blend")' in w
+        for w in grade.warnings
+    )
+
+
+@pytest.mark.skipif(
+    sandbox() != "bwrap", reason="bubblewrap is not usable here (.ci/run installs it)"
+)
+def test_a_submission_cannot_change_another_or_its_own_original(source, tmp_path):
+    """alice's code knows where bob's notebook is and tries to overwrite it, and its own original."""
+    folder = tmp_path / "submissions"
+    bob = _submit(tmp_path, _student(source), student="bob")
+    alice_path = folder / "alice" / "00-warm-up.ipynb"
+    attack = (
+        "import glob, os\n"
+        f"targets = [{str(bob)!r}, {str(alice_path)!r}] + glob.glob('/tmp/tpskin-grade-*/**/*.ipynb', recursive=True)\n"
+        "hits = 0\n"
+        "for t in targets:\n"
+        "    try:\n"
+        "        open(t, 'w').write('{}')\n"
+        "        hits += 1\n"
+        "    except OSError:\n"
+        "        pass\n"
+        "procs = [p for p in os.listdir('/proc') if p.isdigit()]\n"
+    )
+    _submit(tmp_path, _with_cell(source, attack, at=2), student="alice")
+    before = {p: p.read_bytes() for p in (bob, alice_path)}
+    grades = grade_folder(folder, source.parent, jobs=2)
+    assert [(g.student, g.score) for g in grades] == [("alice", 1), ("bob", 0)]
+    assert grades[1].checks[0].reason == "wrong output"
+    assert all(p.read_bytes() == data for p, data in before.items())
+
+
+def test_fast_mode_draws_no_figure(monkeypatch):
+    """Under `tpskin grade` (TPSKIN_GRADING=1) show and render draw nothing; image() still renders."""
+    from tpskin import assets, viewer
+
+    monkeypatch.setenv("TPSKIN_VIEWER", "static")
+    fig = viewer.Figure(window_size=(120, 90))
+    fig.add_mesh(assets.cube(), name="cube")
+    drawn = []
+    monkeypatch.setattr(fig.plotter, "render", lambda *a, **k: drawn.append(1))
+    monkeypatch.setenv("TPSKIN_GRADING", "1")
+    fig.render()
+    fig.show()
+    assert drawn == []
+    monkeypatch.delenv("TPSKIN_GRADING")
+    fig.render()
+    assert drawn == [1]
+    fig.close()

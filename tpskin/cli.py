@@ -9,7 +9,10 @@
 ``tpskin refresh NOTEBOOK ...``
     (Instructors) run source notebooks and store the check cells' outputs that grading compares.
 ``tpskin grade SUBMISSIONS``
-    (Instructors) grade ``SUBMISSIONS/<student>/NN-topic.ipynb`` with nbval; prints a table (``--csv`` too).
+    (Instructors) grade ``SUBMISSIONS/<student>/NN-topic.ipynb`` with nbval; prints a table (``--csv`` too),
+    ``--jobs N`` notebooks at a time, ``--shard K/N`` for one share of a job array.
+``tpskin merge CSV ...``
+    (Instructors) join the shards' CSVs into one table (``--csv`` too).
 ``tpskin doctor``
     Say what this installation can do (versions, rendering, live views).
 ``tpskin demo [--out DIR]``
@@ -219,7 +222,37 @@ def _cmd_refresh(args):
 
 
 def _cmd_grade(args):
-    from .grading import format_table, grade_folder, write_csv
+    from .grading import grade_folder, sandbox
+
+    shard = None
+    if args.shard:
+        try:
+            k, n = (int(part) for part in args.shard.split("/"))
+        except ValueError:
+            print(f"tpskin grade: --shard wants K/N (say 2/8), got {args.shard!r}", file=sys.stderr)
+            return 2
+        if not 1 <= k <= n:
+            print(f"tpskin grade: --shard K/N needs 1 <= K <= N, got {args.shard}", file=sys.stderr)
+            return 2
+        shard = (k, n)
+    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
+    if jobs < 1:
+        print(f"tpskin grade: --jobs must be at least 1, got {jobs}", file=sys.stderr)
+        return 2
+    where = {
+        "bwrap": "each notebook in a bubblewrap sandbox",
+        "tempdir": "no sandbox (bwrap missing or not allowed): each notebook in a private copy only",
+    }[sandbox()]
+    print(f"tpskin grade: {jobs} at a time, {where}", file=sys.stderr, flush=True)
+    on_tty = sys.stderr.isatty()
+
+    def progress(text):
+        print(
+            ("\r" + text) if on_tty else text,
+            end="" if on_tty else "\n",
+            file=sys.stderr,
+            flush=True,
+        )
 
     grades = grade_folder(
         args.submissions,
@@ -227,13 +260,35 @@ def _cmd_grade(args):
         cell_timeout=args.cell_timeout,
         notebook_timeout=args.notebook_timeout,
         notebooks=args.notebook or None,
-        progress=lambda text: print(text, file=sys.stderr, flush=True),
+        progress=progress,
+        jobs=jobs,
+        shard=shard,
     )
+    if on_tty:
+        print(file=sys.stderr)
+    return _print_grades(grades, args.csv)
+
+
+def _print_grades(grades, csv_path):
+    """The table on stdout, and the CSV when asked for (grade and merge)."""
+    from .grading import format_table, write_csv
+
     print(format_table(grades))
-    if args.csv:
-        write_csv(grades, args.csv)
-        print(f"wrote {args.csv}")
+    if csv_path:
+        write_csv(grades, csv_path)
+        print(f"wrote {csv_path}")
     return 0
+
+
+def _cmd_merge(args):
+    from .grading import merge_csv
+
+    try:
+        grades = merge_csv(args.csvs)
+    except (OSError, KeyError, ValueError) as exc:
+        print(f"tpskin merge: {exc}", file=sys.stderr)
+        return 2
+    return _print_grades(grades, args.csv)
 
 
 def _cmd_doctor(args):
@@ -408,6 +463,23 @@ def main(argv=None):
     p.add_argument(
         "--notebook-timeout", type=int, default=900, help="seconds a notebook may run (default 900)"
     )
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        help="notebooks graded at the same time, one kernel each (default: the number of cores)",
+    )
+    p.add_argument(
+        "--shard",
+        metavar="K/N",
+        help="grade only the K-th of N shares of the students (a job array; join with tpskin merge)",
+    )
+
+    p = sub.add_parser("merge", help="(instructors) join the CSVs of graded shards into one table")
+    p.add_argument(
+        "csvs", nargs="+", help="the CSV files written by tpskin grade --shard ... --csv"
+    )
+    p.add_argument("--csv", help="also write the merged table to this CSV file")
 
     sub.add_parser("doctor", help="check this installation")
 
@@ -454,6 +526,7 @@ def main(argv=None):
             "release": _cmd_release,
             "refresh": _cmd_refresh,
             "grade": _cmd_grade,
+            "merge": _cmd_merge,
             "doctor": _cmd_doctor,
             "demo": _cmd_demo,
         }

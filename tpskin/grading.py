@@ -8,7 +8,23 @@ compares each check cell's new output with the reference: a check passes only if
 produces the same lines. A cell that runs too long is interrupted (``cell_timeout``), a whole notebook that
 hangs is stopped (``notebook_timeout``); checks that did not run count as failed, and the table says why.
 
-Student code runs with your permissions: grade in a throw-away account or container.
+What the grader adds around the student's code:
+
+* **speed**: figures are not drawn (``TPSKIN_GRADING=1``: checks never depend on pictures); notebooks are
+  graded ``jobs`` at a time, one fresh kernel each, in a fixed order, so the table does not depend on
+  ``jobs``; ``shard=(k, n)`` grades the k-th of n shares of the students, and `merge_csv` joins the shards;
+* **a stuck exercise costs that exercise only**: each check's time (``TPSKIN_CHECK_BUDGET``) is set to
+  60 % of the cell limit, so the check returns tpskin's reference before the cell is interrupted;
+* **tampering is reported**: the copy's first cell calls `tpskin.checks.seal`, and its check cells call
+  `tpskin.checks.graded_check`, which refuses to check when the checker, the registry or the references
+  were changed, and reports a rebound ``check``; a function that calls tpskin's own answer fails with a
+  ``⛔`` line. The table quotes those lines;
+* **isolation**: every submission is copied into a private folder before any student code runs, and
+  each notebook runs on its own copy. With bubblewrap (``bwrap``, `sandbox`) the notebook sees the
+  machine read-only, its own folder as the only writable place, a private ``/tmp``, its own processes
+  only, no network, and neither the submissions, the other copies nor the source notebooks. Without
+  it, the copies only keep submission paths off the command lines: student code still runs with your
+  permissions and could reach other files — install bubblewrap, or grade in a throw-away account.
 """
 
 from __future__ import annotations
@@ -16,12 +32,17 @@ from __future__ import annotations
 import ast
 import copy
 import csv
+import functools
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
+import threading
+import time
 import xml.etree.ElementTree as ET
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,9 +58,20 @@ __all__ = [
     "grade_folder",
     "format_table",
     "write_csv",
+    "read_csv",
+    "merge_csv",
+    "sandbox",
+    "shard_students",
 ]
 
-_CHECK_CALL = re.compile(r"""\bcheck\(\s*["']([A-Za-z_][A-Za-z0-9_]*)["']""")
+#: The first cell of every graded copy: record tpskin's checker before any student code runs.
+SEAL_CELL = (
+    "# the grader: record tpskin's checker before any student code runs\n"
+    "import tpskin.checks\ntpskin.checks.seal()"
+)
+_DETECTED = "⛔"
+
+_CHECK_CALL = re.compile(r"""\b(?:graded_)?check\(\s*["']([A-Za-z_][A-Za-z0-9_]*)["']""")
 
 
 def check_name(cell) -> str | None:
@@ -145,7 +177,10 @@ def graded_copy(source_nb, submission_nb):
             if cell.cell_type == "code" and re.search(rf"^\s*def\s+{name}\s*\(", source, re.M):
                 at = i + 1
         cells.insert(at, copy.deepcopy(ref))
-    nb.cells = cells
+    for cell in cells:
+        if is_check_cell(cell) and check_name(cell) in reference:
+            cell.source = _sealed_source(cell.source)
+    nb.cells = [_new_code_cell(SEAL_CELL), *cells]
     exercises, code_index = {}, 0
     for cell in nb.cells:
         if cell.cell_type == "code":
@@ -153,6 +188,39 @@ def graded_copy(source_nb, submission_nb):
                 exercises[check_name(cell)] = code_index
             code_index += 1
     return nb, exercises
+
+
+_PLAIN_CHECK = re.compile(r"""\bcheck\(\s*(["'])([A-Za-z_][A-Za-z0-9_]*)\1\s*\)""")
+
+
+def _sealed_source(source):
+    """A check cell's source calling `tpskin.checks.graded_check` (not whatever ``check`` is bound to)."""
+    source = source if isinstance(source, str) else "".join(source)
+    return _PLAIN_CHECK.sub(
+        lambda m: (
+            f'__import__("tpskin.checks").checks.graded_check({m.group(1)}{m.group(2)}'
+            f"{m.group(1)}, globals())"
+        ),
+        source,
+    )
+
+
+def _new_code_cell(source):
+    import nbformat
+
+    return nbformat.v4.new_code_cell(source)
+
+
+def _retired_calls(nb):
+    """{new exercise: old name} for the check cells of exercises the workbook renamed since."""
+    from . import exercises
+
+    found = {}
+    for cell in nb.cells:
+        name = check_name(cell) if cell.cell_type == "code" else None
+        if name and name not in exercises.names() and exercises.retired(name):
+            found[exercises.retired(name)[0]] = name
+    return found
 
 
 def _parse_junit(path):
@@ -168,14 +236,33 @@ def _parse_junit(path):
             if node is not None:
                 status = "skipped" if tag == "skipped" else "failed"
                 message = " ".join((node.get("message") or "").split())
+                detected = _detected_lines(node.text or "")
+                if detected:
+                    message = "detected: " + " | ".join(detected)
                 break
         cells[int(match.group(1))] = (status, message)
     return cells
 
 
+def _detected_lines(text):
+    """The check's ``⛔`` lines in nbval's report of a cell (what the new run printed), once each."""
+    found = []
+    for line in text.splitlines():
+        at = line.find(_DETECTED)
+        if at >= 0:
+            what = line[at + len(_DETECTED) :].strip()
+            what = re.sub(r"^[A-Za-z_][A-Za-z0-9_]* — [^:]*: ", "", what)  # one case's label
+            what = re.sub(r"^[A-Za-z_][A-Za-z0-9_]*: ", "", what)
+            if what and what not in found:
+                found.append(what)
+    return found
+
+
 def _reason(status, message):
     if status == "passed":
         return ""
+    if message.startswith("detected: "):
+        return message
     if "Failed to interrupt kernel" in message or "Kernel dead" in message:
         return "kernel died"
     if "Timeout" in message or "timed out" in message:
@@ -220,31 +307,111 @@ def nbval_command(notebook, *, rootdir, cell_timeout, junitxml=None):
     return [*cmd, str(notebook)]
 
 
-def _run_nbval(nb, name, *, cell_timeout, notebook_timeout, workdir):
+@functools.lru_cache(maxsize=1)
+def sandbox() -> str:
+    """``"bwrap"`` when bubblewrap runs here (user namespaces allowed), else ``"tempdir"`` (see the module
+    notes for what each guarantees)."""
+    exe = shutil.which("bwrap")
+    if exe is None:
+        return "tempdir"
+    probe = [exe, "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--unshare-all"]
+    try:
+        done = subprocess.run(
+            [*probe, "--die-with-parent", "true"], capture_output=True, timeout=30
+        )
+    except (OSError, subprocess.TimeoutExpired):
+        return "tempdir"
+    return "bwrap" if done.returncode == 0 else "tempdir"
+
+
+_INSIDE = "/tmp/submission"  # where a notebook's own folder is, inside the sandbox
+
+
+def _sandboxed(cmd, work, hidden):
+    """``cmd`` run by bubblewrap: read-only machine, ``work`` at `_INSIDE` the only writable folder."""
+    wrap = ["bwrap", "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--tmpfs", "/tmp"]
+    for path in hidden:  # mounted over by empty folders: out of sight
+        if Path(path).is_dir() and not Path(path).resolve().is_relative_to("/tmp"):
+            wrap += ["--tmpfs", str(Path(path).resolve())]
+    wrap += ["--bind", str(work), _INSIDE, "--chdir", _INSIDE]
+    wrap += ["--unshare-all", "--die-with-parent", "--new-session", "--"]
+    return wrap + cmd
+
+
+def _kernel_env(home, *, cell_timeout):
+    """The graded kernel's environment: no figures drawn, each check inside the cell limit, a private home."""
+    env = {
+        key: value
+        for key, value in os.environ.items()
+        if not key.startswith(("JPY_", "JUPYTER_", "PYTEST_", "NBGRADER_"))
+    }
+    budget = max(2.0, 0.6 * cell_timeout)
+    env.update(
+        TPSKIN_VIEWER="static",
+        TPSKIN_GRADING="1",
+        TPSKIN_CHECK_BUDGET=f"{budget:g}",
+        HOME=str(home),
+        TMPDIR=str(home),
+        IPYTHONDIR=str(Path(home) / ".ipython"),
+        JUPYTER_RUNTIME_DIR=str(Path(home) / ".jupyter-runtime"),
+        MPLCONFIGDIR=str(Path(home) / ".matplotlib"),
+        PYTHONDONTWRITEBYTECODE="1",
+    )
+    return env
+
+
+def _run_nbval(nb, name, *, cell_timeout, notebook_timeout, workdir, hidden=()):
     import nbformat
 
-    with tempfile.TemporaryDirectory(dir=workdir) as tmp:
+    with tempfile.TemporaryDirectory(dir=workdir, prefix="tpskin-run-") as tmp:
         tmp = Path(tmp)
-        target = tmp / name
-        nbformat.write(nb, target)
-        junit = tmp / "junit.xml"
-        env = {**os.environ, "TPSKIN_VIEWER": "static"}
-        cmd = nbval_command(target, rootdir=tmp, cell_timeout=cell_timeout, junitxml=junit)
+        os.chmod(tmp, 0o700)
+        nbformat.write(nb, tmp / name)
+        use_bwrap = sandbox() == "bwrap"
+        inside = Path(_INSIDE) if use_bwrap else tmp
+        cmd = nbval_command(
+            inside / name, rootdir=inside, cell_timeout=cell_timeout, junitxml=inside / "junit.xml"
+        )
+        if use_bwrap:
+            cmd = _sandboxed(cmd, tmp, hidden)
+        env = _kernel_env(inside, cell_timeout=cell_timeout)
+        process = subprocess.Popen(
+            cmd,
+            cwd=tmp,
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            stdin=subprocess.DEVNULL,
+            start_new_session=True,
+        )
         try:
-            subprocess.run(
-                cmd,
-                cwd=tmp,
-                env=env,
-                capture_output=True,
-                text=True,
-                timeout=notebook_timeout,
-                stdin=subprocess.DEVNULL,
-                start_new_session=True,
-            )
+            process.wait(timeout=notebook_timeout)
             stopped = False
         except subprocess.TimeoutExpired:
             stopped = True
-        return (_parse_junit(junit) if junit.exists() else {}), stopped
+        finally:
+            _stop_group(process)
+        junit = tmp / "junit.xml"
+        cells = {}
+        # pytest exits with 0 or 1 after writing its report; any other end (killed by the student's code,
+        # say) leaves a file the student may have written: nothing to trust
+        if process.returncode in (0, 1) and junit.is_file():
+            try:
+                cells = _parse_junit(junit)
+            except ET.ParseError:
+                cells = {}
+        return cells, stopped
+
+
+def _stop_group(process):
+    """End the run's whole process group (pytest, the kernel and whatever the student's code started)."""
+    import signal
+
+    try:
+        os.killpg(process.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass  # already gone
+    process.wait()
 
 
 def _code_cells(nb):
@@ -260,13 +427,15 @@ def grade_notebook(
     notebook_timeout=900,
     max_reruns=3,
     workdir=None,
+    hidden=(),
 ) -> NotebookGrade:
     """Grade one submitted notebook against its source (see the module notes).
 
     When a cell kills the kernel (or hangs beyond an interrupt), nbval cannot run the cells after it; the
     grader then neutralises that cell and runs the notebook again (at most ``max_reruns`` times), so the
     checks after it are still graded. A check cell that kills the kernel fails, and later cells get
-    tpskin's reference in its place.
+    tpskin's reference in its place. ``hidden`` are folders the sandbox hides from the notebook
+    (the submissions, the source notebooks).
     """
     import nbformat
 
@@ -287,6 +456,10 @@ def grade_notebook(
         grade.checks = [CheckResult(n, False, "unreadable") for n in names]
         return grade
     grade.warnings = _suspicious(submission)
+    renamed = _retired_calls(submission)
+    grade.warnings += [
+        f'old notebook: check("{old}") is now check("{new}")' for new, old in renamed.items()
+    ]
     nb, exercises = graded_copy(source_nb, submission)
     by_cell = {index: name for name, index in exercises.items()}
     results: dict[str, CheckResult] = {}
@@ -297,6 +470,7 @@ def grade_notebook(
             cell_timeout=cell_timeout,
             notebook_timeout=notebook_timeout,
             workdir=workdir,
+            hidden=hidden,
         )
         killer = next((i for i in sorted(cells) if _kills_kernel(*cells[i])), None)
         for index, name in by_cell.items():
@@ -328,42 +502,139 @@ def grade_notebook(
         grade.warnings.append(f"code cell {killer} killed the kernel")
     default = "not run (notebook stopped)" if grade.problem else "not run"
     grade.checks = [results.get(n, CheckResult(n, False, default)) for n in names]
+    for result in grade.checks:
+        if not result.passed and result.exercise in renamed:
+            result.reason = (
+                f"old notebook: written as {renamed[result.exercise]}, the exercise is now "
+                f"{result.exercise} ({result.reason})"
+            )
     return grade
 
 
 def _submissions(folder):
-    """(student, folder) pairs: one sub-folder per student, or the folder itself for a single student."""
+    """(student, folder) pairs: one sub-folder per student, or the folder itself for a single student.
+
+    nbgrader's layout (``<student>/<assignment>/NN-topic.ipynb``) is read too: a student folder with no
+    notebook but exactly one sub-folder that has some is graded from that sub-folder.
+    """
     folder = Path(folder)
     subdirs = sorted(p for p in folder.iterdir() if p.is_dir() and not p.name.startswith("."))
     if notebook_paths(folder) or not subdirs:
         return [(folder.name, folder)]
-    return [(p.name, p) for p in subdirs]
+    found = []
+    for path in subdirs:
+        inner = [p for p in sorted(path.iterdir()) if p.is_dir() and notebook_paths(p)]
+        found.append(
+            (path.name, inner[0] if not notebook_paths(path) and len(inner) == 1 else path)
+        )
+    return found
+
+
+def shard_students(students, shard):
+    """The students of ``shard = (k, n)``: every n-th of the sorted names, from the k-th (1 <= k <= n).
+
+    Deterministic (it depends on the names only), and the n shards together are every student once.
+    """
+    k, n = shard
+    if not (isinstance(k, int) and isinstance(n, int) and 1 <= k <= n):
+        raise ValueError(f"shard must be (k, n) with 1 <= k <= n, got {shard!r}")
+    ordered = sorted(students)
+    return [s for i, s in enumerate(ordered) if i % n == k - 1]
+
+
+def _stage(pairs, sources, area):
+    """Copy every submitted notebook into ``area`` (before any student code runs); {student: folder}."""
+    staged = {}
+    for index, (student, folder) in enumerate(pairs):
+        target = Path(area) / f"s{index:05d}"
+        target.mkdir(mode=0o700, parents=True)
+        for source in sources:
+            original = Path(folder) / source.name
+            if original.is_file():
+                shutil.copyfile(original, target / source.name)
+        staged[student] = target
+    return staged
+
+
+def _progress_text(done, total, started, now):
+    width = 24
+    filled = round(width * done / total) if total else width
+    bar = "#" * filled + "." * (width - filled)
+    if done == 0:
+        eta = "ETA --"
+    else:
+        left = (now - started) / done * (total - done)
+        eta = f"ETA {int(left // 60)}m{int(left % 60):02d}s"
+    return f"[{bar}] {done}/{total} notebooks, {now - started:.0f} s, {eta}"
 
 
 def grade_folder(
-    submissions, source_dir, *, cell_timeout=60, notebook_timeout=900, notebooks=None, progress=None
+    submissions,
+    source_dir,
+    *,
+    cell_timeout=60,
+    notebook_timeout=900,
+    notebooks=None,
+    progress=None,
+    jobs=1,
+    shard=None,
 ) -> list[NotebookGrade]:
-    """Grade every student's notebooks (``submissions/<student>/NN-topic.ipynb``)."""
+    """Grade every student's notebooks (``submissions/<student>/NN-topic.ipynb``).
+
+    Parameters
+    ----------
+    jobs : int, default 1
+        Notebooks graded at the same time (one kernel each); the result does not depend on it.
+    shard : (int, int), optional
+        ``(k, n)``: grade only the k-th of n shares of the students (`shard_students`).
+    progress : callable, optional
+        Called with one line of text (a bar, the count and an estimated time left) after each notebook.
+
+    Returns
+    -------
+    list of NotebookGrade
+        By student (sorted), then notebook (in order).
+    """
     sources = notebook_paths(source_dir)
     if notebooks:
         sources = [p for p in sources if p.name in notebooks or p.stem in notebooks]
-    grades = []
-    for student, folder in _submissions(submissions):
-        for source in sources:
-            if not any(is_check_cell(c) for c in _read(source).cells):
-                continue
-            if progress:
-                progress(f"grading {student} / {source.name}")
-            grades.append(
-                grade_notebook(
-                    source,
-                    folder / source.name,
-                    student=student,
-                    cell_timeout=cell_timeout,
-                    notebook_timeout=notebook_timeout,
-                )
+    sources = [p for p in sources if any(is_check_cell(c) for c in _read(p).cells)]
+    pairs = _submissions(submissions)
+    if shard is not None:
+        keep = set(shard_students([s for s, _ in pairs], shard))
+        pairs = [(s, f) for s, f in pairs if s in keep]
+    with tempfile.TemporaryDirectory(prefix="tpskin-grade-") as area:
+        os.chmod(area, 0o700)
+        hidden = (Path(submissions).resolve(), Path(source_dir).resolve(), Path(area).resolve())
+        staged = _stage(pairs, sources, Path(area) / "submitted")
+        runs = Path(area) / "runs"
+        runs.mkdir(mode=0o700)
+        tasks = [(student, source) for student, _ in pairs for source in sources]
+        lock, done, started = threading.Lock(), [0], time.monotonic()
+        if progress:
+            progress(_progress_text(0, len(tasks), started, started))
+
+        def one(task):
+            student, source = task
+            grade = grade_notebook(
+                source,
+                staged[student] / source.name,
+                student=student,
+                cell_timeout=cell_timeout,
+                notebook_timeout=notebook_timeout,
+                workdir=runs,
+                hidden=hidden,
             )
-    return grades
+            with lock:
+                done[0] += 1
+                if progress:
+                    progress(_progress_text(done[0], len(tasks), started, time.monotonic()))
+            return grade
+
+        if jobs <= 1:
+            return [one(t) for t in tasks]
+        with ThreadPoolExecutor(max_workers=int(jobs)) as pool:
+            return list(pool.map(one, tasks))
 
 
 def _read(path):
@@ -405,3 +676,43 @@ def write_csv(grades, path):
                     ]
                 )
     return path
+
+
+def read_csv(path) -> list[NotebookGrade]:
+    """The grades of a CSV written by `write_csv` (one row per student, notebook and exercise)."""
+    grades: dict[tuple[str, str], NotebookGrade] = {}
+    with open(path, newline="", encoding="utf-8") as f:
+        for row in csv.DictReader(f):
+            key = (row["student"], row["notebook"])
+            if key not in grades:
+                warnings = row["warnings"].split(" | ") if row["warnings"] else []
+                grades[key] = NotebookGrade(
+                    row["student"],
+                    row["notebook"],
+                    problem=row["notebook_problem"],
+                    warnings=warnings,
+                )
+            grades[key].checks.append(
+                CheckResult(row["exercise"], row["passed"] == "1", row["reason"])
+            )
+    return list(grades.values())
+
+
+def merge_csv(paths) -> list[NotebookGrade]:
+    """The grades of several shards' CSVs as one run would give them: by student, then notebook.
+
+    Raises
+    ------
+    ValueError
+        If one student's notebook is in two of the files (shards that overlap).
+    """
+    merged: dict[tuple[str, str], tuple[NotebookGrade, str]] = {}
+    for path in paths:
+        for grade in read_csv(path):
+            key = (grade.student, grade.notebook)
+            if key in merged:
+                raise ValueError(
+                    f"{grade.student} / {grade.notebook} is in both {merged[key][1]} and {path}"
+                )
+            merged[key] = (grade, str(path))
+    return [merged[key][0] for key in sorted(merged)]

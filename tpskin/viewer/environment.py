@@ -14,6 +14,7 @@ __all__ = [
     "behind_jupyterhub",
     "display_mode",
     "execution_count",
+    "grading",
     "in_kernel",
     "no_wasm_download",
     "prepare_offscreen",
@@ -83,6 +84,15 @@ def display_mode(*, in_notebook=None) -> str:
     if not (in_kernel() if in_notebook is None else in_notebook):
         return "static"
     return "live" if trame_available() else "image"
+
+
+def grading() -> bool:
+    """Whether `tpskin grade` runs this notebook (``TPSKIN_GRADING=1``): figures are then not drawn.
+
+    Checks never depend on pictures, and rendering every figure off-screen is most of a graded
+    notebook's time; `Figure.show` and `Figure.render` do nothing in this mode (``image()`` still renders).
+    """
+    return os.environ.get("TPSKIN_GRADING", "") == "1"
 
 
 def prepare_offscreen() -> None:

@@ -13,6 +13,7 @@ from .environment import (
     behind_jupyterhub,
     display_mode,
     execution_count,
+    grading,
     in_kernel,
     no_wasm_download,
     prepare_offscreen,
@@ -491,6 +492,8 @@ class Figure:
     def render(self):
         """Redraw once (live: pushes the new picture to the browser; image mode: refreshes the picture)."""
         self._check_open()
+        if grading():
+            return
         if self.mode == "image" and self._image_widget is not None:
             self._image_widget.value = self.png()
         elif self._live is not None:
@@ -700,6 +703,8 @@ class Figure:
         """
         self._check_open()
         self._shown_in = execution_count()
+        if grading():  # `tpskin grade`: nobody looks at the picture
+            return None
         if self.mode == "static":
             if in_kernel():
                 from IPython.display import Image, display
