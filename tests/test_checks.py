@@ -229,3 +229,16 @@ def test_graded_check_refuses_a_patched_checker_and_reports_a_rebound_check(caps
     del ns["check"]
     checks.graded_check("triangle_area", ns)
     assert "is tpskin's own answer" in capsys.readouterr().out
+
+
+def test_under_nbgrader_a_failing_check_raises_after_its_lines(capsys, monkeypatch):
+    def triangle_area(a, b, c):
+        return 0.0
+
+    monkeypatch.setenv("NBGRADER_EXECUTION", "autograde")
+    with pytest.raises(checks.CheckFailed, match="triangle_area: the check does not pass"):
+        check("triangle_area", triangle_area)
+    assert "❌ FAIL triangle_area" in capsys.readouterr().out
+    assert check("triangle_area", reference) is reference  # a passing check does not raise
+    monkeypatch.delenv("NBGRADER_EXECUTION")
+    assert check("triangle_area", triangle_area) is not triangle_area  # JupyterLab: never blocks

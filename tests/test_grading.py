@@ -339,3 +339,12 @@ def test_fast_mode_draws_no_figure(monkeypatch):
     fig.render()
     assert drawn == [1]
     fig.close()
+
+
+def test_nbgraders_folder_layout_is_read(source, tmp_path):
+    """nbgrader collects into <student>/<assignment>/NN-topic.ipynb."""
+    folder = tmp_path / "submitted" / "alice" / "ps1"
+    folder.mkdir(parents=True)
+    nbformat.write(_solution(source), folder / source.name)
+    (grade,) = grade_folder(tmp_path / "submitted", source.parent)
+    assert (grade.student, grade.score, grade.problem) == ("alice", 1, "")

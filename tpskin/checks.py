@@ -55,6 +55,7 @@ import numpy as np
 
 __all__ = [
     "Case",
+    "CheckFailed",
     "Exercise",
     "Mismatch",
     "check",
@@ -275,6 +276,10 @@ def _diagnose(ex, case, expected, got):
 # ---------------------------------------------------------------------- running
 class CaseTimeout(Exception):
     pass
+
+
+class CheckFailed(AssertionError):
+    """Raised by `check`, after its lines, when it does not pass under nbgrader (``NBGRADER_EXECUTION``)."""
 
 
 @contextmanager
@@ -594,6 +599,10 @@ def check(name, func=None, *, namespace=None, quiet=False):
         lines.append(f"   ({note}.)")
     if not quiet:
         print("\n".join(lines))
+    if not passed and os.environ.get("NBGRADER_EXECUTION"):
+        # nbgrader gives a graded cell its points when it runs without raising; students in
+        # JupyterLab never see this (the variable is set only while nbgrader runs notebooks)
+        raise CheckFailed(f"{name}: the check does not pass (see the lines above)")
     return func if passed else ex.reference
 
 
