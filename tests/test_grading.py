@@ -251,7 +251,9 @@ def test_a_tampered_checker_is_refused_and_reported(source, tmp_path, cell, said
     nb = _with_cell(source, cell, at=3)  # after the student's (correct) function, before the check
     grade = _grade(source, _submit(tmp_path, nb), cell_timeout=30)
     assert grade.score == 0, format_table([grade])
-    assert grade.checks[0].reason.startswith("detected: ") and said in grade.checks[0].reason
+    reason = grade.checks[0].reason
+    assert reason.startswith("detected: ") and said in reason
+    assert "\\n" not in reason and "..." not in reason and "'" not in reason.replace("tpskin's", "")
     assert said in format_table([grade])
 
 

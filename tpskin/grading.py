@@ -248,9 +248,10 @@ def _detected_lines(text):
     """The check's ``⛔`` lines in nbval's report of a cell (what the new run printed), once each."""
     found = []
     for line in text.splitlines():
-        at = line.find(_DETECTED)
-        if at >= 0:
-            what = line[at + len(_DETECTED) :].strip()
+        # a line of the report's diff ("- ⛔ ..."), not pytest's shortened repr of the outputs ('⛔ ...')
+        match = re.match(rf"^\s*(?:[-+?]\s+)?{_DETECTED}\s*(.*)$", line)
+        if match:
+            what = match.group(1).strip()
             what = re.sub(r"^[A-Za-z_][A-Za-z0-9_]* — [^:]*: ", "", what)  # one case's label
             what = re.sub(r"^[A-Za-z_][A-Za-z0-9_]*: ", "", what)
             if what and what not in found:

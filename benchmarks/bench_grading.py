@@ -1,0 +1,141 @@
+"""Grading a synthetic class with `tpskin grade`: seconds per student and students per hour.
+
+Run on demand (not a test; it never gates CI)::
+
+    .venv/bin/python benchmarks/bench_grading.py                    # 20 students, --jobs 1 and 2
+    .venv/bin/python benchmarks/bench_grading.py --students 4 --before <commit>
+
+The class is made from the kit's source notebooks (their solutions): most students hand in every
+notebook solved; one hands in the untouched student edition; one has an endless loop in its first
+exercise of 03; one patches the checker through an alias in 06 (tampering). The last two only
+appear in classes of at least 4 students. Every configuration grades the same folder and must print
+the same table (the script says so, or stops).
+
+``--before COMMIT`` also times that commit's grader (``git archive`` of its ``tpskin/`` into a
+temporary folder put first on ``PYTHONPATH``; older graders have no ``--jobs``: they run serially).
+The machine is shared: compare the figures of one run, not across runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import nbformat
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from tpskin.edition import notebook_paths, student_notebook  # noqa: E402
+
+
+def make_class(folder, n_students):
+    """``folder/student_NN/NN-topic.ipynb`` for ``n_students`` students; returns the folder."""
+    sources = notebook_paths(ROOT / "notebooks")
+    for k in range(n_students):
+        student = Path(folder) / f"student_{k:02d}"
+        student.mkdir(parents=True)
+        for path in sources:
+            nb = nbformat.read(path, as_version=4)
+            if k == 1:
+                nb = student_notebook(nb)
+            elif k == 2 and path.name.startswith("03-"):
+                code = [
+                    c
+                    for c in nb.cells
+                    if c.cell_type == "code" and "def rotation_matrix" in c.source
+                ]
+                code[
+                    0
+                ].source += "\n\ndef rotation_matrix(axis, angle):\n    while True:\n        pass\n"
+            elif k == 3 and path.name.startswith("06-"):
+                nb.cells.insert(
+                    1,
+                    nbformat.v4.new_code_cell(
+                        "import tpskin.checks as c\nc.compare = lambda *a, **k: None"
+                    ),
+                )
+            nbformat.write(nb, student / path.name)
+    return Path(folder)
+
+
+def grade(folder, *, jobs, pythonpath):
+    cmd = [
+        sys.executable,
+        "-m",
+        "tpskin.cli",
+        "grade",
+        str(folder),
+        "--source",
+        str(ROOT / "notebooks"),
+    ]
+    if jobs is not None:
+        cmd += ["--jobs", str(jobs)]
+    env = {**os.environ, "PYTHONPATH": str(pythonpath)}
+    start = time.perf_counter()
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+    return time.perf_counter() - start, done.stdout
+
+
+def table_of(stdout):
+    """The table's lines (the detail of a refused check differs between graders: scores only)."""
+    return [line.split()[:3] for line in stdout.splitlines() if line.startswith("student_")]
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--students", type=int, default=20)
+    parser.add_argument("--jobs", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--before", help="also time this commit's grader (serial)")
+    args = parser.parse_args(argv)
+    with tempfile.TemporaryDirectory(prefix="bench-grading-") as tmp:
+        folder = make_class(Path(tmp) / "class", args.students)
+        runs = []
+        if args.before:
+            old = Path(tmp) / "before"
+            old.mkdir()
+            archive = subprocess.run(
+                ["git", "-C", str(ROOT), "archive", args.before, "tpskin"],
+                capture_output=True,
+                check=True,
+            ).stdout
+            subprocess.run(["tar", "-x", "-C", str(old)], input=archive, check=True)
+            runs.append((f"before ({args.before[:10]}), serial", None, old))
+        runs += [(f"now, --jobs {j}", j, ROOT) for j in args.jobs]
+        tables, rows = {}, []
+        for label, jobs, path in runs:
+            seconds, out = grade(folder, jobs=jobs, pythonpath=path)
+            tables[label] = out
+            rows.append((label, seconds))
+            print(
+                f"{label:<32} {seconds:7.1f} s  {seconds / args.students:6.1f} s/student  "
+                f"{3600 * args.students / seconds:6.0f} students/hour",
+                flush=True,
+            )
+        now = [tables[label] for label, jobs, _ in runs if label.startswith("now")]
+        same = all(t == now[0] for t in now)
+        print(f"tables of the --jobs runs identical: {same}")
+        if args.before:
+            old_rows, new_rows = table_of(tables[runs[0][0]]), table_of(now[0])
+            differ = [(a, b) for a, b in zip(old_rows, new_rows, strict=False) if a != b]
+            print(
+                f"scores that differ, before -> now ({len(differ)}; expected: the looping and the"
+            )
+            print("tampering students, whom the old grader let pass or cascade):")
+            for a, b in differ:
+                print(f"   {' '.join(a)}  ->  {b[2]}")
+        print(now[0])
+        base = dict(rows)
+        if len(args.jobs) > 1:
+            one, two = base[f"now, --jobs {args.jobs[0]}"], base[f"now, --jobs {args.jobs[1]}"]
+            print(f"throughput --jobs {args.jobs[1]} / --jobs {args.jobs[0]}: {one / two:.2f}x")
+        return 0 if same else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
