@@ -3,6 +3,9 @@
 import numpy as np
 import pytest
 
+#: tests/data/make_blender_files.py runs under Blender's Python (bpy), not under pytest
+collect_ignore = ["data"]
+
 
 def _icosahedron():
     t = (1.0 + 5.0**0.5) / 2.0
