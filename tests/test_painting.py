@@ -120,6 +120,47 @@ def test_undo_redo_and_strokes(strip):
     assert painter.n_redo == 0 and not painter.redo()
 
 
+def test_a_stroke_painted_in_several_joined_calls_is_one_undo_step_and_equals_one_call(strip):
+    """A mouse stroke arrives in pieces (`Figure.on_pick` merges what the drag outruns): joined, the
+    pieces give the weights of the whole stroke in one call, and one undo takes them all back."""
+    v, f, w = strip
+    whole = WeightPainter(v, f, w)
+    whole.paint(15, 0, radius=0.3)
+    whole.paint([3, 4, 5, 6, 7], 2, radius=0.25, strength=0.5)
+    pieces = WeightPainter(v, f, w)
+    pieces.paint(15, 0, radius=0.3)  # an earlier stroke, its own step
+    after_first = pieces.weights
+    pieces.paint([3, 4], 2, radius=0.25, strength=0.5)
+    pieces.paint([5], 2, radius=0.25, strength=0.5, join=True)
+    pieces.paint([6, 7], 2, radius=0.25, strength=0.5, join=True)
+    np.testing.assert_array_equal(pieces.weights, whole.weights)
+    assert pieces.n_undo == 2
+    assert pieces.undo()
+    np.testing.assert_array_equal(pieces.weights, after_first)
+    assert pieces.undo() and not pieces.undo()
+    np.testing.assert_array_equal(pieces.weights, w)
+    # after undo there is nothing to join: a joined dab makes a step of its own
+    pieces.redo()
+    pieces.undo()
+    pieces.paint(10, 1, radius=0.2, join=True)
+    assert pieces.n_undo == 1 and pieces.undo()
+    np.testing.assert_array_equal(pieces.weights, w)
+
+
+def test_a_stroke_that_starts_by_changing_nothing_joins_its_later_dabs_into_one_new_step(strip):
+    v, f, w = strip
+    painter = WeightPainter(v, f, w)
+    painter.paint(15, 0, radius=0.3)
+    painter.paint(3, 1, radius=0.2, strength=0.0)  # the stroke's first dab changes nothing
+    assert painter.n_undo == 1
+    before_stroke = painter.weights
+    painter.paint(4, 1, radius=0.2, join=True)
+    painter.paint(5, 1, radius=0.2, join=True)
+    assert painter.n_undo == 2  # the earlier stroke's step was not extended
+    painter.undo()
+    np.testing.assert_array_equal(painter.weights, before_stroke)
+
+
 def test_save_and_load(strip, tmp_path):
     v, f, w = strip
     painter = WeightPainter(v, f, w, bone_names=["a", "b", "c"])

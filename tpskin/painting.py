@@ -106,6 +106,7 @@ class WeightPainter:
         self._graph = sp.csr_matrix((lengths, (edges[:, 0], edges[:, 1])), shape=(n, n))
         self._undo: list[tuple[np.ndarray, np.ndarray]] = []  # (rows, their weights before)
         self._redo: list[tuple[np.ndarray, np.ndarray]] = []
+        self._joinable = False  # the top undo step is the last paint's: join=True may add to it
 
     # ------------------------------------------------------------------ reading
     @property
@@ -174,7 +175,9 @@ class WeightPainter:
         return out
 
     # ------------------------------------------------------------------ painting
-    def paint(self, center, bone, *, radius, strength=0.5, mode="add", falloff="smooth"):
+    def paint(
+        self, center, bone, *, radius, strength=0.5, mode="add", falloff="smooth", join=False
+    ):
         """One dab of the brush: add or remove ``bone``'s weight around ``center``; one undo step.
 
         Parameters
@@ -187,6 +190,10 @@ class WeightPainter:
             The brush, as in `influence`.
         mode : {"add", "remove"}
             Add weight towards 1, or take it away towards 0 (see the module notes).
+        join : bool, default False
+            Add these dabs to the undo step of the previous `paint` (the rest of one mouse stroke,
+            painted in several calls): `undo` then takes the whole stroke back at once. After `undo`,
+            `redo` or `load` there is nothing to join: a new step begins.
 
         Returns
         -------
@@ -218,9 +225,20 @@ class WeightPainter:
             w[rows, b] = new
             w[rows] /= w[rows].sum(axis=1, keepdims=True)  # exactly 1 again, up to rounding
         changed = np.flatnonzero(np.any(w != before, axis=1))
-        if len(changed):
+        if join and self._joinable and self._undo:
+            if len(changed):  # the step keeps each row's weights from before the stroke
+                rows, values = self._undo[-1]
+                new = np.setdiff1d(changed, rows)
+                merged = np.concatenate([rows, new])
+                order = np.argsort(merged)
+                self._undo[-1] = (merged[order], np.concatenate([values, before[new]])[order])
+                self._redo.clear()
+        elif len(changed):
             self._undo.append((changed, before[changed]))
             self._redo.clear()
+            self._joinable = True
+        else:  # a stroke that starts by changing nothing: its next dabs make the step
+            self._joinable = False
         return changed
 
     def _vertex(self, v):
@@ -236,6 +254,7 @@ class WeightPainter:
     def _swap(self, source, target):
         if not source:
             return False
+        self._joinable = False
         rows, values = source.pop()
         target.append((rows, self._weights[rows].copy()))
         self._weights[rows] = values
@@ -279,6 +298,7 @@ class WeightPainter:
                 f"{Path(path).name} was painted for the bones {names}, not {self.bone_names}"
             )
         changed = np.flatnonzero(np.any(loaded != self._weights, axis=1))
+        self._joinable = False
         if len(changed):
             self._undo.append((changed, self._weights[changed].copy()))
             self._redo.clear()
