@@ -220,11 +220,12 @@ def test_only_the_viewer_pulls_in_pyvista_vtk_and_widgets():
 
 
 def test_the_viewer_package_keeps_its_public_names():
-    from tpskin.viewer import environment, figure, sliders
+    from tpskin.viewer import environment, figure, picking, sliders
 
     assert viewer.Figure is figure.Figure and viewer.show is figure.show
     assert viewer.interact is sliders.interact and viewer.Interactive is sliders.Interactive
     assert viewer.thread_report is sliders.thread_report
+    assert viewer.PickHandler is picking.PickHandler and viewer.Pick is picking.Pick
     assert viewer.display_mode is environment.display_mode
     assert set(viewer.__all__) <= set(dir(viewer))
     with pytest.raises(TypeError):
@@ -510,3 +511,207 @@ def test_interacts_widget_has_a_fit_view_button_above_the_picture(cube):
     assert [b.description for b in buttons] == ["fit view"]
     assert box.children.index(first_row) < box.children.index(fig.widget()), "above the view"
     fig.close()
+
+
+# ---------------------------------------------------------------------- picking (Figure.on_pick)
+@pytest.fixture
+def arm_figure():
+    """A live-mode figure of the arm seen from the front (-y), as a notebook shows it (no browser needed)."""
+    from tpskin import assets
+
+    arm = assets.arm(n_around=24, n_rings=49, radius=0.2)
+    fig = Figure(window_size=(600, 400), mode="live")
+    fig.add_mesh(arm, name="arm")
+    fig.add_points([[0.0, 0.0, 0.5]], name="dot")
+    fig.set_view("xz")
+    fig.plotter.iren.initialize()  # as showing the live view does (the interactor then takes events)
+    yield fig, arm
+    fig.close()
+
+
+def _display(fig, point):
+    """Where ``point`` lands in the render window, in pixels from the lower left (VTK's projection)."""
+    renderer = fig.plotter.renderer
+    renderer.SetWorldPoint(*point, 1.0)
+    renderer.WorldToDisplay()
+    x, y, _ = renderer.GetDisplayPoint()
+    return int(round(x)), int(round(y))
+
+
+def _mouse(fig, action, x, y):
+    """What the browser's press, drag and release become in the kernel: events of the VTK interactor."""
+    iren = fig.plotter.iren.interactor
+    iren.SetEventInformation(int(x), int(y), 0, 0, "\0", 0)
+    {
+        "press": iren.LeftButtonPressEvent,
+        "move": iren.MouseMoveEvent,
+        "release": iren.LeftButtonReleaseEvent,
+    }[action]()
+
+
+def _drag(fig, points, *, steps=None):
+    (x0, y0), (x1, y1) = points
+    steps = steps or 12
+    _mouse(fig, "press", x0, y0)
+    for t in np.linspace(0.0, 1.0, steps)[1:]:
+        _mouse(fig, "move", x0 + t * (x1 - x0), y0 + t * (y1 - y0))
+    _mouse(fig, "release", x1, y1)
+
+
+def test_the_picked_vertex_is_the_one_the_camera_projects_under_the_mouse(arm_figure):
+    fig, arm = arm_figure
+    handler = fig.on_pick(lambda pick: None)
+    facing = np.flatnonzero(arm.vertices[:, 1] < -0.19)  # on the side the camera looks at (-y)
+    facing = facing[(arm.vertices[facing, 0] > 0.05) & (arm.vertices[facing, 0] < 1.95)]
+    for vertex in facing[:: max(1, len(facing) // 15)]:
+        layer, picked, point = handler.pick(*_display(fig, arm.vertices[vertex]))
+        assert layer == "arm"
+        assert picked == vertex, (vertex, picked, arm.vertices[vertex], point)
+        assert np.linalg.norm(np.subtract(point, arm.vertices[vertex])) < 0.02
+    # a vertex hidden behind the front: the front is picked
+    back = np.flatnonzero(arm.vertices[:, 1] > 0.19)[10]
+    layer, picked, _ = handler.pick(*_display(fig, arm.vertices[back]))
+    assert arm.vertices[picked, 1] < 0
+    assert handler.pick(5, 5) is None  # the background
+    # a layer moved in place is picked where it is drawn now
+    fig.update("arm", arm.vertices + [0.0, 0.0, 0.3], render=False)
+    moved = facing[len(facing) // 2]
+    assert handler.pick(*_display(fig, arm.vertices[moved] + [0.0, 0.0, 0.3]))[1] == moved
+
+
+def test_a_drag_on_the_mesh_picks_along_it_and_a_drag_beside_it_turns_the_camera(arm_figure):
+    fig, arm = arm_figure
+    calls = []
+    handler = fig.on_pick(calls.append)
+    assert handler.available and "click or drag on the arm" in handler.message
+    camera = fig.plotter.camera_position
+    start, end = _display(fig, [0.3, -0.2, 0.0]), _display(fig, [1.7, -0.2, 0.0])
+    _drag(fig, (start, end))
+    assert fig.plotter.camera_position == camera, "a stroke on the mesh must not turn the camera"
+    # no running loop (a script): each position is handed over at once, on this (main) thread
+    assert handler.picks == handler.calls == len(calls) == 12
+    assert handler.threads == {"MainThread": 12}
+    assert [c.start for c in calls] == [True] + [False] * 11
+    assert len({c.stroke for c in calls}) == 1
+    x = arm.vertices[[c.vertex for c in calls], 0]
+    assert abs(x[0] - 0.3) < 0.05 and abs(x[-1] - 1.7) < 0.05 and np.all(np.diff(x) >= 0)
+    assert {c.layer for c in calls} == {"arm"}
+    # beside the arm: the camera turns, nothing is picked
+    _drag(fig, ((300, 380), (400, 380)))
+    assert fig.plotter.camera_position != camera
+    assert handler.picks == 12
+    # a second stroke: a new stroke number, start again
+    _drag(fig, (_display(fig, [1.0, -0.2, 0.0]), _display(fig, [1.0, -0.2, 0.0])), steps=2)
+    assert calls[-1].stroke == calls[0].stroke + 1 and calls[-2].start
+
+
+def test_positions_picked_while_the_callback_waits_merge_into_one_call_per_stroke(arm_figure):
+    import asyncio
+
+    fig, arm = arm_figure
+    calls = []
+
+    async def main():
+        fig.on_pick(calls.append)  # made in the kernel's loop, as a notebook cell does
+        a, b, c = (_display(fig, [x, -0.2, 0.0]) for x in (0.3, 1.0, 1.7))
+        # a burst, as the messages of a fast drag that reach the kernel before it can paint
+        _drag(fig, (a, b), steps=8)
+        _drag(fig, (b, c), steps=8)
+        await asyncio.sleep(0.05)
+
+    asyncio.run(main())
+    assert [len(c.vertices) > 1 for c in calls] == [True, True], calls
+    first, second = calls
+    assert first.start and second.start and second.stroke == first.stroke + 1
+    x1, x2 = arm.vertices[list(first.vertices), 0], arm.vertices[list(second.vertices), 0]
+    assert np.all(np.diff(x1) > 0) and np.all(np.diff(x2) > 0)  # in order, no vertex twice in a row
+    assert abs(x1[0] - 0.3) < 0.05 and abs(x1[-1] - 1.0) < 0.05 and abs(x2[-1] - 1.7) < 0.05
+    assert first.vertex == first.vertices[-1]
+
+
+def test_an_inactive_picker_lets_the_mouse_turn_the_camera_and_close_gives_the_camera_back(
+    arm_figure,
+):
+    fig, _ = arm_figure
+    calls, looking = [], [True]
+    before = fig.plotter.iren.style
+    handler = fig.on_pick(calls.append, layers="arm", active=lambda: not looking[0])
+    camera = fig.plotter.camera_position
+    on_arm = (_display(fig, [0.8, -0.2, 0.0]), _display(fig, [1.2, -0.2, 0.0]))
+    _drag(fig, on_arm)
+    assert not calls and fig.plotter.camera_position != camera
+    looking[0] = False
+    fig.set_view("xz")
+    _drag(fig, on_arm)
+    assert calls and calls[0].start
+    handler.close()
+    assert fig.plotter.iren.style is before and not handler.available
+    n = len(calls)
+    _drag(fig, on_arm)
+    assert len(calls) == n
+
+
+def test_a_failing_pick_callback_is_reported_and_the_next_one_runs(arm_figure):
+    fig, _ = arm_figure
+    seen = []
+
+    def callback(pick):
+        seen.append(pick.vertex)
+        if len(seen) == 1:
+            raise ValueError("bone 7 is not a bone")
+
+    handler = fig.on_pick(callback)
+    point = _display(fig, [1.0, -0.2, 0.0])
+    _drag(fig, (point, point), steps=2)
+    assert handler.error is None and len(seen) == 2  # the second call succeeded
+    _mouse(fig, "press", *point)
+    seen.clear()
+    handler.callback = lambda pick: 1 / 0
+    _mouse(fig, "move", *point)
+    _mouse(fig, "release", *point)
+    assert handler.error.startswith("ZeroDivisionError")
+
+
+@pytest.mark.parametrize("mode", ["image", "static"])
+def test_on_pick_without_a_live_view_says_so_in_one_line_and_picks_nothing(mode, cube):
+    fig = Figure(window_size=(200, 150), mode=mode)
+    fig.add_mesh(cube, name="cube")
+    fig.add_lines([[[0, 0, 0], [1, 1, 1]]], name="axis")
+    handler = fig.on_pick(lambda pick: pytest.fail("nothing can be picked here"))
+    assert not handler.available
+    assert mode in handler.message and "sliders" in handler.message
+    assert "\n" not in handler.message
+    assert handler.pick(100, 75) is None
+    with pytest.raises(ValueError, match="only meshes can be picked; 'axis' is a lines layer"):
+        fig.on_pick(print, layers=["axis"])
+    with pytest.raises(KeyError, match="no layer named 'arm'"):
+        fig.on_pick(print, layers="arm")
+    fig.close()
+
+
+def test_the_browsers_mouse_messages_reach_the_picker(arm_figure):
+    """trame-vtk hands each mouse message of a server-rendered view to vtkWebApplication's
+    HandleInteractionEvent (x, y as fractions of the view): the route of a real drag."""
+    pytest.importorskip("trame_vtk")
+    from vtkmodules.vtkWebCore import vtkWebApplication, vtkWebInteractionEvent
+
+    fig, arm = arm_figure
+    calls = []
+    fig.on_pick(calls.append)
+    app = vtkWebApplication()
+    width, height = fig.plotter.render_window.GetSize()
+
+    def send(x, y, left):
+        event = vtkWebInteractionEvent()
+        event.SetButtons(vtkWebInteractionEvent.LEFT_BUTTON if left else 0)
+        event.SetX(x / width)
+        event.SetY(y / height)
+        app.HandleInteractionEvent(fig.plotter.render_window, event)
+
+    (x0, y0), (x1, y1) = _display(fig, [0.4, -0.2, 0.0]), _display(fig, [1.6, -0.2, 0.0])
+    send(x0, y0, True)
+    for t in np.linspace(0, 1, 10)[1:]:
+        send(x0 + t * (x1 - x0), y0 + t * (y1 - y0), True)
+    send(x1, y1, False)
+    x = arm.vertices[[c.vertex for c in calls], 0]
+    assert calls[0].start and abs(x[0] - 0.4) < 0.05 and abs(x[-1] - 1.6) < 0.05

@@ -35,6 +35,9 @@ The package, one part per file:
     `Figure` (meshes, points, labels, lines, cameras, pictures) and `show`.
 ``live``
     ``LiveImages``: the kernel pushes each new picture of a live view itself.
+``picking``
+    `PickHandler` and `Pick`: `Figure.on_pick` hands the vertex under the mouse (a click or a drag on a
+    mesh of a live view) to a callback on the kernel's main thread, drags merged, never queued.
 ``sliders``
     `interact`, `Interactive`, the Play control and its clock (``PlayClock``), ``MainLoopScheduler`` and
     `thread_report`.
@@ -45,6 +48,16 @@ The package, one part per file:
 
 from .environment import display_mode
 from .figure import Figure, show
+from .picking import Pick, PickHandler
 from .sliders import Interactive, interact, thread_report
 
-__all__ = ["Figure", "Interactive", "display_mode", "interact", "show", "thread_report"]
+__all__ = [
+    "Figure",
+    "Interactive",
+    "Pick",
+    "PickHandler",
+    "display_mode",
+    "interact",
+    "show",
+    "thread_report",
+]

@@ -154,6 +154,7 @@ class Figure:
         self._image_widget = None
         self._view = None
         self._live = None  # LiveImages once the live view is shown
+        self._picking = None  # the PickHandler of on_pick
         self._closed = False
 
     # ------------------------------------------------------------------ drawing
@@ -526,6 +527,61 @@ class Figure:
         else:
             self.plotter.render()
 
+    # ------------------------------------------------------------------ picking
+    def on_pick(self, callback, *, layers=None, active=None):
+        """Call ``callback(pick)`` with the vertex under the mouse when it clicks or drags on a mesh.
+
+        In a live view (rendered on the server, the default) a press on one of ``layers`` starts a stroke
+        instead of turning the camera, and every position of the drag is picked; ``callback`` runs on the
+        kernel's main thread with a `~tpskin.viewer.picking.Pick` (``layer``, ``vertex``, ``point``, and
+        ``vertices``: every vertex picked since its last call, when a drag goes faster than the callback).
+        A press anywhere else turns the camera as usual. In image and static modes nothing is picked and
+        nothing fails: the handler's ``available`` is False and its ``message`` says so, in one line.
+
+        Parameters
+        ----------
+        callback : callable
+            ``callback(pick)``; exceptions it raises are kept in the handler's ``error``, never raised
+            in the view.
+        layers : str or sequence of str, optional
+            The mesh layers that can be picked; defaults to every mesh of the figure.
+        active : callable, optional
+            Asked at each press on a layer; False lets that press turn the camera (e.g. while a brush is
+            in a "look" mode). None: always picking.
+
+        Returns
+        -------
+        PickHandler
+            With ``available``, ``message``, ``error``, ``picks``, ``calls`` and ``close()``. A second
+            `on_pick` replaces the first.
+
+        Raises
+        ------
+        ValueError
+            If a layer of ``layers`` is not a mesh, or the figure has no mesh to pick.
+        KeyError
+            If the figure has no layer of a name in ``layers``.
+        """
+        from .picking import PickHandler
+
+        self._check_open()
+        if layers is None:
+            layers = [name for name, layer in self._layers.items() if layer.kind == "mesh"]
+        elif isinstance(layers, str):
+            layers = [layers]
+        layers = list(layers)
+        for name in layers:
+            if self._layer(name).kind != "mesh":
+                raise ValueError(
+                    f"only meshes can be picked; {name!r} is a {self._layers[name].kind} layer"
+                )
+        if not layers:
+            raise ValueError("on_pick needs a mesh to pick; add one first")
+        if self._picking is not None:
+            self._picking.close()
+        self._picking = PickHandler(self, callback, layers=layers, active=active)
+        return self._picking
+
     # ------------------------------------------------------------------ output
     def _ensure_camera(self):
         if not self._camera_set:
@@ -783,6 +839,9 @@ class Figure:
         if self._live is not None:
             self._live.close()
             self._live = None
+        if self._picking is not None:
+            self._picking.close()
+            self._picking = None
         if view is not None and hasattr(view, "close"):
             view.close()
         self.plotter.close()
