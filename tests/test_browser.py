@@ -451,3 +451,209 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
     finally:
         page.close()
         lab.shutdown_kernels()
+
+
+# A painter on an arm, written by the test: the mouse paints the forearm's weight (`Figure.on_pick`), the
+# arm bends with the painted weights, an undo toggle takes the stroke back.
+PAINTING_NOTEBOOK = "painting-arm.ipynb"
+PAINTING_CELL = """\
+import ipywidgets as widgets
+import numpy as np
+import tpskin
+from tpskin import viewer
+
+print("tpskin from", tpskin.__file__)
+arm = tpskin.assets.arm(n_around=24, n_rings=49, radius=0.2)
+skeleton = tpskin.Skeleton.from_joints(["upper_arm", "forearm"], [-1, 0], [[0, 0, 0], [1, 0, 0]],
+                                       tips={"forearm": [2, 0, 0]})
+start = tpskin.inverse_distance_weights(arm.vertices, skeleton.bone_segments(), power=1)
+painter = tpskin.WeightPainter(arm.vertices, arm.faces, start, bone_names=skeleton.names)
+state = {"undo": False}
+
+
+def transforms(bend):
+    turn = tpskin.rotation_matrix([0, -1, 0], np.radians(bend))
+    return skeleton.skinning_transforms(np.stack([np.eye(3), turn]))
+
+
+def posed(bend=30.0):
+    return tpskin.linear_blend_skinning(arm.vertices, painter.weights, transforms(bend))
+
+
+def draw(bend=30.0, undo=False):
+    if undo != state["undo"]:
+        painter.undo()
+        state["undo"] = undo
+    return {"arm": {"points": posed(bend), "scalars": painter.weights[:, 1]}}
+
+
+fig = viewer.Figure(window_size=(700, 420), title="painting the forearm")
+fig.add_mesh(posed(), arm.faces, name="arm", scalars=start[:, 1], clim=(0, 1), edges=False,
+             shading="smooth")
+fig.set_view("xz")
+view = viewer.interact(fig, draw, frame_motion=False, bend=(0.0, 90.0, 30.0, 1.0),
+                       undo=widgets.ToggleButton(value=False, description="undo"))
+
+
+def paint(pick):
+    painter.paint(list(pick.vertices), "forearm", radius=0.25, strength=0.6, join=not pick.start)
+    view.update()
+
+
+mouse = fig.on_pick(paint, layers="arm")
+print(mouse.message)
+view
+"""
+
+# Run in the kernel: where the front of the arm's forearm is on screen now, in the view's pixels from
+# its top-left corner, for x from 1.15 to 1.85 along the bone (the posed arm, as drawn).
+SCREEN_POINTS = """\
+import json
+_ren = fig.plotter.renderer
+_w, _h = fig.plotter.render_window.GetSize()
+_front = np.flatnonzero((np.abs(arm.vertices[:, 2]) < 1e-9) & (arm.vertices[:, 1] < 0))
+_line = _front[np.argsort(arm.vertices[_front, 0])]
+_line = _line[(arm.vertices[_line, 0] > 1.15) & (arm.vertices[_line, 0] < 1.85)]
+_p = posed(view.values["bend"])
+_screen = []
+for _v in (_line[0], _line[-1]):
+    _ren.SetWorldPoint(*_p[_v], 1.0)
+    _ren.WorldToDisplay()
+    _x, _y, _ = _ren.GetDisplayPoint()
+    _screen.append([_x, _h - _y])
+print(json.dumps({"size": [_w, _h], "ends": _screen, "line": _line.tolist(),
+                  "camera": [list(c) for c in fig.plotter.camera_position]}))
+"""
+
+
+def test_dragging_the_mouse_on_a_live_view_paints_the_weights_and_undo_takes_the_stroke_back(
+    lab, browser
+):
+    """A drag across the forearm in the browser: the kernel picks the vertices under the mouse, paints them,
+    the arm's picture changes, the camera stays still; the undo toggle restores every weight.
+
+    Prints the mouse positions picked, the callback calls they merged into, and the time from the mouse's
+    release to the last painted picture (never asserted).
+    """
+    import nbformat
+
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell(PAINTING_CELL)]
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nbformat.write(nb, lab.root / PAINTING_NOTEBOOK)
+    page = browser.new_page(viewport={"width": 1280, "height": 1000})
+    page.add_init_script(PICTURE_CLOCK)
+    try:
+        open_notebook(page, lab, PAINTING_NOTEBOOK)
+        run_all_cells(page, timeout=300)
+        assert not errors_in_outputs(page), errors_in_outputs(page)
+        text = page.locator(".jp-OutputArea-output").first.inner_text()
+        assert str(ROOT / "tpskin") in text, f"the kernel imported another tpskin: {text}"
+        assert "Mouse: click or drag on the arm" in text, text
+        output = page.locator(".jp-OutputArea-output:has(iframe)").first
+        output.scroll_into_view_if_needed()
+        view = output.locator("iframe").first
+        wait_until(lambda: _picture(view), 60, what="the painting view to show a picture")
+        time.sleep(1.5)  # the anti-aliased picture, at the view's own size
+        before = element_pixels(view)
+        output.screenshot(path=str(ARTIFACTS / "painting-before.png"))
+        where = json.loads(kernel_output(page, SCREEN_POINTS))
+        box = view.bounding_box()
+        scale = (box["width"] / where["size"][0], box["height"] / where["size"][1])
+        assert 0.9 < scale[0] < 1.1 and 0.9 < scale[1] < 1.1, (box, where["size"])
+        (x0, y0), (x1, y1) = (
+            (box["x"] + scale[0] * x, box["y"] + scale[1] * y) for x, y in where["ends"]
+        )
+        frame = view.element_handle().content_frame()
+        n_pictures = frame.evaluate("() => window.__tpskinPictures.length")
+
+        page.mouse.move(x0, y0)
+        page.mouse.down()
+        page.mouse.move(x1, y1, steps=30)
+        page.mouse.up()
+        released = time.time() * 1e3
+
+        report = (
+            "import json; print(json.dumps([mouse.picks, mouse.calls, mouse.error, painter.n_undo, "
+            "dict(mouse.threads), (mouse.last or {}).get('at')]))"
+        )
+
+        def painted():
+            picks, calls, error, n_undo, threads, at = json.loads(kernel_output(page, report))
+            assert error is None, error
+            return (picks, calls, n_undo, threads, at) if calls and at else None
+
+        wait_until(painted, 30, what="the kernel to paint the stroke")
+        time.sleep(1.0)  # the drag's last positions
+        picks, calls, n_undo, threads, at = painted()
+        assert threads == {"MainThread": calls}, threads
+        assert n_undo == 1, f"one stroke must be one undo step, got {n_undo}"
+        after = json.loads(
+            kernel_output(
+                page,
+                "print(json.dumps({'w': painter.weights[:, 1].tolist(), 'start': start[:, 1].tolist(),"
+                " 'camera': [list(c) for c in fig.plotter.camera_position]}))",
+            )
+        )
+        assert after["camera"] == where["camera"], "the stroke turned the camera"
+        w, w0 = np.array(after["w"]), np.array(after["start"])
+        line = where["line"]  # the front of the forearm, where the mouse went
+        gain = w[line] - w0[line]
+        assert np.all(gain > 0.05), (
+            f"the forearm's weight along the drag went {w0[line]} -> {w[line]}"
+        )
+        arm_x = json.loads(kernel_output(page, "print(json.dumps(arm.vertices[:, 0].tolist()))"))
+        far = np.array(arm_x) < 0.8  # more than the brush's radius from every point of the drag
+        np.testing.assert_array_equal(w[far], w0[far])
+        shown = wait_until(
+            lambda: next(
+                (
+                    t
+                    for t in frame.evaluate("() => window.__tpskinPictures")[n_pictures:]
+                    if t >= 1e3 * at
+                ),
+                None,
+            ),
+            30,
+            what="the view to show the painted arm",
+        )
+        painted_picture = wait_until(
+            lambda: _changed(view, before), 30, what="the picture to change where the mouse painted"
+        )
+        output.screenshot(path=str(ARTIFACTS / "painting-after.png"))
+
+        output.locator("button.widget-toggle-button").first.click()  # undo
+        wait_until(
+            lambda: (
+                kernel_output(page, "print(np.array_equal(painter.weights, start))").strip()
+                == "True"
+            ),
+            30,
+            what="the undo to restore the weights",
+        )
+        time.sleep(1.5)  # its anti-aliased picture
+        undone = element_pixels(view)
+        output.screenshot(path=str(ARTIFACTS / "painting-undone.png"))
+        d_painted = np.abs(painted_picture.astype(int) - before).mean()
+        d_undone = np.abs(undone.astype(int) - before).mean()
+        assert d_undone < 0.25 * d_painted, (
+            f"after undo the picture is not the unpainted one ({d_undone:.2f} from it, the painted "
+            f"one {d_painted:.2f})"
+        )
+        line = (
+            f"painting: a 30-step drag picked {picks} positions, painted in {calls} callback calls "
+            f"(one undo step); mouse release -> painted picture {shown - released:.0f} ms; "
+            f"load average {os.getloadavg()[0]:.1f}"
+        )
+        print(line)
+        with open(ARTIFACTS / "release-times.txt", "a") as f:
+            f.write(line + "\n")
+        assert not errors_in_outputs(page), errors_in_outputs(page)
+    finally:
+        page.close()
+        lab.shutdown_kernels()
