@@ -505,16 +505,17 @@ print(mouse.message)
 view
 """
 
-# Run in the kernel: where the front of the arm's forearm is on screen now, in the view's pixels from
-# its top-left corner, for x from 1.15 to 1.85 along the bone (the posed arm, as drawn).
+# Run in the kernel, with FIG (the figure) and POINTS (the arm as drawn) filled in: where the front of the
+# arm's forearm is on screen now, in the view's pixels from its top-left corner, for x from 1.15 to 1.85
+# along the bone; the vertices on that line; the camera.
 SCREEN_POINTS = """\
 import json
-_ren = fig.plotter.renderer
-_w, _h = fig.plotter.render_window.GetSize()
+_ren = FIG.plotter.renderer
+_w, _h = FIG.plotter.render_window.GetSize()
 _front = np.flatnonzero((np.abs(arm.vertices[:, 2]) < 1e-9) & (arm.vertices[:, 1] < 0))
 _line = _front[np.argsort(arm.vertices[_front, 0])]
 _line = _line[(arm.vertices[_line, 0] > 1.15) & (arm.vertices[_line, 0] < 1.85)]
-_p = posed(view.values["bend"])
+_p = POINTS
 _screen = []
 for _v in (_line[0], _line[-1]):
     _ren.SetWorldPoint(*_p[_v], 1.0)
@@ -522,8 +523,25 @@ for _v in (_line[0], _line[-1]):
     _x, _y, _ = _ren.GetDisplayPoint()
     _screen.append([_x, _h - _y])
 print(json.dumps({"size": [_w, _h], "ends": _screen, "line": _line.tolist(),
-                  "camera": [list(c) for c in fig.plotter.camera_position]}))
+                  "camera": [list(c) for c in FIG.plotter.camera_position]}))
 """
+
+
+def _drag_along_the_forearm(page, view, figure, points, steps=30):
+    """Drag the mouse in ``view`` along the front of the forearm; what `SCREEN_POINTS` said before it."""
+    code = SCREEN_POINTS.replace("FIG", figure).replace("POINTS", points)
+    where = json.loads(kernel_output(page, code))
+    box = view.bounding_box()
+    scale = (box["width"] / where["size"][0], box["height"] / where["size"][1])
+    assert 0.9 < scale[0] < 1.1 and 0.9 < scale[1] < 1.1, (box, where["size"])
+    (x0, y0), (x1, y1) = (
+        (box["x"] + scale[0] * x, box["y"] + scale[1] * y) for x, y in where["ends"]
+    )
+    page.mouse.move(x0, y0)
+    page.mouse.down()
+    page.mouse.move(x1, y1, steps=steps)
+    page.mouse.up()
+    return where
 
 
 def test_dragging_the_mouse_on_a_live_view_paints_the_weights_and_undo_takes_the_stroke_back(
@@ -562,20 +580,9 @@ def test_dragging_the_mouse_on_a_live_view_paints_the_weights_and_undo_takes_the
         time.sleep(1.5)  # the anti-aliased picture, at the view's own size
         before = element_pixels(view)
         output.screenshot(path=str(ARTIFACTS / "painting-before.png"))
-        where = json.loads(kernel_output(page, SCREEN_POINTS))
-        box = view.bounding_box()
-        scale = (box["width"] / where["size"][0], box["height"] / where["size"][1])
-        assert 0.9 < scale[0] < 1.1 and 0.9 < scale[1] < 1.1, (box, where["size"])
-        (x0, y0), (x1, y1) = (
-            (box["x"] + scale[0] * x, box["y"] + scale[1] * y) for x, y in where["ends"]
-        )
         frame = view.element_handle().content_frame()
         n_pictures = frame.evaluate("() => window.__tpskinPictures.length")
-
-        page.mouse.move(x0, y0)
-        page.mouse.down()
-        page.mouse.move(x1, y1, steps=30)
-        page.mouse.up()
+        where = _drag_along_the_forearm(page, view, "fig", "posed(view.values['bend'])")
         released = time.time() * 1e3
 
         report = (
@@ -653,6 +660,75 @@ def test_dragging_the_mouse_on_a_live_view_paints_the_weights_and_undo_takes_the
         print(line)
         with open(ARTIFACTS / "release-times.txt", "a") as f:
             f.write(line + "\n")
+        assert not errors_in_outputs(page), errors_in_outputs(page)
+    finally:
+        page.close()
+        lab.shutdown_kernels()
+
+
+def test_notebook_09s_brush_paints_with_the_mouse_and_its_undo_toggle_takes_the_stroke_back(
+    lab, browser
+):
+    """Notebook 09 as a student runs it (Run All has painted the forearm onto the forearm): brush on
+    "remove", a drag across the forearm of its painting view takes the forearm's weight away there with the
+    sliders' brush, and the "undo" toggle takes the stroke back."""
+    notebook = "09-beyond-skinning.ipynb"
+    page = browser.new_page(viewport={"width": 1280, "height": 1000})
+    page.add_init_script(PICTURE_CLOCK)
+    try:
+        open_notebook(page, lab, notebook)
+        run_all_cells(page, timeout=600)
+        assert not errors_in_outputs(page), errors_in_outputs(page)
+        output = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-toggle-buttons)").first
+        output.scroll_into_view_if_needed()
+        view = output.locator("iframe").first
+        wait_until(lambda: _picture(view), 60, what="09's painting view to show a picture")
+        time.sleep(1.0)
+        message = page.locator(".jp-OutputArea-output", has_text="Mouse:").first.inner_text()
+        assert "Mouse: click or drag on the arm" in message, message
+        state = (
+            "import json; print(json.dumps({'w': painter.weights[:, 1].tolist(), 'n': painter.n_undo,"
+            " 'error': mouse.error, 'calls': mouse.calls, 'mode': painting.values['mode']}))"
+        )
+        first = json.loads(kernel_output(page, state))
+        output.locator(".widget-toggle-buttons button", has_text="remove").first.click()
+        wait_until(
+            lambda: json.loads(kernel_output(page, state))["mode"] == "remove",
+            10,
+            what="the brush to be on 'remove'",
+        )
+        where = _drag_along_the_forearm(page, view, "fig_paint", "painted_arm()[0]")
+
+        def painted():
+            now = json.loads(kernel_output(page, state))
+            assert now["error"] is None, now["error"]
+            return now if now["calls"] > first["calls"] else None
+
+        wait_until(painted, 30, what="09's kernel to paint the stroke")
+        time.sleep(1.0)
+        after = painted()
+        assert after["n"] == first["n"] + 1, "one stroke of the mouse must be one undo step"
+        w0, w = np.array(first["w"]), np.array(after["w"])
+        line = where["line"]
+        assert np.all(w[line] < w0[line] - 0.1), (
+            w0[line],
+            w[line],
+        )  # the forearm's weight taken away
+        # beyond the brush's radius from the drag's first vertex (x > 1.15): untouched
+        far = json.loads(
+            kernel_output(
+                page,
+                "print(json.dumps((along_x < 1.15 - painting.values['radius']).tolist()))",
+            )
+        )
+        np.testing.assert_array_equal(w[far], w0[far])
+        output.screenshot(path=str(ARTIFACTS / "09-painted-with-the-mouse.png"))
+        output.locator("button.widget-toggle-button", has_text="undo").first.click()
+        wait_until(
+            lambda: json.loads(kernel_output(page, state))["w"] == first["w"],
+            30,
+            what="09's undo toggle to take the stroke back",
+        )
         assert not errors_in_outputs(page), errors_in_outputs(page)
     finally:
         page.close()
