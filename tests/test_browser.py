@@ -544,6 +544,18 @@ def _drag_along_the_forearm(page, view, figure, points, steps=30):
     return where
 
 
+def _run_and_find_the_view(page, lab, notebook, has, what):
+    """Open ``notebook``, Run All without errors; the first output with a live view and ``has``, and the view."""
+    open_notebook(page, lab, notebook)
+    run_all_cells(page, timeout=600)
+    assert not errors_in_outputs(page), errors_in_outputs(page)
+    output = page.locator(f".jp-OutputArea-output:has(iframe):has({has})").first
+    output.scroll_into_view_if_needed()
+    view = output.locator("iframe").first
+    wait_until(lambda: _picture(view), 60, what=f"{what} to show a picture")
+    return output, view
+
+
 def test_dragging_the_mouse_on_a_live_view_paints_the_weights_and_undo_takes_the_stroke_back(
     lab, browser
 ):
@@ -567,16 +579,12 @@ def test_dragging_the_mouse_on_a_live_view_paints_the_weights_and_undo_takes_the
     page = browser.new_page(viewport={"width": 1280, "height": 1000})
     page.add_init_script(PICTURE_CLOCK)
     try:
-        open_notebook(page, lab, PAINTING_NOTEBOOK)
-        run_all_cells(page, timeout=300)
-        assert not errors_in_outputs(page), errors_in_outputs(page)
+        output, view = _run_and_find_the_view(
+            page, lab, PAINTING_NOTEBOOK, ".widget-toggle-button", "the painting view"
+        )
         text = page.locator(".jp-OutputArea-output").first.inner_text()
         assert str(ROOT / "tpskin") in text, f"the kernel imported another tpskin: {text}"
         assert "Mouse: click or drag on the arm" in text, text
-        output = page.locator(".jp-OutputArea-output:has(iframe)").first
-        output.scroll_into_view_if_needed()
-        view = output.locator("iframe").first
-        wait_until(lambda: _picture(view), 60, what="the painting view to show a picture")
         time.sleep(1.5)  # the anti-aliased picture, at the view's own size
         before = element_pixels(view)
         output.screenshot(path=str(ARTIFACTS / "painting-before.png"))
@@ -676,13 +684,9 @@ def test_notebook_09s_brush_paints_with_the_mouse_and_its_undo_toggle_takes_the_
     page = browser.new_page(viewport={"width": 1280, "height": 1000})
     page.add_init_script(PICTURE_CLOCK)
     try:
-        open_notebook(page, lab, notebook)
-        run_all_cells(page, timeout=600)
-        assert not errors_in_outputs(page), errors_in_outputs(page)
-        output = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-toggle-buttons)").first
-        output.scroll_into_view_if_needed()
-        view = output.locator("iframe").first
-        wait_until(lambda: _picture(view), 60, what="09's painting view to show a picture")
+        output, view = _run_and_find_the_view(
+            page, lab, notebook, ".widget-toggle-buttons", "09's painting view"
+        )
         time.sleep(1.0)
         message = page.locator(".jp-OutputArea-output", has_text="Mouse:").first.inner_text()
         assert "Mouse: click or drag on the arm" in message, message
