@@ -176,9 +176,9 @@ def elbow_comparison(path, *, size=(400, 400), character=None, t=None):
     t = clip.duration if t is None else float(t)
     methods = ("rigid", "lbs", "dqs")
     titles = [
-        "rigid: a crack at the joint",
-        "LBS: the elbow collapses (blue)",
-        "DQS: volume kept, a bulge (red)",
+        "rigid: cracks at the joint",
+        "LBS: collapses (blue)",
+        "DQS: kept, bulges (red)",
     ]
     fig = Figure(window_size=(3 * width, height), n_views=3, titles=titles)
     try:
