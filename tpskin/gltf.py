@@ -1182,7 +1182,7 @@ def write_gltf(path, character, *, z_up=True) -> Path:
     >>> arm = Character(mesh, skeleton, weights, {"bend": bend})
     >>> with tempfile.TemporaryDirectory() as folder:
     ...     again = read_gltf(write_gltf(Path(folder) / "arm.glb", arm))
-    >>> np.round(again.pose(1.0)[1], 6).tolist(), again.skeleton.names
+    >>> (np.round(again.pose(1.0)[1], 6) + 0.0).tolist(), again.skeleton.names  # + 0.0: no -0.0
     ([1.0, 1.0, 0.0], ('upper', 'fore'))
     """
     import pygltflib as g
