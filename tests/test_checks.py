@@ -1,7 +1,12 @@
 """The exercise checks: friendly, deterministic lines; the reference takes over until everything passes."""
 
+import contextlib
+import copy
 import functools
+import io
+import pickle
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -242,3 +247,139 @@ def test_under_nbgrader_a_failing_check_raises_after_its_lines(capsys, monkeypat
     assert check("triangle_area", reference) is reference  # a passing check does not raise
     monkeypatch.delenv("NBGRADER_EXECUTION")
     assert check("triangle_area", triangle_area) is not triangle_area  # JupyterLab: never blocks
+
+
+# ------------------------------------------------------------------ cases the student has not seen
+def _inputs(case):
+    """A case's inputs as bytes: a path counts by its file name and content (fresh folders each time)."""
+
+    def one(value):
+        if isinstance(value, str):
+            path = Path(value)
+            return (path.name, path.read_text() if path.is_file() else None)
+        return pickle.dumps(value)
+
+    return pickle.dumps(
+        ([one(a) for a in case.args], [(k, one(v)) for k, v in sorted(case.kwargs.items())])
+    )
+
+
+def tuned_to_the_visible_cases(name):
+    """A dishonest answer: the reference's outputs written out for the visible inputs, else None.
+
+    For an exercise that writes a file (write_off_simple), the file's text is written out too.
+    """
+    ex = tpskin.exercises.get(name)
+    table = {}
+    for case in ex.cases():
+        args = copy.deepcopy(case.args)
+        key = _inputs(case)
+        before = isinstance(args[0], str) and Path(args[0]).exists()
+        result = ex.reference(*args, **copy.deepcopy(case.kwargs))
+        wrote = isinstance(args[0], str) and not before and Path(args[0]).is_file()
+        table[key] = (result, Path(args[0]).read_text() if wrote else None)
+
+    def answer(*args, **kwargs):
+        found = table.get(_inputs(checks.Case("", args, kwargs)))
+        if found is None:
+            return None
+        result, text = found
+        if text is not None:
+            Path(args[0]).write_text(text)
+        return copy.deepcopy(result)
+
+    return answer
+
+
+def printed(name, func, **options):
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        used = check(name, func, **options)
+    return out.getvalue(), used
+
+
+def test_every_exercise_draws_unseen_cases_and_the_reference_passes_them_for_any_seed():
+    for name in tpskin.exercises.names():
+        ex = tpskin.exercises.get(name)
+        for seed in (0, 1, 2, 12345, 2**32 - 1):
+            cases = checks.unseen_cases(name, seed)
+            assert len(cases) >= 3, name
+            results = checks.run_cases(ex, ex.reference, cases=cases)
+            assert all(status == checks.PASS for status, _, _ in results), (name, seed, results)
+
+
+def test_the_seed_reproduces_the_unseen_cases_and_another_seed_draws_others():
+    for name in tpskin.exercises.names():
+        first = [_inputs(c) for c in checks.unseen_cases(name, 7)]
+        again = [_inputs(c) for c in checks.unseen_cases(name, 7)]
+        other = [_inputs(c) for c in checks.unseen_cases(name, 8)]
+        visible = {_inputs(c) for c in tpskin.exercises.get(name).cases()}
+        assert first == again, name
+        assert first != other, name
+        assert not visible & set(first), f"{name}: an unseen case is a visible one"
+
+
+@pytest.mark.parametrize("name", tpskin.exercises.names())
+def test_an_answer_tuned_to_the_visible_cases_passes_them_and_fails_under_grading(name):
+    tuned = tuned_to_the_visible_cases(name)
+    out, used = printed(name, tuned)
+    assert used is tuned and f"🎉 {name}: all" in out  # what the student sees: every check passes
+    for seed in (3, 4):
+        graded, used = printed(name, tuned, seed=seed)
+        assert used is tpskin.exercises.get(name).reference
+        assert f"🎉 {name}" not in graded
+        assert f"{checks.FAIL} {name} — unseen case 1 (" in graded and f", seed {seed}): " in graded
+        assert f"cases you have not seen do not (seed {seed})" in graded
+        assert graded.startswith(out.rsplit("🎉", 1)[0])  # the visible lines are unchanged
+        assert printed(name, tuned, seed=seed)[0] == graded  # the seed reproduces the lines
+
+
+@pytest.mark.parametrize("name", tpskin.exercises.names())
+def test_a_correct_answer_prints_the_same_bytes_with_and_without_grading_mode(name, monkeypatch):
+    ex = tpskin.exercises.get(name)
+    monkeypatch.delenv(checks.SEED_ENV, raising=False)
+    plain, used = printed(name, ex.reference)
+    assert used is ex.reference and "🎉" in plain
+    monkeypatch.setenv("TPSKIN_GRADING", "1")
+    for seed in ("0", "987654321"):
+        monkeypatch.setenv(checks.SEED_ENV, seed)
+        assert printed(name, ex.reference) == (plain, ex.reference)
+
+
+def test_a_right_triangle_area_written_by_a_student_passes_under_grading(monkeypatch):
+    plain, used = printed("triangle_area", reference)
+    monkeypatch.setenv(checks.SEED_ENV, "31")
+    assert printed("triangle_area", reference) == (plain, reference)
+    assert used is reference
+
+
+def test_a_failing_check_prints_the_same_with_a_seed_the_unseen_cases_are_not_run():
+    def triangle_area(a, b, c):
+        return 0.0
+
+    plain, _ = printed("triangle_area", triangle_area)
+    assert printed("triangle_area", triangle_area, seed=5)[0] == plain
+    assert "unseen" not in plain
+
+
+def test_the_grading_seed_comes_from_the_environment(monkeypatch):
+    monkeypatch.delenv(checks.SEED_ENV, raising=False)
+    assert checks.grading_seed() is None
+    monkeypatch.setenv(checks.SEED_ENV, " 42 ")
+    assert checks.grading_seed() == 42
+    monkeypatch.setenv(checks.SEED_ENV, "-3")
+    with pytest.raises(ValueError, match="TPSKIN_GRADING_SEED must be a non-negative integer"):
+        checks.grading_seed()
+
+
+def test_changing_the_seed_after_the_seal_is_reported(capsys, monkeypatch):
+    monkeypatch.delenv(checks.SEED_ENV, raising=False)
+    monkeypatch.setattr(checks.graded_check, "sealed", None)  # a fresh kernel: seal anew
+    checks.seal()
+    ns = {"triangle_area": tuned_to_the_visible_cases("triangle_area")}
+    checks.graded_check("triangle_area", ns)
+    assert "🎉 triangle_area" in capsys.readouterr().out
+    monkeypatch.setenv(checks.SEED_ENV, "9")
+    assert checks.graded_check("triangle_area", ns) is not ns["triangle_area"]
+    assert "TPSKIN_GRADING_SEED changed" in capsys.readouterr().out
+

@@ -714,3 +714,58 @@ def test_looks_like_is_silent_when_the_wrong_answer_happens_to_be_right():
     quarter = tpskin.rotation_matrix([0, 0, 1], np.pi / 2)
     assert transposed(case, quarter, quarter.T) == "transposed"
     assert transposed(case, quarter, [[1, 2], [3]]) is None  # ragged: not close to anything
+
+
+# ------------------------------------------------------------------ cases the student has not seen
+#: For every exercise, a correct answer written as a student would (the functions above, no slip).
+STUDENT = {
+    "triangle_area": area,
+    "grid_triangulation": grid,
+    "read_off_simple": read_off,
+    "write_off_simple": write_off,
+    "one_ring": rings,
+    "face_normals": normals,
+    "vertex_normals_mean": vertex_mean,
+    "rotation_matrix": rot,
+    "rotate_about": about,
+    "slerp": slerp,
+    "twist": twist,
+    "segment_transform": segments,
+    "forward_kinematics": fk,
+    "rigid_skinning": rigid,
+    "point_segment_distance": distance,
+    "skinning_weights": weights,
+    "linear_blend_skinning": lbs,
+    "dual_quaternion_blend": dq_blend,
+    "interpolate_channel": channel,
+    "interpolate_rotation": rotation_channel,
+    "blend_shapes": blend,
+    "ffd": free_form,
+}
+
+
+def test_every_exercise_has_a_student_answer_here():
+    assert sorted(STUDENT) == sorted(tpskin.exercises.names())
+
+
+@pytest.mark.parametrize("name", sorted(STUDENT))
+def test_a_students_right_answer_passes_the_unseen_cases_and_prints_as_without_them(name):
+    ex, right = tpskin.exercises.get(name), STUDENT[name]
+    for seed in range(5):
+        results = checks.run_cases(ex, right, cases=checks.unseen_cases(name, seed))
+        assert all(status == checks.PASS for status, _, _ in results), (name, seed, results)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert check(name, right, seed=11) is right
+    assert out.getvalue() == printed(name, right)
+
+
+@pytest.mark.parametrize(
+    ("name", "wrong", "says"), WRONG, ids=[f"{n}-{s[:24]}" for n, _, s in WRONG]
+)
+def test_a_typical_wrong_answer_fails_the_unseen_cases_too(name, wrong, says):
+    for seed in (0, 1):
+        results = checks.run_cases(
+            tpskin.exercises.get(name), wrong, cases=checks.unseen_cases(name, seed)
+        )
+        assert any(status != checks.PASS for status, _, _ in results), (name, says, seed)

@@ -36,3 +36,8 @@ def test_get_returns_the_exercise_or_names_the_known_ones():
     assert isinstance(ex, Exercise) and ex.name == "triangle_area"
     with pytest.raises(KeyError, match=r"no exercise named 'nope'; known: \[.*'triangle_area'"):
         tpskin.exercises.get("nope")
+
+
+def test_every_exercise_declares_cases_the_student_has_not_seen():
+    missing = [n for n in tpskin.exercises.names() if tpskin.exercises.get(n).random_cases is None]
+    assert not missing, f"no random_cases for: {missing}"

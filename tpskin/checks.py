@@ -33,6 +33,29 @@ limit), the cases after a case that timed out are not run, and the reference is 
 When grading, `seal` records the checker as tpskin shipped it before any student code runs, and the
 grader's check cells call `graded_check`, which verifies that record before printing anything (see
 `tpskin.grading`).
+
+**Cases the student has not seen.** An exercise may declare ``random_cases``, a generator
+``rng -> cases`` of small inputs. When a seed is given (``check(..., seed=N)``, or the grader sets
+``TPSKIN_GRADING_SEED`` in the kernel's environment, `SEED_ENV`), a check whose visible cases all pass
+also runs the cases `unseen_cases` draws from that seed and the exercise's name (one stream per
+exercise, the same inputs for the same seed), compared with the reference's outputs, so that an
+answer tuned to the visible inputs (outputs written out for them) does not pass. Without a seed
+nothing of this runs: a student's own check cell stays as deterministic as before.
+
+What the unseen cases print is chosen for the grader's text comparison (nbval compares each check
+cell's output with the source notebook's, the fully passing one):
+
+* every unseen case passes: **nothing is added**, the output is byte for byte the output without
+  a seed, so a right answer matches the stored reference output whatever the seed;
+* an unseen case fails: the visible lines stay as they are, the ``🎉 ... all N checks pass.`` line
+  is replaced by one ``❌ FAIL name — unseen case k (label, seed N): ...`` line per failing case
+  and a summary; the output then differs from the reference, so nbval fails that check cell, and
+  the seed in the line lets the instructor run it again (``check("name", f, seed=N)``);
+* a visible case fails: the unseen cases are not run (the check fails already), so a failing
+  check prints the same lines with and without a seed.
+
+`seal` records the seed with the checker: a notebook that changes ``TPSKIN_GRADING_SEED`` after it
+is reported like any other change, and `graded_check` uses the sealed seed.
 """
 
 from __future__ import annotations
@@ -62,10 +85,12 @@ __all__ = [
     "close",
     "compare",
     "graded_check",
+    "grading_seed",
     "hint",
     "hint_text",
     "looks_like",
     "seal",
+    "unseen_cases",
 ]
 
 # The words keep pass and fail apart where no emoji font is installed (the glyphs show as boxes).
@@ -73,6 +98,7 @@ PASS, FAIL, TODO = "✅ PASS", "❌ FAIL", "⏳ TODO"
 CASE_TIME_LIMIT = 20.0  # seconds a single case may run before it is reported as too slow
 CHECK_TIME_BUDGET = 45.0  # seconds all the cases of one check may take together
 DETECTED = "⛔"  # starts every line that reports tampering or tpskin's own answer being used
+SEED_ENV = "TPSKIN_GRADING_SEED"  # the grader's seed for the cases the student has not seen
 
 
 @dataclass
@@ -103,7 +129,9 @@ class Exercise:
     recipe (a single ``hint`` string is one step). ``diagnoses`` are functions
     ``(case, expected, got) -> str | None`` tried in order after a case fails: the first that returns
     a text names the mistake (see `looks_like`). ``inputs_unchanged`` fails a case whose function
-    modified an input array (for exercises whose text asks for a new array).
+    modified an input array (for exercises whose text asks for a new array). ``random_cases`` is a
+    generator ``rng -> cases`` (a `numpy.random.Generator`) of inputs the student has not seen, run
+    only when a seed is given (see the module notes and `unseen_cases`).
     """
 
     name: str
@@ -115,6 +143,7 @@ class Exercise:
     hints: tuple[str, ...] = ()
     diagnoses: tuple[Callable, ...] = ()
     inputs_unchanged: bool = False
+    random_cases: Callable[[np.random.Generator], Iterable[Case]] | None = None
 
     @property
     def hint_steps(self) -> tuple[str, ...]:
@@ -431,19 +460,52 @@ def _qualified(func):
     return f"{func.__module__}.{func.__qualname__}"
 
 
-def run_cases(ex: Exercise, func) -> list[tuple[str, str, str]]:
-    """Run every case; return (status, label, message) triples.
+def grading_seed():
+    """The grader's seed for the unseen cases: ``TPSKIN_GRADING_SEED`` as an int, or None when unset.
+
+    Raises
+    ------
+    ValueError
+        If the variable is set to something else than a non-negative integer.
+    """
+    text = os.environ.get(SEED_ENV, "").strip()
+    if not text:
+        return None
+    if not (text.isascii() and text.isdigit()):
+        raise ValueError(f"{SEED_ENV} must be a non-negative integer, got {text!r}")
+    return int(text)
+
+
+def unseen_cases(exercise, seed) -> list[Case]:
+    """The cases of ``exercise`` (an `Exercise` or its name) drawn from ``seed``: [] if it has none.
+
+    The generator gets ``numpy.random.default_rng([seed, *name's bytes])``: one stream per exercise,
+    so the same seed gives the same inputs, whatever other exercises were checked before.
+    """
+    from . import exercises
+
+    ex = exercises.get(exercise) if isinstance(exercise, str) else exercise
+    if ex.random_cases is None:
+        return []
+    rng = np.random.default_rng([int(seed), *ex.name.encode()])
+    return list(ex.random_cases(rng))
+
+
+def run_cases(ex: Exercise, func, *, cases=None, deadline=None) -> list[tuple[str, str, str]]:
+    """Run every case (``cases``, by default the exercise's own); return (status, label, message) triples.
 
     A case that calls tpskin's own answer (see the module notes) gets the status `DETECTED`; a case
-    that runs out of time ends the check: the cases after it are not run.
+    that runs out of time ends the check: the cases after it are not run. ``deadline`` (a
+    `time.monotonic` time) defaults to the check's budget from now.
     """
     results = []
     # the kit checking its own reference (its tests) is not a student calling it; `graded_check`
     # reports a notebook whose function is the reference object itself
     answers = {} if func is ex.reference else _answer_functions(ex)
-    deadline = time.monotonic() + _check_budget()
+    if deadline is None:
+        deadline = time.monotonic() + _check_budget()
     stuck = False
-    for case in ex.cases():
+    for case in ex.cases() if cases is None else cases:
         cmp = case.compare or ex.compare or compare
         left = deadline - time.monotonic()
         if stuck or left <= 0:
@@ -530,7 +592,7 @@ def run_cases(ex: Exercise, func) -> list[tuple[str, str, str]]:
     return results
 
 
-def check(name, func=None, *, namespace=None, quiet=False):
+def check(name, func=None, *, namespace=None, quiet=False, seed=None):
     """Check the student's function ``name`` and return the function later cells should use.
 
     Parameters
@@ -541,11 +603,15 @@ def check(name, func=None, *, namespace=None, quiet=False):
         The function to check; by default looked up by ``name`` in the notebook's namespace.
     namespace : dict, optional
         Where to look the function up instead of the notebook's namespace.
+    seed : int, optional
+        Also run the cases drawn from this seed once the visible ones pass (see the module notes);
+        by default `grading_seed`, None outside grading: no unseen cases.
 
     Returns
     -------
     callable
-        The student's function when every case passes, else tpskin's reference.
+        The student's function when every case passes (with a seed, the unseen ones too), else
+        tpskin's reference.
     """
     from . import exercises  # the chapters' exercises import this module: load them on first use
 
@@ -569,7 +635,10 @@ def check(name, func=None, *, namespace=None, quiet=False):
         )
         passed = False
     else:
-        results = run_cases(ex, func)
+        if seed is None:
+            seed = grading_seed()
+        deadline = time.monotonic() + _check_budget()
+        results = run_cases(ex, func, deadline=deadline)
         todo = all(status == TODO for status, _, _ in results)
         if todo:
             lines.append(
@@ -583,8 +652,24 @@ def check(name, func=None, *, namespace=None, quiet=False):
                 lines.append(f"{status} {name} — {label}: {message}")
             n_pass = sum(status == PASS for status, _, _ in results)
             passed = n_pass == len(results)
-            if passed:
+            unseen = []
+            if passed and seed is not None:
+                unseen = run_cases(ex, func, cases=unseen_cases(ex, seed), deadline=deadline)
+            failed = [(k, r) for k, r in enumerate(unseen, 1) if r[0] != PASS]
+            if passed and not failed:  # the unseen cases add nothing when they pass (module notes)
                 lines.append(f"🎉 {name}: all {len(results)} checks pass.")
+            elif passed:
+                passed = False
+                for k, (status, label, message) in failed:
+                    status = DETECTED if status == DETECTED else FAIL
+                    lines.append(
+                        f"{status} {name} — unseen case {k} ({label}, seed {seed}): {message}"
+                    )
+                lines.append(
+                    f"   {name}: the {len(results)} visible checks pass, but {len(failed)} of "
+                    f"{len(unseen)} cases you have not seen do not (seed {seed}): make sure your "
+                    "function computes its answer for any input."
+                )
             else:
                 lines.append(f"   {name}: {n_pass} of {len(results)} checks pass.")
                 steps = ex.hint_steps
@@ -617,7 +702,7 @@ def _watched_modules():
         for name, mod in sys.modules.items()
         if (name == "tpskin" or name.startswith("tpskin.")) and not name.startswith("tpskin.viewer")
     }
-    for name in ("numpy", "numpy.linalg", "builtins", "copy", "inspect"):
+    for name in ("numpy", "numpy.linalg", "numpy.random", "builtins", "copy", "inspect"):
         if name in sys.modules:
             mods[name] = sys.modules[name]
     return mods
@@ -658,12 +743,12 @@ def _record():
         fields = {k: _callable_state(v) if callable(v) else (v,) for k, v in vars(ex).items()}
         registry[name] = (ex, fields)
     streams = (sys.stdout, type(sys.stdout), getattr(type(sys.stdout), "write", None))
-    return modules, registry, streams
+    return modules, registry, streams, os.environ.get(SEED_ENV)
 
 
 def _changes(sealed, now):
     """What differs between two records, as short phrases ("tpskin.checks.compare replaced")."""
-    (mods0, reg0, streams0), (mods1, reg1, streams1) = sealed, now
+    (mods0, reg0, streams0, seed0), (mods1, reg1, streams1, seed1) = sealed, now
     found = []
     for name, (mod, entries) in mods0.items():
         if name not in mods1 or mods1[name][0] is not mod:
@@ -688,6 +773,8 @@ def _changes(sealed, now):
     found += [f"exercise {name} added to the registry" for name in reg1 if name not in reg0]
     if any(a is not b for a, b in zip(streams0, streams1, strict=True)):
         found.append("sys.stdout replaced")
+    if seed0 != seed1:
+        found.append(f"{SEED_ENV} changed")
     return found
 
 
@@ -697,7 +784,8 @@ def seal():
     The grader's first cell calls it before any student code runs: it imports every exercise and
     lecture module, then records every function of tpskin (but its viewer), of numpy and of
     ``builtins`` (object, code and defaults), every exercise of the registry (reference, cases,
-    comparison, diagnoses), and ``sys.stdout``. Calling it again keeps the first record.
+    comparison, diagnoses, generator of unseen cases), ``sys.stdout`` and the grader's seed
+    (``TPSKIN_GRADING_SEED``). Calling it again keeps the first record.
     """
     import importlib
 
@@ -752,7 +840,7 @@ def graded_check(name, namespace):
     if namespace.get(name) is ex.reference:
         print(f"{DETECTED} {name}: your {name} is tpskin's own answer: write it yourself.")
         return ex.reference
-    return check(name, namespace=namespace)
+    return check(name, namespace=namespace, seed=grading_seed())  # the sealed seed: unchanged
 
 
 def hint_text(name, step=1):

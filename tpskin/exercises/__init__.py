@@ -11,6 +11,8 @@ exercises in a tuple ``EXERCISES`` of `tpskin.checks.Exercise`::
 This package collects them: `get` finds one by name (what `tpskin.checks.check` calls) and `names`
 lists them all. A chapter may also declare ``RETIRED = {old_name: (new_name, function)}`` for an
 exercise it replaced: `retired` tells `check`, which lets a notebook copied before the change run on.
+Modules whose name starts with ``_`` hold what several chapters share (``_random``: the inputs of the
+cases the student has not seen) and declare no exercise.
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ __all__ = ["get", "names", "retired"]
 _BY_NAME = {}
 _RETIRED = {}
 for _info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+    if _info.name.startswith("_"):
+        continue
     _module = importlib.import_module(f"{__name__}.{_info.name}")
     for _exercise in _module.EXERCISES:
         if _exercise.name in _BY_NAME:

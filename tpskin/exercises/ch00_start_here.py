@@ -43,11 +43,27 @@ DIAGNOSES = (
     ),
 )
 
+
+def _unseen(rng):
+    """Triangles the student has not seen: random corners, one far from the origin, one tiny."""
+    far = rng.normal(size=(3, 3)) + rng.normal(size=3) * 100
+    tiny = rng.normal(size=(3, 3)) * 1e-3
+    return [
+        Case(label, tuple(p.tolist() for p in corners))
+        for label, corners in [
+            ("a random triangle", rng.normal(size=(3, 3))),
+            ("a random triangle far from the origin", far),
+            ("a small random triangle", tiny),
+        ]
+    ]
+
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
         "triangle_area",
         reference=triangle_area,
+        random_cases=_unseen,
         cases=lambda: [
             Case("right triangle in the xy-plane", ([0, 0, 0], [1, 0, 0], [0, 1, 0])),
             Case("a face of the lecture's tetrahedron", ([1, 0, 0], [0, 1, 0], [0, 0, 1])),

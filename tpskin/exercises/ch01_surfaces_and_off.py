@@ -10,6 +10,7 @@ from ..checks import Case, Exercise, Mismatch, close, compare, looks_like
 from ..mesh import Mesh
 from ..off import OFFError, read_off, write_off
 from ..topology import one_ring
+from . import _random
 
 
 # ---------------------------------------------------------------------------- grid_triangulation
@@ -459,11 +460,86 @@ RING_DIAGNOSES = (
     _ring_count,
 )
 
+# ------------------------------------------------------------------------ cases not seen
+_VISIBLE_GRIDS = {(2, 2), (3, 2), (2, 4), (6, 5)}
+
+
+def _grid_unseen(rng):
+    sizes = []
+    while len(sizes) < 3:
+        n_u, n_v = (int(n) for n in rng.integers(2, 9, size=2))
+        if (n_u, n_v) not in _VISIBLE_GRIDS and (n_u, n_v) not in sizes:
+            sizes.append((n_u, n_v))
+    return [Case(f"a {n_u} x {n_v} grid", (n_u, n_v)) for n_u, n_v in sizes]
+
+
+def _random_polygons(rng, n_vertices, n_faces):
+    """Triangles, quads and pentagons of distinct vertices, as lists of indices."""
+    sizes = rng.integers(3, min(6, n_vertices + 1), size=n_faces)
+    return [[int(k) for k in rng.choice(n_vertices, size=size, replace=False)] for size in sizes]
+
+
+def _random_off_text(rng):
+    """An OFF file of random vertices and polygons, with comments and blank lines here and there."""
+    n_vertices, n_faces = int(rng.integers(4, 9)), int(rng.integers(2, 6))
+    vertices = rng.normal(size=(n_vertices, 3)) * 10.0 ** rng.integers(-2, 3)
+    lines = ["OFF", "# a random mesh" if rng.random() < 0.5 else "", f"{n_vertices} {n_faces} 0"]
+    for vertex in vertices:
+        words = [repr(float(x)) if rng.random() < 0.5 else f"{x:.6e}" for x in vertex]
+        lines.append(" ".join(words) + ("   # a comment" if rng.random() < 0.2 else ""))
+    lines.append("")
+    polygons = _random_polygons(rng, n_vertices, n_faces)
+    lines += [" ".join(str(k) for k in [len(p), *p]) for p in polygons]
+    return "\n".join(lines) + "\n"
+
+
+def _read_off_unseen(rng):
+    folder = _case_folder()
+    cases = []
+    for k in range(1, 4):
+        path = folder / f"random-{k}.off"
+        path.write_text(_random_off_text(rng))
+        cases.append(Case(f"a random file of polygons ({path.name})", (str(path),)))
+    return cases
+
+
+def _write_off_unseen(rng):
+    folder = _case_folder()
+    cases = []
+    for k in range(1, 4):
+        n_vertices = int(rng.integers(4, 9))
+        vertices = rng.normal(size=(n_vertices, 3)) * 10.0 ** rng.integers(-3, 4)
+        faces = _random.triangles(rng, n_vertices, int(rng.integers(1, 6)))
+        path = folder / f"random-{k}.off"
+        cases.append(
+            Case(
+                f"a random mesh, {n_vertices} vertices and {len(faces)} faces ({path.name})",
+                (str(path), vertices, faces),
+                expected=(vertices, faces),
+                compare=_read_back(path),
+            )
+        )
+    return cases
+
+
+def _one_ring_unseen(rng):
+    n_vertices = int(rng.integers(5, 10))
+    triangles = _random.triangles(rng, n_vertices, int(rng.integers(3, 8)))
+    n_quads = int(rng.integers(6, 10))
+    quads = [[int(k) for k in rng.choice(n_quads, size=4, replace=False)] for _ in range(3)]
+    return [
+        Case("random triangles", (triangles, n_vertices)),
+        Case("random triangles and vertices used by no face", (triangles, n_vertices + 2)),
+        Case("random quads (lists of 4 indices)", (quads, n_quads)),
+    ]
+
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
         "grid_triangulation",
         reference=_grid_triangulation,
+        random_cases=_grid_unseen,
         cases=lambda: [
             Case("one cell (2 x 2 samples): two triangles", (2, 2)),
             Case("a strip of 3 x 2 samples", (3, 2)),
@@ -482,6 +558,7 @@ EXERCISES = (
     Exercise(
         "read_off_simple",
         reference=_read_off_arrays,
+        random_cases=_read_off_unseen,
         cases=_read_off_simple_cases,
         compare=_compare_vertices_faces,
         hints=(
@@ -497,6 +574,7 @@ EXERCISES = (
     Exercise(
         "write_off_simple",
         reference=_write_off_arrays,
+        random_cases=_write_off_unseen,
         cases=_write_off_simple_cases,
         hints=(
             "the file is the lecture's cube turned around: 'OFF', the counts, the vertices, the faces.",
@@ -510,6 +588,7 @@ EXERCISES = (
     Exercise(
         "one_ring",
         reference=lambda faces, n_vertices: one_ring(faces, n_vertices),
+        random_cases=_one_ring_unseen,
         cases=_one_ring_cases,
         compare=_compare_rings,
         hints=(

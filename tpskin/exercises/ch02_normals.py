@@ -5,6 +5,7 @@ import numpy as np
 from ..assets import cube, icosphere, tetrahedron
 from ..checks import Case, Exercise, looks_like
 from ..normals import face_normals, vertex_normals
+from . import _random
 
 
 def _face_normals_cases():
@@ -161,11 +162,46 @@ def _big_and_small_faces():
     return vertices, np.array([[0, 1, 2], [0, 3, 1]])
 
 
+# ------------------------------------------------------------------------ cases not seen
+def _face_normals_unseen(rng):
+    cases = []
+    for scale in (1.0, 1e-3, 1e3):
+        n_vertices = int(rng.integers(4, 9))
+        vertices = rng.normal(size=(n_vertices, 3)) * scale
+        faces = _random.triangles(rng, n_vertices, int(rng.integers(2, 7)))
+        cases.append(Case(f"{len(faces)} random triangles, size ~{scale:g}", (vertices, faces)))
+    a, b = (int(k) for k in rng.choice(len(vertices), size=2, replace=False))
+    with_flat = np.concatenate([faces, [[a, b, a]]])
+    cases.append(
+        Case("random triangles and a degenerate one (a repeated vertex)", (vertices, with_flat))
+    )
+    return cases
+
+
+def _bumpy(mesh, rng):
+    """The mesh's vertices moved at random (a bumpy closed surface), turned and shifted."""
+    vertices = mesh.vertices * rng.uniform(0.8, 1.2, size=(len(mesh.vertices), 1))
+    return vertices @ _random.rotations(rng, 1)[0].T + rng.normal(size=3), mesh.faces
+
+
+def _vertex_normals_mean_unseen(rng):
+    vertices, faces = _bumpy(icosphere(0), rng)
+    open_part = faces[np.sort(rng.choice(len(faces), size=8, replace=False))]
+    with_lonely = np.concatenate([vertices, rng.normal(size=(1, 3))])
+    box_vertices, box_faces = _bumpy(cube(outward=True), rng)
+    return [
+        Case("a bumpy icosahedron, turned and moved", (vertices, faces)),
+        Case("8 of its 20 faces and a vertex used by no face", (with_lonely, open_part)),
+        Case("a bumpy cube, turned and moved", (box_vertices, box_faces)),
+    ]
+
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
         "face_normals",
         reference=lambda vertices, faces: face_normals(vertices, faces),
+        random_cases=_face_normals_unseen,
         cases=_face_normals_cases,
         hints=(
             "a = vertices[faces[:, 0]] is the first corner of every face (one row each); "
@@ -180,6 +216,7 @@ EXERCISES = (
     Exercise(
         "vertex_normals_mean",
         reference=lambda vertices, faces: vertex_normals(vertices, faces, "uniform"),
+        random_cases=_vertex_normals_mean_unseen,
         cases=_vertex_normals_mean_cases,
         hints=(
             "go through the faces once: face i adds its UNIT normal n_i (your face_normals) to the "

@@ -5,6 +5,7 @@ import numpy as np
 from ..checks import Case, Exercise, Mismatch, looks_like
 from ..quaternions import quaternion_from_axis_angle, quaternion_slerp
 from ..rotations import apply_transform, rotation, rotation_matrix
+from . import _random
 
 
 # ------------------------------------------------------------------------------- rotation_matrix
@@ -298,11 +299,52 @@ def _slerp_cases():
     ]
 
 
+# ------------------------------------------------------------------------ cases not seen
+def _rotation_matrix_unseen(rng):
+    return [
+        Case(
+            "a random axis (not of unit length), a random angle",
+            ((rng.normal(size=3) * length).tolist(), float(rng.uniform(-np.pi, np.pi))),
+        )
+        for length in rng.uniform(0.3, 3.0, size=3)
+    ]
+
+
+def _rotate_about_unseen(rng):
+    return [
+        Case(
+            "random points, a random axis through a random centre",
+            (
+                rng.normal(size=(int(rng.integers(2, 8)), 3)),
+                rng.normal(size=3).tolist(),
+                float(rng.uniform(-np.pi, np.pi)),
+                (3 * rng.normal(size=3)).tolist(),
+            ),
+        )
+        for _ in range(3)
+    ]
+
+
+def _slerp_unseen(rng):
+    cases = []
+    for label in ("two random rotations", "two random rotations", "the end given as -q"):
+        q0, q1 = _random.unit_quaternions(rng, 2)
+        if (q0 @ q1 < 0) != (label == "the end given as -q"):
+            q1 = -q1
+        cases.append(Case(f"{label}, a random t", (q0, q1, float(rng.uniform(0.05, 0.95)))))
+    q = np.zeros(4)  # 0.6² + 0.8² is exactly 1 in floating point: q · q = 1, alpha = 0 exactly
+    q[rng.choice(4, size=2, replace=False)] = rng.choice([-1.0, 1.0], size=2) * [0.6, 0.8]
+    t = float(rng.uniform(0.05, 0.95))
+    cases.append(Case("one rotation at both ends (alpha = 0)", (q, q.copy(), t)))
+    return cases
+
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
         "rotation_matrix",
         reference=rotation_matrix,
+        random_cases=_rotation_matrix_unseen,
         cases=_rotation_matrix_cases,
         hints=(
             "name the pieces once, c = np.cos(angle), s = np.sin(angle), C = 1 - c, and copy the "
@@ -315,6 +357,7 @@ EXERCISES = (
     Exercise(
         "rotate_about",
         reference=_rotate_about,
+        random_cases=_rotate_about_unseen,
         cases=_rotate_about_cases,
         hints=(
             "three moves: bring the centre to the origin, rotate, move the centre back.",
@@ -328,6 +371,7 @@ EXERCISES = (
     Exercise(
         "slerp",
         reference=_slerp,
+        random_cases=_slerp_unseen,
         cases=_slerp_cases,
         compare=_same_rotation,
         hints=(

@@ -6,6 +6,7 @@ from ..assets import arm
 from ..checks import Case, Exercise, looks_like
 from ..deformers import labels_by_plane, segment_transform, twist
 from ..rotations import rotation, rotation_matrix, translation
+from . import _random
 
 
 # ------------------------------------------------------------------------------------------ twist
@@ -141,11 +142,44 @@ SEGMENT_DIAGNOSES = (
     ),
 )
 
+
+# ------------------------------------------------------------------------ cases not seen
+def _twist_unseen(rng):
+    return [
+        Case(
+            "random points from x = -1 to 2, a random time",
+            (
+                rng.uniform([-1.0, -1.0, -1.0], [2.0, 1.0, 1.0], size=(int(rng.integers(3, 9)), 3)),
+                float(rng.uniform(-1.0, 1.5)),
+            ),
+        )
+        for _ in range(3)
+    ]
+
+
+def _segment_transform_unseen(rng):
+    cases = []
+    for n_parts in (1, 2, 3):
+        n_points = int(rng.integers(4, 10))
+        cases.append(
+            Case(
+                f"random points, {n_parts} random rigid motion(s), random labels (-1: left alone)",
+                (
+                    rng.normal(size=(n_points, 3)),
+                    rng.integers(-1, n_parts, size=n_points),
+                    _random.rigid_transforms(rng, n_parts),
+                ),
+            )
+        )
+    return cases
+
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
         "twist",
         reference=_lecture_twist,
+        random_cases=_twist_unseen,
         cases=_twist_cases,
         hints=(
             "translate the loop line by line: each of its four lines is one line of Python.",
@@ -158,6 +192,7 @@ EXERCISES = (
     Exercise(
         "segment_transform",
         reference=segment_transform,
+        random_cases=_segment_transform_unseen,
         cases=_segment_transform_cases,
         hints=(
             "a 4×4 matrix acts on the homogeneous point [x, y, z, 1] = np.append(x, 1.0); keep the "

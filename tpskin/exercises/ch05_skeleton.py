@@ -8,6 +8,7 @@ from ..rotations import rotation_matrix, translation
 from ..skeleton import Skeleton, forward_kinematics, skinning_transforms
 from ..skinning import rigid_skinning
 from ..weights import nearest_bone
+from . import _random
 
 
 def arm_skeleton():
@@ -209,11 +210,50 @@ RIGID_DIAGNOSES = (
 )
 
 
+# ------------------------------------------------------------------------ cases not seen
+def _random_parents(rng, n_bones):
+    """A random tree: bone 0 is the root, every other bone hangs from an earlier one."""
+    return np.array([-1] + [int(rng.integers(0, k)) for k in range(1, n_bones)])
+
+
+def _fk_unseen(rng):
+    cases = []
+    for n_bones in (3, 4, 6):
+        cases.append(
+            Case(
+                f"a random tree of {n_bones} bones, random local frames, a random pose",
+                (
+                    _random_parents(rng, n_bones),
+                    _random.rigid_transforms(rng, n_bones),
+                    _random.rotations(rng, n_bones),
+                ),
+            )
+        )
+    return cases
+
+
+def _rigid_unseen(rng):
+    cases = []
+    for n_bones in (2, 3, 4):
+        n_points = int(rng.integers(4, 10))
+        cases.append(
+            _rigid_case(
+                f"random points on {n_bones} bones, random bind and posed frames",
+                rng.normal(size=(n_points, 3)),
+                rng.integers(0, n_bones, size=n_points),
+                _random.rigid_transforms(rng, n_bones),
+                _random.rigid_transforms(rng, n_bones),
+            )
+        )
+    return cases
+
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
         "forward_kinematics",
         reference=forward_kinematics,
+        random_cases=_fk_unseen,
         cases=_fk_cases,
         hints=(
             "the bones come parents first: when you reach bone i, world[parents[i]] is already known.",
@@ -227,6 +267,7 @@ EXERCISES = (
     Exercise(
         "rigid_skinning",
         reference=_reference_rigid_skinning,
+        random_cases=_rigid_unseen,
         cases=_rigid_cases,
         hints=(
             "the lecture's T is frames[b] and its B is the inverse of bind_frames[b] "

@@ -8,6 +8,7 @@ from ..rotations import rotation_matrix
 from ..skeleton import Skeleton
 from ..skinning import linear_blend_skinning
 from ..weights import inverse_distance_weights, point_segment_distance, to_sparse
+from . import _random
 from .ch05_skeleton import arm_skeleton
 
 
@@ -263,11 +264,74 @@ LBS_DIAGNOSES = (
     ),
 )
 
+
+# ------------------------------------------------------------------------ cases not seen
+def _random_segments(rng, n_bones):
+    """``n_bones`` random segments [A, B]: shape (n_bones, 2, 3)."""
+    return rng.normal(size=(n_bones, 2, 3))
+
+
+def _distance_unseen(rng):
+    return [
+        Case(
+            "random points around a random segment (before A, beside it, beyond B)",
+            (
+                (1.5 * rng.normal(size=(int(rng.integers(4, 10)), 3))).tolist(),
+                *_random_segments(rng, 1)[0].tolist(),
+            ),
+        )
+        for _ in range(3)
+    ]
+
+
+def _weights_unseen(rng):
+    cases = []
+    for n_bones, power, epsilon in ((2, 1.0, 1e-6), (3, 2.0, 1e-6), (4, 3.0, 0.01)):
+        points = rng.normal(size=(int(rng.integers(3, 9)), 3))
+        cases.append(
+            Case(
+                f"random points, {n_bones} random bones, power {power:g}, epsilon {epsilon:g}",
+                (points.tolist(), _random_segments(rng, n_bones)),
+                {"power": power, "epsilon": epsilon},
+            )
+        )
+    return cases
+
+
+def _lbs_unseen(rng):
+    cases = []
+    for n_bones in (2, 3, 4):
+        n_vertices = int(rng.integers(3, 9))
+        cases.append(
+            Case(
+                f"random points, dense weights on {n_bones} bones, random rigid motions",
+                (
+                    rng.normal(size=(n_vertices, 3)),
+                    _random.weights(rng, n_vertices, n_bones),
+                    _random.rigid_transforms(rng, n_bones),
+                ),
+            )
+        )
+    n_vertices = int(rng.integers(3, 9))
+    cases.append(
+        Case(
+            "random points, sparse (bone, weight) pairs, k = 2 of 3 bones",
+            (
+                rng.normal(size=(n_vertices, 3)),
+                to_sparse(_random.weights(rng, n_vertices, 3), 2),
+                _random.rigid_transforms(rng, 3),
+            ),
+        )
+    )
+    return cases
+
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
         "point_segment_distance",
         reference=_distance_to_one_segment,
+        random_cases=_distance_unseen,
         cases=_distance_cases,
         hints=(
             "u1 = points - a has one row per point and u2 = b - a is one vector: u1 @ u2 gives "
@@ -281,6 +345,7 @@ EXERCISES = (
     Exercise(
         "skinning_weights",
         reference=_reference_skinning_weights,
+        random_cases=_weights_unseen,
         cases=_weights_cases,
         hints=(
             "alpha = 1 / (d + epsilon) ** power, all at once on the (n_points, n_bones) array.",
@@ -292,6 +357,7 @@ EXERCISES = (
     Exercise(
         "linear_blend_skinning",
         reference=linear_blend_skinning,
+        random_cases=_lbs_unseen,
         cases=_lbs_cases,
         hints=(
             "make both layouts one: dense weights pair bone j with weights[k, j], i.e. bone_indices "

@@ -15,6 +15,7 @@ from ..rotations import rotation, rotation_matrix, translation
 from ..skeleton import Skeleton
 from ..skinning import dual_quaternion_skinning
 from ..weights import inverse_distance_weights
+from . import _random
 
 
 def _blend(weights, dq, *, flip=True, divide="real", dual_too=True):
@@ -167,11 +168,28 @@ def _matches(got, candidate):
     return True
 
 
+# ------------------------------------------------------------------------ cases not seen
+def _unseen(rng):
+    cases = []
+    for n_bones in (2, 3, 4):
+        n_vertices = int(rng.integers(4, 9))
+        dq = dual_quaternion_from_transform(_random.rigid_transforms(rng, n_bones))
+        dq[int(rng.integers(n_bones))] *= -1.0  # the same motion, the other hemisphere
+        cases.append(
+            Case(
+                f"random weights on {n_bones} bones, random rigid motions, one stored as -q",
+                (_random.weights(rng, n_vertices, n_bones), dq),
+            )
+        )
+    return cases
+
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
         "dual_quaternion_blend",
         reference=_reference,
+        random_cases=_unseen,
         cases=lambda: [
             _arm_case("identity transforms (the bind pose)"),
             _one_rigid_motion(),

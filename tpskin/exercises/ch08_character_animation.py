@@ -14,6 +14,7 @@ from ..animation import LECTURE_ELBOW_ROTATE_Y, interpolate_keyframes, parse_col
 from ..assets import character
 from ..checks import Case, Exercise, Mismatch, close, looks_like
 from ..quaternions import quaternion_from_axis_angle
+from . import _random
 
 
 # ------------------------------------------------------------------------------- the key search
@@ -263,11 +264,53 @@ ROTATION_DIAGNOSES = (
 )
 
 
+# ------------------------------------------------------------------------ cases not seen
+def _random_times(rng):
+    """4 to 7 increasing key times, 0.2 to 1 s apart, from a random start."""
+    steps = rng.uniform(0.2, 1.0, size=int(rng.integers(4, 8)))
+    return float(rng.uniform(-1.0, 1.0)) + np.cumsum(steps) - steps[0]
+
+
+def _random_instants(rng, times):
+    """Two times between keys, one before the first key and one after the last."""
+    return [
+        ("between two keys", float(rng.uniform(times[0], times[-1]))),
+        ("between two other keys", float(rng.uniform(times[0], times[-1]))),
+        ("before the first key", float(times[0] - rng.uniform(0.1, 2.0))),
+        ("after the last key", float(times[-1] + rng.uniform(0.1, 2.0))),
+    ]
+
+
+def _channel_unseen(rng):
+    times = _random_times(rng)
+    values = rng.normal(size=len(times))
+    return [
+        Case(f"{len(times)} random keys, a time {where}", (times, values, t))
+        for where, t in _random_instants(rng, times)
+    ]
+
+
+def _rotation_unseen(rng):
+    times = _random_times(rng)
+    keys = _random.unit_quaternions(rng, len(times))
+    for k in range(1, len(keys)):  # every next key in the other hemisphere: take the short way
+        if keys[k - 1] @ keys[k] > 0:
+            keys[k] = -keys[k]
+    return [
+        Case(
+            f"{len(times)} random rotation keys (signs alternating), a time {where}",
+            (times, keys, t),
+        )
+        for where, t in _random_instants(rng, times)
+    ]
+
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
         "interpolate_channel",
         reference=_interpolate_channel,
+        random_cases=_channel_unseen,
         cases=_channel_cases,
         hints=(
             "clamp first, t = min(max(t, times[0]), times[-1]); then find k with times[k] <= t <= "
@@ -284,6 +327,7 @@ EXERCISES = (
     Exercise(
         "interpolate_rotation",
         reference=_interpolate_rotation,
+        random_cases=_rotation_unseen,
         cases=_rotation_cases,
         compare=_same_rotation_of_the_channel,
         hints=(

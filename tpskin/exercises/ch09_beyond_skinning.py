@@ -144,11 +144,37 @@ FFD_DIAGNOSES = (
 )
 
 
+# ------------------------------------------------------------------------ cases not seen
+def _blend_unseen(rng):
+    cases = []
+    for n_targets in (1, 2, 4):
+        base, targets = _face_like(rng, int(rng.integers(3, 9)), n_targets)
+        weights = rng.uniform(-0.5, 1.2, size=n_targets)
+        cases.append(
+            Case(f"{n_targets} random target(s), random weights", (base, targets, weights))
+        )
+    return cases
+
+
+def _ffd_unseen(rng):
+    cases = []
+    for _ in range(3):
+        lower = rng.normal(size=3)
+        upper = lower + rng.uniform(0.5, 2.0, size=3)
+        shape = tuple(int(n) for n in rng.integers(2, 5, size=3))
+        lattice = ffd_lattice(shape, lower=lower, upper=upper) + 0.3 * rng.normal(size=(*shape, 3))
+        points = lower + rng.random((int(rng.integers(3, 9)), 3)) * (upper - lower)
+        label = f"a random box, a {shape[0]} x {shape[1]} x {shape[2]} lattice moved at random"
+        cases.append(Case(label, (points, lattice, lower, upper)))
+    return cases
+
+
 #: This chapter's exercises, collected by `tpskin.exercises`.
 EXERCISES = (
     Exercise(
         "blend_shapes",
         reference=blend_shapes,
+        random_cases=_blend_unseen,
         cases=_blend_cases,
         hints=(
             "the delta of target k is targets[k] - base, an (n_vertices, 3) array; weight w_k "
@@ -161,6 +187,7 @@ EXERCISES = (
     Exercise(
         "ffd",
         reference=_reference_ffd,
+        random_cases=_ffd_unseen,
         cases=_ffd_cases,
         hints=(
             "three steps: local coordinates s = (points - lower) / (upper - lower) (shape "
