@@ -383,3 +383,59 @@ def test_changing_the_seed_after_the_seal_is_reported(capsys, monkeypatch):
     assert checks.graded_check("triangle_area", ns) is not ns["triangle_area"]
     assert "TPSKIN_GRADING_SEED changed" in capsys.readouterr().out
 
+
+TUNED = '''def triangle_area(a, b, c):
+    """The four visible answers written out: no computation at all."""
+    known = {
+        ((0, 0, 0), (1, 0, 0), (0, 1, 0)): 0.5,
+        ((1, 0, 0), (0, 1, 0), (0, 0, 1)): 0.8660254037844386,
+        ((0, 0, 0), (1, 1, 1), (2, 2, 2)): 0.0,
+        ((1e3, 0, 5), (1e3, 2, 5), (1e3, 0, 9)): 4.0,
+    }
+    return known.get(tuple(tuple(p) for p in (a, b, c)), 1.0)
+'''
+HONEST = """import numpy as np
+
+def triangle_area(a, b, c):
+    a, b, c = (np.asarray(p, dtype=float) for p in (a, b, c))
+    return 0.5 * float(np.linalg.norm(np.cross(b - a, c - a)))
+"""
+
+
+def test_the_grader_fails_an_answer_tuned_to_the_visible_cases_and_records_its_seed(tmp_path):
+    import nbformat
+
+    from tpskin.edition import refresh_outputs
+    from tpskin.grading import grade_folder, grade_notebook, read_csv, write_csv
+
+    def notebook(body):
+        nb = nbformat.v4.new_notebook(
+            metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}}
+        )
+        nb.cells = [
+            nbformat.v4.new_code_cell("from tpskin.checks import check"),
+            nbformat.v4.new_code_cell(body),
+            nbformat.v4.new_code_cell(
+                '# NBVAL_CHECK_OUTPUT\ntriangle_area = check("triangle_area")'
+            ),
+        ]
+        return nb
+
+    source = tmp_path / "source" / "00-warm-up.ipynb"
+    source.parent.mkdir()
+    nbformat.write(notebook(HONEST), source)
+    refresh_outputs(source)
+    for student, body in (("honest", HONEST), ("tuned", TUNED)):
+        (tmp_path / "class" / student).mkdir(parents=True)
+        nbformat.write(notebook(body), tmp_path / "class" / student / source.name)
+    # the grader without unseen cases (no seed) is fooled: the visible lines are all right
+    fooled = grade_notebook(source, tmp_path / "class" / "tuned" / source.name)
+    assert fooled.score == 1, fooled
+    grades = grade_folder(tmp_path / "class", source.parent, seed=2026)
+    assert [(g.student, g.score, g.seed) for g in grades] == [
+        ("honest", 1, 2026),
+        ("tuned", 0, 2026),
+    ]
+    assert grades[1].checks[0].reason == "wrong output"
+    again = read_csv(write_csv(grades, tmp_path / "grades.csv"))
+    assert [g.seed for g in again] == [2026, 2026]

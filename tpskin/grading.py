@@ -13,6 +13,10 @@ What the grader adds around the student's code:
 * **speed**: figures are not drawn (``TPSKIN_GRADING=1``: checks never depend on pictures); notebooks are
   graded ``jobs`` at a time, one fresh kernel each, in a fixed order, so the table does not depend on
   ``jobs``; ``shard=(k, n)`` grades the k-th of n shares of the students, and `merge_csv` joins the shards;
+* **cases the student has not seen**: every notebook's kernel gets ``TPSKIN_GRADING_SEED``, so each
+  check also runs cases drawn from it (`tpskin.checks`); ``seed`` (by default ``TPSKIN_GRADING_SEED``
+  of the grader's environment, else a random one) is the same for the whole run and is written in
+  the CSV, so that ``TPSKIN_GRADING_SEED=<seed> tpskin grade ...`` reproduces a run;
 * **a stuck exercise costs that exercise only**: each check's time (``TPSKIN_CHECK_BUDGET``) is set to
   60 % of the cell limit, so the check returns tpskin's reference before the cell is interrupted;
 * **tampering is reported**: the copy's first cell calls `tpskin.checks.seal`, and its check cells call
@@ -35,6 +39,7 @@ import csv
 import functools
 import os
 import re
+import secrets
 import shutil
 import subprocess
 import sys
@@ -95,6 +100,7 @@ class NotebookGrade:
     checks: list[CheckResult] = field(default_factory=list)
     problem: str = ""  # a problem with the whole submission (unreadable, missing, timed out)
     warnings: list[str] = field(default_factory=list)
+    seed: int | None = None  # the seed of the cases the student has not seen (tpskin.checks)
 
     @property
     def score(self) -> int:
@@ -339,7 +345,7 @@ def _sandboxed(cmd, work, hidden):
     return wrap + cmd
 
 
-def _kernel_env(home, *, cell_timeout):
+def _kernel_env(home, *, cell_timeout, seed=None):
     """The graded kernel's environment: no figures drawn, each check inside the cell limit, a private home."""
     env = {
         key: value
@@ -358,10 +364,12 @@ def _kernel_env(home, *, cell_timeout):
         MPLCONFIGDIR=str(Path(home) / ".matplotlib"),
         PYTHONDONTWRITEBYTECODE="1",
     )
+    if seed is not None:
+        env["TPSKIN_GRADING_SEED"] = str(seed)
     return env
 
 
-def _run_nbval(nb, name, *, cell_timeout, notebook_timeout, workdir, hidden=()):
+def _run_nbval(nb, name, *, cell_timeout, notebook_timeout, workdir, hidden=(), seed=None):
     import nbformat
 
     with tempfile.TemporaryDirectory(dir=workdir, prefix="tpskin-run-") as tmp:
@@ -375,7 +383,7 @@ def _run_nbval(nb, name, *, cell_timeout, notebook_timeout, workdir, hidden=()):
         )
         if use_bwrap:
             cmd = _sandboxed(cmd, tmp, hidden)
-        env = _kernel_env(inside, cell_timeout=cell_timeout)
+        env = _kernel_env(inside, cell_timeout=cell_timeout, seed=seed)
         process = subprocess.Popen(
             cmd,
             cwd=tmp,
@@ -429,6 +437,7 @@ def grade_notebook(
     max_reruns=3,
     workdir=None,
     hidden=(),
+    seed=None,
 ) -> NotebookGrade:
     """Grade one submitted notebook against its source (see the module notes).
 
@@ -436,14 +445,14 @@ def grade_notebook(
     grader then neutralises that cell and runs the notebook again (at most ``max_reruns`` times), so the
     checks after it are still graded. A check cell that kills the kernel fails, and later cells get
     tpskin's reference in its place. ``hidden`` are folders the sandbox hides from the notebook
-    (the submissions, the source notebooks).
+    (the submissions, the source notebooks). ``seed`` draws the cases the student has not seen.
     """
     import nbformat
 
     source_path, submission_path = Path(source_path), Path(submission_path)
     source_nb = nbformat.read(source_path, as_version=4)
     names = [check_name(c) for c in source_nb.cells if is_check_cell(c) and check_name(c)]
-    grade = NotebookGrade(student, source_path.name)
+    grade = NotebookGrade(student, source_path.name, seed=seed)
     if not submission_path.exists():
         grade.problem = "missing"
         grade.checks = [CheckResult(n, False, "missing") for n in names]
@@ -472,6 +481,7 @@ def grade_notebook(
             notebook_timeout=notebook_timeout,
             workdir=workdir,
             hidden=hidden,
+            seed=seed,
         )
         killer = next((i for i in sorted(cells) if _kills_kernel(*cells[i])), None)
         for index, name in by_cell.items():
@@ -579,6 +589,7 @@ def grade_folder(
     progress=None,
     jobs=1,
     shard=None,
+    seed=None,
 ) -> list[NotebookGrade]:
     """Grade every student's notebooks (``submissions/<student>/NN-topic.ipynb``).
 
@@ -590,6 +601,9 @@ def grade_folder(
         ``(k, n)``: grade only the k-th of n shares of the students (`shard_students`).
     progress : callable, optional
         Called with one line of text (a bar, the count and an estimated time left) after each notebook.
+    seed : int, optional
+        The seed of the cases the students have not seen (the same for every notebook); by default
+        ``TPSKIN_GRADING_SEED`` from the environment, else a random one. Each grade records it.
 
     Returns
     -------
@@ -600,6 +614,8 @@ def grade_folder(
     if notebooks:
         sources = [p for p in sources if p.name in notebooks or p.stem in notebooks]
     sources = [p for p in sources if any(is_check_cell(c) for c in _read(p).cells)]
+    if seed is None:
+        seed = int(os.environ.get("TPSKIN_GRADING_SEED", "").strip() or secrets.randbelow(2**32))
     pairs = _submissions(submissions)
     if shard is not None:
         keep = set(shard_students([s for s, _ in pairs], shard))
@@ -625,6 +641,7 @@ def grade_folder(
                 notebook_timeout=notebook_timeout,
                 workdir=runs,
                 hidden=hidden,
+                seed=seed,
             )
             with lock:
                 done[0] += 1
@@ -657,11 +674,20 @@ def format_table(grades) -> str:
 
 
 def write_csv(grades, path):
-    """A CSV with one row per student, notebook and exercise."""
+    """A CSV with one row per student, notebook and exercise (and the seed of the unseen cases)."""
     with open(path, "w", newline="", encoding="utf-8") as f:
         writer = csv.writer(f)
         writer.writerow(
-            ["student", "notebook", "exercise", "passed", "reason", "notebook_problem", "warnings"]
+            [
+                "student",
+                "notebook",
+                "exercise",
+                "passed",
+                "reason",
+                "notebook_problem",
+                "warnings",
+                "seed",
+            ]
         )
         for g in grades:
             for c in g.checks:
@@ -674,6 +700,7 @@ def write_csv(grades, path):
                         c.reason,
                         g.problem,
                         " | ".join(g.warnings),
+                        "" if g.seed is None else g.seed,
                     ]
                 )
     return path
@@ -692,6 +719,7 @@ def read_csv(path) -> list[NotebookGrade]:
                     row["notebook"],
                     problem=row["notebook_problem"],
                     warnings=warnings,
+                    seed=int(row["seed"]) if row.get("seed") else None,
                 )
             grades[key].checks.append(
                 CheckResult(row["exercise"], row["passed"] == "1", row["reason"])
