@@ -174,9 +174,9 @@ def _release_to_final_picture(page, output, what):
     """Move the output's first slider with the keyboard, then wait for the final value's picture.
 
     Checks that the kernel drew the value the slider reads, and that the view showed a picture after
-    the kernel sent it. Returns (last key -> that picture, last key -> kernel sent it), in ms (0 or
-    less: the final value's picture was there before the last key's message, e.g. an integer slider
-    at its end).
+    the kernel sent it. Returns (last key -> that picture, last key -> kernel sent it, the kernel's
+    report of that draw), in ms (0 or less: the final value's picture was there before the last
+    key's message, e.g. an integer slider at its end).
     """
     slider = output.locator(".widget-slider [role=slider]").first
     readout = output.locator(".widget-slider .widget-readout").first
@@ -195,7 +195,10 @@ def _release_to_final_picture(page, output, what):
 
 
 def _final_picture(page, output, final, released, what):
-    """Wait until the kernel drew ``final`` and the view showed that picture; (shown, sent) - released."""
+    """Wait until the kernel drew ``final`` and the view showed that picture.
+
+    Returns (shown - released, sent - released, the draw's entry of `draw_report`), times in ms.
+    """
     view = output.locator("iframe").first
 
     def final_drawn():  # the kernel has drawn the sliders' final values, and sent that picture
@@ -225,7 +228,15 @@ def _final_picture(page, output, final, released, what):
         30,
         what=f"{what} to show the final value's picture",
     )
-    return shown - released, sent - released
+    return shown - released, sent - released, drawn
+
+
+def _timing(shown, sent, drawn):
+    """One view's figures: last key -> picture shown, -> kernel sent it, and the kernel's own work."""
+    return (
+        f"{shown:.0f} (kernel sent it at {sent:.0f}; callback {drawn['callback_ms']:.0f}, "
+        f"draw {drawn['draw_ms']:.0f})"
+    )
 
 
 def _play_then_pause(page, output, what):
@@ -266,10 +277,10 @@ def _play_then_pause(page, output, what):
     final = float(wait_until(settled, 10, interval=0.3, what=f"{what}'s slider to settle"))
     assert readout.inner_text() != first, f"{what} did not move its slider"
     n_pictures = frame.evaluate("() => window.__tpskinPictures.length") - n_before
-    shown, sent = _final_picture(page, output, final, paused, what)
+    shown, sent, drawn = _final_picture(page, output, final, paused, what)
     return (
-        f"Play: {n_pictures / seconds:.1f} pictures/s, pause -> final picture {shown:.0f} ms "
-        f"(kernel sent it at {sent:.0f})"
+        f"Play: {n_pictures / seconds:.1f} pictures/s, pause -> final picture "
+        f"{_timing(shown, sent, drawn)} ms"
     )
 
 
@@ -319,10 +330,11 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
             other.scroll_into_view_if_needed()
             timings.append(_release_to_final_picture(page, other, f"{notebook}, view {k}"))
         line = f"{stem}: release -> final picture (ms), per live view with sliders: " + ", ".join(
-            f"{shown:.0f} (kernel sent it at {sent:.0f})" for shown, sent in timings
+            _timing(*timing) for timing in timings
         )
         if output.locator(".widget-play").count():  # Play for 1 s, pause: no backlog after it
             line += "; " + _play_then_pause(page, output, f"{notebook}, Play")
+        line += f"; load average {os.getloadavg()[0]:.1f}"
         print(line)
         with open(ARTIFACTS / "release-times.txt", "a") as f:
             f.write(line + "\n")
@@ -418,7 +430,7 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
             f"the last frame drawn was {newest['values']}, not t={end}"
         )
         drawn_at = 1e3 * newest["at"]
-        shown, _ = _final_picture(page, output, end, drawn_at, f"{notebook}, Play")
+        shown, _, _ = _final_picture(page, output, end, drawn_at, f"{notebook}, Play")
         times = frame.evaluate("() => window.__tpskinPictures")[pictures_before:]
         first = min(times)
         playing = [t for t in times if t <= drawn_at + shown]
