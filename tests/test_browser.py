@@ -2,8 +2,9 @@
 and a slider moves its view; the final picture after the slider stops is the final value's.
 
 The time from the last key press on the slider to the first picture the browser shows of the final
-value is printed for each notebook (``release -> final picture``, run with ``-s`` to see it) and
-appended to tests/_artifacts/browser/release-times.txt; it is never asserted (CI machines are noisy).
+value is printed for each notebook (``release -> final picture``, the median and the largest of
+`RELEASES` releases per view, with the kernel's own time for that picture; run with ``-s`` to see it)
+and appended to tests/_artifacts/browser/release-times.txt; it is never asserted (CI machines are noisy).
 
 Needs a Chromium (Debian: ``apt-get install chromium``, which .ci/run does). Screenshots go to
 tests/_artifacts/browser/ (kept by CI, ignored by git).
@@ -120,7 +121,8 @@ viewer.interact(
 """
 
 # Run in the kernel: the played view's final picture rendered again off the record (nothing sent to the
-# browser), at the Play slider's end and a little before it; the view's own state is put back.
+# browser), at the Play slider's end and a little before it; the view's own state is put back. The
+# played view is the interactive whose clock the Play's button started (a notebook may hold several).
 REFERENCE_PICTURES = """\
 import base64, io
 import numpy as np
@@ -129,8 +131,7 @@ from PIL import Image as _Image
 from vtkmodules.util.numpy_support import vtk_to_numpy as _v2n
 from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter as _W2I
 
-def _reference_pictures(before):
-    inter = next(i for i in _s._INTERACTIVES if i.play is not None)
+def _reference_pictures(before, inter):
     name = next(k for k, slider in inter.sliders.items() if slider is inter.clock.slider)
     rw = inter.figure.plotter.render_window
     end = inter.clock.slider.max
@@ -194,6 +195,22 @@ def _release_to_final_picture(page, output, what):
     return _final_picture(page, output, float(readout.inner_text()), released, what)
 
 
+RELEASES = 3  # slider releases timed per view (one figure on a shared machine is mostly its load)
+
+
+def _releases(page, output, what):
+    """`_release_to_final_picture` `RELEASES` times, as a student drags, lets go and looks, and drags on.
+
+    Between two, the view's anti-aliased picture (drawn half a second after the last move) has come.
+    """
+    samples = []
+    for k in range(RELEASES):
+        if k:
+            time.sleep(0.8)
+        samples.append(_release_to_final_picture(page, output, what))
+    return samples
+
+
 def _final_picture(page, output, final, released, what):
     """Wait until the kernel drew ``final`` and the view showed that picture.
 
@@ -231,11 +248,19 @@ def _final_picture(page, output, final, released, what):
     return shown - released, sent - released, drawn
 
 
-def _timing(shown, sent, drawn):
-    """One view's figures: last key -> picture shown, -> kernel sent it, and the kernel's own work."""
+def _timing(samples):
+    """One view's figures from (shown, sent, draw report) samples: the median and the largest time
+    from the last key to the picture shown; medians of when the kernel sent it and of its own work."""
+    shown, sent, callback, draw = (
+        np.median(column)
+        for column in zip(
+            *((a, b, d["callback_ms"], d["draw_ms"]) for a, b, d in samples), strict=True
+        )
+    )
+    largest = f"max {max(a for a, _, _ in samples):.0f}; " if len(samples) > 1 else ""
     return (
-        f"{shown:.0f} (kernel sent it at {sent:.0f}; callback {drawn['callback_ms']:.0f}, "
-        f"draw {drawn['draw_ms']:.0f})"
+        f"{shown:.0f} ({largest}kernel sent it at {sent:.0f}; callback {callback:.0f}, "
+        f"draw {draw:.0f})"
     )
 
 
@@ -280,7 +305,7 @@ def _play_then_pause(page, output, what):
     shown, sent, drawn = _final_picture(page, output, final, paused, what)
     return (
         f"Play: {n_pictures / seconds:.1f} pictures/s, pause -> final picture "
-        f"{_timing(shown, sent, drawn)} ms"
+        f"{_timing([(shown, sent, drawn)])} ms"
     )
 
 
@@ -320,7 +345,7 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
         time.sleep(1.0)
         before = wait_until(lambda: _picture(view), 30, what="the slider's view to show a picture")
         output.screenshot(path=str(ARTIFACTS / f"{stem}-slider-before.png"))
-        timings = [_release_to_final_picture(page, output, f"{notebook}, view 0")]
+        timings = [_releases(page, output, f"{notebook}, view 0")]
         wait_until(
             lambda: _changed(view, before), 30, what=f"the view of {notebook} to follow its slider"
         )
@@ -328,9 +353,10 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
         for k in range(1, outputs.count()):  # every other live view's first slider: timed too
             other = outputs.nth(k)
             other.scroll_into_view_if_needed()
-            timings.append(_release_to_final_picture(page, other, f"{notebook}, view {k}"))
-        line = f"{stem}: release -> final picture (ms), per live view with sliders: " + ", ".join(
-            _timing(*timing) for timing in timings
+            timings.append(_releases(page, other, f"{notebook}, view {k}"))
+        line = (
+            f"{stem}: release -> final picture (ms, median of {RELEASES}), per live view with "
+            "sliders: " + ", ".join(_timing(samples) for samples in timings)
         )
         if output.locator(".widget-play").count():  # Play for 1 s, pause: no backlog after it
             line += "; " + _play_then_pause(page, output, f"{notebook}, Play")
@@ -400,19 +426,27 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
         time.sleep(1.0)  # the first anti-aliased picture has come
         frame = view.element_handle().content_frame()
         kernel_output(page, REFERENCE_PICTURES)
-        clock = "import tpskin.viewer.sliders as _s; _c = next(i.clock for i in _s._INTERACTIVES if i.play)"
-        kernel_output(page, clock)
-        fps, frames_before = json.loads(
-            kernel_output(page, "import json; print(json.dumps([1 / _c.dt, _c.frames]))")
+        kernel_output(  # every Play's frames so far: which one the button starts is seen after
+            page,
+            "import tpskin.viewer.sliders as _s\n"
+            "_frames = {id(i): i.clock.frames for i in _s._INTERACTIVES if i.play is not None}",
         )
         pictures_before = frame.evaluate("() => window.__tpskinPictures.length")
         pressed = time.time() * 1e3
         output.locator(".widget-play button").first.click()  # play
+        started = (
+            "_i = next((i for i in _s._INTERACTIVES if i.play is not None and i.clock.running), None)\n"
+            "if _i is not None: _c = _i.clock\n"
+            "print(_i is not None)"
+        )
         wait_until(
-            lambda: kernel_output(page, "print(_c.running)").strip() == "True",
+            lambda: kernel_output(page, started).strip() == "True",
             10,
             interval=0.05,
             what=f"{notebook}'s Play to start",
+        )
+        fps, frames_before = json.loads(
+            kernel_output(page, "import json; print(json.dumps([1 / _c.dt, _frames[id(_i)]]))")
         )
         wait_until(
             lambda: kernel_output(page, "print(_c.running)").strip() == "False",
@@ -439,7 +473,7 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
         time.sleep(1.0)  # the anti-aliased picture of the end
         output.screenshot(path=str(ARTIFACTS / f"{stem}-played.png"))
         refs = json.loads(
-            kernel_output(page, "import json; print(json.dumps(_reference_pictures(0.25)))")
+            kernel_output(page, "import json; print(json.dumps(_reference_pictures(0.25, _i)))")
         )
         last = frame.evaluate("() => window.__tpskinLastPicture()")
         picture = _png(last.split(",", 1)[1])
