@@ -273,8 +273,27 @@ def _play_then_pause(page, output, what):
     frame = output.locator("iframe").first.element_handle().content_frame()
     readout = output.locator(".widget-slider .widget-readout").first
     output.scroll_into_view_if_needed()  # an iframe out of sight shows no new pictures
-    clock = (
-        "import tpskin.viewer.sliders as s; c = next(i.clock for i in s._INTERACTIVES if i.play)"
+    # which interactive is this output's? the one whose clock its Play button starts (a notebook may
+    # hold several Plays): press it, find the running clock, stop it there
+    output.locator(".widget-play button").first.click()
+    started = (
+        "import tpskin.viewer.sliders as s\n"
+        "_r = [i.clock for i in s._INTERACTIVES if i.play is not None and i.clock.running]\n"
+        "if _r: c = _r[0]; c.play.playing = False\n"
+        "print(bool(_r))"
+    )
+    wait_until(
+        lambda: kernel_output(page, started).strip() == "True",
+        10,
+        interval=0.05,
+        what=f"{what}: its Play to start",
+    )
+    clock = "import tpskin.viewer.sliders as s"
+    wait_until(
+        lambda: kernel_output(page, "print(c.running)").strip() == "False",
+        10,
+        interval=0.05,
+        what=f"{what}: its Play to stop",
     )
     seconds = 0.5 * float(
         kernel_output(
