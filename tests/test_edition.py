@@ -204,11 +204,6 @@ def test_student_edition_keeps_the_sources_cell_ids():
     assert [c.id for c in student_notebook(nb).cells] == [c.id for c in nb.cells]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 12: the committed notebooks still carry nbformat's random ids; after merging run "
-    "`tpskin tidy notebooks/*.ipynb` once, commit, and delete this marker",
-)
 @pytest.mark.parametrize("path", notebook_paths(ROOT / "notebooks"), ids=lambda p: p.stem)
 def test_committed_notebooks_are_tidy(path):
     """What git stores is what `tpskin tidy` writes: no random ids, no stray outputs or metadata."""
