@@ -334,12 +334,43 @@ def sandbox() -> str:
 _INSIDE = "/tmp/submission"  # where a notebook's own folder is, inside the sandbox
 
 
+def _needed_under_tmp():
+    """What a graded kernel needs that may live under ``/tmp`` (a venv, a checkout of the kit, as on CI):
+    Python's prefixes, the tpskin package and its assets, outermost folders only."""
+    from ._kit import folder
+
+    needed = {sys.prefix, sys.exec_prefix, sys.base_prefix, Path(__file__).resolve().parent}
+    needed.add(folder("assets"))
+    found = sorted(
+        {Path(p).resolve() for p in needed if Path(p).resolve().is_relative_to("/tmp")},
+        key=lambda p: len(p.parts),
+    )
+    outermost = []
+    for path in found:
+        if (
+            path.is_dir()
+            and path != Path("/tmp")
+            and not any(path.is_relative_to(o) for o in outermost)
+        ):
+            outermost.append(path)
+    return outermost
+
+
 def _sandboxed(cmd, work, hidden):
-    """``cmd`` run by bubblewrap: read-only machine, ``work`` at `_INSIDE` the only writable folder."""
+    """``cmd`` run by bubblewrap: read-only machine, ``work`` at `_INSIDE` the only writable folder.
+
+    ``/tmp`` is private (empty), except what the kernel needs from it, bound back read-only
+    (`_needed_under_tmp`); ``hidden`` folders are then mounted over by empty ones.
+    """
     wrap = ["bwrap", "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--tmpfs", "/tmp"]
+    needed = _needed_under_tmp()
+    for path in needed:
+        wrap += ["--ro-bind", str(path), str(path)]
     for path in hidden:  # mounted over by empty folders: out of sight
-        if Path(path).is_dir() and not Path(path).resolve().is_relative_to("/tmp"):
-            wrap += ["--tmpfs", str(Path(path).resolve())]
+        path = Path(path).resolve()
+        under_tmp = path.is_relative_to("/tmp")
+        if path.is_dir() and (not under_tmp or any(path.is_relative_to(n) for n in needed)):
+            wrap += ["--tmpfs", str(path)]
     wrap += ["--bind", str(work), _INSIDE, "--chdir", _INSIDE]
     wrap += ["--unshare-all", "--die-with-parent", "--new-session", "--"]
     return wrap + cmd
