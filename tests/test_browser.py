@@ -779,10 +779,11 @@ def test_notebook_09s_brush_paints_with_the_mouse_and_its_undo_toggle_takes_the_
         assert after["n"] == first["n"] + 1, "one stroke of the mouse must be one undo step"
         w0, w = np.array(first["w"]), np.array(after["w"])
         line = where["line"]
-        assert np.all(w[line] < w0[line] - 0.1), (
-            w0[line],
-            w[line],
-        )  # the forearm's weight taken away
+        # the forearm's weight taken away along the drag, from its first vertex on; in 09 the arm moves
+        # as its weight is painted away, so the straight screen line leaves the forearm somewhere along
+        # it (where depends on how fast the kernel paints): a good part of the line, not all of it
+        dropped = w[line] < w0[line] - 0.1
+        assert dropped[0] and dropped.mean() >= 0.5, (w0[line], w[line])
         # beyond the brush's radius from the drag's first vertex (x > 1.15): untouched
         far = json.loads(
             kernel_output(

@@ -588,18 +588,22 @@ def test_a_drag_on_the_mesh_picks_along_it_and_a_drag_beside_it_turns_the_camera
     start, end = _display(fig, [0.3, -0.2, 0.0]), _display(fig, [1.7, -0.2, 0.0])
     _drag(fig, (start, end))
     assert fig.plotter.camera_position == camera, "a stroke on the mesh must not turn the camera"
-    # no running loop (a script): each position is handed over at once, on this (main) thread
-    assert handler.picks == handler.calls == len(calls) == 12
-    assert handler.threads == {"MainThread": 12}
-    assert [c.start for c in calls] == [True] + [False] * 11
+    # no running loop (a script): each position is handed over at once, on this (main) thread; a move
+    # far from the last is picked along the way (every STROKE_STEP pixels), so the stroke has no gap
+    n = handler.picks
+    assert n == handler.calls == len(calls) and n >= 12
+    assert handler.threads == {"MainThread": n}
+    assert [c.start for c in calls] == [True] + [False] * (n - 1)
     assert len({c.stroke for c in calls}) == 1
     x = arm.vertices[[c.vertex for c in calls], 0]
     assert abs(x[0] - 0.3) < 0.05 and abs(x[-1] - 1.7) < 0.05 and np.all(np.diff(x) >= 0)
+    spacing = np.diff(np.unique(arm.vertices[:, 0])).max()
+    assert np.diff(x).max() <= 2 * spacing + 1e-9, "a gap in the stroke"
     assert {c.layer for c in calls} == {"arm"}
     # beside the arm: the camera turns, nothing is picked
     _drag(fig, ((300, 380), (400, 380)))
     assert fig.plotter.camera_position != camera
-    assert handler.picks == 12
+    assert handler.picks == n
     # a second stroke: a new stroke number, start again
     _drag(fig, (_display(fig, [1.0, -0.2, 0.0]), _display(fig, [1.0, -0.2, 0.0])), steps=2)
     assert calls[-1].stroke == calls[0].stroke + 1 and calls[-2].start

@@ -20,6 +20,7 @@ with its toolbar), nothing is picked and nothing fails: `PickHandler.available` 
 from __future__ import annotations
 
 import collections
+import math
 import threading
 import time
 import weakref
@@ -102,6 +103,7 @@ class PickHandler:
         self._lock = threading.Lock()
         self._stroke = 0
         self._in_stroke = False
+        self._at = None  # the stroke's last mouse position (display pixels)
         self._scheduler = MainLoopScheduler(self._flush)
         self._style = None
         self._previous_style = None
@@ -157,21 +159,38 @@ class PickHandler:
             with self._lock:
                 self._stroke += 1
                 self._in_stroke = True
+            self._at = (x, y)
             self._record(hit, start=True)
         else:
             self._style.OnLeftButtonDown()
+
+    #: Pixels between two picks along a stroke: the browser may send mouse moves far apart (it thins
+    #: them when busy); the stroke is picked along the segment between them, as a brush draws a line.
+    STROKE_STEP = 6
+
+    def _stroke_to(self, x, y):
+        """Pick along the segment from the stroke's last position to ``(x, y)``; record the hits."""
+        x0, y0 = self._at if self._at is not None else (x, y)
+        n = max(1, min(50, math.ceil(math.hypot(x - x0, y - y0) / self.STROKE_STEP)))
+        for k in range(1, n + 1):
+            hit = self.pick(round(x0 + (x - x0) * k / n), round(y0 + (y - y0) * k / n))
+            if hit is not None:
+                self._record(hit, start=False)
+        self._at = (x, y)
 
     def _on_move(self):
         if not self._in_stroke:
             self._style.OnMouseMove()
             return
-        hit = self.pick(*self._event_position())
-        if hit is not None:
-            self._record(hit, start=False)
+        self._stroke_to(*self._event_position())
 
     def _on_release(self):
         if self._in_stroke:
+            x, y = self._event_position()
+            if (x, y) != self._at:  # the stroke ends where the mouse was let go
+                self._stroke_to(x, y)
             self._in_stroke = False
+            self._at = None
         else:
             self._style.OnLeftButtonUp()
 
