@@ -350,3 +350,53 @@ def test_nbgraders_folder_layout_is_read(source, tmp_path):
     nbformat.write(_solution(source), folder / source.name)
     (grade,) = grade_folder(tmp_path / "submitted", source.parent)
     assert (grade.student, grade.score, grade.problem) == ("alice", 1, "")
+
+
+# ---------------------------------------------------------------- one pytest run per student
+@pytest.fixture(scope="module")
+def three_sources(source, tmp_path_factory):
+    """A source folder of three notebooks (copies of the one-exercise notebook)."""
+    folder = tmp_path_factory.mktemp("three")
+    for k in range(3):
+        (folder / f"0{k}-warm-up-{k}.ipynb").write_bytes(source.read_bytes())
+    return folder
+
+
+def test_one_run_per_student_grades_each_notebook_as_if_alone(source, three_sources, tmp_path):
+    """A student's notebooks share one pytest: a crash, a hang and a solution each keep their own grade."""
+    names = sorted(p.name for p in three_sources.iterdir())
+    crash = _with_cell(source, "import os\nos._exit(3)")
+    hang = _solution(source)  # each cell within the cell limit, the notebook beyond its own
+    for _ in range(4):
+        hang.cells.insert(2, nbformat.v4.new_code_cell("import time\ntime.sleep(8)"))
+    for student, notebooks in {
+        "ann": [crash, hang, _solution(source)],
+        "bob": [_student(source), _solution(source), crash],
+    }.items():
+        for name, nb in zip(names, notebooks, strict=True):
+            _submit(tmp_path, nb, student=student).rename(tmp_path / "submissions" / student / name)
+    kw = dict(cell_timeout=10, notebook_timeout=25)
+    grades = grade_folder(tmp_path / "submissions", three_sources, jobs=1, **kw)
+    alone = [
+        grade_notebook(
+            three_sources / g.notebook,
+            tmp_path / "submissions" / g.student / g.notebook,
+            student=g.student,
+            **kw,
+        )
+        for g in grades
+    ]
+    assert format_table(grades) == format_table(alone)
+    assert [(g.student, g.score, g.problem) for g in grades] == [
+        ("ann", 1, ""),
+        ("ann", 0, "stopped after 25 s"),
+        ("ann", 1, ""),
+        ("bob", 0, ""),
+        ("bob", 1, ""),
+        ("bob", 1, ""),
+    ]
+    assert any("killed the kernel" in w for w in grades[0].warnings + grades[5].warnings)
+    # fewer students than jobs: a student's notebooks are split over runs, the table does not change
+    assert format_table(grade_folder(tmp_path / "submissions", three_sources, jobs=4, **kw)) == (
+        format_table(grades)
+    )

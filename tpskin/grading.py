@@ -223,13 +223,16 @@ def _retired_calls(nb):
     return found
 
 
-def _parse_junit(path):
-    """{code cell index: (status, message)} with status "passed", "failed" or "skipped"."""
-    cells = {}
+def _parse_junit(path, names):
+    """{notebook: {code cell index: (status, message)}} with status "passed", "failed" or "skipped",
+    for the notebooks ``names`` (file names) of the run."""
+    found = {}
     for case in ET.parse(path).iter("testcase"):
         match = re.search(r"Cell (\d+)$", case.get("name", ""))
-        if not match:
+        name = _which(case.get("classname", ""), names)
+        if not match or name is None:
             continue
+        cells = found.setdefault(name, {})
         status, message = "passed", ""
         for tag in ("failure", "error", "skipped"):
             node = case.find(tag)
@@ -241,7 +244,14 @@ def _parse_junit(path):
                     message = "detected: " + " | ".join(detected)
                 break
         cells[int(match.group(1))] = (status, message)
-    return cells
+    return found
+
+
+def _which(text, names):
+    """The notebook of ``names`` that pytest's ``text`` (a node's path, ``03-x.ipynb`` or ``03-x::ipynb``)
+    names, or None."""
+    text = text.strip().replace("::ipynb", ".ipynb")
+    return next((n for n in names if text == n or text.endswith(("/" + n, "." + n))), None)
 
 
 def _detected_lines(text):
@@ -282,16 +292,19 @@ def _kills_kernel(status, message):
     )
 
 
-def nbval_command(notebook, *, rootdir, cell_timeout, junitxml=None):
-    """The command that checks a notebook with nbval: ``pytest --nbval-lax``, isolated from any project's
-    pytest settings (no addopts, no warning filters, its own rootdir)."""
+def nbval_command(notebook, *, rootdir, cell_timeout, junitxml=None, progress=False):
+    """The command that checks a notebook (or a list of notebooks, one kernel each) with nbval:
+    ``pytest --nbval-lax``, isolated from any project's pytest settings (no addopts, no warning filters,
+    its own rootdir). ``progress=True`` prints one line per cell as it ends (``-v``) instead of ``-q``."""
     cmd = [
         sys.executable,
         "-m",
         "pytest",
+        "-p",
+        "nbval",  # named: the grader turns pytest's plugin autoloading off (PYTEST_DISABLE_PLUGIN_AUTOLOAD)
         "--nbval-lax",
         f"--nbval-cell-timeout={cell_timeout}",
-        "-q",
+        "-v" if progress else "-q",
     ]
     cmd += [
         "-p",
@@ -305,7 +318,8 @@ def nbval_command(notebook, *, rootdir, cell_timeout, junitxml=None):
     ]
     if junitxml is not None:
         cmd.append(f"--junitxml={junitxml}")
-    return [*cmd, str(notebook)]
+    notebooks = [notebook] if isinstance(notebook, str | os.PathLike) else list(notebook)
+    return [*cmd, *(str(path) for path in notebooks)]
 
 
 @functools.lru_cache(maxsize=1)
@@ -357,21 +371,42 @@ def _kernel_env(home, *, cell_timeout):
         JUPYTER_RUNTIME_DIR=str(Path(home) / ".jupyter-runtime"),
         MPLCONFIGDIR=str(Path(home) / ".matplotlib"),
         PYTHONDONTWRITEBYTECODE="1",
+        # pytest would import every installed plugin (hypothesis alone takes seconds): nbval is named
+        PYTEST_DISABLE_PLUGIN_AUTOLOAD="1",
     )
     return env
 
 
-def _run_nbval(nb, name, *, cell_timeout, notebook_timeout, workdir, hidden=()):
+def _run_nbval(notebooks, *, cell_timeout, notebook_timeout, workdir, hidden=()):
+    """Run ``notebooks`` ({file name: notebook}) in one pytest, one fresh kernel per notebook, in order.
+
+    One pytest for several notebooks saves its start (a few seconds each time) but must still stop a
+    notebook that runs longer than ``notebook_timeout``: pytest's progress lines (one per cell, read as
+    they come) tell which notebook is running and since when; the run is stopped when that one is late.
+
+    Returns
+    -------
+    (dict, str or None)
+        ``{file name: {code cell index: (status, message)}}`` (empty when the run could not be trusted),
+        and the name of the notebook that ran over its time (the run was then stopped), or None.
+    """
     import nbformat
 
+    names = list(notebooks)
+    n_cells = {name: len(_code_cells(nb)) for name, nb in notebooks.items()}
     with tempfile.TemporaryDirectory(dir=workdir, prefix="tpskin-run-") as tmp:
         tmp = Path(tmp)
         os.chmod(tmp, 0o700)
-        nbformat.write(nb, tmp / name)
+        for name, nb in notebooks.items():
+            nbformat.write(nb, tmp / name)
         use_bwrap = sandbox() == "bwrap"
         inside = Path(_INSIDE) if use_bwrap else tmp
         cmd = nbval_command(
-            inside / name, rootdir=inside, cell_timeout=cell_timeout, junitxml=inside / "junit.xml"
+            [inside / name for name in names],
+            rootdir=inside,
+            cell_timeout=cell_timeout,
+            junitxml=inside / "junit.xml",
+            progress=True,
         )
         if use_bwrap:
             cmd = _sandboxed(cmd, tmp, hidden)
@@ -380,28 +415,69 @@ def _run_nbval(nb, name, *, cell_timeout, notebook_timeout, workdir, hidden=()):
             cmd,
             cwd=tmp,
             env=env,
-            stdout=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL,
             stdin=subprocess.DEVNULL,
             start_new_session=True,
+            text=True,
+            errors="replace",
         )
+        clock = _RunClock(names, n_cells)
+        reader = threading.Thread(target=clock.read, args=(process.stdout,), daemon=True)
+        reader.start()
+        stopped = None
         try:
-            process.wait(timeout=notebook_timeout)
-            stopped = False
-        except subprocess.TimeoutExpired:
-            stopped = True
+            while process.poll() is None:
+                late = clock.late(notebook_timeout)
+                if late is not None:
+                    stopped = late
+                    break
+                time.sleep(0.2)
         finally:
             _stop_group(process)
+            reader.join(timeout=5)
+            process.stdout.close()
         junit = tmp / "junit.xml"
         cells = {}
         # pytest exits with 0 or 1 after writing its report; any other end (killed by the student's code,
         # say) leaves a file the student may have written: nothing to trust
-        if process.returncode in (0, 1) and junit.is_file():
+        if stopped is None and process.returncode in (0, 1) and junit.is_file():
             try:
-                cells = _parse_junit(junit)
+                cells = _parse_junit(junit, names)
             except ET.ParseError:
                 cells = {}
         return cells, stopped
+
+
+class _RunClock:
+    """Which notebook of a pytest run is running, and since when, from pytest's progress lines."""
+
+    _LINE = re.compile(r"::Cell (\d+) (PASSED|FAILED|SKIPPED|XFAIL|XPASS|ERROR)")
+
+    def __init__(self, names, n_cells):
+        self.names, self.n_cells = names, n_cells
+        self.running, self.since = 0, time.monotonic()  # index into names
+        self.lock = threading.Lock()
+
+    def read(self, stream):
+        for line in stream:
+            match = self._LINE.search(line)
+            if match is None:
+                continue
+            with self.lock:
+                name = _which(line[: match.start()], self.names)
+                if name is None:
+                    continue
+                index = self.names.index(name)
+                if int(match.group(1)) == self.n_cells[name] - 1 and index >= self.running:
+                    self.running, self.since = index + 1, time.monotonic()
+
+    def late(self, timeout):
+        """The notebook that has run longer than ``timeout`` seconds, or None."""
+        with self.lock:
+            if self.running < len(self.names) and time.monotonic() - self.since > timeout:
+                return self.names[self.running]
+        return None
 
 
 def _stop_group(process):
@@ -417,6 +493,134 @@ def _stop_group(process):
 
 def _code_cells(nb):
     return [c for c in nb.cells if c.cell_type == "code"]
+
+
+@dataclass
+class _Graded:
+    """One notebook on its way through the grader: its copy, and the checks graded so far."""
+
+    grade: NotebookGrade
+    names: list[str]
+    nb: object = None  # the graded copy; None when there is nothing to run (missing, unreadable)
+    by_cell: dict[int, str] = field(default_factory=dict)
+    renamed: dict[str, str] = field(default_factory=dict)
+    results: dict[str, CheckResult] = field(default_factory=dict)
+    attempts: int = 0
+
+    def absorb(self, cells):
+        """Take the checks of one run's ``cells``; the index of a cell that killed the kernel, or None."""
+        killer = next((i for i in sorted(cells) if _kills_kernel(*cells[i])), None)
+        for index, name in self.by_cell.items():
+            if name in self.results or index not in cells:
+                continue
+            if killer is not None and index > killer:
+                continue  # not really run: graded on the next attempt
+            status, message = cells[index]
+            self.results[name] = CheckResult(name, status == "passed", _reason(status, message))
+        self.attempts += 1
+        return killer
+
+    def neutralise(self, killer):
+        """Replace the cell that killed the kernel, for the next attempt."""
+        culprit = _code_cells(self.nb)[killer]
+        if killer in self.by_cell:
+            name = self.by_cell[killer]
+            self.results[name] = CheckResult(name, False, "kernel died")
+            culprit.source = (
+                f"import tpskin.exercises\n{name} = "
+                f"tpskin.exercises.get({name!r}).reference"
+                "  # the grader: this check killed the kernel"
+            )
+            culprit.outputs = []
+        else:
+            culprit.source = (
+                "# the grader removed this cell: it killed the kernel (or hung beyond an interrupt)"
+            )
+        self.grade.warnings.append(f"code cell {killer} killed the kernel")
+
+    def finish(self):
+        grade = self.grade
+        default = "not run (notebook stopped)" if grade.problem else "not run"
+        grade.checks = [self.results.get(n, CheckResult(n, False, default)) for n in self.names]
+        for result in grade.checks:
+            if not result.passed and result.exercise in self.renamed:
+                result.reason = (
+                    f"old notebook: written as {self.renamed[result.exercise]}, the exercise is "
+                    f"now {result.exercise} ({result.reason})"
+                )
+        return grade
+
+
+def _prepare(source_path, submission_path, student):
+    import nbformat
+
+    source_path, submission_path = Path(source_path), Path(submission_path)
+    source_nb = nbformat.read(source_path, as_version=4)
+    names = [check_name(c) for c in source_nb.cells if is_check_cell(c) and check_name(c)]
+    graded = _Graded(NotebookGrade(student, source_path.name), names)
+    if not submission_path.exists():
+        graded.grade.problem = "missing"
+        graded.results = {n: CheckResult(n, False, "missing") for n in names}
+        return graded
+    try:
+        submission = nbformat.read(submission_path, as_version=4)
+    except (
+        Exception
+    ) as exc:  # any unreadable file is a 0 with a reason, never a crash of the grader
+        graded.grade.problem = f"unreadable ({type(exc).__name__})"
+        graded.results = {n: CheckResult(n, False, "unreadable") for n in names}
+        return graded
+    graded.grade.warnings = _suspicious(submission)
+    graded.renamed = _retired_calls(submission)
+    graded.grade.warnings += [
+        f'old notebook: check("{old}") is now check("{new}")' for new, old in graded.renamed.items()
+    ]
+    graded.nb, exercises = graded_copy(source_nb, submission)
+    graded.by_cell = {index: name for name, index in exercises.items()}
+    return graded
+
+
+def _grade_together(
+    sources, submissions, *, student, cell_timeout, notebook_timeout, max_reruns, workdir, hidden
+):
+    """Grade one student's notebooks: first all in one pytest run, then alone those that need it.
+
+    A notebook whose kernel died is run again alone (its culprit cell neutralised, at most
+    ``max_reruns`` times); when the run had to be stopped, the late notebook is "stopped" and the
+    others are run again alone, as they are when the run left no report to trust.
+    """
+    preps = [_prepare(s, p, student) for s, p in zip(sources, submissions, strict=True)]
+    kwargs = dict(
+        cell_timeout=cell_timeout, notebook_timeout=notebook_timeout, workdir=workdir, hidden=hidden
+    )
+    pending = [p for p in preps if p.nb is not None]
+    if len(pending) > 1:
+        together = {p.grade.notebook: p.nb for p in pending}
+        cells, stopped = _run_nbval(together, **kwargs)
+        alone = []
+        for p in pending:
+            if p.grade.notebook == stopped:
+                p.grade.problem = f"stopped after {notebook_timeout} s"
+                continue
+            if p.grade.notebook not in cells:
+                alone.append(p)  # no report of this run for it: graded alone
+                continue
+            killer = p.absorb(cells[p.grade.notebook])
+            if killer is not None and max_reruns > 0:
+                p.neutralise(killer)
+                alone.append(p)
+        pending = alone
+    for p in pending:
+        while True:
+            cells, stopped = _run_nbval({p.grade.notebook: p.nb}, **kwargs)
+            killer = p.absorb(cells.get(p.grade.notebook, {}))
+            if stopped:
+                p.grade.problem = f"stopped after {notebook_timeout} s"
+                break
+            if killer is None or p.attempts > max_reruns:
+                break
+            p.neutralise(killer)
+    return [p.finish() for p in preps]
 
 
 def grade_notebook(
@@ -438,78 +642,16 @@ def grade_notebook(
     tpskin's reference in its place. ``hidden`` are folders the sandbox hides from the notebook
     (the submissions, the source notebooks).
     """
-    import nbformat
-
-    source_path, submission_path = Path(source_path), Path(submission_path)
-    source_nb = nbformat.read(source_path, as_version=4)
-    names = [check_name(c) for c in source_nb.cells if is_check_cell(c) and check_name(c)]
-    grade = NotebookGrade(student, source_path.name)
-    if not submission_path.exists():
-        grade.problem = "missing"
-        grade.checks = [CheckResult(n, False, "missing") for n in names]
-        return grade
-    try:
-        submission = nbformat.read(submission_path, as_version=4)
-    except (
-        Exception
-    ) as exc:  # any unreadable file is a 0 with a reason, never a crash of the grader
-        grade.problem = f"unreadable ({type(exc).__name__})"
-        grade.checks = [CheckResult(n, False, "unreadable") for n in names]
-        return grade
-    grade.warnings = _suspicious(submission)
-    renamed = _retired_calls(submission)
-    grade.warnings += [
-        f'old notebook: check("{old}") is now check("{new}")' for new, old in renamed.items()
-    ]
-    nb, exercises = graded_copy(source_nb, submission)
-    by_cell = {index: name for name, index in exercises.items()}
-    results: dict[str, CheckResult] = {}
-    for attempt in range(max_reruns + 1):
-        cells, stopped = _run_nbval(
-            nb,
-            source_path.name,
-            cell_timeout=cell_timeout,
-            notebook_timeout=notebook_timeout,
-            workdir=workdir,
-            hidden=hidden,
-        )
-        killer = next((i for i in sorted(cells) if _kills_kernel(*cells[i])), None)
-        for index, name in by_cell.items():
-            if name in results or index not in cells:
-                continue
-            if killer is not None and index > killer:
-                continue  # not really run: graded on the next attempt
-            status, message = cells[index]
-            results[name] = CheckResult(name, status == "passed", _reason(status, message))
-        if stopped:
-            grade.problem = f"stopped after {notebook_timeout} s"
-            break
-        if killer is None or attempt == max_reruns:
-            break
-        code = _code_cells(nb)
-        culprit = code[killer]
-        if killer in by_cell:
-            results[by_cell[killer]] = CheckResult(by_cell[killer], False, "kernel died")
-            culprit.source = (
-                f"import tpskin.exercises\n{by_cell[killer]} = "
-                f"tpskin.exercises.get({by_cell[killer]!r}).reference"
-                "  # the grader: this check killed the kernel"
-            )
-            culprit.outputs = []
-        else:
-            culprit.source = (
-                "# the grader removed this cell: it killed the kernel (or hung beyond an interrupt)"
-            )
-        grade.warnings.append(f"code cell {killer} killed the kernel")
-    default = "not run (notebook stopped)" if grade.problem else "not run"
-    grade.checks = [results.get(n, CheckResult(n, False, default)) for n in names]
-    for result in grade.checks:
-        if not result.passed and result.exercise in renamed:
-            result.reason = (
-                f"old notebook: written as {renamed[result.exercise]}, the exercise is now "
-                f"{result.exercise} ({result.reason})"
-            )
-    return grade
+    return _grade_together(
+        [source_path],
+        [submission_path],
+        student=student,
+        cell_timeout=cell_timeout,
+        notebook_timeout=notebook_timeout,
+        max_reruns=max_reruns,
+        workdir=workdir,
+        hidden=hidden,
+    )[0]
 
 
 def _submissions(folder):
@@ -585,11 +727,14 @@ def grade_folder(
     Parameters
     ----------
     jobs : int, default 1
-        Notebooks graded at the same time (one kernel each); the result does not depend on it.
+        Runs at the same time; the result does not depend on it. A run is one pytest for one student's
+        notebooks, one after the other, each in a fresh kernel (a student's notebooks are split over
+        several runs only when there are fewer students than ``jobs``).
     shard : (int, int), optional
         ``(k, n)``: grade only the k-th of n shares of the students (`shard_students`).
     progress : callable, optional
-        Called with one line of text (a bar, the count and an estimated time left) after each notebook.
+        Called with one line of text (a bar, the count of notebooks and an estimated time left) after
+        each run.
 
     Returns
     -------
@@ -610,32 +755,50 @@ def grade_folder(
         staged = _stage(pairs, sources, Path(area) / "submitted")
         runs = Path(area) / "runs"
         runs.mkdir(mode=0o700)
-        tasks = [(student, source) for student, _ in pairs for source in sources]
+        tasks = _tasks([student for student, _ in pairs], sources, jobs)
+        total = len(pairs) * len(sources)
         lock, done, started = threading.Lock(), [0], time.monotonic()
         if progress:
-            progress(_progress_text(0, len(tasks), started, started))
+            progress(_progress_text(0, total, started, started))
 
         def one(task):
-            student, source = task
-            grade = grade_notebook(
-                source,
-                staged[student] / source.name,
+            student, group = task
+            grades = _grade_together(
+                group,
+                [staged[student] / source.name for source in group],
                 student=student,
                 cell_timeout=cell_timeout,
                 notebook_timeout=notebook_timeout,
+                max_reruns=3,
                 workdir=runs,
                 hidden=hidden,
             )
             with lock:
-                done[0] += 1
+                done[0] += len(group)
                 if progress:
-                    progress(_progress_text(done[0], len(tasks), started, time.monotonic()))
-            return grade
+                    progress(_progress_text(done[0], total, started, time.monotonic()))
+            return grades
 
         if jobs <= 1:
-            return [one(t) for t in tasks]
-        with ThreadPoolExecutor(max_workers=int(jobs)) as pool:
-            return list(pool.map(one, tasks))
+            graded = [one(t) for t in tasks]
+        else:
+            with ThreadPoolExecutor(max_workers=int(jobs)) as pool:
+                graded = list(pool.map(one, tasks))
+    order = [(student, source.name) for student, _ in pairs for source in sources]
+    found = {(g.student, g.notebook): g for grades in graded for g in grades}
+    return [found[key] for key in order]
+
+
+def _tasks(students, sources, jobs):
+    """``(student, notebooks)`` runs: one per student (one pytest each), a student's notebooks split in
+    turns when there are fewer students than ``jobs``, so that every job has work."""
+    parts = max(1, min(len(sources), -(-int(jobs) // max(1, len(students)))))
+    return [
+        (student, sources[k::parts])
+        for student in students
+        for k in range(parts)
+        if sources[k::parts]
+    ]
 
 
 def _read(path):
