@@ -400,3 +400,16 @@ def test_one_run_per_student_grades_each_notebook_as_if_alone(source, three_sour
     assert format_table(grade_folder(tmp_path / "submissions", three_sources, jobs=4, **kw)) == (
         format_table(grades)
     )
+
+
+def test_the_doctor_report_is_skipped_while_grading(monkeypatch):
+    """00's first cell prints `doctor.report()`: under the grader it says so instead of rendering."""
+    from tpskin import doctor
+
+    monkeypatch.setenv("TPSKIN_GRADING", "1")
+    monkeypatch.setattr(doctor, "diagnose", lambda: pytest.fail("diagnose ran while grading"))
+    assert "Not checked while grading" in doctor.report()
+    assert "1 problem(s)" in doctor.report([doctor.Finding(False, "x", "y")])  # given findings: shown
+    monkeypatch.delenv("TPSKIN_GRADING")
+    monkeypatch.setattr(doctor, "diagnose", lambda: [doctor.Finding(True, "x", "y")])
+    assert doctor.report().endswith("ready for the lab.")

@@ -196,7 +196,16 @@ def diagnose():
 
 
 def report(findings=None):
-    """A readable report of ``findings`` (default: `diagnose`), ending with what to do if anything is wrong."""
+    """A readable report of ``findings`` (default: `diagnose`), ending with what to do if anything is wrong.
+
+    Under `tpskin grade` (``TPSKIN_GRADING=1``) the default report is not made: it says so in one line
+    (the report renders a test picture and imports every dependency, seconds per graded submission,
+    and tells an instructor nothing about the student's work).
+    """
+    from .viewer.environment import grading
+
+    if findings is None and grading():
+        return "Not checked while grading (TPSKIN_GRADING=1): run `tpskin doctor` to see the report."
     findings = diagnose() if findings is None else findings
     lines = [str(f) for f in findings]
     bad = [f for f in findings if not f.ok]
