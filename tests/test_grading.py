@@ -409,7 +409,51 @@ def test_the_doctor_report_is_skipped_while_grading(monkeypatch):
     monkeypatch.setenv("TPSKIN_GRADING", "1")
     monkeypatch.setattr(doctor, "diagnose", lambda: pytest.fail("diagnose ran while grading"))
     assert "Not checked while grading" in doctor.report()
-    assert "1 problem(s)" in doctor.report([doctor.Finding(False, "x", "y")])  # given findings: shown
+    assert "1 problem(s)" in doctor.report(
+        [doctor.Finding(False, "x", "y")]
+    )  # given findings: shown
     monkeypatch.delenv("TPSKIN_GRADING")
     monkeypatch.setattr(doctor, "diagnose", lambda: [doctor.Finding(True, "x", "y")])
     assert doctor.report().endswith("ready for the lab.")
+
+
+def test_a_figure_made_while_grading_imports_no_plotting(tmp_path):
+    """Every Figure call the notebooks make runs without pyvista's plotting, VTK's rendering or matplotlib."""
+    import os
+    import subprocess
+    import sys
+
+    script = """
+import sys
+import numpy as np
+from tpskin import assets, viewer
+cube = assets.cube()
+fig = viewer.Figure(window_size=(120, 90), n_views=2, titles=["a", "b"])
+fig.add_mesh(cube, name="cube", scalars=np.arange(len(cube.vertices)), show_scalar_bar=True, normals="faces")
+fig.add_points(cube.vertices[:2], at=1)
+fig.add_lines(cube.vertices[:2][None], at=1)
+fig.add_labels(cube.vertices[:2])
+fig.set_view("xz")
+fig.frame_motion({0: (0, 1, 0, 1, 0, 1)})
+fig.look_at([0, 0, 0])
+fig.plotter.subplot(0, 1)
+fig.plotter.camera.position = (1, 2, 3)
+fig.update("cube", cube.vertices + 1.0)
+fig.refit()
+fig.show()
+image = fig.image()
+fig.remove("cube")
+fig.close()
+assert image.shape == (90, 120, 3) and image.dtype == np.uint8, image.shape
+moved = viewer.interact(cube, lambda t=1.0: cube.vertices * t, t=(0.5, 2.0, 1.0))
+moved.update(t=1.5)
+moved.show()
+loaded = [m for m in ("pyvista.plotting", "vtkmodules.vtkRenderingOpenGL2", "matplotlib") if m in sys.modules]
+print("loaded:", loaded)
+"""
+    env = {**os.environ, "TPSKIN_GRADING": "1", "TPSKIN_VIEWER": "static"}
+    done = subprocess.run(
+        [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert done.stdout.strip() == "loaded: []", done.stdout + done.stderr[-2000:]

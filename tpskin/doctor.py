@@ -205,7 +205,9 @@ def report(findings=None):
     from .viewer.environment import grading
 
     if findings is None and grading():
-        return "Not checked while grading (TPSKIN_GRADING=1): run `tpskin doctor` to see the report."
+        return (
+            "Not checked while grading (TPSKIN_GRADING=1): run `tpskin doctor` to see the report."
+        )
     findings = diagnose() if findings is None else findings
     lines = [str(f) for f in findings]
     bad = [f for f in findings if not f.ok]

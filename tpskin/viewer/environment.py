@@ -89,8 +89,9 @@ def display_mode(*, in_notebook=None) -> str:
 def grading() -> bool:
     """Whether `tpskin grade` runs this notebook (``TPSKIN_GRADING=1``): figures are then not drawn.
 
-    Checks never depend on pictures, and rendering every figure off-screen is most of a graded
-    notebook's time; `Figure.show` and `Figure.render` do nothing in this mode (``image()`` still renders).
+    Checks never depend on pictures, and drawing them is much of a graded notebook's time: a `Figure`
+    made in this mode has no pyvista plotter (pyvista's plotting, VTK's rendering and matplotlib are
+    not even imported), `Figure.show` and `Figure.render` do nothing and `Figure.image` is blank.
     """
     return os.environ.get("TPSKIN_GRADING", "") == "1"
 

@@ -48,6 +48,35 @@ class _Layer:
         self.faces = faces
 
 
+class _Unplotted:
+    """`Figure.plotter` under `tpskin grade`: takes every call and attribute, draws nothing.
+
+    Importing pyvista's plotting (VTK's rendering and matplotlib) and opening a render window is about
+    a second in each graded notebook's fresh kernel, for pictures nobody looks at. A notebook's own
+    ``fig.plotter.camera.position = ...`` still runs; what it reads back is this object again.
+    """
+
+    def __getattr__(self, name):
+        if name.startswith("__"):
+            raise AttributeError(name)
+        return self
+
+    def __setattr__(self, name, value):
+        pass
+
+    def __call__(self, *args, **kwargs):
+        return self
+
+    def __getitem__(self, key):
+        return self
+
+    def __iter__(self):
+        return iter(())
+
+    def __repr__(self):
+        return "<not drawn: tpskin grade>"
+
+
 class Figure:
     """A 3D view of one or more meshes, updated in place.
 
@@ -75,7 +104,10 @@ class Figure:
     mode : {"live", "image", "static"}
         How the figure is displayed, from `display_mode` when it was made.
     plotter : pyvista.Plotter
-        The plotter behind the figure, for what the figure does not offer.
+        The plotter behind the figure, for what the figure does not offer. Under `tpskin grade`
+        (``TPSKIN_GRADING=1`` when the figure is made) there is none: an object that accepts every
+        call and draws nothing stands in, and `image` gives a blank picture (checks never depend on
+        pictures).
 
     Raises
     ------
@@ -109,8 +141,6 @@ class Figure:
         link_views=True,
         mode=None,
     ):
-        import pyvista as pv
-
         if mode not in (None, "live", "image", "static"):
             raise ValueError(f"mode must be None, 'live', 'image' or 'static', got {mode!r}")
         prepare_offscreen()
@@ -119,14 +149,18 @@ class Figure:
         if int(n_views) < 1:
             raise ValueError(f"n_views must be at least 1, got {n_views}")
         self.n_views = int(n_views)
-        off_screen = self.mode != "live"
-        self.plotter = pv.Plotter(
-            off_screen=off_screen,
-            notebook=self.mode == "live",
-            window_size=self.window_size,
-            shape=(1, self.n_views),
-            border=False,
-        )
+        if grading():
+            self.plotter = _Unplotted()
+        else:
+            import pyvista as pv
+
+            self.plotter = pv.Plotter(
+                off_screen=self.mode != "live",
+                notebook=self.mode == "live",
+                window_size=self.window_size,
+                shape=(1, self.n_views),
+                border=False,
+            )
         self.plotter.set_background(background)
         titles = list(titles) if titles is not None else [title] + [None] * (self.n_views - 1)
         if len(titles) != self.n_views:
@@ -682,9 +716,12 @@ class Figure:
         Returns
         -------
         ndarray, shape (height, width, 3), dtype uint8
-            The RGB picture, at full quality (anti-aliased) also in live mode.
+            The RGB picture, at full quality (anti-aliased) also in live mode; white when the figure
+            was made under `tpskin grade`, which draws nothing.
         """
         self._check_open()
+        if isinstance(self.plotter, _Unplotted):
+            return np.full((self.window_size[1], self.window_size[0], 3), 255, dtype=np.uint8)
         self._ensure_camera()
         if self._live is not None:
             self._live.still()
