@@ -12,7 +12,8 @@ appear in classes of at least 4 students. Every configuration grades the same fo
 the same table (the script says so, or stops).
 
 ``--before COMMIT`` also times that commit's grader (``git archive`` of its ``tpskin/`` into a
-temporary folder put first on ``PYTHONPATH``; older graders have no ``--jobs``: they run serially).
+temporary folder put first on ``PYTHONPATH``), with the same ``--jobs`` when it has the option (older
+graders run serially), and says whether its table is the one graded now.
 The machine is shared: compare the figures of one run, not across runs.
 """
 
@@ -105,7 +106,16 @@ def main(argv=None):
                 check=True,
             ).stdout
             subprocess.run(["tar", "-x", "-C", str(old)], input=archive, check=True)
-            runs.append((f"before ({args.before[:10]}), serial", None, old))
+            cli = subprocess.run(
+                ["git", "-C", str(ROOT), "show", f"{args.before}:tpskin/cli.py"],
+                capture_output=True,
+                text=True,
+                check=True,
+            ).stdout
+            if "--jobs" in cli:  # the same --jobs as now
+                runs += [(f"before ({args.before[:10]}), --jobs {j}", j, old) for j in args.jobs]
+            else:
+                runs.append((f"before ({args.before[:10]}), serial", None, old))
         runs += [(f"now, --jobs {j}", j, ROOT) for j in args.jobs]
         tables, rows = {}, []
         for label, jobs, path in runs:
@@ -121,6 +131,8 @@ def main(argv=None):
         same = all(t == now[0] for t in now)
         print(f"tables of the --jobs runs identical: {same}")
         if args.before:
+            same_as_before = tables[runs[0][0]] == now[0]
+            print(f"table of the first 'before' run identical to now: {same_as_before}")
             old_rows, new_rows = table_of(tables[runs[0][0]]), table_of(now[0])
             differ = [(a, b) for a, b in zip(old_rows, new_rows, strict=False) if a != b]
             print(
@@ -132,8 +144,11 @@ def main(argv=None):
         print(now[0])
         base = dict(rows)
         if len(args.jobs) > 1:
-            one, two = base[f"now, --jobs {args.jobs[0]}"], base[f"now, --jobs {args.jobs[1]}"]
-            print(f"throughput --jobs {args.jobs[1]} / --jobs {args.jobs[0]}: {one / two:.2f}x")
+            for who in sorted({label.split(", --jobs")[0] for label in base if "--jobs" in label}):
+                one, two = (base[f"{who}, --jobs {j}"] for j in args.jobs[:2])
+                print(
+                    f"{who}: throughput --jobs {args.jobs[1]} / --jobs {args.jobs[0]}: {one / two:.2f}x"
+                )
         return 0 if same else 1
 
 

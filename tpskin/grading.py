@@ -10,9 +10,12 @@ hangs is stopped (``notebook_timeout``); checks that did not run count as failed
 
 What the grader adds around the student's code:
 
-* **speed**: figures are not drawn (``TPSKIN_GRADING=1``: checks never depend on pictures); notebooks are
-  graded ``jobs`` at a time, one fresh kernel each, in a fixed order, so the table does not depend on
-  ``jobs``; ``shard=(k, n)`` grades the k-th of n shares of the students, and `merge_csv` joins the shards;
+* **speed**: figures are not drawn, and a graded kernel does not even import pyvista's plotting, VTK's
+  rendering or matplotlib for them (``TPSKIN_GRADING=1``: checks never depend on pictures; the doctor
+  report of 00 is skipped too); one pytest runs all of a student's notebooks, one fresh kernel each
+  (pytest's start, a few seconds, is paid once per student), with pytest's plugin autoloading off;
+  ``jobs`` runs at a time, each result in a fixed place, so the table does not depend on ``jobs``;
+  ``shard=(k, n)`` grades the k-th of n shares of the students, and `merge_csv` joins the shards;
 * **a stuck exercise costs that exercise only**: each check's time (``TPSKIN_CHECK_BUDGET``) is set to
   60 % of the cell limit, so the check returns tpskin's reference before the cell is interrupted;
 * **tampering is reported**: the copy's first cell calls `tpskin.checks.seal`, and its check cells call
@@ -20,9 +23,11 @@ What the grader adds around the student's code:
   were changed, and reports a rebound ``check``; a function that calls tpskin's own answer fails with a
   ``⛔`` line. The table quotes those lines;
 * **isolation**: every submission is copied into a private folder before any student code runs, and
-  each notebook runs on its own copy. With bubblewrap (``bwrap``, `sandbox`) the notebook sees the
-  machine read-only, its own folder as the only writable place, a private ``/tmp``, its own processes
-  only, no network, and neither the submissions, the other copies nor the source notebooks. Without
+  each student's notebooks run on their own copies (pytest has read every notebook before the first
+  cell runs: a notebook that rewrites the student's next one changes nothing). With bubblewrap
+  (``bwrap``, `sandbox`) a run sees the machine read-only, its own folder as the only writable place,
+  a private ``/tmp``, its own processes only, no network, and neither the submissions, the other
+  students' copies nor the source notebooks. Without
   it, the copies only keep submission paths off the command lines: student code still runs with your
   permissions and could reach other files — install bubblewrap, or grade in a throw-away account.
 """
