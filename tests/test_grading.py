@@ -350,3 +350,110 @@ def test_nbgraders_folder_layout_is_read(source, tmp_path):
     nbformat.write(_solution(source), folder / source.name)
     (grade,) = grade_folder(tmp_path / "submitted", source.parent)
     assert (grade.student, grade.score, grade.problem) == ("alice", 1, "")
+
+
+# ---------------------------------------------------------------- one pytest run per student
+@pytest.fixture(scope="module")
+def three_sources(source, tmp_path_factory):
+    """A source folder of three notebooks (copies of the one-exercise notebook)."""
+    folder = tmp_path_factory.mktemp("three")
+    for k in range(3):
+        (folder / f"0{k}-warm-up-{k}.ipynb").write_bytes(source.read_bytes())
+    return folder
+
+
+def test_one_run_per_student_grades_each_notebook_as_if_alone(source, three_sources, tmp_path):
+    """A student's notebooks share one pytest: a crash, a hang and a solution each keep their own grade."""
+    names = sorted(p.name for p in three_sources.iterdir())
+    crash = _with_cell(source, "import os\nos._exit(3)")
+    hang = _solution(source)  # each cell within the cell limit, the notebook beyond its own
+    for _ in range(4):
+        hang.cells.insert(2, nbformat.v4.new_code_cell("import time\ntime.sleep(8)"))
+    for student, notebooks in {
+        "ann": [crash, hang, _solution(source)],
+        "bob": [_student(source), _solution(source), crash],
+    }.items():
+        for name, nb in zip(names, notebooks, strict=True):
+            _submit(tmp_path, nb, student=student).rename(tmp_path / "submissions" / student / name)
+    kw = dict(cell_timeout=10, notebook_timeout=25)
+    grades = grade_folder(tmp_path / "submissions", three_sources, jobs=1, **kw)
+    alone = [
+        grade_notebook(
+            three_sources / g.notebook,
+            tmp_path / "submissions" / g.student / g.notebook,
+            student=g.student,
+            **kw,
+        )
+        for g in grades
+    ]
+    assert format_table(grades) == format_table(alone)
+    assert [(g.student, g.score, g.problem) for g in grades] == [
+        ("ann", 1, ""),
+        ("ann", 0, "stopped after 25 s"),
+        ("ann", 1, ""),
+        ("bob", 0, ""),
+        ("bob", 1, ""),
+        ("bob", 1, ""),
+    ]
+    assert any("killed the kernel" in w for w in grades[0].warnings + grades[5].warnings)
+    # fewer students than jobs: a student's notebooks are split over runs, the table does not change
+    assert format_table(grade_folder(tmp_path / "submissions", three_sources, jobs=4, **kw)) == (
+        format_table(grades)
+    )
+
+
+def test_the_doctor_report_is_skipped_while_grading(monkeypatch):
+    """00's first cell prints `doctor.report()`: under the grader it says so instead of rendering."""
+    from tpskin import doctor
+
+    monkeypatch.setenv("TPSKIN_GRADING", "1")
+    monkeypatch.setattr(doctor, "diagnose", lambda: pytest.fail("diagnose ran while grading"))
+    assert "Not checked while grading" in doctor.report()
+    assert "1 problem(s)" in doctor.report(
+        [doctor.Finding(False, "x", "y")]
+    )  # given findings: shown
+    monkeypatch.delenv("TPSKIN_GRADING")
+    monkeypatch.setattr(doctor, "diagnose", lambda: [doctor.Finding(True, "x", "y")])
+    assert doctor.report().endswith("ready for the lab.")
+
+
+def test_a_figure_made_while_grading_imports_no_plotting(tmp_path):
+    """Every Figure call the notebooks make runs without pyvista's plotting, VTK's rendering or matplotlib."""
+    import os
+    import subprocess
+    import sys
+
+    script = """
+import sys
+import numpy as np
+from tpskin import assets, viewer
+cube = assets.cube()
+fig = viewer.Figure(window_size=(120, 90), n_views=2, titles=["a", "b"])
+fig.add_mesh(cube, name="cube", scalars=np.arange(len(cube.vertices)), show_scalar_bar=True, normals="faces")
+fig.add_points(cube.vertices[:2], at=1)
+fig.add_lines(cube.vertices[:2][None], at=1)
+fig.add_labels(cube.vertices[:2])
+fig.set_view("xz")
+fig.frame_motion({0: (0, 1, 0, 1, 0, 1)})
+fig.look_at([0, 0, 0])
+fig.plotter.subplot(0, 1)
+fig.plotter.camera.position = (1, 2, 3)
+fig.update("cube", cube.vertices + 1.0)
+fig.refit()
+fig.show()
+image = fig.image()
+fig.remove("cube")
+fig.close()
+assert image.shape == (90, 120, 3) and image.dtype == np.uint8, image.shape
+moved = viewer.interact(cube, lambda t=1.0: cube.vertices * t, t=(0.5, 2.0, 1.0))
+moved.update(t=1.5)
+moved.show()
+loaded = [m for m in ("pyvista.plotting", "vtkmodules.vtkRenderingOpenGL2", "matplotlib") if m in sys.modules]
+print("loaded:", loaded)
+"""
+    env = {**os.environ, "TPSKIN_GRADING": "1", "TPSKIN_VIEWER": "static"}
+    done = subprocess.run(
+        [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert done.stdout.strip() == "loaded: []", done.stdout + done.stderr[-2000:]
