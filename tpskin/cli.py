@@ -322,7 +322,7 @@ def _cmd_grade(args):
         print(f"tpskin grade: --jobs must be at least 1, got {jobs}", file=sys.stderr)
         return 2
     where = {
-        "bwrap": "each notebook in a bubblewrap sandbox",
+        "bwrap": "each student's run in a bubblewrap sandbox",
         "tempdir": "no sandbox (bwrap missing or not allowed): each notebook in a private copy only",
     }[sandbox()]
     print(f"tpskin grade: {jobs} at a time, {where}", file=sys.stderr, flush=True)
