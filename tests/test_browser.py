@@ -380,9 +380,7 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
         if output.locator(".widget-play").count():  # Play for 1 s, pause: no backlog after it
             line += "; " + _play_then_pause(page, output, f"{notebook}, Play")
         line += f"; load average {os.getloadavg()[0]:.1f}"
-        print(line)
-        with open(ARTIFACTS / "release-times.txt", "a") as f:
-            f.write(line + "\n")
+        _report(line)
         assert not errors_in_outputs(page), errors_in_outputs(page)
         # JupyterLab 4.6 delivered the slider's messages on a kernel side thread; every update ran on
         # the main thread (rendering VTK on the side thread is what crashes kernels)
@@ -400,6 +398,13 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
     finally:
         page.close()
         lab.shutdown_kernels()
+
+
+def _report(line):
+    """Print a measured line and keep it in the artifacts' ``release-times.txt`` (never asserted)."""
+    print(line)
+    with open(ARTIFACTS / "release-times.txt", "a") as f:
+        f.write(line + "\n")
 
 
 def _png(data):
@@ -510,9 +515,7 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
             f"from the click), the end drawn -> on screen {shown:.0f} ms; "
             f"load average {os.getloadavg()[0]:.1f}"
         )
-        print(line)
-        with open(ARTIFACTS / "release-times.txt", "a") as f:
-            f.write(line + "\n")
+        _report(line)
     finally:
         page.close()
         lab.shutdown_kernels()
@@ -730,9 +733,7 @@ def test_dragging_the_mouse_on_a_live_view_paints_the_weights_and_undo_takes_the
             f"(one undo step); mouse release -> painted picture {shown - released:.0f} ms; "
             f"load average {os.getloadavg()[0]:.1f}"
         )
-        print(line)
-        with open(ARTIFACTS / "release-times.txt", "a") as f:
-            f.write(line + "\n")
+        _report(line)
         assert not errors_in_outputs(page), errors_in_outputs(page)
     finally:
         page.close()
