@@ -274,17 +274,24 @@ def _play_then_pause(page, output, what):
     readout = output.locator(".widget-slider .widget-readout").first
     output.scroll_into_view_if_needed()  # an iframe out of sight shows no new pictures
     # which interactive is this output's? the one whose clock its Play button starts (a notebook may
-    # hold several Plays): press it, find the running clock, stop it there
+    # hold several Plays): count each clock's starts, press the button, find the clock that started
+    # (it may be over already: a short Play ends before a loaded kernel answers), stop it there
+    kernel_output(
+        page,
+        "import tpskin.viewer.sliders as s\n"
+        "_starts = {id(i.clock): i.clock.starts for i in s._INTERACTIVES if i.play is not None}",
+    )
     output.locator(".widget-play button").first.click()
     started = (
         "import tpskin.viewer.sliders as s\n"
-        "_r = [i.clock for i in s._INTERACTIVES if i.play is not None and i.clock.running]\n"
+        "_r = [i.clock for i in s._INTERACTIVES if i.play is not None\n"
+        "      and i.clock.starts > _starts.get(id(i.clock), 0)]\n"
         "if _r: c = _r[0]; c.play.playing = False\n"
         "print(bool(_r))"
     )
     wait_until(
         lambda: kernel_output(page, started).strip() == "True",
-        10,
+        20,
         interval=0.05,
         what=f"{what}: its Play to start",
     )
@@ -453,13 +460,15 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
         kernel_output(  # every Play's frames so far: which one the button starts is seen after
             page,
             "import tpskin.viewer.sliders as _s\n"
-            "_frames = {id(i): i.clock.frames for i in _s._INTERACTIVES if i.play is not None}",
+            "_frames = {id(i): i.clock.frames for i in _s._INTERACTIVES if i.play is not None}\n"
+            "_starts = {id(i): i.clock.starts for i in _s._INTERACTIVES if i.play is not None}",
         )
         pictures_before = frame.evaluate("() => window.__tpskinPictures.length")
         pressed = time.time() * 1e3
         output.locator(".widget-play button").first.click()  # play
         started = (
-            "_i = next((i for i in _s._INTERACTIVES if i.play is not None and i.clock.running), None)\n"
+            "_i = next((i for i in _s._INTERACTIVES if i.play is not None\n"
+            "           and i.clock.starts > _starts.get(id(i), 0)), None)\n"
             "if _i is not None: _c = _i.clock\n"
             "print(_i is not None)"
         )

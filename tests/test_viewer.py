@@ -378,6 +378,7 @@ def test_the_play_clock_keeps_the_animations_time_and_ends_on_its_last_time():
     assert all(b > a for a, b in zip(values, values[1:], strict=False)), "time only goes forward"
     assert not play.playing and play.value == play.max, "the Play control shows it has ended"
     assert slider.continuous_update is True, "the slider's own setting is back"
+    assert clock.starts == 1
     # the animation's own time: each frame shows the time elapsed since play was pressed
     lags = [abs(v - (t - start)) for t, v in frames[:-1]]
     assert max(lags) < 0.1, f"frames shown up to {max(lags):.3f} s off the animation's time"

@@ -144,6 +144,8 @@ class PlayClock:
     ----------
     frames : int
         Frames set since the clock was made.
+    starts : int
+        Times the clock started playing (a short animation may be over before anyone looks).
     """
 
     def __init__(self, play, slider, *, fps, speed=1.0, on_frame=None):
@@ -157,6 +159,7 @@ class PlayClock:
         self.speed = float(speed)
         self.on_frame = on_frame
         self.frames = 0
+        self.starts = 0
         self.running = False
         self._handle = None
         self._syncing = False  # the clock writes play.value itself
@@ -198,6 +201,7 @@ class PlayClock:
         self._t0 = self._loop.time()
         self._k = 0
         self.running = True
+        self.starts += 1
         # The slider's browser side snaps each value to its step and, with continuous_update, sends
         # the snapped value back: an older time, drawn again, between two frames. Off while playing.
         self._continuous = getattr(self.slider, "continuous_update", None)
