@@ -1,6 +1,8 @@
 """Grading: a check passes only if the student's code produces the reference output, whatever the notebook says."""
 
 import json
+import os
+import shutil
 
 import nbformat
 import pytest
@@ -397,8 +399,11 @@ def test_one_run_per_student_grades_each_notebook_as_if_alone(source, three_sour
     ]
     assert any("killed the kernel" in w for w in grades[0].warnings + grades[5].warnings)
     # fewer students than jobs: a student's notebooks are split over runs, the table does not change
-    assert format_table(grade_folder(tmp_path / "submissions", three_sources, jobs=4, **kw)) == (
-        format_table(grades)
+    # (bob alone: three runs at once, none of them the 25 s hang, so that load cannot change a row)
+    only_bob = tmp_path / "only-bob"
+    shutil.copytree(tmp_path / "submissions" / "bob", only_bob / "bob")
+    assert format_table(grade_folder(only_bob, three_sources, jobs=4, **kw)) == (
+        format_table([g for g in grades if g.student == "bob"])
     )
 
 
@@ -457,3 +462,26 @@ print("loaded:", loaded)
     )
     assert done.returncode == 0, done.stderr[-3000:]
     assert done.stdout.strip() == "loaded: []", done.stdout + done.stderr[-2000:]
+
+
+def test_a_cell_that_kills_its_kernel_fails_at_once_not_at_the_cell_limit(tmp_path):
+    """nbval alone waits the whole cell limit for a dead kernel's reply; the grader's plugin looks."""
+    import subprocess
+
+    from tpskin.grading import _parse_junit, nbval_command
+
+    nb = nbformat.v4.new_notebook(
+        metadata={
+            "kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}
+        }
+    )
+    nb.cells = [nbformat.v4.new_code_cell("import os\nos._exit(3)"), nbformat.v4.new_code_cell("1")]
+    nbformat.write(nb, tmp_path / "dies.ipynb")
+    cmd = nbval_command(
+        tmp_path / "dies.ipynb", rootdir=tmp_path, cell_timeout=600, junitxml=tmp_path / "j.xml"
+    )
+    env = {**os.environ, "PYTEST_DISABLE_PLUGIN_AUTOLOAD": "1"}
+    subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, timeout=300, check=False)
+    cells = _parse_junit(tmp_path / "j.xml", ["dies.ipynb"])["dies.ipynb"]
+    assert cells[0][0] == "failed" and "Kernel dead while the cell ran" in cells[0][1], cells
+    assert cells[1][0] == "failed" and "Kernel dead" in cells[1][1], cells

@@ -313,6 +313,8 @@ def nbval_command(notebook, *, rootdir, cell_timeout, junitxml=None, progress=Fa
         "pytest",
         "-p",
         "nbval",  # named: the grader turns pytest's plugin autoloading off (PYTEST_DISABLE_PLUGIN_AUTOLOAD)
+        "-p",
+        "tpskin._nbval_watch",  # a cell that kills its kernel fails at once, not at the cell limit
         "--nbval-lax",
         f"--nbval-cell-timeout={cell_timeout}",
         "-v" if progress else "-q",
