@@ -467,8 +467,9 @@ print("loaded:", loaded)
 def test_a_cell_that_kills_its_kernel_fails_at_once_not_at_the_cell_limit(tmp_path):
     """nbval alone waits the whole cell limit for a dead kernel's reply; the grader's plugin looks."""
     import subprocess
+    import xml.etree.ElementTree as ET
 
-    from tpskin.grading import _parse_junit, nbval_command
+    from tpskin.grading import nbval_command
 
     nb = nbformat.v4.new_notebook(
         metadata={
@@ -482,6 +483,11 @@ def test_a_cell_that_kills_its_kernel_fails_at_once_not_at_the_cell_limit(tmp_pa
     )
     env = {**os.environ, "PYTEST_DISABLE_PLUGIN_AUTOLOAD": "1"}
     subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, timeout=300, check=False)
-    cells = _parse_junit(tmp_path / "j.xml", ["dies.ipynb"])["dies.ipynb"]
-    assert cells[0][0] == "failed" and "Kernel dead while the cell ran" in cells[0][1], cells
-    assert cells[1][0] == "failed" and "Kernel dead" in cells[1][1], cells
+    failures = [
+        (case.get("name"), " ".join(case.find("failure").get("message", "").split()))
+        for case in ET.parse(tmp_path / "j.xml").iter("testcase")
+        if case.find("failure") is not None
+    ]
+    assert [name.rsplit(" ", 1)[-1] for name, _ in failures] == ["0", "1"], failures
+    assert "Kernel dead while the cell ran" in failures[0][1], failures
+    assert "Kernel dead" in failures[1][1], failures
