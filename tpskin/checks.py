@@ -14,7 +14,7 @@ rest of the notebook should use: the student's when every case passes, tpskin's 
 unfinished exercise never blocks the cells after it. Case output never contains timings, addresses or
 random numbers, so nbval can compare it with the reference notebook's when grading.
 
-Two things help a student who is stuck, and neither changes what a passing check prints:
+Three things help a student who is stuck, and none changes what a passing check prints:
 
 * **diagnoses**: after a case fails, the exercise's diagnoses are tried in order on the student's
   result; the first that recognises a common wrong answer (a transposed matrix, a missing
@@ -22,7 +22,10 @@ Two things help a student who is stuck, and neither changes what a passing check
   `looks_like`: "the result equals what this small wrong implementation returns";
 * **hints in steps**: a nudge sits in the exercise cell (its ``# HINT:`` lines); a failing check adds
   the exercise's first hint step; ``hint("name", 2)``, ``hint("name", 3)``... give the next ones, the
-  full recipe last. `hint` keeps no state: the check's output never depends on the hints asked for.
+  full recipe last. `hint` keeps no state: the check's output never depends on the hints asked for;
+* **a picture** (`tpskin.feedback`): when a check of a geometric exercise (its ``picture``) fails,
+  its first failing case is drawn after the lines in JupyterLab, expected beside got, coloured by
+  the error; under the grader it is written for the student's feedback file instead.
 
 A check also watches what the student's function calls: one that calls tpskin's own answer to the
 exercise (directly or through any tpskin function) is reported on a ``⛔`` line and does not pass. A
@@ -76,6 +79,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import feedback
+
 __all__ = [
     "Case",
     "CheckFailed",
@@ -99,6 +104,9 @@ CASE_TIME_LIMIT = 20.0  # seconds a single case may run before it is reported as
 CHECK_TIME_BUDGET = 45.0  # seconds all the cases of one check may take together
 DETECTED = "⛔"  # starts every line that reports tampering or tpskin's own answer being used
 SEED_ENV = "TPSKIN_GRADING_SEED"  # the grader's seed for the cases the student has not seen
+# a failing check's picture may take this share of the check's budget (the check and its picture
+# then stay inside the grader's cell limit: the budget is 60 % of it)
+PICTURE_SHARE = 0.3
 
 
 @dataclass
@@ -107,7 +115,8 @@ class Case:
 
     ``label`` is shown to the student; ``args``/``kwargs`` are passed to both functions (copies of arrays,
     so a function that modifies its input cannot affect the other); ``expected`` overrides the reference's
-    result; ``compare`` overrides the exercise's comparison.
+    result; ``compare`` overrides the exercise's comparison; ``faces`` are the triangles of the mesh
+    whose points the case moves, for the picture of a failing case only (`tpskin.feedback`).
     """
 
     label: str
@@ -115,6 +124,7 @@ class Case:
     kwargs: dict = field(default_factory=dict)
     expected: object = None
     compare: Callable | None = None
+    faces: object = None  # the triangles of the mesh whose points the case moves (pictures only)
 
 
 @dataclass
@@ -131,7 +141,9 @@ class Exercise:
     a text names the mistake (see `looks_like`). ``inputs_unchanged`` fails a case whose function
     modified an input array (for exercises whose text asks for a new array). ``random_cases`` is a
     generator ``rng -> cases`` (a `numpy.random.Generator`) of inputs the student has not seen, run
-    only when a seed is given (see the module notes and `unseen_cases`).
+    only when a seed is given (see the module notes and `unseen_cases`). ``picture`` says how a
+    failing case is drawn, for an exercise whose result has shape ``(n, 3)``: ``"points"``,
+    ``"vertex normals"`` or ``"face normals"`` (`tpskin.feedback`); None (the default): no picture.
     """
 
     name: str
@@ -144,6 +156,7 @@ class Exercise:
     diagnoses: tuple[Callable, ...] = ()
     inputs_unchanged: bool = False
     random_cases: Callable[[np.random.Generator], Iterable[Case]] | None = None
+    picture: str | None = None
 
     @property
     def hint_steps(self) -> tuple[str, ...]:
@@ -491,12 +504,16 @@ def unseen_cases(exercise, seed) -> list[Case]:
     return list(ex.random_cases(rng))
 
 
-def run_cases(ex: Exercise, func, *, cases=None, deadline=None) -> list[tuple[str, str, str]]:
+def run_cases(
+    ex: Exercise, func, *, cases=None, deadline=None, failures=None
+) -> list[tuple[str, str, str]]:
     """Run every case (``cases``, by default the exercise's own); return (status, label, message) triples.
 
     A case that calls tpskin's own answer (see the module notes) gets the status `DETECTED`; a case
     that runs out of time ends the check: the cases after it are not run. ``deadline`` (a
-    `time.monotonic` time) defaults to the check's budget from now.
+    `time.monotonic` time) defaults to the check's budget from now. ``failures``, a list, receives
+    ``(case, expected, got)`` for each case whose result differs from the expected one (what
+    `tpskin.feedback` draws).
     """
     results = []
     # the kit checking its own reference (its tests) is not a student calling it; `graded_check`
@@ -584,6 +601,8 @@ def run_cases(ex: Exercise, func, *, cases=None, deadline=None) -> list[tuple[st
         try:
             cmp(expected, got)
         except Mismatch as mismatch:
+            if failures is not None:
+                failures.append((case, expected, got))
             diagnosis = _diagnose(ex, case, expected, got)
             message = str(mismatch) + (f"\n   ↳ {diagnosis}" if diagnosis else "")
             results.append((FAIL, case.label, message))
@@ -628,7 +647,7 @@ def check(name, func=None, *, namespace=None, quiet=False, seed=None):
     if func is None:
         ns = namespace if namespace is not None else _caller_namespace()
         func = ns.get(name)
-    lines = []
+    lines, failures = [], []
     if func is None or not callable(func):
         lines.append(
             f"{TODO} {name}: not found — run the exercise cell above first (it defines {name})."
@@ -638,7 +657,7 @@ def check(name, func=None, *, namespace=None, quiet=False, seed=None):
         if seed is None:
             seed = grading_seed()
         deadline = time.monotonic() + _check_budget()
-        results = run_cases(ex, func, deadline=deadline)
+        results = run_cases(ex, func, deadline=deadline, failures=failures)
         todo = all(status == TODO for status, _, _ in results)
         if todo:
             lines.append(
@@ -654,7 +673,9 @@ def check(name, func=None, *, namespace=None, quiet=False, seed=None):
             passed = n_pass == len(results)
             unseen = []
             if passed and seed is not None:
-                unseen = run_cases(ex, func, cases=unseen_cases(ex, seed), deadline=deadline)
+                unseen = run_cases(
+                    ex, func, cases=unseen_cases(ex, seed), deadline=deadline, failures=failures
+                )
             failed = [(k, r) for k, r in enumerate(unseen, 1) if r[0] != PASS]
             if passed and not failed:  # the unseen cases add nothing when they pass (module notes)
                 lines.append(f"🎉 {name}: all {len(results)} checks pass.")
@@ -684,6 +705,14 @@ def check(name, func=None, *, namespace=None, quiet=False, seed=None):
         lines.append(f"   ({note}.)")
     if not quiet:
         print("\n".join(lines))
+    if not passed:  # where it went wrong: a picture after the lines (nothing when a check passes)
+        feedback.after_check(
+            ex,
+            [line for line in lines if not line.startswith(PASS)],
+            failures,
+            quiet=quiet,
+            time_limit=PICTURE_SHARE * _check_budget(),
+        )
     if not passed and os.environ.get("NBGRADER_EXECUTION"):
         # nbgrader gives a graded cell its points when it runs without raising; students in
         # JupyterLab never see this (the variable is set only while nbgrader runs notebooks)

@@ -212,6 +212,7 @@ EXERCISES = (
             "return n divided by its row lengths as above (float arrays).",
         ),
         diagnoses=FACE_DIAGNOSES,
+        picture="face normals",
     ),
     Exercise(
         "vertex_normals_mean",
@@ -227,5 +228,6 @@ EXERCISES = (
             "at zero.",
         ),
         diagnoses=VERTEX_DIAGNOSES,
+        picture="vertex normals",
     ),
 )

@@ -367,6 +367,7 @@ EXERCISES = (
             "arrays).",
         ),
         diagnoses=ROTATE_ABOUT_DIAGNOSES,
+        picture="points",
     ),
     Exercise(
         "slerp",

@@ -16,11 +16,12 @@ def _lecture_twist(points, time):
 
 
 def _square_bar():
-    """A square bar along x, from x = 0 to 2 (4 vertices per ring, 11 rings, capped)."""
-    return arm(4, 11, length=2.0, radius=0.3).vertices
+    """A square bar along x, from x = 0 to 2 (4 vertices per ring, 11 rings, capped): a Mesh."""
+    return arm(4, 11, length=2.0, radius=0.3)
 
 
 def _twist_cases():
+    bar = _square_bar()
     row = np.array([[0.0, 1.0, 0.0], [0.5, 1.0, 0.0], [1.0, 1.0, 0.0]])
     return [
         Case("time = 0.5: the point at x = 1 turns a quarter turn, y -> z", (row, 0.5)),
@@ -35,7 +36,8 @@ def _twist_cases():
         ),
         Case(
             "a square bar from x = 0 to 2 at time = 1 (its far end turns a full turn)",
-            (_square_bar(), 1.0),
+            (bar.vertices, 1.0),
+            faces=bar.faces,
         ),
     ]
 
@@ -43,7 +45,8 @@ def _twist_cases():
 # ------------------------------------------------------------------------------ segment_transform
 def _segment_transform_cases():
     column = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 2.0]])
-    limb = arm(8, 9).vertices  # a small arm along x, elbow at x = 1
+    limb_mesh = arm(8, 9)  # a small arm along x, elbow at x = 1
+    limb = limb_mesh.vertices
     elbow = labels_by_plane(limb, point=(1.0, 0.0, 0.0), normal=(1.0, 0.0, 0.0))
     return [
         Case(
@@ -69,6 +72,7 @@ def _segment_transform_cases():
                 elbow,
                 np.array([rotation([0.0, -1.0, 0.0], np.pi / 3, center=[1.0, 0.0, 0.0])]),
             ),
+            faces=limb_mesh.faces,
         ),
     ]
 
@@ -188,6 +192,7 @@ EXERCISES = (
         ),
         diagnoses=TWIST_DIAGNOSES,
         inputs_unchanged=True,
+        picture="points",
     ),
     Exercise(
         "segment_transform",
@@ -202,5 +207,6 @@ EXERCISES = (
         ),
         diagnoses=SEGMENT_DIAGNOSES,
         inputs_unchanged=True,
+        picture="points",
     ),
 )

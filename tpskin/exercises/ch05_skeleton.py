@@ -75,7 +75,7 @@ def _reference_rigid_skinning(vertices, labels, frames, bind_frames=None):
     return rigid_skinning(vertices, labels, skinning_transforms(frames, bind_frames))
 
 
-def _rigid_case(label, vertices, labels, frames, bind_frames):
+def _rigid_case(label, vertices, labels, frames, bind_frames, faces=None):
     return Case(
         label,
         (
@@ -84,11 +84,13 @@ def _rigid_case(label, vertices, labels, frames, bind_frames):
             np.asarray(frames, dtype=float),
             np.asarray(bind_frames, dtype=float),
         ),
+        faces=faces,
     )
 
 
 def _rigid_cases():
-    small_arm = assets.arm(8, 9).vertices
+    arm_mesh = assets.arm(8, 9)
+    small_arm = arm_mesh.vertices
     arm = arm_skeleton()
     labels = nearest_bone(small_arm, arm.bone_segments())
     lifted = arm.bind_frames.copy()
@@ -103,6 +105,7 @@ def _rigid_cases():
             labels,
             arm.bind_frames,
             arm.bind_frames,
+            arm_mesh.faces,
         ),
         _rigid_case(
             "two points, two bones, the forearm's frame lifted by 1",
@@ -117,6 +120,7 @@ def _rigid_cases():
             labels,
             arm.pose(_arm_pose(0, 90)),
             arm.bind_frames,
+            arm_mesh.faces,
         ),
         _rigid_case(
             "points around the stick figure, R_3 = R((1,0,0), 45°)",
@@ -276,5 +280,6 @@ EXERCISES = (
             "first three numbers.",
         ),
         diagnoses=RIGID_DIAGNOSES,
+        picture="points",
     ),
 )

@@ -191,7 +191,8 @@ def _chain():
 
 def _lbs_cases():
     arm = arm_skeleton()
-    small_arm = assets.arm(8, 9).vertices
+    arm_mesh = assets.arm(8, 9)
+    small_arm, faces = arm_mesh.vertices, arm_mesh.faces
     weights = inverse_distance_weights(small_arm, arm.bone_segments())
     bent = arm.skinning_transforms(rotation_matrix([0, -1, 0], np.radians([0, 90])))
     motion = np.eye(4)
@@ -208,19 +209,22 @@ def _lbs_cases():
         Case(
             "identity transforms: nothing moves",
             (small_arm, weights, np.tile(np.eye(4), (2, 1, 1))),
+            faces=faces,
         ),
         Case(
             "the same rigid motion on both bones: the arm moves rigidly",
             (small_arm, weights, np.stack([motion, motion])),
+            faces=faces,
         ),
         Case(
             "half way between the identity and a half turn: the point falls on the axis",
             ([[1.0, 0, 0]], [[0.5, 0.5]], np.stack([np.eye(4), half_turn])),
         ),
-        Case("the arm, elbow bent by 90°, dense weights", (small_arm, weights, bent)),
+        Case("the arm, elbow bent by 90°, dense weights", (small_arm, weights, bent), faces=faces),
         Case(
             "three bones, sparse (bone, weight) pairs, k = 2",
             (small_arm, chain_weights, chain_pose),
+            faces=faces,
         ),
     ]
 
@@ -366,5 +370,6 @@ EXERCISES = (
             "np.zeros((4, 4)) for each vertex and the point is [x, y, z, 1].",
         ),
         diagnoses=LBS_DIAGNOSES,
+        picture="points",
     ),
 )

@@ -183,6 +183,7 @@ EXERCISES = (
             "in one line: base + np.einsum('k,kvd->vd', weights, targets - base).",
         ),
         diagnoses=BLEND_DIAGNOSES,
+        picture="points",
     ),
     Exercise(
         "ffd",
@@ -199,5 +200,6 @@ EXERCISES = (
             "the sum over i, j, k of bx[:, i] by[:, j] bz[:, k] lattice[i, j, k].",
         ),
         diagnoses=FFD_DIAGNOSES,
+        picture="points",
     ),
 )
