@@ -4,6 +4,7 @@ import base64
 import contextlib
 import io
 import json
+import re
 
 import nbformat
 import numpy as np
@@ -14,6 +15,8 @@ import tpskin
 import tpskin.exercises
 from tpskin import assets, checks, feedback
 from tpskin.checks import check
+from tpskin.edition import refresh_outputs
+from tpskin.grading import CheckResult, NotebookGrade
 
 WRONG_TWIST = '''import numpy as np
 
@@ -166,3 +169,106 @@ def test_in_a_notebook_the_picture_follows_the_lines_and_a_passing_check_prints_
     assert passing[0].text == _printed("twist", namespace["twist"])  # the same bytes as ever
     assert [o.output_type for o in nbgrader][-2:] == ["display_data", "error"]
     assert nbgrader[-1].ename == "CheckFailed"
+
+
+# ----------------------------------------------------------------------------- the grader's side
+def _grade(student, notebook, results):
+    return NotebookGrade(student, notebook, checks=[CheckResult(*r) for r in results])
+
+
+def test_a_feedback_file_escapes_what_the_student_controls(tmp_path):
+    png = feedback.picture("points", [[0.0, 0, 0], [1, 0, 0]], [[0.0, 0, 0], [1, 0, 1]])
+    hostile = _grade("eve", "04-twists.ipynb", [("twist", False, "wrong output")])
+    hostile.feedback = {
+        "twist": {
+            "lines": ["❌ FAIL twist — <script>alert(1)</script>"],
+            "case": "<b>",
+            "note": "",
+            "png": png,
+        }
+    }
+    passed = _grade("zed", "04-twists.ipynb", [("twist", True, "")])
+    paths = feedback.write_feedback([hostile, passed], tmp_path / "fb")
+    assert [p.name for p in paths] == ["eve.html", "zed.html"]
+    text = paths[0].read_text()
+    assert "<script>" not in text and "&lt;script&gt;alert(1)&lt;/script&gt;" in text
+    assert "&lt;b&gt;" in text and "0 of 1 checks pass" in text
+    data = re.search(r'src="data:image/png;base64,([^"]+)"', text).group(1)
+    assert base64.b64decode(data) == png
+    assert "Every check passes" in paths[1].read_text() and "<img" not in paths[1].read_text()
+
+
+def test_collect_reads_records_but_no_symlink_and_no_picture_that_is_not_a_png(tmp_path):
+    secret = tmp_path / "secret.txt"
+    secret.write_text("the grader's own file")
+    folder = tmp_path / "fb"
+    folder.mkdir()
+    record = {"lines": ["❌ FAIL twist — x"], "case": "c", "note": "", "picture": True}
+    (folder / "twist.json").write_text(json.dumps(record))
+    (folder / "twist.png").write_bytes(b"<html>not a png</html>")
+    (folder / "ffd.json").symlink_to(secret)  # the student's code tries to read beyond its folder
+    (folder / "slerp.json").write_text("{ not json")
+    (folder / "blend_shapes.json").write_text(json.dumps({"lines": "not a list"}))
+    found = feedback.collect(folder)
+    assert found == {
+        "twist": {"lines": ["❌ FAIL twist — x"], "case": "c", "note": "", "png": None}
+    }
+    (tmp_path / "link").symlink_to(folder)
+    assert feedback.collect(tmp_path / "link") == {} and feedback.collect(tmp_path / "none") == {}
+
+
+# ----------------------------------------------------------------------------- a class, graded
+SOURCE_CELLS = [
+    "from tpskin.checks import check",
+    RIGHT_TWIST,
+    '# NBVAL_CHECK_OUTPUT\ntwist = check("twist")',
+    "def triangle_area(a, b, c):\n    import numpy as np\n    a, b, c = (np.asarray(p, dtype=float)"
+    " for p in (a, b, c))\n    return 0.5 * float(np.linalg.norm(np.cross(b - a, c - a)))\n",
+    '# NBVAL_CHECK_OUTPUT\ntriangle_area = check("triangle_area")',
+]
+
+
+def test_grading_a_class_writes_one_feedback_file_per_student(tmp_path, capsys):
+    """One class run through the command: a solution, and a wrong twist with an unfinished area."""
+    from test_grading import _class
+
+    from tpskin.cli import main
+    from tpskin.grading import read_csv
+
+    source = tmp_path / "source" / "00-warm-up.ipynb"
+    source.parent.mkdir()
+    nb = nbformat.v4.new_notebook(
+        metadata={
+            "kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}
+        }
+    )
+    nb.cells = [nbformat.v4.new_code_cell(text) for text in SOURCE_CELLS]
+    nbformat.write(nb, source)
+    refresh_outputs(source)
+    solution = nbformat.read(source, as_version=4)
+    student = nbformat.read(source, as_version=4)
+    student.cells[1].source = WRONG_TWIST
+    student.cells[3].source = "def triangle_area(a, b, c):\n    raise NotImplementedError\n"
+    folder = _class(tmp_path, source, {"ann": solution, "bob<i>": student})
+    csv_path = tmp_path / "out" / "grades.csv"
+    csv_path.parent.mkdir()
+    assert main(["grade", str(folder), "--source", str(source.parent), "--csv", str(csv_path)]) == 0
+    out = capsys.readouterr().out
+    assert "wrote 2 feedback file(s) in " + str(tmp_path / "out" / "feedback") in out
+    grades = read_csv(csv_path)  # the table and the CSV are what they were
+    assert [(g.student, g.score, [c.reason for c in g.checks]) for g in grades] == [
+        ("ann", 2, ["", ""]),
+        ("bob<i>", 0, ["wrong output", "wrong output"]),
+    ]
+    files = sorted(p.name for p in (tmp_path / "out" / "feedback").iterdir())
+    assert files == ["ann.html", "bob<i>.html"]
+    ann = (tmp_path / "out" / "feedback" / "ann.html").read_text()
+    assert "Every check passes: 2 of 2" in ann and "<img" not in ann
+    bob = (tmp_path / "out" / "feedback" / "bob<i>.html").read_text()
+    assert "Feedback for bob&lt;i&gt;" in bob and "<i>" not in bob
+    assert "❌ FAIL twist — time = 0.5" in bob and "⏳ TODO triangle_area: not done yet" in bob
+    (data,) = re.findall(
+        r'src="data:image/png;base64,([^"]+)"', bob
+    )  # twist's only: area is not drawn
+    rgb = _pixels(base64.b64decode(data))
+    assert rgb.shape == (300, 600, 3) and _error_red(rgb[:, 300:550]).sum() > 100

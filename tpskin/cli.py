@@ -14,7 +14,9 @@
     change (the pre-commit hook).
 ``tpskin grade SUBMISSIONS``
     (Instructors) grade ``SUBMISSIONS/<student>/NN-topic.ipynb`` with nbval; prints a table (``--csv`` too),
-    ``--jobs N`` notebooks at a time, ``--shard K/N`` for one share of a job array.
+    ``--jobs N`` notebooks at a time, ``--shard K/N`` for one share of a job array; one feedback file
+    per student, ``<student>.html``, in ``--feedback DIR`` (default with ``--csv``: ``feedback/``
+    next to the CSV; ``--no-feedback``: none).
 ``tpskin merge CSV ...``
     (Instructors) join the shards' CSVs into one table (``--csv`` too).
 ``tpskin doctor``
@@ -336,6 +338,11 @@ def _cmd_grade(args):
             flush=True,
         )
 
+    feedback_dir = args.feedback
+    if feedback_dir is None and args.csv:
+        feedback_dir = str(Path(args.csv).resolve().parent / "feedback")
+    if args.no_feedback:
+        feedback_dir = None
     grades = grade_folder(
         args.submissions,
         args.source,
@@ -345,10 +352,17 @@ def _cmd_grade(args):
         progress=progress,
         jobs=jobs,
         shard=shard,
+        feedback=feedback_dir is not None,
     )
     if on_tty:
         print(file=sys.stderr)
-    return _print_grades(grades, args.csv)
+    status = _print_grades(grades, args.csv)
+    if feedback_dir is not None:
+        from .feedback import write_feedback
+
+        written = write_feedback(grades, feedback_dir)
+        print(f"wrote {len(written)} feedback file(s) in {feedback_dir}")
+    return status
 
 
 def _print_grades(grades, csv_path):
@@ -563,6 +577,15 @@ def main(argv=None):
         "--shard",
         metavar="K/N",
         help="grade only the K-th of N shares of the students (a job array; join with tpskin merge)",
+    )
+    p.add_argument(
+        "--feedback",
+        metavar="DIR",
+        help="write one HTML feedback file per student there, with the failing checks' lines and "
+        "pictures (default with --csv: feedback/ next to the CSV)",
+    )
+    p.add_argument(
+        "--no-feedback", action="store_true", help="write no feedback files (not even with --csv)"
     )
 
     p = sub.add_parser("merge", help="(instructors) join the CSVs of graded shards into one table")

@@ -33,7 +33,13 @@ What the grader adds around the student's code:
   a private ``/tmp``, its own processes only, no network, and neither the submissions, the other
   students' copies nor the source notebooks. Without
   it, the copies only keep submission paths off the command lines: student code still runs with your
-  permissions and could reach other files — install bubblewrap, or grade in a throw-away account.
+  permissions and could reach other files — install bubblewrap, or grade in a throw-away account;
+* **feedback that shows where** (``feedback=True``): each notebook's kernel gets
+  ``TPSKIN_FEEDBACK_DIR``, a folder inside its own run folder, where every failing check writes its
+  lines and a picture of its first failing geometric case (`tpskin.feedback`); the grader reads them
+  back into ``NotebookGrade.feedback`` and `tpskin.feedback.write_feedback` makes one file per
+  student. Student code can write there too: it can forge its own feedback, never its grade (the
+  grade comes from nbval's comparison of the check cells' outputs, as without feedback).
 """
 
 from __future__ import annotations
@@ -56,6 +62,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import feedback as _feedback
 from .edition import is_check_cell, notebook_paths
 
 __all__ = [
@@ -106,6 +113,8 @@ class NotebookGrade:
     problem: str = ""  # a problem with the whole submission (unreadable, missing, timed out)
     warnings: list[str] = field(default_factory=list)
     seed: int | None = None  # the seed of the cases the student has not seen (tpskin.checks)
+    # {exercise: record of tpskin.feedback.collect} for the failing checks, when graded with feedback
+    feedback: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def score(self) -> int:
@@ -395,7 +404,10 @@ def _sandboxed(cmd, work, hidden):
     return wrap + cmd
 
 
-def _kernel_env(home, *, cell_timeout, seed=None):
+_FEEDBACK = "feedback"  # the folder of a run where the kernels write their failing checks' records
+
+
+def _kernel_env(home, *, cell_timeout, seed=None, feedback=False):
     """The graded kernel's environment: no figures drawn, each check inside the cell limit, a private home."""
     env = {
         key: value
@@ -418,10 +430,15 @@ def _kernel_env(home, *, cell_timeout, seed=None):
     )
     if seed is not None:
         env["TPSKIN_GRADING_SEED"] = str(seed)
+    env.pop(_feedback.FEEDBACK_ENV, None)
+    if feedback:
+        env[_feedback.FEEDBACK_ENV] = str(Path(home) / _FEEDBACK)
     return env
 
 
-def _run_nbval(notebooks, *, cell_timeout, notebook_timeout, workdir, hidden=(), seed=None):
+def _run_nbval(
+    notebooks, *, cell_timeout, notebook_timeout, workdir, hidden=(), seed=None, feedback=False
+):
     """Run ``notebooks`` ({file name: notebook}) in one pytest, one fresh kernel per notebook, in order.
 
     One pytest for several notebooks saves its start (a few seconds each time) but must still stop a
@@ -430,9 +447,10 @@ def _run_nbval(notebooks, *, cell_timeout, notebook_timeout, workdir, hidden=(),
 
     Returns
     -------
-    (dict, str or None)
+    (dict, str or None, dict)
         ``{file name: {code cell index: (status, message)}}`` (empty when the run could not be trusted),
-        and the name of the notebook that ran over its time (the run was then stopped), or None.
+        the name of the notebook that ran over its time (the run was then stopped), or None, and
+        with ``feedback``, what the failing checks wrote (`tpskin.feedback.collect`), by exercise.
     """
     import nbformat
 
@@ -454,7 +472,7 @@ def _run_nbval(notebooks, *, cell_timeout, notebook_timeout, workdir, hidden=(),
         )
         if use_bwrap:
             cmd = _sandboxed(cmd, tmp, hidden)
-        env = _kernel_env(inside, cell_timeout=cell_timeout, seed=seed)
+        env = _kernel_env(inside, cell_timeout=cell_timeout, seed=seed, feedback=feedback)
         process = subprocess.Popen(
             cmd,
             cwd=tmp,
@@ -490,7 +508,10 @@ def _run_nbval(notebooks, *, cell_timeout, notebook_timeout, workdir, hidden=(),
                 cells = _parse_junit(junit, names)
             except ET.ParseError:
                 cells = {}
-        return cells, stopped
+        # written by the student's kernel, in its sandbox: it may forge its own feedback (never its
+        # grade, which is nbval's comparison above); collect follows no symlink and bounds sizes
+        notes = _feedback.collect(tmp / _FEEDBACK) if feedback else {}
+        return cells, stopped, notes
 
 
 class _RunClock:
@@ -551,6 +572,10 @@ class _Graded:
     results: dict[str, CheckResult] = field(default_factory=dict)
     attempts: int = 0
 
+    def take_notes(self, notes):
+        """Keep what this notebook's failing checks wrote (records of a later run replace earlier ones)."""
+        self.grade.feedback.update({n: r for n, r in notes.items() if n in self.names})
+
     def absorb(self, cells):
         """Take the checks of one run's ``cells``; the index of a cell that killed the kernel, or None."""
         killer = next((i for i in sorted(cells) if _kills_kernel(*cells[i])), None)
@@ -586,6 +611,8 @@ class _Graded:
         grade = self.grade
         default = "not run (notebook stopped)" if grade.problem else "not run"
         grade.checks = [self.results.get(n, CheckResult(n, False, default)) for n in self.names]
+        failed = {c.exercise for c in grade.checks if not c.passed}
+        grade.feedback = {n: r for n, r in grade.feedback.items() if n in failed}
         for result in grade.checks:
             if not result.passed and result.exercise in self.renamed:
                 result.reason = (
@@ -635,6 +662,7 @@ def _grade_together(
     workdir,
     hidden,
     seed=None,
+    feedback=False,
 ):
     """Grade one student's notebooks: first all in one pytest run, then alone those that need it.
 
@@ -649,13 +677,15 @@ def _grade_together(
         workdir=workdir,
         hidden=hidden,
         seed=seed,
+        feedback=feedback,
     )
     pending = [p for p in preps if p.nb is not None]
     if len(pending) > 1:
         together = {p.grade.notebook: p.nb for p in pending}
-        cells, stopped = _run_nbval(together, **kwargs)
+        cells, stopped, notes = _run_nbval(together, **kwargs)
         alone = []
         for p in pending:
+            p.take_notes(notes)
             if p.grade.notebook == stopped:
                 p.grade.problem = f"stopped after {notebook_timeout} s"
                 continue
@@ -669,7 +699,8 @@ def _grade_together(
         pending = alone
     for p in pending:
         while True:
-            cells, stopped = _run_nbval({p.grade.notebook: p.nb}, **kwargs)
+            cells, stopped, notes = _run_nbval({p.grade.notebook: p.nb}, **kwargs)
+            p.take_notes(notes)
             killer = p.absorb(cells.get(p.grade.notebook, {}))
             if stopped:
                 p.grade.problem = f"stopped after {notebook_timeout} s"
@@ -691,6 +722,7 @@ def grade_notebook(
     workdir=None,
     hidden=(),
     seed=None,
+    feedback=False,
 ) -> NotebookGrade:
     """Grade one submitted notebook against its source (see the module notes).
 
@@ -699,6 +731,7 @@ def grade_notebook(
     checks after it are still graded. A check cell that kills the kernel fails, and later cells get
     tpskin's reference in its place. ``hidden`` are folders the sandbox hides from the notebook
     (the submissions, the source notebooks). ``seed`` draws the cases the student has not seen.
+    ``feedback=True`` keeps the failing checks' lines and pictures in ``NotebookGrade.feedback``.
     """
     return _grade_together(
         [source_path],
@@ -710,6 +743,7 @@ def grade_notebook(
         workdir=workdir,
         hidden=hidden,
         seed=seed,
+        feedback=feedback,
     )[0]
 
 
@@ -781,6 +815,7 @@ def grade_folder(
     jobs=1,
     shard=None,
     seed=None,
+    feedback=False,
 ) -> list[NotebookGrade]:
     """Grade every student's notebooks (``submissions/<student>/NN-topic.ipynb``).
 
@@ -798,6 +833,10 @@ def grade_folder(
     seed : int, optional
         The seed of the cases the students have not seen (the same for every notebook); by default
         ``TPSKIN_GRADING_SEED`` from the environment, else a random one. Each grade records it.
+    feedback : bool, default False
+        Keep, for each failing check, its lines and the picture of its first failing geometric case
+        in ``NotebookGrade.feedback`` (for `tpskin.feedback.write_feedback`). Passing checks cost
+        nothing more; each picture is drawn once, when its check fails (a few seconds).
 
     Returns
     -------
@@ -838,6 +877,7 @@ def grade_folder(
                 workdir=runs,
                 hidden=hidden,
                 seed=seed,
+                feedback=feedback,
             )
             with lock:
                 done[0] += len(group)
