@@ -11,6 +11,7 @@ from tpskin.edition import (
     EditionError,
     content_cell_id,
     make_student_edition,
+    nbgrader_metadata,
     notebook_paths,
     refresh_outputs,
     student_notebook,
@@ -132,7 +133,8 @@ def _authored():
 def test_tidy_keeps_check_outputs_merged_and_strips_the_rest():
     nb = tidy_notebook(_authored())
     code, check, last = nb.cells[1], nb.cells[2], nb.cells[3]
-    assert code.outputs == [] and code.execution_count is None and code.metadata == {}
+    assert code.outputs == [] and code.execution_count is None
+    assert list(code.metadata) == ["nbgrader"]  # editor metadata gone, nbgrader's written
     assert [o["text"] for o in check.outputs] == ["✅ PASS one\n🎉 all pass\n"]  # one stream
     assert check.execution_count == 1 and check.metadata["editable"] is False
     assert last.outputs == [] and "widgets" not in nb.metadata
@@ -202,6 +204,61 @@ def test_refresh_twice_gives_the_same_bytes_and_one_stream(tmp_path):
 def test_student_edition_keeps_the_sources_cell_ids():
     nb = tidy_notebook(_authored())
     assert [c.id for c in student_notebook(nb).cells] == [c.id for c in nb.cells]
+
+
+SOLUTION_CELL = {
+    "grade": False,
+    "grade_id": "answer-area",
+    "locked": False,
+    "schema_version": 3,
+    "solution": True,
+}
+CHECK_CELL = {
+    "grade": True,
+    "grade_id": "check-area",
+    "locked": True,
+    "points": 1,
+    "schema_version": 3,
+    "solution": False,
+}
+
+
+def test_tidy_writes_nbgraders_metadata_from_the_cells_content():
+    """nbgrader refuses a solution block outside a solution cell and scores only graded cells."""
+    nb = _authored()
+    own = {"grade": True, "grade_id": "essay", "locked": False, "points": 2, "solution": True}
+    nb.cells.append(nbformat.v4.new_markdown_cell("Why does the elbow collapse?"))
+    nb.cells[-1].metadata["nbgrader"] = dict(own, schema_version=3)
+    nb.cells[2].metadata["nbgrader"] = dict(CHECK_CELL, points=5, checksum="0" * 32)  # stale
+    tidy_notebook(nb)
+    assert nb.cells[1].metadata["nbgrader"] == SOLUTION_CELL
+    assert nb.cells[2].metadata["nbgrader"] == CHECK_CELL  # 1 point a check, as tpskin grade
+    assert "nbgrader" not in nb.cells[0].metadata and "nbgrader" not in nb.cells[3].metadata
+    assert nb.cells[4].metadata["nbgrader"] == dict(own, schema_version=3)  # the instructor's own
+    # a second check of one exercise gets an id of its own (nbgrader refuses duplicates)
+    nb.cells.append(copy.deepcopy(nb.cells[2]))
+    nb.cells[-1].source += "  # again"
+    assert tidy_notebook(nb).cells[-1].metadata["nbgrader"]["grade_id"] == "check-area-2"
+    # cells that stop being a check or a solution cell lose what tidy gave them
+    nb.cells[2].source = 'area = check("area")'  # no NBVAL_CHECK_OUTPUT: not a check cell
+    nb.cells[1].source = "def area(a, b, c):\n    return 0.0\n"
+    tidy_notebook(nb)
+    assert "nbgrader" not in nb.cells[1].metadata and "nbgrader" not in nb.cells[2].metadata
+
+
+def test_nbgrader_metadata_names_the_function_around_the_solution():
+    method = "class Shape:\n    def area(self):\n        ### BEGIN SOLUTION\n        return 1\n"
+    cell = nbformat.v4.new_code_cell(method + "        ### END SOLUTION\n")
+    assert nbgrader_metadata(cell)["grade_id"] == "answer-area"
+    assert nbgrader_metadata(nbformat.v4.new_markdown_cell("### BEGIN SOLUTION")) is None
+
+
+def test_student_edition_keeps_nbgraders_metadata():
+    """As nbgrader's own release does: nbgrader can then autograde the student edition too."""
+    student = student_notebook(tidy_notebook(_authored()))
+    assert student.cells[1].metadata["nbgrader"] == SOLUTION_CELL
+    assert student.cells[2].metadata["nbgrader"] == CHECK_CELL
+    assert "### BEGIN SOLUTION" not in student.cells[1].source
 
 
 @pytest.mark.parametrize("path", notebook_paths(ROOT / "notebooks"), ids=lambda p: p.stem)

@@ -24,10 +24,18 @@ leftovers, no Python patch version in the metadata, and stable cell ids. A cell 
 any other id (random ones from JupyterLab, nbformat or a script that rebuilt the cells) is replaced by
 `content_cell_id`, derived from the cell's type and source only (not its position): an inserted cell
 changes no other id, and a notebook rebuilt from the same cells gets the same ids back.
+
+nbgrader: tidy also writes the cell metadata nbgrader needs (`nbgrader_metadata`), derived from the
+cell's content so that it never drifts: a solution cell (one holding ``### BEGIN SOLUTION``) is an
+nbgrader solution cell ``answer-<function>``, a check cell a locked test cell ``check-<exercise>``
+worth 1 point (nbgrader's score is then the number of checks passed, as `tpskin grade`'s is). Under
+nbgrader (``NBGRADER_EXECUTION``) a check that does not pass raises (`tpskin.checks.check`), so
+nbgrader gives it no point. The student edition keeps this metadata, as nbgrader's own does.
 """
 
 from __future__ import annotations
 
+import ast
 import copy
 import hashlib
 import re
@@ -48,6 +56,7 @@ __all__ = [
     "source_folder",
     "CELL_ID_RE",
     "content_cell_id",
+    "nbgrader_metadata",
     "tidy_notebook",
     "tidy_file",
 ]
@@ -263,6 +272,80 @@ def content_cell_id(cell, taken=()) -> str:
     raise RuntimeError("no free cell id")  # pragma: no cover - needs 10 000 identical cells
 
 
+#: The version of nbgrader's cell metadata schema the kit writes (nbgrader 0.7 to 0.9).
+NBGRADER_SCHEMA = 3
+_KIT_GRADE_ID = re.compile(r"^(answer|check)-")
+
+
+def _solution_function(source):
+    """The name of the function whose body holds the cell's first solution block, or None."""
+    text = _text(source)
+    begin = next(
+        (n for n, line in enumerate(text.splitlines(), start=1) if _BEGIN_RE.match(line)), None
+    )
+    try:
+        tree = ast.parse(text)
+    except SyntaxError:
+        return None
+    for node in ast.walk(tree):  # breadth first: the outermost function holding the block
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef) and begin is not None:
+            if node.lineno <= begin <= node.end_lineno:
+                return node.name
+    return None
+
+
+def nbgrader_metadata(cell, *, taken=()) -> dict | None:
+    """nbgrader's metadata for a cell, derived from its content: what `tidy_notebook` stores.
+
+    A code cell holding ``### BEGIN SOLUTION`` is a solution cell, ``grade_id`` ``answer-<name>``
+    (the function around its first block; the cell's id when there is none); a check cell
+    (`is_check_cell`, ``check("name")``) a graded, locked test cell ``check-<name>`` worth 1 point.
+    Any other cell: None. ``taken`` holds grade ids already used in the notebook (nbgrader refuses
+    two cells with one id): a repeated one gets ``-2``, ``-3``...
+
+    >>> import nbformat
+    >>> nbgrader_metadata(nbformat.v4.new_code_cell('# NBVAL_CHECK_OUTPUT\\nf = check("f")'))["grade_id"]
+    'check-f'
+    """
+    if cell.get("cell_type") != "code":
+        return None
+    text = _text(cell.get("source", ""))
+    if is_check_cell(cell):
+        from .grading import check_name
+
+        name = check_name(cell)
+        meta = {"grade": True, "locked": True, "points": 1, "solution": False}
+        stem = f"check-{name or cell.get('id') or 'cell'}"
+    elif BEGIN in text:
+        name = _solution_function(text)
+        meta = {"grade": False, "locked": False, "solution": True}
+        stem = f"answer-{name or cell.get('id') or 'cell'}"
+    else:
+        return None
+    stem = re.sub(r"[^A-Za-z0-9_-]", "_", stem)
+    grade_id, k = stem, 1
+    while grade_id in taken:
+        k += 1
+        grade_id = f"{stem}-{k}"
+    return {**meta, "grade_id": grade_id, "schema_version": NBGRADER_SCHEMA}
+
+
+def _tidy_nbgrader(nb):
+    """Set every cell's nbgrader metadata from its content; the kit's metadata leaves other cells.
+
+    An instructor's own nbgrader cells (a manually graded answer, say: not of the kit's form) are
+    left as they are.
+    """
+    taken = set()
+    for cell in nb.cells:
+        meta = nbgrader_metadata(cell, taken=taken)
+        if meta is not None:
+            cell.metadata["nbgrader"] = meta
+            taken.add(meta["grade_id"])
+        elif _KIT_GRADE_ID.match(str(cell.metadata.get("nbgrader", {}).get("grade_id", ""))):
+            del cell.metadata["nbgrader"]
+
+
 def _merged_streams(outputs):
     """Consecutive stream outputs of one stream joined: a print split by timing stores as one."""
     merged = []
@@ -287,8 +370,9 @@ def tidy_notebook(nb):
 
     Outputs and execution counts are kept only in check cells (numbered 1, 2, ... in order, streams
     merged, locked against editing); editor metadata, widget state and the Python patch version go;
-    cell ids of the kit's form (`CELL_ID_RE`) are kept, others replaced by `content_cell_id`. Running
-    it twice changes nothing the second time.
+    cell ids of the kit's form (`CELL_ID_RE`) are kept, others replaced by `content_cell_id`;
+    solution and check cells get nbgrader's metadata (`nbgrader_metadata`). Running it twice changes
+    nothing the second time.
     """
     nb.nbformat, nb.nbformat_minor = 4, max(int(nb.get("nbformat_minor", 5)), 5)  # 4.5: ids
     count = 0
@@ -319,6 +403,7 @@ def tidy_notebook(nb):
         if cell["id"] is None:
             cell["id"] = content_cell_id(cell, kept)
             kept.add(cell["id"])
+    _tidy_nbgrader(nb)
     for key in ("widgets", "jupytext", "toc", "varInspector"):
         nb.metadata.pop(key, None)
     nb.metadata.get("language_info", {}).pop("version", None)
