@@ -249,6 +249,20 @@ def test_under_nbgrader_a_failing_check_raises_after_its_lines(capsys, monkeypat
     assert check("triangle_area", triangle_area) is not triangle_area  # JupyterLab: never blocks
 
 
+def test_under_nbgrader_the_cells_after_a_failing_check_get_the_reference(monkeypatch):
+    """The raise skips the check cell's ``name = check("name")``: the notebook's ``name`` is set to
+    tpskin's reference first, so a later exercise that calls this one (rotate_about calls
+    rotation_matrix) is graded as `tpskin grade` grades it; a passing check leaves it alone."""
+    ns = {"triangle_area": lambda a, b, c: 0.0}
+    monkeypatch.setenv("NBGRADER_EXECUTION", "validate")
+    with pytest.raises(checks.CheckFailed):
+        check("triangle_area", namespace=ns, quiet=True)
+    assert ns["triangle_area"] is tpskin.exercises.get("triangle_area").reference
+    ns = {"triangle_area": reference}
+    assert check("triangle_area", namespace=ns, quiet=True) is reference
+    assert ns["triangle_area"] is reference
+
+
 # ------------------------------------------------------------------ cases the student has not seen
 def _inputs(case):
     """A case's inputs as bytes: a path counts by its file name and content (fresh folders each time)."""

@@ -612,6 +612,14 @@ def check(name, func=None, *, namespace=None, quiet=False, seed=None):
     callable
         The student's function when every case passes (with a seed, the unseen ones too), else
         tpskin's reference.
+
+    Raises
+    ------
+    CheckFailed
+        Only under nbgrader (``NBGRADER_EXECUTION`` set, as ``nbgrader autograde`` and ``nbgrader
+        validate`` do), after the lines, when the check does not pass: nbgrader then gives the
+        check cell no point. The notebook's ``name`` is first set to tpskin's reference, so the
+        cells after it run as they would in JupyterLab.
     """
     from . import exercises  # the chapters' exercises import this module: load them on first use
 
@@ -625,6 +633,7 @@ def check(name, func=None, *, namespace=None, quiet=False, seed=None):
             )
         return replacement
     ex = exercises.get(name)
+    ns = None
     if func is None:
         ns = namespace if namespace is not None else _caller_namespace()
         func = ns.get(name)
@@ -686,7 +695,11 @@ def check(name, func=None, *, namespace=None, quiet=False, seed=None):
         print("\n".join(lines))
     if not passed and os.environ.get("NBGRADER_EXECUTION"):
         # nbgrader gives a graded cell its points when it runs without raising; students in
-        # JupyterLab never see this (the variable is set only while nbgrader runs notebooks)
+        # JupyterLab never see this (the variable is set only while nbgrader runs notebooks).
+        # The raise skips the cell's assignment: the notebook gets tpskin's reference here, as
+        # `tpskin grade` does, so that a later exercise that calls this one is graded alike
+        if ns is not None:
+            ns[name] = ex.reference
         raise CheckFailed(f"{name}: the check does not pass (see the lines above)")
     return func if passed else ex.reference
 
