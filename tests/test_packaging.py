@@ -136,7 +136,7 @@ def _run(cmd, *, cwd, env=None, timeout=900, ok=(0,)):
 
 
 _NOT_SOURCE = shutil.ignore_patterns(
-    ".git", ".venv", "__pycache__", "*.egg-info", "build", "dist", "work", "tpskin-work", ".node",
+    ".git", ".venv", "__pycache__", "*.egg-info", "build", "dist", "work", "tpskin-work", ".node", ".nbgrader",
     "_data", "_artifacts", "wheels", ".pytest_cache", ".ruff_cache", ".hypothesis", "tpskin-demo",
 )  # fmt: skip
 
