@@ -422,8 +422,10 @@ def test_the_doctor_report_is_skipped_while_grading(monkeypatch):
     assert doctor.report().endswith("ready for the lab.")
 
 
-def test_a_figure_made_while_grading_imports_no_plotting(tmp_path):
-    """Every Figure call the notebooks make runs without pyvista's plotting, VTK's rendering or matplotlib."""
+@pytest.mark.parametrize("viewer_mode", ["static", "live"])
+def test_a_figure_made_while_grading_imports_no_plotting(tmp_path, viewer_mode):
+    """Every Figure call the notebooks make runs without pyvista's plotting, VTK's rendering or matplotlib,
+    whatever mode ``TPSKIN_VIEWER`` asks for (nbgrader's autograde may leave a course's setting)."""
     import os
     import subprocess
     import sys
@@ -456,7 +458,7 @@ moved.show()
 loaded = [m for m in ("pyvista.plotting", "vtkmodules.vtkRenderingOpenGL2", "matplotlib") if m in sys.modules]
 print("loaded:", loaded)
 """
-    env = {**os.environ, "TPSKIN_GRADING": "1", "TPSKIN_VIEWER": "static"}
+    env = {**os.environ, "TPSKIN_GRADING": "1", "TPSKIN_VIEWER": viewer_mode}
     done = subprocess.run(
         [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=120
     )

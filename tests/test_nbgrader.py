@@ -85,6 +85,7 @@ def _course(root):
     (root / "nbgrader_config.py").write_text(
         f"c = get_config()\nc.CourseDirectory.root = {str(root)!r}\n"
         "c.CourseDirectory.course_id = 'tpskin'\n"
+        "c.Execute.timeout = 90\n"  # as the README's recipe: longer than a check's own budget
     )
     jupyter = root / "jupyter"
     kernel_env = {"PYTHONPATH": os.environ["PYTHONPATH"]} if os.environ.get("PYTHONPATH") else {}
@@ -101,8 +102,7 @@ def _course(root):
         JUPYTER_PATH=str(jupyter),
         JUPYTER_DATA_DIR=str(jupyter),
         JUPYTER_CONFIG_DIR=str(root / "config"),
-        TPSKIN_VIEWER="static",  # as the README's recipe: no figures drawn while grading
-        TPSKIN_GRADING="1",
+        TPSKIN_GRADING="1",  # as the README's recipe: no figures drawn while grading
     )
     return env
 

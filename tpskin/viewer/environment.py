@@ -58,7 +58,8 @@ def display_mode(*, in_notebook=None) -> str:
     """How figures are displayed here: ``"live"``, ``"image"`` or ``"static"`` (see the module notes).
 
     ``TPSKIN_VIEWER`` forces a mode; otherwise a Jupyter kernel gets ``"live"`` when pyvista's trame
-    backend is installed and ``"image"`` when not, and anything else gets ``"static"``.
+    backend is installed and ``"image"`` when not, and anything else gets ``"static"``. While grading
+    (``TPSKIN_GRADING=1``, see `grading`) it is always ``"static"``.
 
     Parameters
     ----------
@@ -77,9 +78,11 @@ def display_mode(*, in_notebook=None) -> str:
         If ``TPSKIN_VIEWER`` is set to something else.
     """
     forced = os.environ.get("TPSKIN_VIEWER", "").strip().lower()
+    if forced and forced not in MODES:
+        raise ValueError(f"TPSKIN_VIEWER must be one of {MODES}, got {forced!r}")
+    if grading():
+        return "static"  # a graded figure has no plotter to show (`grading`)
     if forced:
-        if forced not in MODES:
-            raise ValueError(f"TPSKIN_VIEWER must be one of {MODES}, got {forced!r}")
         return forced
     if not (in_kernel() if in_notebook is None else in_notebook):
         return "static"
