@@ -243,9 +243,13 @@ def test_grade_refuses_a_bad_shard_or_jobs(tmp_path, capsys):
     assert "1 <= K <= N" in capsys.readouterr().err
     assert main(["grade", str(tmp_path), "--shard", "half"]) == 2
     assert main(["grade", str(tmp_path), "--jobs", "0"]) == 2
+    assert main(["grade", str(tmp_path), "--seed", "-1"]) == 2
+    assert "non-negative" in capsys.readouterr().err
 
 
 def test_merge_joins_shards_in_one_runs_order(tmp_path, capsys):
+    from dataclasses import replace
+
     from tpskin.grading import CheckResult, NotebookGrade, format_table, write_csv
 
     def grade(student, passed):
@@ -261,3 +265,8 @@ def test_merge_joins_shards_in_one_runs_order(tmp_path, capsys):
     assert out.startswith(expected) and (tmp_path / "all.csv").is_file()
     assert main(["merge", str(one), str(one)]) == 2
     assert "in both" in capsys.readouterr().err
+    assert "seeds" not in capsys.readouterr().err  # no seed recorded: nothing to say
+    seeded = [replace(grade("alice", True), seed=1), replace(grade("bob", True), seed=2)]
+    one, two = (write_csv([g], tmp_path / f"s{g.seed}.csv") for g in seeded)
+    assert main(["merge", str(one), str(two)]) == 0
+    assert "from 2 seeds (1, 2)" in capsys.readouterr().err

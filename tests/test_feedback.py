@@ -252,10 +252,14 @@ def test_grading_a_class_writes_one_feedback_file_per_student(tmp_path, capsys):
     folder = _class(tmp_path, source, {"ann": solution, "bob<i>": student})
     csv_path = tmp_path / "out" / "grades.csv"
     csv_path.parent.mkdir()
-    assert main(["grade", str(folder), "--source", str(source.parent), "--csv", str(csv_path)]) == 0
-    out = capsys.readouterr().out
+    command = ["grade", str(folder), "--source", str(source.parent), "--csv", str(csv_path)]
+    assert main([*command, "--seed", "7"]) == 0
+    printed = capsys.readouterr()
+    out = printed.out
+    assert "unseen cases from seed 7" in printed.err.splitlines()[0]
     assert "wrote 2 feedback file(s) in " + str(tmp_path / "out" / "feedback") in out
     grades = read_csv(csv_path)  # the table and the CSV are what they were
+    assert {g.seed for g in grades} == {7}
     assert [(g.student, g.score, [c.reason for c in g.checks]) for g in grades] == [
         ("ann", 2, ["", ""]),
         ("bob<i>", 0, ["wrong output", "wrong output"]),

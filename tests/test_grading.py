@@ -206,6 +206,23 @@ def test_parallel_table_is_the_serial_table_and_shards_merge_into_it(source, tmp
         merge_csv([shards[0], shards[0]])
 
 
+def test_parallel_kernels_share_the_cores_threads(source, tmp_path, monkeypatch):
+    """With --jobs N each kernel's BLAS / OpenMP / numba get cores // N threads (no pools that fight)."""
+    for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+        monkeypatch.delenv(name, raising=False)
+    share = str(max(1, (os.cpu_count() or 1) // 2))
+    sees = _solution(source)  # right only when the kernel sees its share, for each variable
+    sees.cells[2].source = SOLUTION.replace(
+        "    ### BEGIN SOLUTION\n",
+        "    ### BEGIN SOLUTION\n    import os\n"
+        "    if {os.environ.get(v) for v in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS',\n"
+        f"            'MKL_NUM_THREADS', 'NUMBA_NUM_THREADS')}} != {{{share!r}}}:\n"
+        "        return -1.0\n",
+    )
+    folder = _class(tmp_path, source, {"ann": sees, "bob": _solution(source)})
+    assert [g.score for g in grade_folder(folder, source.parent, jobs=2)] == [1, 1]
+
+
 def test_shards_are_deterministic_and_cover_every_student_once():
     names = [f"s{i:02d}" for i in range(17)]
     parts = [shard_students(reversed(names), (k, 4)) for k in range(1, 5)]

@@ -327,7 +327,27 @@ def _cmd_grade(args):
         "bwrap": "each student's run in a bubblewrap sandbox",
         "tempdir": "no sandbox (bwrap missing or not allowed): each notebook in a private copy only",
     }[sandbox()]
-    print(f"tpskin grade: {jobs} at a time, {where}", file=sys.stderr, flush=True)
+    seed = args.seed
+    if seed is not None and seed < 0:
+        print(f"tpskin grade: --seed must be a non-negative integer, got {seed}", file=sys.stderr)
+        return 2
+    if seed is None:
+        from .checks import grading_seed
+
+        try:
+            seed = grading_seed()
+        except ValueError as exc:
+            print(f"tpskin grade: {exc}", file=sys.stderr)
+            return 2
+    if seed is None:
+        import secrets
+
+        seed = secrets.randbelow(2**32)
+    print(
+        f"tpskin grade: {jobs} at a time, {where}; unseen cases from seed {seed}",
+        file=sys.stderr,
+        flush=True,
+    )
     on_tty = sys.stderr.isatty()
 
     def progress(text):
@@ -353,6 +373,7 @@ def _cmd_grade(args):
         jobs=jobs,
         shard=shard,
         feedback=feedback_dir is not None,
+        seed=seed,
     )
     if on_tty:
         print(file=sys.stderr)
@@ -384,6 +405,14 @@ def _cmd_merge(args):
     except (OSError, KeyError, ValueError) as exc:
         print(f"tpskin merge: {exc}", file=sys.stderr)
         return 2
+    seeds = sorted({g.seed for g in grades if g.seed is not None})
+    if len(seeds) > 1:  # allowed (each row keeps its seed), but rarely meant
+        print(
+            f"tpskin merge: the shards drew the unseen cases from {len(seeds)} seeds "
+            f"({', '.join(map(str, seeds))}): students were not all graded on the same cases "
+            "(tpskin grade --seed gives every shard one)",
+            file=sys.stderr,
+        )
     return _print_grades(grades, args.csv)
 
 
@@ -577,6 +606,12 @@ def main(argv=None):
         "--shard",
         metavar="K/N",
         help="grade only the K-th of N shares of the students (a job array; join with tpskin merge)",
+    )
+    p.add_argument(
+        "--seed",
+        type=int,
+        help="the seed of the cases the students have not seen (default: TPSKIN_GRADING_SEED, else "
+        "random; give every shard of a class the same one)",
     )
     p.add_argument(
         "--feedback",

@@ -409,8 +409,21 @@ def _sandboxed(cmd, work, hidden):
 _FEEDBACK = "feedback"  # the folder of a run where the kernels write their failing checks' records
 
 
-def _kernel_env(home, *, cell_timeout, seed=None, feedback=False):
-    """The graded kernel's environment: no figures drawn, each check inside the cell limit, a private home."""
+#: the environment variables that set how many threads numpy's BLAS, OpenMP and numba start
+_THREAD_VARIABLES = (
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "NUMBA_NUM_THREADS",
+)
+
+
+def _kernel_env(home, *, cell_timeout, seed=None, feedback=False, threads=None):
+    """The graded kernel's environment: no figures drawn, each check inside the cell limit, a private home.
+
+    ``threads``: the threads each kernel's numerical libraries may start (``--jobs`` kernels share the
+    cores: one BLAS or numba pool per kernel as wide as the machine would make them fight), unless the
+    grader's own environment sets them."""
     env = {
         key: value
         for key, value in os.environ.items()
@@ -432,6 +445,9 @@ def _kernel_env(home, *, cell_timeout, seed=None, feedback=False):
     )
     if seed is not None:
         env["TPSKIN_GRADING_SEED"] = str(seed)
+    if threads is not None:
+        for name in _THREAD_VARIABLES:
+            env.setdefault(name, str(threads))
     env.pop(_feedback.FEEDBACK_ENV, None)
     if feedback:
         env[_feedback.FEEDBACK_ENV] = str(Path(home) / _FEEDBACK)
@@ -439,7 +455,15 @@ def _kernel_env(home, *, cell_timeout, seed=None, feedback=False):
 
 
 def _run_nbval(
-    notebooks, *, cell_timeout, notebook_timeout, workdir, hidden=(), seed=None, feedback=False
+    notebooks,
+    *,
+    cell_timeout,
+    notebook_timeout,
+    workdir,
+    hidden=(),
+    seed=None,
+    feedback=False,
+    threads=None,
 ):
     """Run ``notebooks`` ({file name: notebook}) in one pytest, one fresh kernel per notebook, in order.
 
@@ -474,7 +498,9 @@ def _run_nbval(
         )
         if use_bwrap:
             cmd = _sandboxed(cmd, tmp, hidden)
-        env = _kernel_env(inside, cell_timeout=cell_timeout, seed=seed, feedback=feedback)
+        env = _kernel_env(
+            inside, cell_timeout=cell_timeout, seed=seed, feedback=feedback, threads=threads
+        )
         process = subprocess.Popen(
             cmd,
             cwd=tmp,
@@ -665,6 +691,7 @@ def _grade_together(
     hidden,
     seed=None,
     feedback=False,
+    threads=None,
 ):
     """Grade one student's notebooks: first all in one pytest run, then alone those that need it.
 
@@ -680,6 +707,7 @@ def _grade_together(
         hidden=hidden,
         seed=seed,
         feedback=feedback,
+        threads=threads,
     )
     pending = [p for p in preps if p.nb is not None]
     if len(pending) > 1:
@@ -826,7 +854,9 @@ def grade_folder(
     jobs : int, default 1
         Runs at the same time; the result does not depend on it. A run is one pytest for one student's
         notebooks, one after the other, each in a fresh kernel (a student's notebooks are split over
-        several runs only when there are fewer students than ``jobs``).
+        several runs only when there are fewer students than ``jobs``). With more than one, each
+        kernel's numerical libraries get ``cores // jobs`` threads (``OMP_NUM_THREADS`` and the like,
+        unless already set).
     shard : (int, int), optional
         ``(k, n)``: grade only the k-th of n shares of the students (`shard_students`).
     progress : callable, optional
@@ -862,6 +892,8 @@ def grade_folder(
         runs = Path(area) / "runs"
         runs.mkdir(mode=0o700)
         tasks = _tasks([student for student, _ in pairs], sources, jobs)
+        # several kernels at once share the cores: each gets its share of threads
+        threads = max(1, (os.cpu_count() or 1) // int(jobs)) if jobs > 1 else None
         total = len(pairs) * len(sources)
         lock, done, started = threading.Lock(), [0], time.monotonic()
         if progress:
@@ -880,6 +912,7 @@ def grade_folder(
                 hidden=hidden,
                 seed=seed,
                 feedback=feedback,
+                threads=threads,
             )
             with lock:
                 done[0] += len(group)
