@@ -77,7 +77,8 @@ def grade(folder, *, jobs, pythonpath):
     ]
     if jobs is not None:
         cmd += ["--jobs", str(jobs)]
-    env = {**os.environ, "PYTHONPATH": str(pythonpath)}
+    # one seed for every run: the same unseen cases, so the tables can be compared
+    env = {**os.environ, "PYTHONPATH": str(pythonpath), "TPSKIN_GRADING_SEED": "2026"}
     start = time.perf_counter()
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
     return time.perf_counter() - start, done.stdout
