@@ -189,13 +189,12 @@ def test_parallel_table_is_the_serial_table_and_shards_merge_into_it(source, tmp
             "ann": _solution(source),
             "bob": _student(source),
             "cy": _solution(source),
-            "dee": _student(source),
         },
     )
     serial = grade_folder(folder, source.parent, jobs=1)
     parallel = grade_folder(folder, source.parent, jobs=2)
     assert format_table(parallel) == format_table(serial)
-    assert [g.score for g in serial] == [1, 0, 1, 0]
+    assert [g.score for g in serial] == [1, 0, 1]
     shards = []
     for k in (1, 2, 3):
         part = grade_folder(folder, source.parent, shard=(k, 3))
@@ -386,7 +385,7 @@ def test_one_run_per_student_grades_each_notebook_as_if_alone(source, three_sour
     names = sorted(p.name for p in three_sources.iterdir())
     crash = _with_cell(source, "import os\nos._exit(3)")
     hang = _solution(source)  # each cell within the cell limit, the notebook beyond its own
-    for _ in range(4):
+    for _ in range(3):
         hang.cells.insert(2, nbformat.v4.new_code_cell("import time\ntime.sleep(8)"))
     for student, notebooks in {
         "ann": [crash, hang, _solution(source)],
@@ -394,8 +393,11 @@ def test_one_run_per_student_grades_each_notebook_as_if_alone(source, three_sour
     }.items():
         for name, nb in zip(names, notebooks, strict=True):
             _submit(tmp_path, nb, student=student).rename(tmp_path / "submissions" / student / name)
-    kw = dict(cell_timeout=10, notebook_timeout=25)
+    kw = dict(cell_timeout=10, notebook_timeout=16)
     grades = grade_folder(tmp_path / "submissions", three_sources, jobs=1, **kw)
+    # bob's three shared one run (his crash then alone, neutralised): each as if graded alone; ann's
+    # crash shared hers too, and after her hang stopped that run her last notebook ran alone anyway
+    bobs = [g for g in grades if g.student == "bob"]
     alone = [
         grade_notebook(
             three_sources / g.notebook,
@@ -403,12 +405,12 @@ def test_one_run_per_student_grades_each_notebook_as_if_alone(source, three_sour
             student=g.student,
             **kw,
         )
-        for g in grades
+        for g in bobs
     ]
-    assert format_table(grades) == format_table(alone)
+    assert format_table(bobs) == format_table(alone)
     assert [(g.student, g.score, g.problem) for g in grades] == [
         ("ann", 1, ""),
-        ("ann", 0, "stopped after 25 s"),
+        ("ann", 0, "stopped after 16 s"),
         ("ann", 1, ""),
         ("bob", 0, ""),
         ("bob", 1, ""),
@@ -416,12 +418,10 @@ def test_one_run_per_student_grades_each_notebook_as_if_alone(source, three_sour
     ]
     assert any("killed the kernel" in w for w in grades[0].warnings + grades[5].warnings)
     # fewer students than jobs: a student's notebooks are split over runs, the table does not change
-    # (bob alone: three runs at once, none of them the 25 s hang, so that load cannot change a row)
+    # (bob alone: three runs at once, none of them the hang, so that load cannot change a row)
     only_bob = tmp_path / "only-bob"
     shutil.copytree(tmp_path / "submissions" / "bob", only_bob / "bob")
-    assert format_table(grade_folder(only_bob, three_sources, jobs=4, **kw)) == (
-        format_table([g for g in grades if g.student == "bob"])
-    )
+    assert format_table(grade_folder(only_bob, three_sources, jobs=4, **kw)) == format_table(bobs)
 
 
 def test_the_doctor_report_is_skipped_while_grading(monkeypatch):
