@@ -101,7 +101,7 @@ PICTURE_CLOCK = r"""
 # Notebooks that play an animation with a Play control: each is played to its end in the browser. A
 # name from NOTEBOOKS is run as it is; PLAYBACK_NOTEBOOK is written by the test (the kit's character).
 PLAYBACK_NOTEBOOK = "playback-character.ipynb"
-PLAYBACK = [PLAYBACK_NOTEBOOK, "08-character-animation.ipynb"]
+PLAYBACK = [PLAYBACK_NOTEBOOK, "09-character-animation.ipynb"]
 PLAYBACK_CELL = """\
 import tpskin
 from tpskin import assets, viewer
@@ -755,7 +755,7 @@ def test_notebook_09s_brush_paints_with_the_mouse_and_its_undo_toggle_takes_the_
     """Notebook 09 as a student runs it (Run All has painted the forearm onto the forearm): brush on
     "remove", a drag across the forearm of its painting view takes the forearm's weight away there with the
     sliders' brush, and the "undo" toggle takes the stroke back."""
-    notebook = "09-beyond-skinning.ipynb"
+    notebook = "10-beyond-skinning.ipynb"
     page = browser.new_page(viewport={"width": 1280, "height": 1000})
     page.add_init_script(PICTURE_CLOCK)
     try:

@@ -1,4 +1,4 @@
-"""Exercises of 08-character-animation: a channel between its keys (*images clés*), then a rotation channel.
+"""Exercises of 09-character-animation: a channel between its keys (*images clés*), then a rotation channel.
 
 Both take the keys of one channel and a time, as an animation file stores them (the lecture's COLLADA
 ``<animation>``: key times, then key values): ``interpolate_channel(times, values, t)`` for a number

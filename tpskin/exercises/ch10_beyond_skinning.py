@@ -1,4 +1,4 @@
-"""Exercises of 09-beyond-skinning: blend shapes, and the free-form deformation of a lattice."""
+"""Exercises of 10-beyond-skinning: blend shapes, and the free-form deformation of a lattice."""
 
 from math import comb
 
