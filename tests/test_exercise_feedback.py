@@ -331,6 +331,36 @@ def lbs(vertices, w, transforms, *, main_only=False, point_w=1.0, rows=False):
     return out
 
 
+# ------------------------------------------------------------ 07 enclosed_volume / ring_radius
+def volume(vertices, faces, *, scale=1 / 6, absolute=False, swap=False, last=False, each=False):
+    v, total, terms = _f(vertices), 0.0, []
+    for i, j, k in np.asarray(faces):
+        a, b, c = (v[j], v[i], v[k]) if swap else (v[i], v[j], v[k])
+        term = float(a @ np.cross(b, c)) * scale
+        term = abs(term) if absolute else term
+        terms.append(term)
+        total = term if last else total + term
+    return np.array(terms) if each else total
+
+
+def surface_area(vertices, faces):
+    v, f = _f(vertices), np.asarray(faces)
+    return 0.5 * float(
+        np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1).sum()
+    )
+
+
+def radius(vertices, ring, *, center, axis=None, how="mean", sub=True, project=True, unit=True):
+    offsets = _f(vertices)[np.asarray(ring)] - (_f(center) if sub else 0.0)
+    if axis is not None and project:
+        n = _f(axis) / (np.linalg.norm(axis) if unit else 1.0)
+        offsets = offsets - np.outer(offsets @ n, n)
+    if how == "centroid":
+        return float(np.linalg.norm(offsets.mean(axis=0)))
+    d = np.linalg.norm(offsets, axis=1)
+    return float(d.max() if how == "max" else d.mean())
+
+
 # --------------------------------------------------------------------- 07 dual_quaternion_blend
 def dq_blend(w, dq, *, flip=True, divide="real", dual_too=True, pivot_bone=None):
     w, dq = _f(w), _f(dq)
@@ -504,6 +534,19 @@ WRONG = [
     ("linear_blend_skinning", lambda v, w, T: lbs(v, w, T, main_only=True), "only its main bone"),
     ("linear_blend_skinning", lambda v, w, T: lbs(v, w, T, point_w=0.0), "translation is missing"),
     ("linear_blend_skinning", lambda v, w, T: lbs(v, w, T, rows=True), "rotation is transposed"),
+    ("enclosed_volume", lambda v, f: volume(v, f, scale=1.0), "six times the volume"),
+    ("enclosed_volume", lambda v, f: volume(v, f, scale=0.5), "three times the volume"),
+    ("enclosed_volume", lambda v, f: volume(v, f, absolute=True), "made positive"),
+    ("enclosed_volume", lambda v, f: volume(v, f, swap=True), "the sign is reversed"),
+    ("enclosed_volume", lambda v, f: volume(v, f, last=True), "only the last face counts"),
+    ("enclosed_volume", lambda v, f: volume(v, f, each=True), "one number per face"),
+    ("enclosed_volume", surface_area, "the surface's area"),
+    ("ring_radius", lambda v, r, **kw: radius(v, r, **kw, how="max"), "the largest distance"),
+    ("ring_radius", lambda v, r, **kw: radius(v, r, **kw, how="centroid"), "ring's centroid"),
+    ("ring_radius", lambda v, r, **kw: radius(v, r, **kw, sub=False), "distances to the origin"),
+    ("ring_radius", lambda v, r, **kw: radius(v, range(len(v)), **kw), "every vertex of the mesh"),
+    ("ring_radius", lambda v, r, **kw: radius(v, r, **kw, project=False), "axis was ignored"),
+    ("ring_radius", lambda v, r, **kw: radius(v, r, **kw, unit=False), "not normalised"),
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, divide=None), "was not normalised"),
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, divide="all"), "all 8 numbers"),
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, dual_too=False), "only the real part"),
@@ -556,6 +599,23 @@ RIGHT = [
     ("grid_triangulation", lambda u, v: np.roll(grid(u, v), 1, axis=1)[::-1]),
     ("slerp", lambda q0, q1, t: -slerp(q0, q1, t)),
     ("rigid_skinning", lambda v, lab, T, B: rigid(v, lab, T, B)),
+    ("enclosed_volume", lambda v, f: volume(v, f)),
+    ("enclosed_volume", lambda v, f: volume(v, np.roll(f, 1, axis=1)[::-1])),  # order, same turn
+    (
+        "enclosed_volume",  # each tetrahedron's apex at vertex 0 instead of the origin
+        lambda v, f: volume(_f(v) - _f(v)[0], f),
+    ),
+    ("ring_radius", radius),
+    (
+        "ring_radius",
+        lambda v, r, *, center, axis=None: radius(v, r[::-1], center=center, axis=axis),
+    ),
+    (
+        "ring_radius",  # the axis the other way round: the same line
+        lambda v, r, *, center, axis=None: radius(
+            v, r, center=center, axis=None if axis is None else -3 * _f(axis)
+        ),
+    ),
     ("dual_quaternion_blend", lambda w, dq: -dq_blend(w, dq)),
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, pivot_bone=0)),
     (
@@ -736,6 +796,8 @@ STUDENT = {
     "point_segment_distance": distance,
     "skinning_weights": weights,
     "linear_blend_skinning": lbs,
+    "enclosed_volume": volume,
+    "ring_radius": radius,
     "dual_quaternion_blend": dq_blend,
     "interpolate_channel": channel,
     "interpolate_rotation": rotation_channel,
