@@ -14,7 +14,9 @@ from tpskin.rotations import (
     is_rigid,
     is_rotation,
     reflection,
+    rigid_exp,
     rigid_inverse,
+    rigid_log,
     rotation,
     rotation_matrix,
     scaling,
@@ -337,3 +339,96 @@ def test_functions_do_not_modify_their_inputs():
         np.testing.assert_array_equal(original, copy)
     out[:] = 0.0  # the result does not alias the input
     np.testing.assert_array_equal(pts, copies[1])
+
+
+# --------------------------------------------------------------------------------------------------
+# rigid_log / rigid_exp: the exponential map of rigid motions
+# --------------------------------------------------------------------------------------------------
+def twist_matrix(xi):
+    """The 4x4 matrix [[ [phi n]x, rho ], [0, 0]] whose matrix exponential is rigid_exp(xi)."""
+    x, y, z = xi[:3]
+    out = np.zeros((4, 4))
+    out[:3, :3] = [[0, -z, y], [z, 0, -x], [-y, x, 0]]
+    out[:3, 3] = xi[3:]
+    return out
+
+
+def test_rigid_log_and_exp_are_exported():
+    assert tpskin.rigid_log is tpskin.rotations.rigid_log
+    assert tpskin.rigid_exp is tpskin.rotations.rigid_exp
+    assert {"rigid_log", "rigid_exp"} <= set(tpskin.rotations.__all__)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_rigid_exp_is_scipys_expm_of_the_twist_matrix(seed):
+    from scipy.linalg import expm
+
+    rng = np.random.default_rng(seed)
+    xi = np.concatenate([rng.uniform(-1, 1, 3) * rng.uniform(0, 3), rng.normal(size=3)])
+    np.testing.assert_allclose(rigid_exp(xi), expm(twist_matrix(xi)), atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_rigid_log_is_scipys_logm_and_round_trips(seed):
+    from scipy.linalg import logm
+
+    rng = np.random.default_rng(seed)
+    M = random_rigid(rng)
+    xi = rigid_log(M)
+    np.testing.assert_allclose(twist_matrix(xi), np.real(logm(M)), atol=1e-9)
+    np.testing.assert_allclose(rigid_exp(xi), M, atol=1e-12)
+    assert np.linalg.norm(xi[:3]) <= np.pi + 1e-12  # the angle is at most 180 degrees
+
+
+def test_rigid_log_of_a_centred_rotation_knows_where_the_axis_is():
+    c = np.array([1.0, 2.0, -0.5])
+    n = np.array([0.0, 0.6, 0.8])
+    xi = rigid_log(rotation(n, 0.9, center=c))
+    np.testing.assert_allclose(xi[:3], 0.9 * n, atol=1e-12)  # the rotation vector phi n
+    np.testing.assert_allclose(xi[3:], -np.cross(0.9 * n, c), atol=1e-12)  # rho = -(phi n) x c
+    np.testing.assert_allclose(rigid_log(translation([1, -2, 3])), [0, 0, 0, 1, -2, 3], atol=0)
+
+
+@pytest.mark.parametrize("phi", [0.0, 1e-12, 1e-9, 1e-6, 1e-4, 2e-4, 1e-2])
+def test_small_angles_round_trip_and_match_the_series(phi):
+    from scipy.linalg import expm
+
+    xi = np.array([phi * 0.6, 0.0, phi * 0.8, 0.3, -0.2, 0.5])
+    M = rigid_exp(xi)
+    np.testing.assert_allclose(M, expm(twist_matrix(xi)), atol=1e-14)
+    np.testing.assert_allclose(rigid_log(M), xi, atol=1e-12)
+
+
+@pytest.mark.parametrize("gap", [1e-3, 1e-6, 1e-9])
+def test_near_a_half_turn_the_log_round_trips(gap):
+    n = np.array([2.0, -1.0, 2.0]) / 3.0
+    M = rotation(n, np.pi - gap, center=[0.5, 0.0, 1.0])
+    xi = rigid_log(M)
+    np.testing.assert_allclose(np.linalg.norm(xi[:3]), np.pi - gap, atol=1e-9)
+    np.testing.assert_allclose(xi[:3] / np.linalg.norm(xi[:3]), n, atol=1e-8)
+    np.testing.assert_allclose(rigid_exp(xi), M, atol=1e-9)
+    half = rotation(n, np.pi, center=[0.5, 0.0, 1.0])  # exactly 180: n or -n, the same motion
+    np.testing.assert_allclose(rigid_exp(rigid_log(half)), half, atol=1e-9)
+
+
+def test_rigid_log_and_exp_take_stacks():
+    rng = np.random.default_rng(7)
+    M = np.stack([random_rigid(rng) for _ in range(5)]).reshape(5, 4, 4)
+    xi = rigid_log(M)
+    assert xi.shape == (5, 6)
+    np.testing.assert_allclose(xi[2], rigid_log(M[2]), atol=0)
+    np.testing.assert_allclose(rigid_exp(xi), M, atol=1e-12)
+    assert rigid_exp(np.zeros((2, 3, 6))).shape == (2, 3, 4, 4)
+
+
+def test_rigid_log_and_exp_refuse_what_they_cannot_read():
+    with pytest.raises(ValueError, match="transform must have shape"):
+        rigid_log(np.eye(3))
+    with pytest.raises(ValueError, match="is not rigid"):
+        rigid_log(scaling(2.0))
+    with pytest.raises(ValueError, match="is not an affine transform"):
+        rigid_log(np.ones((4, 4)))
+    with pytest.raises(ValueError, match=r"xi must have shape \(6,\)"):
+        rigid_exp([0.0, 0.0, 1.0])
+    with pytest.raises(ValueError, match="xi"):
+        rigid_exp([0.0, 0.0, np.nan, 0.0, 0.0, 0.0])

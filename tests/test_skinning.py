@@ -502,3 +502,92 @@ def test_exponential_map_errors_and_inputs(arm):
     tpskin.exponential_map_skinning(mesh.vertices, weights, S)
     for a, b in zip([mesh.vertices, weights, S], copies, strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+# ------------------------------------------------------------------------ quaternion blending
+
+
+def quaternion_blend_loop(vertices, weights, transforms):
+    """Quaternion blending vertex by vertex with scipy's quaternions: sign-aligned nlerp of the
+    rotations (to the main bone), the translations blended linearly."""
+    q = Rotation.from_matrix(transforms[:, :3, :3]).as_quat(scalar_first=True)
+    out = np.empty_like(vertices)
+    for v, (x, w) in enumerate(zip(vertices, weights, strict=True)):
+        main = q[np.argmax(w)]
+        blended = sum(wk * (qk if qk @ main >= 0 else -qk) for wk, qk in zip(w, q, strict=True))
+        R = Rotation.from_quat(blended / np.linalg.norm(blended), scalar_first=True).as_matrix()
+        out[v] = R @ x + w @ transforms[:, :3, 3]
+    return out
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_quaternion_blend_matches_a_loop_over_scipys_quaternions(seed):
+    rng = np.random.default_rng(seed)
+    transforms = np.stack([random_rigid(rng) for _ in range(4)])
+    vertices = rng.normal(size=(40, 3))
+    weights = random_weights(rng, 40, 4)
+    got = tpskin.quaternion_blend_skinning(vertices, weights, transforms)
+    np.testing.assert_allclose(
+        got, quaternion_blend_loop(vertices, weights, transforms), atol=1e-12
+    )
+    sparse = to_sparse(weights, 4)
+    np.testing.assert_allclose(
+        tpskin.quaternion_blend_skinning(vertices, sparse, transforms), got, atol=1e-12
+    )
+    normals = rng.normal(size=(40, 3))
+    x, n = tpskin.quaternion_blend_skinning(vertices, weights, transforms, normals=normals)
+    np.testing.assert_allclose(x, got, atol=0)
+    np.testing.assert_allclose(np.linalg.norm(n, axis=1), 1.0, atol=1e-12)
+
+
+def test_quaternion_blend_of_one_motion_is_that_motion():
+    rng = np.random.default_rng(3)
+    motion = random_rigid(rng)
+    vertices = rng.normal(size=(25, 3))
+    x = tpskin.quaternion_blend_skinning(
+        vertices, random_weights(rng, 25, 3), np.stack([motion] * 3)
+    )
+    np.testing.assert_allclose(x, vertices @ motion[:3, :3].T + motion[:3, 3], atol=1e-12)
+
+
+def test_quaternion_blend_takes_the_short_way_between_antipodal_quaternions():
+    # 170 and -170 degrees about z: 20 degrees apart; half way is the half turn, not the identity
+    transforms = np.stack([rotation([0, 0, 1], np.radians(a)) for a in (170, -170)])
+    x = tpskin.quaternion_blend_skinning([[1.0, 0, 0]], [[0.5, 0.5]], transforms)
+    np.testing.assert_allclose(x, [[-1.0, 0.0, 0.0]], atol=1e-12)
+
+
+def test_quaternion_blend_keeps_lengths_but_moves_the_axis_unless_the_joint_is_the_origin(arm):
+    mesh, skeleton, weights, ring = arm
+    S = skeleton.skinning_transforms(rotation_matrix([0, -1, 0], np.radians([0, 120])))
+    elbow = skeleton.joints[1]
+    qbs = tpskin.quaternion_blend_skinning(mesh.vertices, weights, S)
+    # the elbow ring's vertices all turn by one rotation: their distances to each other are kept
+    d0 = np.linalg.norm(mesh.vertices[ring] - mesh.vertices[ring[0]], axis=1)
+    np.testing.assert_allclose(np.linalg.norm(qbs[ring] - qbs[ring[0]], axis=1), d0, atol=1e-12)
+    # ... but the ring's centre, which both bones leave at the elbow, drifts away from it
+    drift = np.linalg.norm(qbs[ring].mean(axis=0) - elbow)
+    assert drift > 0.25
+    # with the world's origin at the elbow the translations vanish and it is DQS
+    T = tpskin.translation(-elbow)
+    moved = T @ S @ tpskin.rigid_inverse(T)
+    centred = mesh.vertices - elbow
+    np.testing.assert_allclose(
+        tpskin.quaternion_blend_skinning(centred, weights, moved),
+        dual_quaternion_skinning(centred, weights, moved),
+        atol=1e-12,
+    )
+
+
+def test_quaternion_blend_errors(arm):
+    mesh, skeleton, weights, _ = arm
+    S = skeleton.skinning_transforms(np.stack([np.eye(3)] * 2))
+    scaled = S.copy()
+    scaled[1, :3, :3] *= 2.0
+    with pytest.raises(ValueError, match="is not rigid"):
+        tpskin.quaternion_blend_skinning(mesh.vertices, weights, scaled)
+    with pytest.raises(ValueError, match="weights must have shape"):
+        tpskin.quaternion_blend_skinning(mesh.vertices, weights[:, :1], S)
+    np.testing.assert_allclose(
+        tpskin.quaternion_blend_skinning(mesh.vertices, weights, S), mesh.vertices, atol=1e-12
+    )

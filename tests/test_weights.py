@@ -356,3 +356,66 @@ def test_degenerate_face_is_an_error_for_bone_heat():
     v = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0]])
     with pytest.raises(ValueError, match=r"faces\[0\].*degenerate"):
         bone_heat_weights(v, [[0, 1, 2], [0, 1, 3]], ARM_BONES)
+
+
+# ------------------------------------------------------------------------------ geodesic distance
+
+
+def test_geodesic_distance_on_a_grid_is_exact_along_its_lines():
+    grid = tpskin.assets.grid(5, 5, width=2.0, depth=2.0)  # spacing 0.5
+    v = grid.vertices
+    corner = int(np.argmin(v[:, 0] + v[:, 1]))
+    d = tpskin.geodesic_distance(v, grid.faces, corner)
+    assert d.shape == (len(v),) and d[corner] == 0.0
+    on_edge = np.isclose(v[:, 1], v[corner, 1])  # the boundary row through the corner
+    np.testing.assert_allclose(d[on_edge], np.abs(v[on_edge, 0] - v[corner, 0]), atol=1e-12)
+    # never shorter than the straight line, and equal to scipy's Dijkstra on the edge graph
+    assert np.all(d >= np.linalg.norm(v - v[corner], axis=1) - 1e-12)
+    edges = tpskin.unique_edges(grid.faces, len(v))
+    lengths = np.linalg.norm(v[edges[:, 0]] - v[edges[:, 1]], axis=1)
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import shortest_path
+
+    graph = sp.coo_matrix((lengths, (edges[:, 0], edges[:, 1])), shape=(len(v), len(v)))
+    np.testing.assert_allclose(d, shortest_path(graph, directed=False, indices=corner), atol=1e-12)
+
+
+def test_geodesic_distance_from_several_sources_is_the_nearest_one():
+    arm = tpskin.assets.arm(n_around=8, n_rings=9)
+    sources = [0, 17, 40, 17]
+    d = tpskin.geodesic_distance(arm.vertices, arm.faces, sources)
+    each = np.stack([tpskin.geodesic_distance(arm.vertices, arm.faces, s) for s in sources])
+    np.testing.assert_allclose(d, each.min(axis=0), atol=0)
+    assert np.all(d[sources] == 0.0)
+
+
+def test_geodesic_distance_follows_the_skin_not_the_air():
+    vertices, faces, _ = u_tube(gap=0.3, radius=0.2)
+    a = int(np.argmin(np.linalg.norm(vertices - [1.5, 0.1, 0.0], axis=1)))  # inner side of A
+    b = int(np.argmin(np.linalg.norm(vertices - [1.5, -0.1, 0.0], axis=1)))  # facing it, on B
+    d = tpskin.geodesic_distance(vertices, faces, a)
+    assert np.linalg.norm(vertices[a] - vertices[b]) < 0.25
+    assert d[b] > 2 * 1.5  # down finger A, round the bend, up finger B
+
+
+def test_unreachable_vertices_are_at_infinity():
+    square = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], dtype=float)
+    two = np.concatenate([square, square + [5, 0, 0], [[9.0, 9.0, 9.0]]])  # and a lonely vertex
+    faces = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+    d = tpskin.geodesic_distance(two, faces, [1])
+    np.testing.assert_allclose(d[:4], [1.0, 0.0, 1.0, 2.0], atol=1e-12)  # 3 via 0 or 2
+    assert np.all(np.isinf(d[4:]))
+    np.testing.assert_allclose(tpskin.geodesic_distance(two, faces, [1, 8])[8], 0.0)
+
+
+def test_geodesic_distance_errors():
+    square = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+    faces = [[0, 1, 2], [0, 2, 3]]
+    with pytest.raises(ValueError, match=r"sources\[1\] = 4 is not a vertex index"):
+        tpskin.geodesic_distance(square, faces, [0, 4])
+    with pytest.raises(ValueError, match="sources is empty"):
+        tpskin.geodesic_distance(square, faces, [])
+    with pytest.raises(ValueError, match="sources must hold integers"):
+        tpskin.geodesic_distance(square, faces, [0.5])
+    with pytest.raises(ValueError, match="not a vertex index"):
+        tpskin.geodesic_distance(square, [[0, 1, 7]], 0)

@@ -24,6 +24,7 @@ from ._validate import (
     as_scalars,
     as_stack,
     check_affine,
+    check_rigid,
     check_rotation,
     rotation_errors,
     unit_vectors,
@@ -41,6 +42,8 @@ __all__ = [
     "apply_transform",
     "is_rotation",
     "is_rigid",
+    "rigid_log",
+    "rigid_exp",
 ]
 
 
@@ -465,3 +468,168 @@ def apply_transform(M, points):
     check_affine(M, "M")
     pts = as_points(points, "points", count="n_points")
     return pts @ M[:3, :3].T + M[:3, 3]
+
+
+# --------------------------------------------------------------------------------------------------
+# the exponential map of rigid motions (the lecture's *exponential map*)
+# --------------------------------------------------------------------------------------------------
+def _exp_coefficients(phi):
+    """``sin(phi)/phi``, ``(1 - cos phi)/phi^2``, ``(phi - sin phi)/phi^3``, by series near 0."""
+    small = phi < 1e-4
+    p = np.where(small, 1.0, phi)
+    p2 = phi**2
+    a = np.where(small, 1.0 - p2 / 6.0, np.sin(p) / p)
+    b = np.where(small, 0.5 - p2 / 24.0, (1.0 - np.cos(p)) / p**2)
+    c = np.where(small, 1.0 / 6.0 - p2 / 120.0, (p - np.sin(p)) / p**3)
+    return a[..., None, None], b[..., None, None], c[..., None, None]
+
+
+def _cross_matrix(v):
+    """``[v]x``, the ``(..., 3, 3)`` matrix of ``u -> v x u``."""
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    zero = np.zeros_like(x)
+    return np.stack(
+        [
+            np.stack([zero, -z, y], axis=-1),
+            np.stack([z, zero, -x], axis=-1),
+            np.stack([-y, x, zero], axis=-1),
+        ],
+        axis=-2,
+    )
+
+
+def rigid_exp(xi):
+    """The rigid motion ``exp(xi)`` of a twist ``xi = (phi n, rho)``: the inverse of `rigid_log`.
+
+    Parameters
+    ----------
+    xi : array_like, shape (6,) or (..., 6)
+        ``xi[:3]`` the rotation vector ``phi n`` (the axis ``n`` times the angle ``phi`` in
+        radians), ``xi[3:]`` the vector ``rho`` of the translation part (see Notes).
+
+    Returns
+    -------
+    M : ndarray, shape (4, 4) or (..., 4, 4)
+        Rigid transforms ``[[R, t], [0, 0, 0, 1]]``.
+
+    Raises
+    ------
+    ValueError
+        If ``xi`` does not end with 6 numbers or holds NaN or infinities.
+
+    See Also
+    --------
+    rigid_log : the twist of a rigid motion.
+
+    Notes
+    -----
+    With ``K = [phi n]x`` (the cross-product matrix), ``M`` is the matrix exponential of the 4x4
+    twist matrix ``[[K, rho], [0, 0]]``, in closed form:
+
+    .. math::
+
+        R = I + \\frac{\\sin\\phi}{\\phi} K + \\frac{1 - \\cos\\phi}{\\phi^2} K^2, \\qquad
+        t = V \\rho, \\quad V = I + \\frac{1 - \\cos\\phi}{\\phi^2} K
+            + \\frac{\\phi - \\sin\\phi}{\\phi^3} K^2
+
+    ``R`` is Rodrigues' formula, the lecture's ``R(n, phi)``; ``V`` (the left Jacobian of SE(3)) is
+    its integral along the motion. Series replace the ratios near ``phi = 0``. Conventions:
+    ``docs/conventions.md``.
+
+    Examples
+    --------
+    A quarter turn about the vertical line through ``(1, 0, 0)``: ``rho = -(phi n) x c`` gives it
+    (``rigid_log`` of `rotation`), and the centre stays put.
+
+    >>> import numpy as np
+    >>> M = rigid_exp([0, 0, np.pi / 2, 0, -np.pi / 2, 0])
+    >>> np.allclose(M, rotation([0, 0, 1], np.pi / 2, center=[1, 0, 0]))
+    True
+    >>> rigid_exp(np.zeros((2, 6))).shape
+    (2, 4, 4)
+    """
+    xi = as_stack(xi, "xi", (6,))
+    omega, rho = xi[..., :3], xi[..., 3:]
+    a, b, c = _exp_coefficients(np.linalg.norm(omega, axis=-1))
+    K = _cross_matrix(omega)
+    K2 = K @ K
+    R = np.eye(3) + a * K + b * K2
+    V = np.eye(3) + b * K + c * K2
+    return homogeneous(R, (V @ rho[..., None])[..., 0])
+
+
+def rigid_log(transform):
+    """The twist ``xi = (phi n, rho)`` of a rigid motion: ``rigid_exp(xi)`` is the motion again.
+
+    Parameters
+    ----------
+    transform : array_like, shape (4, 4) or (..., 4, 4)
+        Rigid transforms (rotation + translation, last row ``[0, 0, 0, 1]``).
+
+    Returns
+    -------
+    xi : ndarray, shape (6,) or (..., 6)
+        ``xi[:3]`` the rotation vector ``phi n``, angle ``phi`` in ``[0, pi]``; ``xi[3:]`` the
+        ``rho`` with ``t = V(phi n) rho`` (`rigid_exp`, Notes), not the translation ``t`` itself.
+
+    Raises
+    ------
+    ValueError
+        If the shape is wrong, the last row is not ``[0, 0, 0, 1]`` or the 3x3 part is not a
+        rotation.
+
+    See Also
+    --------
+    rigid_exp : the inverse map.
+    tpskin.exponential_map_skinning : blends the bones' twists, ``sum_i omega_i log(M_i)``.
+
+    Notes
+    -----
+    The lecture's *exponential map*: the twists form a vector space (the Lie algebra se(3)) where a
+    weighted sum makes sense, which rotation matrices do not (``R1 + R2 != R``). The angle and axis
+    come from the rotation's unit quaternion ``[cos(phi/2), sin(phi/2) n]`` (robust at 0 and at
+    180 degrees; at exactly 180 degrees ``n`` and ``-n`` are the same rotation and either may be
+    returned). Then
+
+    .. math:: \\rho = V^{-1} t, \\qquad V^{-1} = I - \\tfrac12 K
+              + \\frac{1 - (\\phi/2) \\cot(\\phi/2)}{\\phi^2} K^2, \\quad K = [\\phi n]_\\times .
+
+    For a rotation about the line through ``c`` (the lecture's ``T R T^-1``), ``t = c - R c`` and
+    ``rho = -(phi n) x c``: the twist knows *where* the axis is. A pure translation has
+    ``xi = (0, t)``.
+
+    References
+    ----------
+    M. Alexa, "Linear combination of transformations", ACM Transactions on Graphics 21(3)
+    (SIGGRAPH), 2002.
+
+    Examples
+    --------
+    A half turn about z through ``(1, 0, 0)``: angle pi, and ``rho = -(pi z) x c``.
+
+    >>> import numpy as np
+    >>> xi = rigid_log(rotation([0, 0, 1], np.pi, center=[1, 0, 0]))
+    >>> np.round(xi, 6) + 0.0
+    array([ 0.      ,  0.      ,  3.141593,  0.      , -3.141593,  0.      ])
+    >>> np.allclose(rigid_exp(xi), rotation([0, 0, 1], np.pi, center=[1, 0, 0]))
+    True
+    """
+    from .quaternions import quaternion_from_matrix  # quaternions imports this module
+
+    M = as_stack(transform, "transform", (4, 4))
+    check_affine(M, "transform")
+    check_rigid(M, "transform")
+    q = quaternion_from_matrix(M[..., :3, :3])  # w >= 0: the angle is at most pi
+    w, u = q[..., :1], q[..., 1:]
+    s = np.linalg.norm(u, axis=-1, keepdims=True)  # sin(phi / 2)
+    phi = 2.0 * np.arctan2(s, w)
+    # phi / sin(phi / 2) tends to 2 at phi = 0
+    omega = np.divide(phi, s, out=np.full_like(s, 2.0), where=s > 1e-12) * u
+    phi = phi[..., 0]
+    small = phi < 1e-4
+    p = np.where(small, 1.0, phi)
+    c = np.where(small, 1.0 / 12.0 + phi**2 / 720.0, (1.0 - (p / 2) / np.tan(p / 2)) / p**2)
+    K = _cross_matrix(omega)
+    v_inverse = np.eye(3) - 0.5 * K + c[..., None, None] * (K @ K)
+    rho = (v_inverse @ M[..., :3, 3, None])[..., 0]
+    return np.concatenate([omega, rho], axis=-1)

@@ -8,9 +8,13 @@ Every function takes bind-pose ``vertices`` ``(n_vertices, 3)``, ``weights`` (de
 * `rigid_skinning`: each vertex follows one bone, ``x(t) = T_E(i)(t) T_E(i)(0)^-1 x(0)``;
 * `linear_blend_skinning`: ``x = (sum_i w_i M_i) x0`` (fast; the elbow collapses, the wrist twists
   into a candy wrapper, because ``R1 + R2`` is not a rotation);
+* `quaternion_blend_skinning`: blend the rotations as unit quaternions and the translations
+  linearly (a rotation again, but about the wrong point: the lecture's *axe de rotation qui se
+  translate*);
 * `dual_quaternion_skinning`: blend unit dual quaternions instead of matrices (the lecture's fix);
-* `exponential_map_skinning`: blend the motions' logarithms (twists) and take the exponential back
-  (the lecture's *exponential map*: rigid too, and costlier).
+* `exponential_map_skinning`: blend the motions' logarithms (twists, `tpskin.rigid_log`) and take
+  the exponential back (`tpskin.rigid_exp`; the lecture's *exponential map*: rigid too, and
+  costlier).
 
 `enclosed_volume` and `ring_radius` turn those artefacts into numbers.
 
@@ -49,6 +53,7 @@ from .quaternions import (
     quaternion_from_matrix,
     quaternion_to_matrix,
 )
+from .rotations import rigid_exp, rigid_log
 from .weights import validate_weights
 
 __all__ = [
@@ -56,6 +61,7 @@ __all__ = [
     "rigid_skinning_loop",
     "linear_blend_skinning",
     "linear_blend_skinning_loop",
+    "quaternion_blend_skinning",
     "bone_dual_quaternions",
     "dual_quaternion_skinning",
     "exponential_map_skinning",
@@ -97,6 +103,28 @@ def _inputs(vertices, weights, transforms, normals):
     if normals is not None:
         normals = as_points(normals, "normals", sizes={"n_vertices": len(vertices)})
     return vertices, weights, transforms, normals
+
+
+def _aligned_blend(weights, parts):
+    """``sum_k w_k s_k parts[k]`` per vertex, ``s_k = -1`` where ``parts[k, :4] . pivot < 0``.
+
+    ``parts`` is ``(n_bones, m)`` whose first 4 columns are a unit quaternion (of a rotation, or the
+    real part of a dual quaternion); the pivot is that quaternion of each vertex's main bone (its
+    largest weight). ``q`` and ``-q`` are one rotation: the signs put every bone in the pivot's
+    hemisphere, so that the blend takes the short way round. Returns ``(n_vertices, m)``.
+    """
+    if isinstance(weights, tuple):
+        idx, w = weights
+    else:
+        idx, w = np.tile(np.arange(len(parts)), (len(weights), 1)), weights
+    rows = np.arange(len(w))
+    pivot = parts[idx[rows, np.argmax(w, axis=1)], :4]  # (n_vertices, 4)
+    if isinstance(weights, tuple):
+        signs = np.where(np.einsum("vkj,vj->vk", parts[idx, :4], pivot) < 0, -1.0, 1.0)
+        return np.einsum("vk,vkj->vj", w * signs, parts[idx])
+    # dense: avoid the (n_vertices, n_bones, m) gather
+    signs = np.where(pivot @ parts[:, :4].T < 0, -1.0, 1.0)
+    return (w * signs) @ parts
 
 
 def _blend_matrices(weights, transforms):
@@ -353,6 +381,78 @@ def linear_blend_skinning_loop(vertices, weights, transforms):
 
 
 # ----------------------------------------------------------------------------------------------
+# quaternion blend skinning
+# ----------------------------------------------------------------------------------------------
+
+
+def quaternion_blend_skinning(vertices, weights, transforms, *, normals=None):
+    """Blend the bones' rotations as unit quaternions and their translations linearly.
+
+    The lecture's *Quaternions* entry of *comment interpoler une matrice de transformation ?*:
+    every vertex gets a rotation again (no collapse), but about the wrong point.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n_vertices, 3)
+        Bind-pose positions.
+    weights : array_like (n_vertices, n_bones), or tuple (bone_indices, bone_weights)
+        As in `linear_blend_skinning`.
+    transforms : array_like, shape (n_bones, 4, 4)
+        Rigid skinning transforms ``T_i(t) T_i(0)^-1``.
+    normals : array_like, shape (n_vertices, 3), optional
+        Bind-pose normals, rotated by each vertex's blended rotation.
+
+    Returns
+    -------
+    deformed : ndarray, shape (n_vertices, 3)
+    deformed_normals : ndarray, shape (n_vertices, 3)
+        Unit normals, only when ``normals`` is given.
+
+    Raises
+    ------
+    ValueError
+        For wrong shapes or weights, or a transform that is not rigid (naming the bone).
+
+    Notes
+    -----
+    With ``q_i`` the unit quaternion of bone ``i``'s rotation ``R_i`` and ``t_i = M_i[:3, 3]``,
+
+    .. math:: q = \\frac{\\sum_i \\omega_i s_i q_i}{\\lVert \\sum_i \\omega_i s_i q_i \\rVert},
+              \\qquad x = R(q)\\, x_0 + \\sum_i \\omega_i t_i,
+
+    where ``s_i = -1`` flips ``q_i`` into the hemisphere of the vertex's main bone (largest weight)
+    when ``q_i . q_main < 0`` (``q`` and ``-q`` are one rotation), as in
+    `dual_quaternion_skinning`. ``R(q)`` is a rotation: joints keep their thickness. But a bone that
+    turns about its joint ``c`` has ``t_i = c - R_i c``: the translation says *where* the axis is,
+    and a linear blend of translations next to a blended rotation puts the axis somewhere else
+    (*ici on a un axe de rotation qui se translate*). The result depends on where the world's origin
+    is; dual quaternions (`dual_quaternion_skinning`) blend the axis' place with the rotation.
+
+    Examples
+    --------
+    Half way between the identity and a quarter turn about the vertical line through (1, 0, 0): the
+    point (1, 0, 0), which both bones leave in place, moves.
+
+    >>> import numpy as np
+    >>> from tpskin.rotations import rotation
+    >>> quarter = rotation([0, 0, 1], np.pi / 2, center=[1, 0, 0])
+    >>> x = quaternion_blend_skinning([[1, 0, 0]], [[0.5, 0.5]], np.stack([np.eye(4), quarter]))
+    >>> np.round(x, 6).tolist()
+    [[1.207107, 0.207107, 0.0]]
+    """
+    vertices, weights, transforms, normals = _inputs(vertices, weights, transforms, normals)
+    check_rigid(transforms, "transforms")
+    q = quaternion_from_matrix(transforms[:, :3, :3])  # (n_bones, 4)
+    blended = _aligned_blend(weights, q)  # its dot product with the pivot is > 0: never 0
+    rotation = quaternion_to_matrix(blended / np.linalg.norm(blended, axis=1, keepdims=True))
+    translation = _blend_matrices(weights, transforms)[:, :, 3]  # sum_i w_i t_i
+    deformed = _apply_per_vertex(rotation, translation, vertices)
+    if normals is None:
+        return deformed
+    return deformed, unit_rows(np.einsum("vij,vj->vi", rotation, normals))
+
+
+# ----------------------------------------------------------------------------------------------
 # dual quaternion skinning
 # ----------------------------------------------------------------------------------------------
 
@@ -449,8 +549,11 @@ def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None, ker
     with ``b_0`` the real part. ``q`` and ``-q`` are the same motion, so before summing each ``q_i``
     is flipped (``s_i = -1``) when its real part points away from the vertex's most influential bone
     (``r_i . r_pivot < 0``): the blend then takes the short way round. The normalised blend is again
-    a rigid motion (a rotation about a moving axis plus a translation, the lecture's *axe de
-    rotation qui se translate*), so joints keep their thickness; normals are rotated by ``R(c_0)``.
+    a rigid motion, a screw: a rotation about an axis *placed in space* plus a slide along it, so
+    joints keep their thickness and a rotation about the elbow stays about the elbow. Blending the
+    rotations as quaternions and the translations linearly (`quaternion_blend_skinning`) loses
+    that place, which is the flaw the lecture names: *ici on a un axe de rotation qui se
+    translate*; dual quaternions are its *OK*. Normals are rotated by ``R(c_0)``.
 
     References
     ----------
@@ -474,20 +577,7 @@ def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None, ker
     if fast is not None:
         return fast
     vertices, weights, dq, normals = _dqs_inputs(vertices, weights, transforms, normals)
-    n_vertices, n_bones = len(vertices), len(dq)
-
-    if isinstance(weights, tuple):
-        idx, w = weights
-    else:
-        idx, w = np.tile(np.arange(n_bones), (n_vertices, 1)), weights
-    rows = np.arange(n_vertices)
-    pivot = dq[idx[rows, np.argmax(w, axis=1)], :4]  # (n_vertices, 4): the main bone's real part
-    if isinstance(weights, tuple):
-        signs = np.where(np.einsum("vkj,vj->vk", dq[idx, :4], pivot) < 0, -1.0, 1.0)
-        blended = np.einsum("vk,vkj->vj", w * signs, dq[idx])
-    else:  # dense: avoid the (n_vertices, n_bones, 8) gather
-        signs = np.where(pivot @ dq[:, :4].T < 0, -1.0, 1.0)
-        blended = (w * signs) @ dq
+    blended = _aligned_blend(weights, dq)  # the hemisphere flip, then the weighted sum
 
     # the blend's real part has a positive dot product with the pivot, so its norm is never 0
     norm = np.linalg.norm(blended[:, :4], axis=1, keepdims=True)
@@ -518,45 +608,6 @@ def _dqs_inputs(vertices, weights, transforms, normals):
 # ----------------------------------------------------------------------------------------------
 
 
-def _rigid_logarithms(transforms):
-    """The twist ``(omega, v)`` of each rigid ``(n_bones, 4, 4)`` transform: shape (n_bones, 6).
-
-    ``omega = theta n`` is the rotation's axis times its angle in ``[0, pi]`` (read from the unit
-    quaternion, robust at 0 and at 180 degrees), ``v = V(omega)^-1 t`` with ``V`` the matrix of
-    `_exp_apply`'s translation part.
-    """
-    q = quaternion_from_matrix(transforms[:, :3, :3])  # w >= 0: the angle is at most pi
-    w, u = q[:, :1], q[:, 1:]
-    s = np.linalg.norm(u, axis=1, keepdims=True)  # sin(theta / 2)
-    theta = 2.0 * np.arctan2(s, w)
-    # theta / sin(theta / 2), which tends to 2 at theta = 0
-    factor = np.divide(theta, s, out=np.full_like(s, 2.0), where=s > 1e-12)
-    omega = factor * u
-    t = transforms[:, :3, 3]
-    theta = theta[:, 0]
-    # V^-1 = I - [w]/2 + c [w]^2 with c = (1 - (theta/2) cot(theta/2)) / theta^2 (-> 1/12 at 0)
-    small = theta < 1e-4
-    safe = np.where(small, 1.0, theta)
-    c = np.where(
-        small, 1.0 / 12.0 + theta**2 / 720.0, (1.0 - (safe / 2) / np.tan(safe / 2)) / safe**2
-    )
-    c = c[:, None]
-    wxt = np.cross(omega, t)
-    v = t - 0.5 * wxt + c * np.cross(omega, wxt)
-    return np.concatenate([omega, v], axis=1)
-
-
-def _exp_coefficients(theta):
-    """``sin(theta)/theta``, ``(1 - cos theta)/theta^2``, ``(theta - sin theta)/theta^3`` (series near 0)."""
-    small = theta < 1e-4
-    t = np.where(small, 1.0, theta)
-    t2 = theta**2
-    a = np.where(small, 1.0 - t2 / 6.0, np.sin(t) / t)
-    b = np.where(small, 0.5 - t2 / 24.0, (1.0 - np.cos(t)) / t**2)
-    c = np.where(small, 1.0 / 6.0 - t2 / 120.0, (t - np.sin(t)) / t**3)
-    return a[:, None], b[:, None], c[:, None]
-
-
 def exponential_map_skinning(vertices, weights, transforms, *, normals=None):
     """Exponential map skinning: blend the bones' rigid motions through their logarithms.
 
@@ -585,26 +636,23 @@ def exponential_map_skinning(vertices, weights, transforms, *, normals=None):
     Notes
     -----
     The lecture's first answer to *comment interpoler une matrice de transformation ?*: a rigid
-    motion ``M = exp(xi)`` is the exponential of a *twist* ``xi = (omega, v)``, a rotation vector
-    ``omega = theta n`` and a velocity ``v``; twists live in a vector space (the Lie algebra
-    se(3)), where a weighted sum is meaningful. For each vertex
+    motion ``M = exp(xi)`` is the exponential of a *twist* ``xi = (phi n, rho)``, a rotation vector
+    ``phi n`` (axis times angle) and a vector ``rho`` for the translation (`tpskin.rigid_log`);
+    twists live in a vector space (the Lie algebra se(3)), where a weighted sum is meaningful. For
+    each vertex, with its weights ``omega_i``,
 
     .. math:: \\xi = \\sum_i \\omega_i \\log(M_i), \\qquad x = \\exp(\\xi)\\, x_0,
 
-    with, for ``theta = |omega|``, ``A = sin(theta)/theta``, ``B = (1 - cos theta)/theta^2``,
-    ``C = (theta - sin theta)/theta^3`` (Rodrigues' formula and its integral):
-
-    .. math:: \\exp(\\xi)\\, x_0 = x_0 + A\\, \\omega \\times x_0 + B\\, \\omega \\times (\\omega \\times x_0)
-              + v + B\\, \\omega \\times v + C\\, \\omega \\times (\\omega \\times v).
-
-    The logarithms are taken once per bone; the exponential costs a sine, a cosine and five cross
-    products per vertex, about twice the numpy LBS (``benchmarks/bench_skinning.py --blends``),
-    where a compiled LBS is ten times faster still: the lecture's *problème de temps de calcul*. The
-    result is a rigid motion (no collapse), a bone alone gives its own motion, and rotations about
-    one joint blend to the rotation by the weighted angle about that joint. Moving the whole scene
-    (another origin) moves the result the same way: ``log(T M T^-1) = Ad_T log(M)`` is linear in
-    ``log M``. Each bone's log takes its angle in ``[0, 180]`` degrees: two bones at +170 and -170
-    degrees blend the long way round (through 0), which DQS's hemisphere flip avoids.
+    ``log`` being `tpskin.rigid_log` and ``exp`` `tpskin.rigid_exp` (Rodrigues' formula and its
+    integral, in closed form). The logarithms are taken once per bone; the exponential costs a
+    sine, a cosine and a few 3x3 products per vertex on top of the blend, where LBS needs one
+    matrix product (``benchmarks/bench_skinning.py --blends`` measures both): the lecture's
+    *problème de temps de calcul*. The result is a rigid motion (no collapse), a bone alone gives
+    its own motion, and rotations about one joint blend to the rotation by the weighted angle
+    about that joint. Moving the whole scene (another origin) moves the result the same way:
+    ``log(T M T^-1) = Ad_T log(M)`` is linear in ``log M``. Each bone's log takes its angle in
+    ``[0, 180]`` degrees: two bones at +170 and -170 degrees blend the long way round (through 0),
+    which DQS's hemisphere flip avoids.
 
     References
     ----------
@@ -625,20 +673,17 @@ def exponential_map_skinning(vertices, weights, transforms, *, normals=None):
     """
     vertices, weights, transforms, normals = _inputs(vertices, weights, transforms, normals)
     check_rigid(transforms, "transforms")
-    logs = _rigid_logarithms(transforms)  # (n_bones, 6), once per bone
+    logs = rigid_log(transforms)  # (n_bones, 6), once per bone
     if isinstance(weights, tuple):
         idx, w = weights
         xi = np.einsum("vk,vkj->vj", w, logs[idx])
     else:
         xi = weights @ logs  # (n_vertices, 6): the weighted sum in the Lie algebra
-    omega, v = xi[:, :3], xi[:, 3:]
-    a, b, c = _exp_coefficients(np.linalg.norm(omega, axis=1))
-    wx, wv = np.cross(omega, vertices), np.cross(omega, v)
-    deformed = vertices + a * wx + b * np.cross(omega, wx) + v + b * wv + c * np.cross(omega, wv)
+    motions = rigid_exp(xi)  # (n_vertices, 4, 4): one rigid motion per vertex
+    deformed = _apply_per_vertex(motions[:, :3, :3], motions[:, :3, 3], vertices)
     if normals is None:
         return deformed
-    wn = np.cross(omega, normals)
-    return deformed, unit_rows(normals + a * wn + b * np.cross(omega, wn))
+    return deformed, unit_rows(np.einsum("vij,vj->vi", motions[:, :3, :3], normals))
 
 
 # ----------------------------------------------------------------------------------------------

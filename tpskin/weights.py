@@ -10,7 +10,8 @@ Two layouts, see ``docs/conventions.md``:
 Weights from the distance to the bones, as in the lecture: `point_segment_distance` (the *distance
 cylindrique*), `nearest_bone` / `rigid_weights` (the segmentation E(i) of rigid skinning) and
 `inverse_distance_weights` (alpha = 1/d, normalised). Better weights that do not leak across gaps
-(the lecture's *distance curviligne, géodésique*): `geodesic_weights` and `bone_heat_weights`.
+(the lecture's *distance curviligne, géodésique*): `geodesic_distance` (along the mesh's edges),
+`geodesic_weights` and `bone_heat_weights`.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ __all__ = [
     "nearest_bone",
     "rigid_weights",
     "inverse_distance_weights",
+    "geodesic_distance",
     "geodesic_weights",
     "bone_heat_weights",
     "normalize_weights",
@@ -260,6 +262,90 @@ def _nearest_indicator(distances):
     return nearest / nearest.sum(axis=1, keepdims=True)
 
 
+def _edge_paths(vertices, faces, groups):
+    """Shortest paths along the edges from groups of seed vertices, each seed starting at an offset.
+
+    ``groups`` is a list of ``(seeds, offsets)`` (vertex indices and the distance each starts at).
+    Every group gets one virtual source joined to its seeds by edges as long as their offsets, and
+    Dijkstra runs once from all the virtual sources (``scipy.sparse.csgraph``). Returns
+    ``(len(groups), n_vertices)``; ``inf`` where no seed of the group can be reached.
+    """
+    n, n_groups = len(vertices), len(groups)
+    edges = unique_edges(faces, n)
+    lengths = np.linalg.norm(vertices[edges[:, 0]] - vertices[edges[:, 1]], axis=1)
+    group = np.concatenate([np.full(len(seeds), k) for k, (seeds, _) in enumerate(groups)])
+    seeds = np.concatenate([seeds for seeds, _ in groups]).astype(np.int64)
+    offsets = np.concatenate([offsets for _, offsets in groups])
+    rows = np.concatenate([edges[:, 0], edges[:, 1], n + group])
+    cols = np.concatenate([edges[:, 1], edges[:, 0], seeds])
+    # explicit zeros are edges for scipy.sparse.csgraph: a seed with offset 0 starts at 0
+    data = np.concatenate([lengths, lengths, offsets])
+    graph = sp.csr_matrix((data, (rows, cols)), shape=(n + n_groups, n + n_groups))
+    return dijkstra(graph, directed=True, indices=np.arange(n, n + n_groups))[:, :n]
+
+
+def geodesic_distance(vertices, faces, sources):
+    """Distance along the surface: the shortest path over the mesh's edges to the nearest source.
+
+    The lecture's *méthode 3* for better weights: *distance curviligne, géodésique*, measured on the
+    skin instead of through the air.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n_vertices, 3)
+    faces : array_like, shape (n_faces, 3)
+    sources : int or array_like of int, shape (n_sources,)
+        One vertex index, or several (duplicates allowed).
+
+    Returns
+    -------
+    ndarray, shape (n_vertices,)
+        ``distance[v]``: the length of the shortest path along edges from ``v`` to any of the
+        sources (0 on the sources). ``np.inf`` for a vertex that no path joins to a source (another
+        connected component, or a vertex used by no face).
+
+    Raises
+    ------
+    ValueError
+        If ``sources`` is empty, not integers, or holds an index outside ``[0, n_vertices)``, or a
+        shape is wrong.
+
+    Notes
+    -----
+    The mesh's edges make a graph whose edge ``(a, b)`` weighs ``|x_a - x_b|``; Dijkstra's algorithm
+    (``scipy.sparse.csgraph.dijkstra``) gives, for every vertex ``v``,
+
+    .. math:: g(v) = \\min_{s \\in \\text{sources}} \\; \\min_{\\text{paths } s \\to v}
+              \\sum_{(a, b) \\in \\text{path}} \\lVert x_a - x_b \\rVert .
+
+    A path along edges zig-zags, so it is a little longer than the true geodesic on the surface;
+    on a flat grid it is exact along the grid's lines. Two points close in space but far apart on
+    the skin (two fingers side by side) get a large ``g``: the weights built from it
+    (`geodesic_weights`) do not leak across the gap.
+
+    Examples
+    --------
+    Along a unit square's boundary and diagonal, from corner 0:
+
+    >>> import numpy as np
+    >>> square = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+    >>> np.round(geodesic_distance(square, [[0, 1, 2], [0, 2, 3]], 0), 6).tolist()
+    [0.0, 1.0, 1.414214, 1.0]
+    """
+    vertices = as_points(vertices, "vertices")
+    faces = as_faces(faces, len(vertices))
+    sources = as_array(np.atleast_1d(sources), "sources", ("n_sources",), dtype=np.int64)
+    if len(sources) == 0:
+        raise ValueError("sources is empty: give at least one vertex index")
+    bad = np.flatnonzero((sources < 0) | (sources >= len(vertices)))
+    if len(bad):
+        raise ValueError(
+            f"sources[{bad[0]}] = {sources[bad[0]]} is not a vertex index: expected "
+            f"0 <= index < n_vertices = {len(vertices)}"
+        )
+    return _edge_paths(vertices, faces, [(sources, np.zeros(len(sources)))])[0]
+
+
 def geodesic_weights(vertices, faces, segments, *, power=1.0, epsilon=1e-6, max_influences=None):
     """Inverse *surface* distance weights: the distance to a bone is measured along the mesh.
 
@@ -280,8 +366,8 @@ def geodesic_weights(vertices, faces, segments, *, power=1.0, epsilon=1e-6, max_
     -----
     The vertices nearest to bone ``j`` (its rigid-skinning region, `nearest_bone`) are the *seeds*
     of bone ``j`` and start at their straight distance to it. Every other vertex reaches bone ``j``
-    by walking along mesh edges to one of those seeds (Dijkstra on the edge graph,
-    ``scipy.sparse.csgraph``, through one virtual source per bone):
+    by walking along mesh edges to one of those seeds (the Dijkstra of `geodesic_distance`, through
+    one virtual source per bone that starts each seed at its offset):
 
     .. math:: g_j(v) = \\min_{s \\in \\mathrm{seeds}(j)} \\big(d_j(s) + \\mathrm{path}(s, v)\\big),
 
@@ -303,21 +389,11 @@ def geodesic_weights(vertices, faces, segments, *, power=1.0, epsilon=1e-6, max_
     vertices = as_points(vertices, "vertices")
     faces = as_faces(faces, len(vertices))
     a, b = _as_segments(segments)
-    n, n_bones = len(vertices), len(a)
+    n_bones = len(a)
     euclid = point_segment_distance(vertices, a, b)
     seeds = _nearest_indicator(euclid) > 0  # (n, n_bones)
-
-    edges = unique_edges(faces, n)
-    lengths = np.linalg.norm(vertices[edges[:, 0]] - vertices[edges[:, 1]], axis=1)
-    seed_vertex, seed_bone = np.nonzero(seeds)
-    rows = np.concatenate([edges[:, 0], edges[:, 1], n + seed_bone])
-    cols = np.concatenate([edges[:, 1], edges[:, 0], seed_vertex])
-    # explicit zeros are edges for scipy.sparse.csgraph: a vertex lying on its bone keeps offset 0
-    data = np.concatenate([lengths, lengths, euclid[seed_vertex, seed_bone]])
-    graph = sp.csr_matrix((data, (rows, cols)), shape=(n + n_bones, n + n_bones))
-    dist = dijkstra(graph, directed=True, indices=np.arange(n, n + n_bones))[
-        :, :n
-    ].T  # (n, n_bones)
+    groups = [(np.flatnonzero(seeds[:, j]), euclid[seeds[:, j], j]) for j in range(n_bones)]
+    dist = _edge_paths(vertices, faces, groups).T  # (n, n_bones)
     return _weights_from_distances(dist, power, epsilon, max_influences)
 
 
