@@ -331,7 +331,99 @@ def lbs(vertices, w, transforms, *, main_only=False, point_w=1.0, rows=False):
     return out
 
 
-# --------------------------------------------------------------------- 07 dual_quaternion_blend
+# ---------------------------------------------------------------- 08 rigid_log / rigid_exp
+def _K(v):
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def _V(omega, *, transpose=False):
+    phi = np.linalg.norm(omega)
+    if phi < 1e-8:
+        return np.eye(3)
+    K = _K(omega) * (-1 if transpose else 1)
+    return np.eye(3) + (1 - np.cos(phi)) / phi**2 * K + (phi - np.sin(phi)) / phi**3 * K @ K
+
+
+def twist_log(M, *, rho="solve", degrees=False, unit_axis=False):
+    M = _f(M)
+    cos_phi = np.clip((np.trace(M[:3, :3]) - 1) / 2, -1, 1)
+    axial = np.array([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]]) / 2
+    phi = float(np.arctan2(np.linalg.norm(axial), cos_phi))
+    if phi > np.pi - 1e-3:  # near a half turn: the axis from the symmetric part
+        S = (M[:3, :3] + np.eye(3)) / 2
+        n = S[np.argmax(np.diag(S))]
+        n = n / np.linalg.norm(n)
+        n = n if n @ axial >= 0 else -n
+    else:
+        n = axial / np.sin(phi) if phi > 1e-12 else np.zeros(3)
+    omega = phi * n
+    t = M[:3, 3]
+    rhos = {
+        "solve": lambda: np.linalg.solve(_V(omega), t),
+        "t": lambda: t,
+        "V": lambda: _V(omega) @ t,
+    }
+    out_rho = rhos[rho]()
+    if degrees:
+        omega = np.degrees(phi) * n
+    if unit_axis:
+        omega = n
+    return np.concatenate([omega, out_rho])
+
+
+def twist_exp(xi, *, rho_is_t=False, transpose_v=False, sign=1.0, series=True):
+    xi = _f(xi)
+    omega, rho = xi[:3], xi[3:]
+    phi = np.linalg.norm(omega)
+    K = sign * _K(omega)
+    if phi < 1e-6 and series:
+        a, b = 1 - phi**2 / 6, 0.5 - phi**2 / 24
+    else:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            a, b = np.sin(phi) / phi, (1 - np.cos(phi)) / phi**2
+    M = np.eye(4)
+    M[:3, :3] = np.eye(3) + a * K + b * K @ K
+    M[:3, 3] = rho if rho_is_t else _V(omega, transpose=transpose_v) @ rho
+    if not series and phi < 1e-6:
+        M[:3, 3] = np.nan if phi == 0 else M[:3, 3]
+    return M
+
+
+# ------------------------------------------------------------- 08 quaternion_blend_skinning
+def qbs(vertices, weights, transforms, *, align=True, translations=True, main_t=False):
+    x, T = _f(vertices), _f(transforms)
+    w = tpskin.to_dense(weights, len(T)) if isinstance(weights, tuple) else _f(weights)
+    q = tpskin.quaternion_from_matrix(T)
+    out = np.zeros_like(x)
+    for v in range(len(x)):
+        main = np.argmax(w[v])
+        blended = np.zeros(4)
+        for k in range(len(T)):
+            s = -1.0 if align and q[k] @ q[main] < 0 else 1.0
+            blended += w[v, k] * s * q[k]
+        t = T[main, :3, 3] if main_t else w[v] @ T[:, :3, 3]
+        out[v] = tpskin.quaternion_to_matrix(blended) @ x[v] + (t if translations else 0.0)
+    return out
+
+
+# ---------------------------------------------------------------------- 08 geodesic_distance
+def geodesic(vertices, faces, sources, *, lengths=True, euclid=False, first_only=False):
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    v = _f(vertices)
+    sources = np.atleast_1d(sources)
+    if first_only:
+        sources = sources[:1]
+    if euclid:
+        return np.linalg.norm(v[:, None] - v[sources][None], axis=2).min(axis=1)
+    e = tpskin.unique_edges(faces, len(v))
+    d = np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1) if lengths else np.ones(len(e))
+    graph = coo_matrix((d, (e[:, 0], e[:, 1])), shape=(len(v), len(v)))
+    return dijkstra(graph, directed=False, indices=sources, min_only=True)
+
+
+# --------------------------------------------------------------------- 08 dual_quaternion_blend
 def dq_blend(w, dq, *, flip=True, divide="real", dual_too=True, pivot_bone=None):
     w, dq = _f(w), _f(dq)
     main = np.argmax(w, axis=1) if pivot_bone is None else np.full(len(w), pivot_bone)
@@ -508,6 +600,26 @@ WRONG = [
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, divide="all"), "all 8 numbers"),
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, dual_too=False), "only the real part"),
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, flip=False), "no hemisphere flip"),
+    ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, pivot_bone=0), "against bone 0"),
+    ("rigid_log", lambda M: twist_log(M, rho="t"), "the translation t itself"),
+    ("rigid_log", lambda M: twist_log(M, degrees=True), "in degrees"),
+    ("rigid_log", lambda M: twist_log(M, unit_axis=True), "the unit axis n"),
+    ("rigid_log", lambda M: twist_log(M, rho="V"), "is V t"),
+    ("rigid_exp", lambda xi: twist_exp(xi, rho_is_t=True), "the translation is ρ itself"),
+    ("rigid_exp", lambda xi: twist_exp(xi, transpose_v=True), "V is transposed"),
+    ("rigid_exp", lambda xi: twist_exp(xi, sign=-1.0), "R is transposed"),
+    ("rigid_exp", lambda xi: twist_exp(xi, series=False), "NaN for a tiny rotation"),
+    ("quaternion_blend_skinning", lambda v, w, T: qbs(v, w, T, align=False), "no sign alignment"),
+    (
+        "quaternion_blend_skinning",
+        lambda v, w, T: qbs(v, w, T, translations=False),
+        "translations are missing",
+    ),
+    ("quaternion_blend_skinning", lambda v, w, T: qbs(v, w, T, main_t=True), "main bone's trans"),
+    ("quaternion_blend_skinning", lambda v, w, T: tpskin.linear_blend_skinning(v, w, T), "is LBS"),
+    ("geodesic_distance", lambda v, f, s: geodesic(v, f, s, euclid=True), "Euclidean distance"),
+    ("geodesic_distance", lambda v, f, s: geodesic(v, f, s, lengths=False), "hop counts"),
+    ("geodesic_distance", lambda v, f, s: geodesic(v, f, s, first_only=True), "first source only"),
     ("interpolate_channel", lambda ts, v, t: channel(ts, v, t, clamp=False), "no clamping"),
     ("interpolate_channel", lambda ts, v, t: channel(ts, v, t, late=True), "off by one"),
     ("interpolate_channel", lambda ts, v, t: channel(ts, v, t, early=True), "off by one"),
@@ -557,11 +669,14 @@ RIGHT = [
     ("slerp", lambda q0, q1, t: -slerp(q0, q1, t)),
     ("rigid_skinning", lambda v, lab, T, B: rigid(v, lab, T, B)),
     ("dual_quaternion_blend", lambda w, dq: -dq_blend(w, dq)),
-    ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, pivot_bone=0)),
     (
         "dual_quaternion_blend",
         lambda w, dq: tpskin.dual_quaternion_normalize(dq_blend(w, dq, divide=None)),
     ),
+    ("rigid_log", twist_log),
+    ("rigid_exp", twist_exp),
+    ("quaternion_blend_skinning", qbs),
+    ("geodesic_distance", geodesic),
     ("blend_shapes", lambda b, t, w: blend(b, t, w)),
     ("ffd", lambda x, lat, lo, hi: free_form(x, lat, lo, hi)),
 ]
@@ -737,6 +852,10 @@ STUDENT = {
     "skinning_weights": weights,
     "linear_blend_skinning": lbs,
     "dual_quaternion_blend": dq_blend,
+    "rigid_log": twist_log,
+    "rigid_exp": twist_exp,
+    "quaternion_blend_skinning": qbs,
+    "geodesic_distance": geodesic,
     "interpolate_channel": channel,
     "interpolate_rotation": rotation_channel,
     "blend_shapes": blend,
