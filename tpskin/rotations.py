@@ -549,9 +549,9 @@ def rigid_exp(xi):
     (2, 4, 4)
     """
     xi = as_stack(xi, "xi", (6,))
-    omega, rho = xi[..., :3], xi[..., 3:]
-    a, b, c = _exp_coefficients(np.linalg.norm(omega, axis=-1))
-    K = _cross_matrix(omega)
+    phi_n, rho = xi[..., :3], xi[..., 3:]
+    a, b, c = _exp_coefficients(np.linalg.norm(phi_n, axis=-1))
+    K = _cross_matrix(phi_n)
     K2 = K @ K
     R = np.eye(3) + a * K + b * K2
     V = np.eye(3) + b * K + c * K2
@@ -624,12 +624,12 @@ def rigid_log(transform):
     s = np.linalg.norm(u, axis=-1, keepdims=True)  # sin(phi / 2)
     phi = 2.0 * np.arctan2(s, w)
     # phi / sin(phi / 2) tends to 2 at phi = 0
-    omega = np.divide(phi, s, out=np.full_like(s, 2.0), where=s > 1e-12) * u
+    phi_n = np.divide(phi, s, out=np.full_like(s, 2.0), where=s > 1e-12) * u
     phi = phi[..., 0]
     small = phi < 1e-4
     p = np.where(small, 1.0, phi)
     c = np.where(small, 1.0 / 12.0 + phi**2 / 720.0, (1.0 - (p / 2) / np.tan(p / 2)) / p**2)
-    K = _cross_matrix(omega)
+    K = _cross_matrix(phi_n)
     v_inverse = np.eye(3) - 0.5 * K + c[..., None, None] * (K @ K)
     rho = (v_inverse @ M[..., :3, 3, None])[..., 0]
-    return np.concatenate([omega, rho], axis=-1)
+    return np.concatenate([phi_n, rho], axis=-1)

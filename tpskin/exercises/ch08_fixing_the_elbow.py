@@ -54,22 +54,22 @@ def _screw():
 # ============================================================================ rigid_log, rigid_exp
 def _log_parts(xi):
     """(phi, n, rotation vector) of a twist; n = 0 where phi = 0."""
-    omega = np.asarray(xi[:3], dtype=float)
-    phi = float(np.linalg.norm(omega))
-    return phi, (omega / phi if phi > 0 else np.zeros(3)), omega
+    phi_n = np.asarray(xi[:3], dtype=float)
+    phi = float(np.linalg.norm(phi_n))
+    return phi, (phi_n / phi if phi > 0 else np.zeros(3)), phi_n
 
 
 def _cross(v):
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-def _jacobian(omega):
-    """V(omega) = I + (1 - cos phi)/phi^2 K + (phi - sin phi)/phi^3 K^2, K = [omega]x (I at 0)."""
-    omega = np.asarray(omega, dtype=float)
-    phi = float(np.linalg.norm(omega))
+def _jacobian(phi_n):
+    """V(phi_n) = I + (1 - cos phi)/phi^2 K + (phi - sin phi)/phi^3 K^2, K = [phi_n]x (I at 0)."""
+    phi_n = np.asarray(phi_n, dtype=float)
+    phi = float(np.linalg.norm(phi_n))
     if phi < 1e-8:
         return np.eye(3)
-    K = _cross(omega)
+    K = _cross(phi_n)
     return np.eye(3) + (1 - np.cos(phi)) / phi**2 * K + (phi - np.sin(phi)) / phi**3 * K @ K
 
 
@@ -152,8 +152,8 @@ def _log_cases():
         ),
         Case("a screw: 60° about (1, 1, 1) through (0, 1, 2), then 0.5 along it", (_screw(),)),
         Case(
-            "a tiny rotation, 1e-7 rad about x through (0, 2, 0)",
-            (rotation([1, 0, 0], 1e-7, center=[0, 2, 0]),),
+            "a tiny rotation, 1e-6 rad about x through (0, 2, 0)",
+            (rotation([1, 0, 0], 1e-6, center=[0, 2, 0]),),
         ),
         Case(
             "179° about (2, −1, 2) through (0.5, 0, 1): near a half turn",
@@ -196,10 +196,10 @@ def _log_unseen(rng):
 def _exp_unseen(rng):
     cases = []
     for k in range(3):
-        omega = rng.normal(size=3)
-        omega *= rng.uniform(0.2, 3.0) / np.linalg.norm(omega)
+        phi_n = rng.normal(size=3)
+        phi_n *= rng.uniform(0.2, 3.0) / np.linalg.norm(phi_n)
         cases.append(
-            Case(f"a random twist ({k + 1})", (np.concatenate([omega, rng.normal(size=3)]),))
+            Case(f"a random twist ({k + 1})", (np.concatenate([phi_n, rng.normal(size=3)]),))
         )
     cases.append(
         Case("a random translation (φ = 0)", (np.concatenate([np.zeros(3), rng.normal(size=3)]),))
@@ -651,8 +651,8 @@ EXERCISES = (
             "then ρ from t = V ρ: build K = [φn]× and V = I + (1 − cos φ)/φ² K + (φ − sin φ)/φ³ K², "
             "and solve, np.linalg.solve(V, t); at φ = 0, V = I.",
             "the recipe: q = quaternion_from_matrix(M[:3, :3]); v = q[1:]; s = |v|; φ = 2 arctan2(s, "
-            "q[0]); omega = (φ / s) v if s > 0 else 0; V as above (I when φ is tiny); rho = "
-            "np.linalg.solve(V, M[:3, 3]); return np.concatenate([omega, rho]).",
+            "q[0]); phi_n = (φ / s) v if s > 0 else 0; V as above (I when φ is tiny); rho = "
+            "np.linalg.solve(V, M[:3, 3]); return np.concatenate([phi_n, rho]).",
         ),
         diagnoses=LOG_DIAGNOSES,
     ),
@@ -662,7 +662,7 @@ EXERCISES = (
         random_cases=_exp_unseen,
         cases=_exp_cases,
         hints=(
-            "split ξ: omega = xi[:3] (φ = |omega|), rho = xi[3:]; K = [omega]× = [[0, −z, y], "
+            "split ξ: phi_n = xi[:3] (φ = |phi_n|), rho = xi[3:]; K = [phi_n]× = [[0, −z, y], "
             "[z, 0, −x], [−y, x, 0]].",
             "R = I + (sin φ / φ) K + ((1 − cos φ) / φ²) K² (Rodrigues), t = V ρ with V = I + "
             "((1 − cos φ) / φ²) K + ((φ − sin φ) / φ³) K²; near φ = 0 use the series 1 − φ²/6, "
