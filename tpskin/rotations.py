@@ -486,16 +486,11 @@ def _exp_coefficients(phi):
 
 def _cross_matrix(v):
     """``[v]x``, the ``(..., 3, 3)`` matrix of ``u -> v x u``."""
-    x, y, z = v[..., 0], v[..., 1], v[..., 2]
-    zero = np.zeros_like(x)
-    return np.stack(
-        [
-            np.stack([zero, -z, y], axis=-1),
-            np.stack([z, zero, -x], axis=-1),
-            np.stack([-y, x, zero], axis=-1),
-        ],
-        axis=-2,
-    )
+    K = np.zeros(v.shape[:-1] + (3, 3))
+    K[..., 0, 1], K[..., 0, 2] = -v[..., 2], v[..., 1]
+    K[..., 1, 0], K[..., 1, 2] = v[..., 2], -v[..., 0]
+    K[..., 2, 0], K[..., 2, 1] = -v[..., 1], v[..., 0]
+    return K
 
 
 def rigid_exp(xi):
@@ -550,12 +545,16 @@ def rigid_exp(xi):
     """
     xi = as_stack(xi, "xi", (6,))
     phi_n, rho = xi[..., :3], xi[..., 3:]
-    a, b, c = _exp_coefficients(np.linalg.norm(phi_n, axis=-1))
-    K = _cross_matrix(phi_n)
-    K2 = K @ K
-    R = np.eye(3) + a * K + b * K2
-    V = np.eye(3) + b * K + c * K2
-    return homogeneous(R, (V @ rho[..., None])[..., 0])
+    phi = np.linalg.norm(phi_n, axis=-1)
+    a, b, c = _exp_coefficients(phi)
+    # K^2 = (phi n)(phi n)^T - phi^2 I, and V rho by cross products: no 3x3 products per twist
+    K2 = phi_n[..., :, None] * phi_n[..., None, :] - (phi**2)[..., None, None] * np.eye(3)
+    M = np.zeros(xi.shape[:-1] + (4, 4))
+    M[..., :3, :3] = np.eye(3) + a * _cross_matrix(phi_n) + b * K2
+    n_rho = np.cross(phi_n, rho)
+    M[..., :3, 3] = rho + b[..., 0] * n_rho + c[..., 0] * np.cross(phi_n, n_rho)
+    M[..., 3, 3] = 1.0
+    return M
 
 
 def rigid_log(transform):
