@@ -7,6 +7,7 @@ import shutil
 import nbformat
 import pytest
 
+import tpskin.exercises
 from tpskin.edition import refresh_outputs, student_notebook
 from tpskin.grading import format_table, grade_folder, grade_notebook, graded_copy
 
@@ -181,28 +182,130 @@ def _with_cell(source, text, at=2):
     return nb
 
 
-def test_parallel_table_is_the_serial_table_and_shards_merge_into_it(source, tmp_path):
+def test_parallel_table_is_the_serial_table_and_shards_merge_into_it(source, tmp_path, monkeypatch):
+    """Also: cy hands in her notebook under a former name, ann asked for a hint (both reported)."""
+    import tpskin.edition
+
+    monkeypatch.setitem(tpskin.edition.FORMER_NAMES, "00-old-warm-up.ipynb", source.name)
+    asked = _with_cell(source, 'hint("triangle_area", 2)', at=4)
     folder = _class(
-        tmp_path,
-        source,
-        {
-            "ann": _solution(source),
-            "bob": _student(source),
-            "cy": _solution(source),
-        },
+        tmp_path, source, {"ann": asked, "bob": _student(source), "cy": _solution(source)}
     )
-    serial = grade_folder(folder, source.parent, jobs=1)
-    parallel = grade_folder(folder, source.parent, jobs=2)
+    (folder / "cy" / source.name).rename(folder / "cy" / "00-old-warm-up.ipynb")
+    serial = grade_folder(folder, source.parent, jobs=1, seed=7)
+    parallel = grade_folder(folder, source.parent, jobs=2, seed=7)
     assert format_table(parallel) == format_table(serial)
-    assert [g.score for g in serial] == [1, 0, 1]
+    assert [(g.notebook, g.score) for g in serial] == [(source.name, 1), (source.name, 0)] + [
+        (source.name, 1)
+    ]
+    table = format_table(serial)
+    assert f"graded from the old 00-old-warm-up.ipynb (the notebook is now {source.name})" in table
+    n_steps = len(tpskin.exercises.get("triangle_area").hint_steps)
+    assert [g.hints for g in serial] == [{"triangle_area": 2}, {"triangle_area": 0}] * 1 + [
+        {"triangle_area": 0}
+    ]
+    assert f"hints used: triangle_area 2/{n_steps}" in table.splitlines()[2]  # ann's line only
+    assert table.count("hints used") == 1
     shards = []
     for k in (1, 2, 3):
-        part = grade_folder(folder, source.parent, shard=(k, 3))
+        part = grade_folder(folder, source.parent, shard=(k, 3), seed=7)
         shards.append(write_csv(part, tmp_path / f"shard{k}.csv"))
-    assert format_table(merge_csv(shards)) == format_table(serial)
-    assert format_table(read_csv(write_csv(serial, tmp_path / "all.csv"))) == format_table(serial)
+    assert format_table(merge_csv(shards)) == table
+    whole = write_csv(serial, tmp_path / "all.csv")
+    merged = write_csv(merge_csv(shards), tmp_path / "merged.csv")
+    assert merged.read_bytes() == whole.read_bytes()  # what tpskin merge writes: byte for byte
+    assert format_table(read_csv(whole)) == table
+    rows = whole.read_text().splitlines()
+    assert rows[0].endswith(",seed,hints_used") and rows[1].endswith(",7,2")
+    assert "graded from the old 00-old-warm-up.ipynb" in rows[3]
     with pytest.raises(ValueError, match="in both"):
         merge_csv([shards[0], shards[0]])
+
+
+def test_old_notebook_names_are_staged_as_the_current_ones(tmp_path):
+    """08/09 renumbered, 07 split: each old file feeds its current notebook, matched by whole name."""
+    from tpskin.grading import _stage
+
+    current = ["07-collapsing-elbow", "08-fixing-the-elbow", "09-character-animation"]
+    sources = [tmp_path / f"{name}.ipynb" for name in [*current, "10-beyond-skinning"]]
+    old = tmp_path / "old"  # the workbook before the split and the renumbering
+    new = tmp_path / "new"  # a new 08 of its own, and an old 09 beside a new 10
+    for folder, names in {
+        old: ["07-collapsing-elbow", "08-character-animation", "09-beyond-skinning"],
+        new: [
+            "07-collapsing-elbow",
+            "08-fixing-the-elbow",
+            "09-beyond-skinning",
+            "10-beyond-skinning",
+        ],
+    }.items():
+        folder.mkdir()
+        for name in names:
+            (folder / f"{name}.ipynb").write_text(f"{folder.name}: {name}")
+    staged, formers = _stage([("old", old), ("new", new)], sources, tmp_path / "area")
+    seen = {(student, p.name): p.read_text() for student, f in staged.items() for p in f.iterdir()}
+    assert seen == {
+        ("old", "07-collapsing-elbow.ipynb"): "old: 07-collapsing-elbow",
+        ("old", "08-fixing-the-elbow.ipynb"): "old: 07-collapsing-elbow",  # never the old 08
+        ("old", "09-character-animation.ipynb"): "old: 08-character-animation",
+        ("old", "10-beyond-skinning.ipynb"): "old: 09-beyond-skinning",
+        ("new", "07-collapsing-elbow.ipynb"): "new: 07-collapsing-elbow",
+        ("new", "08-fixing-the-elbow.ipynb"): "new: 08-fixing-the-elbow",
+        ("new", "10-beyond-skinning.ipynb"): "new: 10-beyond-skinning",  # the current name wins
+    }
+    assert formers == {
+        ("old", "08-fixing-the-elbow.ipynb"): "07-collapsing-elbow.ipynb",
+        ("old", "09-character-animation.ipynb"): "08-character-animation.ipynb",
+        ("old", "10-beyond-skinning.ipynb"): "09-beyond-skinning.ipynb",
+    }
+
+
+def test_exercises_an_old_notebook_never_had_are_missing_and_not_run(source, tmp_path):
+    """An old 07 graded as 08: its dual_quaternion_blend check runs, the exercises new in 08 do not."""
+    from tpskin.grading import _prepare
+
+    src = _solution(source)  # triangle_area, and an exercise the submission has never heard of
+    src.cells.append(
+        nbformat.v4.new_code_cell('# NBVAL_CHECK_OUTPUT\nrigid_log = check("rigid_log")')
+    )
+    nbformat.write(src, tmp_path / "08-new.ipynb")
+    old = _submit(tmp_path, _solution(source))
+    graded = _prepare(tmp_path / "08-new.ipynb", old, "alice", former="07-old.ipynb")
+    assert graded.results == {"rigid_log": graded.results["rigid_log"]}
+    assert graded.results["rigid_log"].reason == "missing"
+    assert list(graded.by_cell.values()) == ["triangle_area"]  # the only check that runs
+    assert (
+        graded.grade.warnings[0]
+        == "graded from the old 07-old.ipynb (the notebook is now 08-new.ipynb)"
+    )
+    alone = _prepare(tmp_path / "08-new.ipynb", _submit(tmp_path, _new_notebook()), "bob")
+    assert alone.nb is None and {r.reason for r in alone.results.values()} == {"missing"}
+
+
+def _new_notebook():
+    return nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("nothing here")])
+
+
+def test_hint_steps_used_are_read_from_calls_and_outputs():
+    from tpskin.grading import hints_used
+
+    n = {name: len(tpskin.exercises.get(name).hint_steps) for name in ("triangle_area", "slerp")}
+    nb = _new_notebook()
+    printed = nbformat.v4.new_output(
+        "stream", name="stdout", text=f"hint 2 of {n['slerp']} for slerp: ...\n"
+    )
+    nb.cells += [
+        nbformat.v4.new_code_cell('hint("triangle_area")'),
+        nbformat.v4.new_code_cell("", outputs=[printed]),  # the call deleted, its output kept
+        nbformat.v4.new_code_cell(
+            'from tpskin.checks import hint_text\nhint_text("slerp", step=1)'
+        ),
+    ]
+    assert hints_used(nb, ["triangle_area", "slerp"]) == {"triangle_area": 1, "slerp": 2}
+    nb.cells.append(nbformat.v4.new_code_cell('for k in (1, 2, 3):\n    hint("triangle_area", k)'))
+    nb.cells.append(nbformat.v4.new_code_cell('%time x = 1\nhint("slerp", 99)'))  # past the last
+    assert hints_used(nb, ["triangle_area", "slerp"]) == n
+    assert hints_used(_new_notebook(), ["triangle_area"]) == {"triangle_area": 0}
 
 
 def test_parallel_kernels_share_the_cores_threads(source, tmp_path, monkeypatch):

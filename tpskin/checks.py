@@ -22,7 +22,8 @@ Three things help a student who is stuck, and none changes what a passing check 
   `looks_like`: "the result equals what this small wrong implementation returns";
 * **hints in steps**: a nudge sits in the exercise cell (its ``# HINT:`` lines); a failing check adds
   the exercise's first hint step; ``hint("name", 2)``, ``hint("name", 3)``... give the next ones, the
-  full recipe last. `hint` keeps no state: the check's output never depends on the hints asked for;
+  full recipe last. `hint` keeps no state: the check's output never depends on the hints asked for
+  (the instructor may withhold the recipe, or every step, at release: `hint_text`);
 * **a picture** (`tpskin.feedback`): when a check of a geometric exercise (its ``picture``) fails,
   its first failing case is drawn after the lines in JupyterLab, expected beside got, coloured by
   the error; under the grader it is written for the student's feedback file instead.
@@ -672,7 +673,7 @@ def check(name, func=None, *, namespace=None, quiet=False, seed=None):
             lines.append(
                 f"{TODO} {name}: not done yet — {len(results)} checks are waiting for your code."
             )
-            if ex.hint_steps:
+            if _given_steps(ex):
                 lines.append(f'   stuck? hint("{name}") gives a first step.')
             passed = False
         else:
@@ -702,7 +703,7 @@ def check(name, func=None, *, namespace=None, quiet=False, seed=None):
                 )
             else:
                 lines.append(f"   {name}: {n_pass} of {len(results)} checks pass.")
-                steps = ex.hint_steps
+                steps = _given_steps(ex)  # what the instructor's choice gives (hint_text)
                 if steps:
                     lines.append(f"   hint: {steps[0]}")
                 if len(steps) > 1:
@@ -885,24 +886,53 @@ def graded_check(name, namespace):
     return check(name, namespace=namespace, seed=grading_seed())  # the sealed seed: unchanged
 
 
+def _given_steps(ex, policy=None):
+    """The hint steps of ``ex`` the instructor's choice gives (`tpskin.edition.hint_policy`)."""
+    from .edition import hint_policy
+
+    policy = hint_policy() if policy is None else policy
+    steps = ex.hint_steps
+    return {"all": steps, "no-recipe": steps[:-1], "none": ()}[policy]
+
+
 def hint_text(name, step=1):
     """The text of hint step ``step`` of the exercise ``name`` (1 is the first; the last is the recipe).
 
     Stateless on purpose: the same call always gives the same text, and nothing a student asks for
     here changes what `check` prints. A step past the last gives the recipe again.
+
+    The instructor's choice at release (``tpskin release --hints``, read from the notebook's folder
+    by `tpskin.edition.hint_policy`) can withhold the recipe (``no-recipe``: a step past the last one
+    given says so) or every step (``none``: the text says hints are off); a failing check then
+    prints only the steps given.
     """
     from . import exercises
+    from .edition import hint_policy
 
     ex = exercises.get(name)
     steps = ex.hint_steps
     if not steps:
         return f"{name}: no hint for this exercise; the cases' names say what each one tests."
+    policy = hint_policy()
+    given = _given_steps(ex, policy)
+    if not given:
+        return (
+            f"{name}: your instructor turned hints off for this workbook; the cases' names and "
+            "the ↳ lines under a failing case say what each one tests."
+        )
     step = min(max(int(step), 1), len(steps))
+    if step > len(given):
+        return (
+            f"{name}: the last hint step (the recipe) is withheld by your instructor; "
+            f'hint("{name}", {len(given)}) is the last one you get.'
+        )
     last = step == len(steps)
     text = f"hint {step} of {len(steps)}{' (the recipe)' if last and step > 1 else ''} for {name}: "
     text += steps[step - 1]
-    if not last:
+    if step < len(given):
         text += f'\n   next: hint("{name}", {step + 1})'
+    elif step < len(steps):
+        text += "\n   (the last step, the recipe, is withheld by your instructor.)"
     return text
 
 

@@ -4,8 +4,10 @@
     Open the student workbook in JupyterLab, on ``00-start-here``. The first launch writes the student
     edition into a working folder (``./tpskin-work``, or ``DIR``); later launches only add notebooks that
     are new in the kit, so a student's work is never overwritten.
-``tpskin release OUTDIR``
-    Write the student edition (solutions replaced by stubs, outputs cleared) into OUTDIR.
+``tpskin release OUTDIR [--hints all|no-recipe|none]``
+    Write the student edition (solutions replaced by stubs, outputs cleared) into OUTDIR; ``--hints``
+    writes the instructor's hint choice next to it (`tpskin.edition.HINTS_FILE`; without it, a folder
+    keeps its choice, and a new one gives every step).
 ``tpskin refresh NOTEBOOK ...``
     (Instructors) run source notebooks and store the check cells' outputs that grading compares.
 ``tpskin tidy NOTEBOOK ... [--check]``
@@ -108,13 +110,18 @@ def _source(args):
 
 
 def _cmd_release(args):
-    from .edition import make_student_edition
+    from .edition import make_student_edition, write_hint_policy
 
     written = make_student_edition(
         _source(args), args.outdir, only_missing=args.only_missing, force=args.force
     )
     for p in written:
         print(f"wrote {p}")
+    if args.hints is not None:
+        policy = write_hint_policy(args.outdir, args.hints)
+        if policy is not None:
+            print(f"wrote {policy} (hints: {args.hints})")
+            written.append(policy)
     if not written:
         return _fail("release", f"{args.outdir} already has every notebook: nothing to add", 1)
     return 0
@@ -216,7 +223,7 @@ def _cmd_lab(args, extra):
     import signal
     import subprocess
 
-    from .edition import make_student_edition
+    from .edition import former_files, make_student_edition
 
     workdir = Path(args.workdir or DEFAULT_WORKDIR).resolve()
     problem = _unwritable(workdir)
@@ -225,6 +232,12 @@ def _cmd_lab(args, extra):
     added = make_student_edition(_source(args), workdir, only_missing=True)
     if added:
         print(f"tpskin: your working folder {workdir} now has " + ", ".join(p.name for p in added))
+    for path in added:
+        for old in former_files(workdir, path.name):
+            print(
+                f"tpskin: {path.name} is the kit's new name for what your {old.name} holds: "
+                f"your work stays in {old.name}, untouched"
+            )
     cmd, url, notes = lab_command(workdir, extra)
     for note in notes:
         print(f"tpskin: {note}")
@@ -542,6 +555,8 @@ def _cmd_demo(args):
 
 
 def main(argv=None):
+    from .edition import HINT_POLICIES
+
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(prog="tpskin", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -564,6 +579,12 @@ def main(argv=None):
         "--only-missing", action="store_true", help="add only notebooks OUTDIR does not have"
     )
     p.add_argument("--force", action="store_true", help="overwrite notebooks already in OUTDIR")
+    p.add_argument(
+        "--hints",
+        choices=HINT_POLICIES,
+        help="the hint steps the students get: all (the default for a new folder), no-recipe (the "
+        "last step withheld) or none (no hint lines); written to OUTDIR/tpskin-hints.json",
+    )
 
     p = sub.add_parser(
         "refresh", help="(instructors) run source notebooks and store the check outputs"

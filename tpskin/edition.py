@@ -31,6 +31,17 @@ nbgrader solution cell ``answer-<function>``, a check cell a locked test cell ``
 worth 1 point (nbgrader's score is then the number of checks passed, as `tpskin grade`'s is). Under
 nbgrader (``NBGRADER_EXECUTION``) a check that does not pass raises (`tpskin.checks.check`), so
 nbgrader gives it no point. The student edition keeps this metadata, as nbgrader's own does.
+
+Renamed notebooks: `FORMER_NAMES` is the one table of the workbook's former notebook names (a
+renumbering, a split). `submitted_notebook` finds a student's file for a current notebook, under its
+name or a former one (what `tpskin grade` grades); `former_files` tells `tpskin lab` which of a
+student's files the notebooks it adds replace (their old files are kept as they are).
+
+Hints: the last hint step of an exercise (the recipe) is the instructor's choice at release
+(`HINT_POLICIES`). `write_hint_policy` writes it into `HINTS_FILE` next to the student notebooks and
+`hint_policy` reads it from the kernel's working folder (the notebook's folder), for
+`tpskin.checks.hint_text`. It is a teaching aid, not a lock: the hint texts ship inside tpskin (the
+exercise registry), and a student who edits the file, or reads the registry, gets them all.
 """
 
 from __future__ import annotations
@@ -59,6 +70,13 @@ __all__ = [
     "nbgrader_metadata",
     "tidy_notebook",
     "tidy_file",
+    "FORMER_NAMES",
+    "former_files",
+    "submitted_notebook",
+    "HINTS_FILE",
+    "HINT_POLICIES",
+    "hint_policy",
+    "write_hint_policy",
 ]
 
 BEGIN = "### BEGIN SOLUTION"
@@ -166,6 +184,98 @@ def notebook_paths(directory) -> list[Path]:
     return sorted(p for p in Path(directory).glob("[0-9][0-9]-*.ipynb"))
 
 
+#: The workbook's former notebook names: {former file name: the current notebook it feeds}. Names
+#: are matched whole, never by their number: the old ``08-character-animation.ipynb`` is never taken
+#: for the new ``08-fixing-the-elbow.ipynb``. The renumbering made 08 and 09 into 09 and 10; the split
+#: of 07 moved its ``dual_quaternion_blend`` exercise to 08, so an old 07 (still graded as 07, its own
+#: name) also feeds 08 when the student has no file of that name.
+FORMER_NAMES = {
+    "07-collapsing-elbow.ipynb": "08-fixing-the-elbow.ipynb",
+    "08-character-animation.ipynb": "09-character-animation.ipynb",
+    "09-beyond-skinning.ipynb": "10-beyond-skinning.ipynb",
+}
+
+
+def former_files(folder, name) -> list[Path]:
+    """The files of ``folder`` that hold, under a former name (`FORMER_NAMES`), the notebook ``name``.
+
+    >>> former_files(".", "08-character-animation.ipynb")  # a former name has no former name itself
+    []
+    """
+    return [
+        Path(folder) / old
+        for old, new in FORMER_NAMES.items()
+        if new == Path(name).name and (Path(folder) / old).is_file()
+    ]
+
+
+def submitted_notebook(folder, name) -> tuple[Path | None, str | None]:
+    """A student's file for the current notebook ``name``: ``(path, former name or None)``.
+
+    The file of that name when there is one, else the first file of a former name of it
+    (`FORMER_NAMES`), else ``(None, None)``.
+    """
+    path = Path(folder) / Path(name).name
+    if path.is_file():
+        return path, None
+    found = former_files(folder, name)
+    return (found[0], found[0].name) if found else (None, None)
+
+
+#: The file the student edition carries the instructor's hint choice in, next to its notebooks.
+HINTS_FILE = "tpskin-hints.json"
+#: What ``tpskin release --hints`` offers: every step, every step but the last (the recipe), none.
+HINT_POLICIES = ("all", "no-recipe", "none")
+_HINTS_ABOUT = (
+    "Written by tpskin release --hints. How many hint steps hint() gives in this folder's notebooks: "
+    "all, no-recipe (the last step, the recipe, is withheld) or none. A teaching aid, not a lock."
+)
+
+
+def hint_policy(folder=None) -> str:
+    """The hint choice for the notebooks of ``folder`` (default: the working folder, as a kernel's).
+
+    Reads `HINTS_FILE`; ``"all"`` when there is none, or when it cannot be read or names no known
+    choice (it is a teaching aid: an edited file must not break the checks).
+
+    >>> hint_policy("/nonexistent")
+    'all'
+    """
+    import json
+
+    path = Path.cwd() / HINTS_FILE if folder is None else Path(folder) / HINTS_FILE
+    try:
+        choice = json.loads(path.read_text(encoding="utf-8")).get("hints")
+    except (OSError, ValueError, AttributeError):
+        return "all"
+    return choice if choice in HINT_POLICIES else "all"
+
+
+def write_hint_policy(folder, hints) -> Path | None:
+    """Write the hint choice ``hints`` (one of `HINT_POLICIES`) into ``folder``'s `HINTS_FILE`.
+
+    Returns the file's path, or None when it already said so (nothing written).
+
+    Raises
+    ------
+    EditionError
+        For an unknown choice, or a folder that cannot be written.
+    """
+    import json
+
+    if hints not in HINT_POLICIES:
+        raise EditionError(f"hints must be one of {', '.join(HINT_POLICIES)}, got {hints!r}")
+    path = Path(folder) / HINTS_FILE
+    text = json.dumps({"hints": hints, "about": _HINTS_ABOUT}, indent=1) + "\n"
+    try:
+        if path.is_file() and path.read_text(encoding="utf-8") == text:
+            return None
+        path.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise EditionError(f"cannot write {path}: {exc.strerror or exc}") from None
+    return path
+
+
 def make_student_edition(source_dir, out_dir, *, only_missing=False, force=False) -> list[Path]:
     """Write the student edition of every notebook of ``source_dir`` into ``out_dir``.
 
@@ -173,7 +283,8 @@ def make_student_edition(source_dir, out_dir, *, only_missing=False, force=False
     ----------
     only_missing : bool
         Write only the notebooks that ``out_dir`` does not have yet (a student's working folder:
-        their work is never overwritten; a kit update only adds new notebooks).
+        their work is never overwritten; a kit update only adds new notebooks, by name: a student
+        with a notebook of a former name, `FORMER_NAMES`, gets the new one beside it).
     force : bool
         Overwrite existing notebooks (never used on a student's folder).
 

@@ -40,6 +40,18 @@ What the grader adds around the student's code:
   back into ``NotebookGrade.feedback`` and `tpskin.feedback.write_feedback` makes one file per
   student. Student code can write there too: it can forge its own feedback, never its grade (the
   grade comes from nbval's comparison of the check cells' outputs, as without feedback).
+
+What the grader reads from the submission besides the checks:
+
+* **old notebook names**: a student's file of a former name (`tpskin.edition.FORMER_NAMES`: the old
+  ``08-character-animation.ipynb`` for ``09-character-animation``) is graded as the current notebook
+  when the student has no file of the current name; the grade names the current notebook and its
+  first warning the old file. An exercise that has no check cell in the submission and that no code
+  cell mentions (an exercise newer than the student's notebook) is "missing", and is not run;
+* **hint steps used** (`hints_used`, ``NotebookGrade.hints``): for each exercise, the highest hint
+  step the notebook asked for, from its code cells' ``hint("name", k)`` calls and from the lines
+  ``hint k of n for name`` its stored outputs show. Information for the instructor, never a penalty:
+  the score does not depend on it.
 """
 
 from __future__ import annotations
@@ -63,7 +75,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import feedback as _feedback
-from .edition import is_check_cell, notebook_paths
+from .edition import is_check_cell, notebook_paths, submitted_notebook
 
 __all__ = [
     "nbval_command",
@@ -71,6 +83,7 @@ __all__ = [
     "NotebookGrade",
     "check_name",
     "graded_copy",
+    "hints_used",
     "grade_notebook",
     "grade_folder",
     "format_table",
@@ -113,6 +126,7 @@ class NotebookGrade:
     problem: str = ""  # a problem with the whole submission (unreadable, missing, timed out)
     warnings: list[str] = field(default_factory=list)
     seed: int | None = None  # the seed of the cases the student has not seen (tpskin.checks)
+    hints: dict[str, int] = field(default_factory=dict)  # {exercise: hint steps used} (hints_used)
     # {exercise: record of tpskin.feedback.collect} for the failing checks, when graded with feedback
     feedback: dict = field(default_factory=dict, repr=False, compare=False)
 
@@ -159,6 +173,97 @@ def _suspicious(nb) -> list[str]:
         if "NBVAL_" in source:
             found.append(f"cell {index} has an nbval marker")
     return found
+
+
+_HINT_LINE = re.compile(r"\bhint (\d+) of (\d+)(?: \(the recipe\))? for ([A-Za-z_][A-Za-z0-9_]*):")
+_HINT_CALLS = ("hint", "hint_text")
+
+
+def _output_text(cell):
+    """The text a code cell's stored outputs show (streams, and the plain text of results)."""
+    parts = []
+    for out in cell.get("outputs", []):
+        text = out.get("text", "") if out.get("output_type") == "stream" else ""
+        text = text or out.get("data", {}).get("text/plain", "")
+        parts.append("".join(text) if isinstance(text, list) else str(text))
+    return "\n".join(parts)
+
+
+def _hint_calls(source, steps):
+    """{exercise: step} of the ``hint("name", k)`` / ``hint_text`` calls of one cell's source.
+
+    A step that is not written as a number (``hint("x", k)`` in a loop) counts as the last one.
+    IPython's magics and shell lines (``%time``, ``!ls``) are left out before the source is read.
+    """
+    plain = "\n".join(
+        "" if line.lstrip().startswith(("%", "!")) else line for line in source.splitlines()
+    )
+    try:
+        tree = ast.parse(plain)
+    except SyntaxError:
+        return {}
+    found = {}
+    for node in ast.walk(tree):
+        if not isinstance(node, ast.Call):
+            continue
+        func = node.func
+        called = func.id if isinstance(func, ast.Name) else getattr(func, "attr", None)
+        if called not in _HINT_CALLS or not node.args:
+            continue
+        first = node.args[0]
+        if not (isinstance(first, ast.Constant) and first.value in steps):
+            continue
+        name = first.value
+        given = node.args[1] if len(node.args) > 1 else None
+        given = next((k.value for k in node.keywords if k.arg == "step"), given)
+        if given is None:
+            step = 1
+        elif isinstance(given, ast.Constant) and isinstance(given.value, int):
+            step = given.value
+        else:
+            step = steps[name]
+        found[name] = max(found.get(name, 0), min(max(step, 1), steps[name]))
+    return found
+
+
+def hints_used(nb, names) -> dict[str, int]:
+    """For each exercise of ``names`` with hint steps, the highest step the notebook ``nb`` asked for.
+
+    Read from the submission as it was handed in: the ``hint("name", k)`` and ``hint_text`` calls of
+    its code cells (``k`` 1 when not given, the last step when it is not a number), and the lines
+    ``hint k of n for name`` of its stored outputs (a call since deleted, or made another way). The
+    check's own first step (a failing check prints it) does not count. 0 when none was asked for.
+    """
+    from . import exercises
+
+    steps = {}
+    for name in names:
+        try:
+            steps[name] = len(exercises.get(name).hint_steps)
+        except KeyError:
+            continue
+    used = dict.fromkeys(steps, 0)
+    for cell in nb.cells:
+        if cell.get("cell_type") != "code":
+            continue
+        source = cell.source if isinstance(cell.source, str) else "".join(cell.source)
+        for name, step in _hint_calls(source, steps).items():
+            used[name] = max(used[name], step)
+        for match in _HINT_LINE.finditer(_output_text(cell)):
+            name, step = match.group(3), int(match.group(1))
+            if name in steps:
+                used[name] = max(used[name], min(step, steps[name]))
+    return {name: used[name] for name in names if name in used}
+
+
+def _mentioned(nb, name) -> bool:
+    """Whether a code cell of ``nb`` checks ``name`` or mentions it (defines, assigns, calls...)."""
+    word = re.compile(rf"\b{re.escape(name)}\b")
+    return any(
+        c.cell_type == "code"
+        and word.search(c.source if isinstance(c.source, str) else "".join(c.source))
+        for c in nb.cells
+    )
 
 
 def graded_copy(source_nb, submission_nb):
@@ -650,7 +755,8 @@ class _Graded:
         return grade
 
 
-def _prepare(source_path, submission_path, student, seed=None):
+def _prepare(source_path, submission_path, student, seed=None, former=None):
+    """One notebook ready to run; ``former``: the old file name the submission was handed in as."""
     import nbformat
 
     source_path, submission_path = Path(source_path), Path(submission_path)
@@ -670,10 +776,22 @@ def _prepare(source_path, submission_path, student, seed=None):
         graded.results = {n: CheckResult(n, False, "unreadable") for n in names}
         return graded
     graded.grade.warnings = _suspicious(submission)
+    if former:
+        graded.grade.warnings.insert(
+            0, f"graded from the old {former} (the notebook is now {source_path.name})"
+        )
+    graded.grade.hints = hints_used(submission, names)
     graded.renamed = _retired_calls(submission)
     graded.grade.warnings += [
         f'old notebook: check("{old}") is now check("{new}")' for new, old in graded.renamed.items()
     ]
+    absent = {n for n in names if not _mentioned(submission, n)}  # newer than the notebook
+    graded.results = {n: CheckResult(n, False, "missing") for n in absent}
+    if names and absent == set(names):
+        return graded  # nothing of this notebook's exercises in the file: nothing to run
+    if absent:
+        source_nb = copy.deepcopy(source_nb)
+        source_nb.cells = [c for c in source_nb.cells if check_name(c) not in absent]
     graded.nb, exercises = graded_copy(source_nb, submission)
     graded.by_cell = {index: name for name, index in exercises.items()}
     return graded
@@ -692,6 +810,7 @@ def _grade_together(
     seed=None,
     feedback=False,
     threads=None,
+    formers=(),
 ):
     """Grade one student's notebooks: first all in one pytest run, then alone those that need it.
 
@@ -699,7 +818,11 @@ def _grade_together(
     ``max_reruns`` times); when the run had to be stopped, the late notebook is "stopped" and the
     others are run again alone, as they are when the run left no report to trust.
     """
-    preps = [_prepare(s, p, student, seed) for s, p in zip(sources, submissions, strict=True)]
+    formers = list(formers) or [None] * len(sources)
+    preps = [
+        _prepare(s, p, student, seed, former)
+        for s, p, former in zip(sources, submissions, formers, strict=True)
+    ]
     kwargs = dict(
         cell_timeout=cell_timeout,
         notebook_timeout=notebook_timeout,
@@ -809,17 +932,23 @@ def shard_students(students, shard):
 
 
 def _stage(pairs, sources, area):
-    """Copy every submitted notebook into ``area`` (before any student code runs); {student: folder}."""
-    staged = {}
+    """Copy every submitted notebook into ``area`` (before any student code runs), under the current
+    notebook's name, also when the student's file has a former name (`submitted_notebook`).
+
+    Returns ``{student: folder}`` and ``{(student, notebook): former file name}`` for those.
+    """
+    staged, formers = {}, {}
     for index, (student, folder) in enumerate(pairs):
         target = Path(area) / f"s{index:05d}"
         target.mkdir(mode=0o700, parents=True)
         for source in sources:
-            original = Path(folder) / source.name
-            if original.is_file():
+            original, former = submitted_notebook(folder, source.name)
+            if original is not None:
                 shutil.copyfile(original, target / source.name)
+            if former is not None:
+                formers[(student, source.name)] = former
         staged[student] = target
-    return staged
+    return staged, formers
 
 
 def _progress_text(done, total, started, now):
@@ -888,7 +1017,7 @@ def grade_folder(
     with tempfile.TemporaryDirectory(prefix="tpskin-grade-") as area:
         os.chmod(area, 0o700)
         hidden = (Path(submissions).resolve(), Path(source_dir).resolve(), Path(area).resolve())
-        staged = _stage(pairs, sources, Path(area) / "submitted")
+        staged, formers = _stage(pairs, sources, Path(area) / "submitted")
         runs = Path(area) / "runs"
         runs.mkdir(mode=0o700)
         tasks = _tasks([student for student, _ in pairs], sources, jobs)
@@ -913,6 +1042,7 @@ def grade_folder(
                 seed=seed,
                 feedback=feedback,
                 threads=threads,
+                formers=[formers.get((student, source.name)) for source in group],
             )
             with lock:
                 done[0] += len(group)
@@ -948,20 +1078,36 @@ def _read(path):
     return nbformat.read(path, as_version=4)
 
 
+def _n_steps(name):
+    """The number of hint steps of the exercise ``name`` ("?" for one the kit no longer has)."""
+    from . import exercises
+
+    try:
+        return len(exercises.get(name).hint_steps)
+    except KeyError:
+        return "?"
+
+
 def format_table(grades) -> str:
-    """One line per student and notebook: score, then each failed check and why."""
+    """One line per student and notebook: score, each failed check and why, warnings, hints used."""
     lines = [f"{'student':<16} {'notebook':<38} {'score':>7}  details", "-" * 100]
     for g in grades:
         failed = [f"{c.exercise} ({c.reason})" for c in g.checks if not c.passed]
         details = "; ".join(([g.problem] if g.problem else []) + failed) or "all checks pass"
         if g.warnings:
             details += "  ⚠ " + "; ".join(g.warnings[:3])
+        asked = [f"{name} {k}/{_n_steps(name)}" for name, k in g.hints.items() if k]
+        if asked:
+            details += "  hints used: " + ", ".join(asked)
         lines.append(f"{g.student:<16} {g.notebook:<38} {g.score:>3}/{g.total:<3}  {details}")
     return "\n".join(lines)
 
 
 def write_csv(grades, path):
-    """A CSV with one row per student, notebook and exercise (and the seed of the unseen cases)."""
+    """A CSV with one row per student, notebook and exercise (and the seed of the unseen cases).
+
+    ``hints_used``, the last column: the hint steps the student asked for (`hints_used`; 0: none).
+    """
     with open(path, "w", newline="", encoding="utf-8") as f:
         writer = csv.writer(f)
         writer.writerow(
@@ -974,6 +1120,7 @@ def write_csv(grades, path):
                 "notebook_problem",
                 "warnings",
                 "seed",
+                "hints_used",
             ]
         )
         for g in grades:
@@ -988,13 +1135,17 @@ def write_csv(grades, path):
                         g.problem,
                         " | ".join(g.warnings),
                         "" if g.seed is None else g.seed,
+                        g.hints.get(c.exercise, 0),
                     ]
                 )
     return path
 
 
 def read_csv(path) -> list[NotebookGrade]:
-    """The grades of a CSV written by `write_csv` (one row per student, notebook and exercise)."""
+    """The grades of a CSV written by `write_csv` (one row per student, notebook and exercise).
+
+    A CSV of an earlier kit, without the ``hints_used`` column, reads as no hints used.
+    """
     grades: dict[tuple[str, str], NotebookGrade] = {}
     with open(path, newline="", encoding="utf-8") as f:
         for row in csv.DictReader(f):
@@ -1011,6 +1162,7 @@ def read_csv(path) -> list[NotebookGrade]:
             grades[key].checks.append(
                 CheckResult(row["exercise"], row["passed"] == "1", row["reason"])
             )
+            grades[key].hints[row["exercise"]] = int(row.get("hints_used") or 0)
     return list(grades.values())
 
 
