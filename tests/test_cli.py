@@ -9,6 +9,8 @@ import time
 import urllib.request
 from pathlib import Path
 
+import pytest
+
 from tpskin.cli import (
     COMMS_SETTING,
     DEFAULT_WORKDIR,
@@ -58,6 +60,35 @@ def test_release_refuses_to_overwrite_with_a_clear_message(tmp_path, capsys):
     (out / "01-surfaces-and-off.ipynb").unlink()
     assert main(["release", str(out), "--only-missing"]) == 0
     assert "wrote " in capsys.readouterr().out and (out / "01-surfaces-and-off.ipynb").exists()
+
+
+def test_release_writes_the_hint_choice_and_keeps_it(tmp_path, capsys):
+    out = tmp_path / "student"
+    assert main(["release", str(out), "--hints", "none"]) == 0
+    assert f"wrote {out / 'tpskin-hints.json'} (hints: none)" in capsys.readouterr().out
+    assert json.loads((out / "tpskin-hints.json").read_text())["hints"] == "none"
+    assert main(["release", str(out), "--only-missing"]) == 1  # the choice stays as it was
+    assert json.loads((out / "tpskin-hints.json").read_text())["hints"] == "none"
+    assert main(["release", str(out), "--only-missing", "--hints", "none"]) == 1  # nothing new
+    assert main(["release", str(out), "--only-missing", "--hints", "no-recipe"]) == 0
+    assert json.loads((out / "tpskin-hints.json").read_text())["hints"] == "no-recipe"
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as refused:  # argparse's own refusal, status 2
+        main(["release", str(tmp_path / "other"), "--hints", "some"])
+    assert refused.value.code == 2 and "invalid choice: 'some'" in capsys.readouterr().err
+
+
+def test_lab_says_which_old_file_a_new_notebook_replaces(tmp_path, capsys):
+    work = tmp_path / "work"
+    work.mkdir()
+    (work / "08-character-animation.ipynb").write_text("my own work")
+    assert main(["lab", "--workdir", str(work), "--dry-run"]) == 0
+    said = capsys.readouterr().out
+    assert (
+        "09-character-animation.ipynb is the kit's new name for what your 08-character-animation"
+        in said
+    )
+    assert (work / "08-character-animation.ipynb").read_text() == "my own work"
 
 
 def _read_only_folder(tmp_path):

@@ -111,6 +111,75 @@ def test_working_folder_is_never_overwritten(tmp_path):
     assert "my own work" in mine.read_text()
 
 
+def test_a_former_name_is_found_by_its_whole_name_only(tmp_path):
+    from tpskin.edition import FORMER_NAMES, former_files, submitted_notebook
+
+    assert FORMER_NAMES["08-character-animation.ipynb"] == "09-character-animation.ipynb"
+    (tmp_path / "08-character-animation.ipynb").write_text("{}")
+    assert submitted_notebook(tmp_path, "08-fixing-the-elbow.ipynb") == (None, None)
+    assert submitted_notebook(tmp_path, "09-character-animation.ipynb") == (
+        tmp_path / "08-character-animation.ipynb",
+        "08-character-animation.ipynb",
+    )
+    (tmp_path / "09-character-animation.ipynb").write_text("{}")
+    assert submitted_notebook(tmp_path, "09-character-animation.ipynb")[1] is None
+    assert former_files(tmp_path, "09-character-animation.ipynb") == [
+        tmp_path / "08-character-animation.ipynb"
+    ]
+
+
+def test_a_kit_update_adds_the_renamed_notebooks_beside_the_old_ones(tmp_path):
+    """A student with the old 08 gets the new 08 and 09 by name; their own old file stays."""
+    source = tmp_path / "src"
+    source.mkdir()
+    for name in ("08-fixing-the-elbow", "09-character-animation"):
+        nbformat.write(_notebook(), source / f"{name}.ipynb")
+    work = tmp_path / "work"
+    work.mkdir()
+    (work / "08-character-animation.ipynb").write_text("my own work")
+    added = make_student_edition(source, work, only_missing=True)
+    assert [p.name for p in added] == ["08-fixing-the-elbow.ipynb", "09-character-animation.ipynb"]
+    assert (work / "08-character-animation.ipynb").read_text() == "my own work"
+
+
+# ------------------------------------------------------------------------ the instructor's hints
+def test_the_hint_choice_travels_in_a_file_next_to_the_notebooks(tmp_path, monkeypatch, capsys):
+    """release --hints writes it; hint_text and a failing check read it from the kernel's folder."""
+    from tpskin import exercises
+    from tpskin.checks import check, hint_text
+    from tpskin.edition import HINTS_FILE, hint_policy, write_hint_policy
+
+    steps = exercises.get("triangle_area").hint_steps
+    n = len(steps)
+
+    def wrong(a, b, c):
+        return 2.0
+
+    monkeypatch.chdir(tmp_path)
+    assert hint_policy() == "all" and hint_text("triangle_area", n).startswith(f"hint {n} of {n}")
+    assert write_hint_policy(tmp_path, "no-recipe") == tmp_path / HINTS_FILE
+    assert write_hint_policy(tmp_path, "no-recipe") is None  # already so: nothing written
+    assert hint_policy() == "no-recipe"
+    assert steps[-1] not in hint_text("triangle_area", n) and "withheld" in hint_text(
+        "triangle_area", n
+    )
+    assert f"hint {n - 1} of {n} for triangle_area: {steps[n - 2]}" in hint_text(
+        "triangle_area", n - 1
+    )
+    assert "next:" not in hint_text("triangle_area", n - 1)
+    check("triangle_area", wrong)
+    assert f"   hint: {steps[0]}" in capsys.readouterr().out
+    write_hint_policy(tmp_path, "none")
+    assert "turned hints off" in hint_text("triangle_area", 1)
+    check("triangle_area", wrong)
+    out = capsys.readouterr().out
+    assert "❌ FAIL" in out and "hint" not in out  # no hint line, no pointer to one
+    (tmp_path / HINTS_FILE).write_text("{ edited by hand")  # a teaching aid: never breaks a check
+    assert hint_policy() == "all"
+    with pytest.raises(EditionError, match="hints must be one of"):
+        write_hint_policy(tmp_path, "some")
+
+
 # ---------------------------------------------------------------------------------- clean diffs
 
 
