@@ -392,6 +392,24 @@ def rotation_channel(times, quaternions, t, *, how="slerp", flip=True, degrees=F
     return slerp(q[k], q[k + 1], u, lerp=True, normalise=how == "nlerp")
 
 
+def test_swapped_u_is_not_blamed_on_step_interpolation():
+    """At u = 1 (t on the last key) u and 1 - u swapped gives values[k], as STEP does: one line says
+    both; between keys each slip gets its own diagnosis."""
+    failed, swapped = diagnoses(
+        "interpolate_channel", lambda ts, v, t: channel(ts, v, t, swap=True)
+    )
+    assert failed and any("swapped" in line for line in swapped)
+    assert not any("(STEP interpolation)" in line for line in swapped), swapped
+    failed, step = diagnoses("interpolate_channel", lambda ts, v, t: channel(ts, v, t, step=True))
+    assert failed and any("(STEP interpolation)" in line for line in step)
+    assert all("(STEP interpolation)" in line or "u = 1" in line for line in step), step
+
+
+def test_the_first_hint_of_interpolate_channel_is_a_nudge_not_the_loop():
+    steps = tpskin.exercises.get("interpolate_channel").hint_steps
+    assert "while" not in steps[0] and "min(max(" not in steps[0] and len(steps) >= 3
+
+
 # ------------------------------------------------------------------------------- 09 blend_shapes
 def blend(base, targets, weights, *, deltas=True, with_base=True, normalise=False):
     base, targets, weights = _f(base), _f(targets), _f(weights)

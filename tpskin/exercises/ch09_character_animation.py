@@ -87,11 +87,24 @@ def _channel_cases():
     ]
 
 
+def _swapped_or_step(times, values, t):
+    """The value u and 1 - u swapped and STEP both give where they agree (t at the next key, u = 1:
+    both return values[k]), else NaN (no match: the diagnoses after it tell the two apart)."""
+    swapped = _channel(times, values, t, swap=True)
+    return swapped if np.isclose(swapped, _channel(times, values, t, step=True)) else np.nan
+
+
 CHANNEL_DIAGNOSES = (
     looks_like(
         lambda v, times, values, t: _channel(times, values, t, clamp=False),
         "no clamping: outside its keys the line goes on (extrapolates); the channel must hold "
         "values[0] before times[0] and values[-1] after times[-1]",
+    ),
+    looks_like(
+        lambda v, times, values, t: _swapped_or_step(times, values, t),
+        "this is values[k] where t is at the next key (u = 1), whose value it should be: u and "
+        "1 - u swapped give this, and so does taking the key before t without blending; the cases "
+        "between two keys tell which",
     ),
     looks_like(
         lambda v, times, values, t: _channel(times, values, t, step=True),
@@ -313,11 +326,15 @@ EXERCISES = (
         random_cases=_channel_unseen,
         cases=_channel_cases,
         hints=(
+            "draw it: the two keys around t are two points (times[k], values[k]) and (times[k + "
+            "1], values[k + 1]), and the value at t lies on the segment between them, the fraction "
+            "u = (t - times[k]) / (times[k + 1] - times[k]) of the way along. Outside the keys "
+            "there is no segment: the channel holds its end value.",
             "clamp first, t = min(max(t, times[0]), times[-1]); then find k with times[k] <= t <= "
             "times[k + 1]: a loop over k from 0 to len(times) - 2 that stops at the first "
-            "t <= times[k + 1].",
-            "u = (t - times[k]) / (times[k + 1] - times[k]) goes from 0 to 1 between the two keys; "
-            "the value is (1 - u) * values[k] + u * values[k + 1].",
+            "t <= times[k + 1] (t on the last key: k = len(times) - 2).",
+            "u goes from 0 at times[k] to 1 at times[k + 1]; the value is (1 - u) * values[k] + "
+            "u * values[k + 1] (at u = 0 all of values[k], at u = 1 all of values[k + 1]).",
             "t = min(max(t, times[0]), times[-1]); k = 0; while k < len(times) - 2 and t > "
             "times[k + 1]: k += 1; u = (t - times[k]) / (times[k + 1] - times[k]); return "
             "float((1 - u) * values[k] + u * values[k + 1]).",
