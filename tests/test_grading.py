@@ -224,7 +224,7 @@ def test_parallel_table_is_the_serial_table_and_shards_merge_into_it(source, tmp
 
 def test_old_notebook_names_are_staged_as_the_current_ones(tmp_path):
     """08/09 renumbered, 07 split: each old file feeds its current notebook, matched by whole name."""
-    from tpskin.grading import _stage
+    from tpskin.grading import stage_submissions
 
     current = ["07-collapsing-elbow", "08-fixing-the-elbow", "09-character-animation"]
     sources = [tmp_path / f"{name}.ipynb" for name in [*current, "10-beyond-skinning"]]
@@ -242,7 +242,7 @@ def test_old_notebook_names_are_staged_as_the_current_ones(tmp_path):
         folder.mkdir()
         for name in names:
             (folder / f"{name}.ipynb").write_text(f"{folder.name}: {name}")
-    staged, formers = _stage([("old", old), ("new", new)], sources, tmp_path / "area")
+    staged, formers = stage_submissions([("old", old), ("new", new)], sources, tmp_path / "area")
     seen = {(student, p.name): p.read_text() for student, f in staged.items() for p in f.iterdir()}
     assert seen == {
         ("old", "07-collapsing-elbow.ipynb"): "old: 07-collapsing-elbow",
@@ -262,24 +262,20 @@ def test_old_notebook_names_are_staged_as_the_current_ones(tmp_path):
 
 def test_exercises_an_old_notebook_never_had_are_missing_and_not_run(source, tmp_path):
     """An old 07 graded as 08: its dual_quaternion_blend check runs, the exercises new in 08 do not."""
-    from tpskin.grading import _prepare
-
     src = _solution(source)  # triangle_area, and an exercise the submission has never heard of
     src.cells.append(
         nbformat.v4.new_code_cell('# NBVAL_CHECK_OUTPUT\nrigid_log = check("rigid_log")')
     )
-    nbformat.write(src, tmp_path / "08-new.ipynb")
-    old = _submit(tmp_path, _solution(source))
-    graded = _prepare(tmp_path / "08-new.ipynb", old, "alice", former="07-old.ipynb")
-    assert graded.results == {"rigid_log": graded.results["rigid_log"]}
-    assert graded.results["rigid_log"].reason == "missing"
-    assert list(graded.by_cell.values()) == ["triangle_area"]  # the only check that runs
-    assert (
-        graded.grade.warnings[0]
-        == "graded from the old 07-old.ipynb (the notebook is now 08-new.ipynb)"
-    )
-    alone = _prepare(tmp_path / "08-new.ipynb", _submit(tmp_path, _new_notebook()), "bob")
-    assert alone.nb is None and {r.reason for r in alone.results.values()} == {"missing"}
+    old = _solution(source)
+    del old.cells[
+        3
+    ]  # its check cell deleted too: put back, since the notebook defines the function
+    copied, exercises = graded_copy(src, old)
+    assert exercises == {"triangle_area": 3}
+    assert not any("rigid_log" in c.source for c in copied.cells)  # not run: "missing"
+    assert graded_copy(src, _new_notebook())[1] == {}
+    grade = _grade(source, _submit(tmp_path, _new_notebook()))  # nothing to run: no kernel started
+    assert (grade.score, grade.checks[0].reason, grade.problem) == (0, "missing", "")
 
 
 def _new_notebook():

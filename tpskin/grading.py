@@ -92,6 +92,7 @@ __all__ = [
     "merge_csv",
     "sandbox",
     "shard_students",
+    "stage_submissions",
 ]
 
 #: The first cell of every graded copy: record tpskin's checker before any student code runs.
@@ -270,7 +271,9 @@ def graded_copy(source_nb, submission_nb):
     """The notebook to run: the submission with the source's check cells (and outputs) restored.
 
     Returns ``(notebook, exercises)`` where ``exercises`` maps each check's exercise name to the index of its
-    cell among the copy's code cells (what nbval calls "Cell N").
+    cell among the copy's code cells (what nbval calls "Cell N"). A deleted check cell is put back, but
+    not the check of an exercise that no code cell of the submission mentions (newer than the
+    student's notebook, say): that exercise is missing from ``exercises`` and is not run.
     """
     reference = {check_name(c): c for c in source_nb.cells if is_check_cell(c) and check_name(c)}
     nb = copy.deepcopy(submission_nb)
@@ -294,7 +297,7 @@ def graded_copy(source_nb, submission_nb):
         cells.append(cell)
     # put back deleted check cells: after the cell defining the exercise's function, else at the end
     for name, ref in reference.items():
-        if name in seen:
+        if name in seen or not _mentioned(submission_nb, name):
             continue
         at = len(cells)
         for i, cell in enumerate(cells):
@@ -785,15 +788,12 @@ def _prepare(source_path, submission_path, student, seed=None, former=None):
     graded.grade.warnings += [
         f'old notebook: check("{old}") is now check("{new}")' for new, old in graded.renamed.items()
     ]
-    absent = {n for n in names if not _mentioned(submission, n)}  # newer than the notebook
-    graded.results = {n: CheckResult(n, False, "missing") for n in absent}
-    if names and absent == set(names):
-        return graded  # nothing of this notebook's exercises in the file: nothing to run
-    if absent:
-        source_nb = copy.deepcopy(source_nb)
-        source_nb.cells = [c for c in source_nb.cells if check_name(c) not in absent]
-    graded.nb, exercises = graded_copy(source_nb, submission)
-    graded.by_cell = {index: name for name, index in exercises.items()}
+    nb, exercises = graded_copy(source_nb, submission)
+    # exercises the submission never mentions (newer than the student's notebook) are not run
+    graded.results = {n: CheckResult(n, False, "missing") for n in names if n not in exercises}
+    if exercises or not names:
+        graded.nb = nb
+        graded.by_cell = {index: name for name, index in exercises.items()}
     return graded
 
 
@@ -931,9 +931,12 @@ def shard_students(students, shard):
     return [s for i, s in enumerate(ordered) if i % n == k - 1]
 
 
-def _stage(pairs, sources, area):
+def stage_submissions(pairs, sources, area):
     """Copy every submitted notebook into ``area`` (before any student code runs), under the current
     notebook's name, also when the student's file has a former name (`submitted_notebook`).
+
+    ``pairs`` are ``(student, folder)``; ``sources`` the source notebooks' paths (their names are
+    what is looked for).
 
     Returns ``{student: folder}`` and ``{(student, notebook): former file name}`` for those.
     """
@@ -1017,7 +1020,7 @@ def grade_folder(
     with tempfile.TemporaryDirectory(prefix="tpskin-grade-") as area:
         os.chmod(area, 0o700)
         hidden = (Path(submissions).resolve(), Path(source_dir).resolve(), Path(area).resolve())
-        staged, formers = _stage(pairs, sources, Path(area) / "submitted")
+        staged, formers = stage_submissions(pairs, sources, Path(area) / "submitted")
         runs = Path(area) / "runs"
         runs.mkdir(mode=0o700)
         tasks = _tasks([student for student, _ in pairs], sources, jobs)
