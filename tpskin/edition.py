@@ -243,8 +243,8 @@ def hint_policy(folder=None) -> str:
     """
     import json
 
-    path = Path.cwd() / HINTS_FILE if folder is None else Path(folder) / HINTS_FILE
-    try:
+    try:  # the working folder may be gone (a deleted temporary folder): Path.cwd() raises then
+        path = Path.cwd() / HINTS_FILE if folder is None else Path(folder) / HINTS_FILE
         choice = json.loads(path.read_text(encoding="utf-8")).get("hints")
     except (OSError, ValueError, AttributeError):
         return "all"
