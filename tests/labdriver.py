@@ -231,6 +231,50 @@ def n_colours(image) -> int:
     return len(np.unique(image.reshape(-1, 3), axis=0))
 
 
+def cell_texts(page) -> list[tuple[str, str, list]]:
+    """Every code cell of the current notebook as ``(source, its streams' text, its errors)``.
+
+    Errors are ``"<name>: <value>"`` strings. Read from JupyterLab's model of the notebook, not from the
+    page, so that cells scrolled out of sight count too.
+    """
+    return page.evaluate(
+        """() => {
+            const model = window.jupyterapp.shell.currentWidget.content.model;
+            const cells = [];
+            for (let i = 0; i < model.cells.length; i++) {
+                const cell = model.cells.get(i);
+                if (cell.type !== "code") continue;
+                let text = "";
+                const errors = [];
+                for (let k = 0; k < cell.outputs.length; k++) {
+                    const o = cell.outputs.get(k).toJSON();
+                    if (o.output_type === "stream") text += Array.isArray(o.text) ? o.text.join("") : o.text;
+                    if (o.output_type === "error") errors.push(o.ename + ": " + o.evalue);
+                }
+                cells.push([cell.sharedModel.getSource(), text, errors]);
+            }
+            return cells;
+        }"""
+    )
+
+
+def student_edition_problems(cells) -> list[str]:
+    """What is wrong with a student edition run top to bottom, from its ``(source, text, errors)`` cells.
+
+    Every check cell must say "not done yet" (and nothing passes: no solution is left), and no cell may end
+    in an error: an unfinished exercise never blocks the cells after it. Used on a run in JupyterLab
+    (`cell_texts`, tests/test_browser.py) and on a headless run (tests/test_notebooks.py).
+    """
+    problems = []
+    for k, (source, text, errors) in enumerate(cells):
+        if source.lstrip().startswith("# NBVAL_CHECK_OUTPUT"):
+            if "not done yet" not in text or "✅" in text or "🎉" in text:
+                problems.append(f"code cell {k} (a check) printed:\n{text}")
+        if errors:
+            problems.append(f"code cell {k} raised {'; '.join(errors)}")
+    return problems
+
+
 def errors_in_outputs(page) -> list[str]:
     return page.locator(
         ".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']"

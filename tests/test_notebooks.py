@@ -1,10 +1,12 @@
 """The workbook's notebooks: the instructor's sources pass nbval; the student edition runs to the end."""
 
+import os
 import subprocess
 from pathlib import Path
 
 import nbformat
 import pytest
+from labdriver import find_chromium, student_edition_problems
 from nbclient import NotebookClient
 
 from tpskin.edition import CHECK_MARK, is_check_cell, make_student_edition, notebook_paths
@@ -70,23 +72,37 @@ def student_edition(tmp_path_factory):
 @pytest.mark.notebooks
 @pytest.mark.parametrize("index", range(len(SOURCES)), ids=IDS)
 def test_student_edition_runs_to_the_end(student_edition, index):
-    """Solutions removed, every check says 'not done yet', and every cell after them still runs."""
+    """Solutions removed, every check says 'not done yet', and every cell after them still runs.
+
+    Where Chromium is installed (and always under CI) tests/test_browser.py runs this same student edition
+    to the end in a real JupyterLab and asserts the same of it (`student_edition_problems`); running it a
+    second time headless would add minutes and nothing else, so this headless run is for machines
+    without a browser.
+    """
     path = student_edition[index]
     nb = nbformat.read(path, as_version=4)
     text_all = "".join("".join(c.source) for c in nb.cells)
     assert "### BEGIN SOLUTION" not in text_all
     if CHECK_MARK in text_all:
         assert 'raise NotImplementedError("not done yet")' in text_all
+    if find_chromium() is not None or os.environ.get("CI"):
+        pytest.skip(
+            "run to the end in JupyterLab by tests/test_browser.py (the same student edition)"
+        )
     NotebookClient(
         nb, timeout=900, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
     ).execute()
-    checks = [c for c in nb.cells if is_check_cell(c)]
-    for cell in checks:
-        out = "".join(o.get("text", "") for o in cell.outputs if o.get("output_type") == "stream")
-        assert "not done yet" in out, f"{path.name}: check cell output:\n{out}"
-        assert "✅" not in out and "🎉" not in out
-    errors = [o for c in nb.cells for o in c.get("outputs", []) if o.get("output_type") == "error"]
-    assert not errors, errors
+    cells = [
+        (
+            c.source,
+            "".join(o.get("text", "") for o in c.outputs if o.get("output_type") == "stream"),
+            [f"{o.ename}: {o.evalue}" for o in c.outputs if o.get("output_type") == "error"],
+        )
+        for c in nb.cells
+        if c.cell_type == "code"
+    ]
+    problems = student_edition_problems(cells)
+    assert not problems, "\n".join(problems)
 
 
 def test_links_between_notebooks_resolve():
