@@ -119,6 +119,82 @@ def test_every_registered_exercise_reference_passes_its_own_cases():
         assert all(status == checks.PASS for status, _, _ in results), (name, results)
 
 
+# ------------------------------------------------------------------ cases whose answer is an error
+def _positive(x):
+    if x <= 0:
+        raise ValueError(f"x must be positive, got {x}")
+    return float(x)
+
+
+RAISING = checks.Exercise(
+    "positive",
+    reference=_positive,
+    cases=lambda: [
+        checks.Case("x = 2", (2,)),
+        checks.Case("x = -1 is refused", (-1,), raises=ValueError, says="Positive"),
+    ],
+    diagnoses=(lambda case, expected, got: "it returned x" if got == case.args[0] else None,),
+)
+
+
+def test_a_case_that_expects_an_error_passes_when_the_function_raises_it():
+    assert checks.run_cases(RAISING, _positive) == [
+        (checks.PASS, "x = 2", "ok"),
+        (checks.PASS, "x = -1 is refused", "ok"),
+    ]
+
+    class Negative(ValueError):
+        pass
+
+    def subclass(x):
+        if x < 0:
+            raise Negative("not positive")  # a subclass, 'positive' in any case
+        return float(x)
+
+    assert all(status == checks.PASS for status, _, _ in checks.run_cases(RAISING, subclass))
+
+
+@pytest.mark.parametrize(
+    ("func", "message"),
+    [
+        (
+            float,
+            "returned a float instead of raising; the check expects a ValueError whose message "
+            "says 'Positive'\n   ↳ it returned x",
+        ),
+        (
+            lambda x: [2.0][x - 2],
+            "raised IndexError: list index out of range (line 1 of <lambda>); the check expects a "
+            "ValueError whose message says 'Positive'",
+        ),
+        (
+            lambda x: float(x) if x > 0 else float("no"),
+            "raised ValueError: could not convert string to float: 'no' (line 1 of <lambda>); the "
+            "right kind of error, but the check expects a ValueError whose message says 'Positive'",
+        ),
+    ],
+    ids=["returns", "another error", "a message without the word"],
+)
+def test_a_case_that_expects_an_error_says_what_the_function_did_instead(func, message):
+    assert checks.run_cases(RAISING, func)[1] == (checks.FAIL, "x = -1 is refused", message)
+
+
+def test_a_case_that_expects_an_error_checks_that_the_reference_raises_it():
+    quiet = checks.Exercise(
+        "positive", reference=float, cases=RAISING.cases, diagnoses=RAISING.diagnoses
+    )
+    status, _, message = checks.run_cases(quiet, _positive)[1]
+    assert status == checks.FAIL
+    assert message.startswith("the reference itself failed (RuntimeError: it returned a float")
+
+
+def test_an_error_raised_by_tpskins_own_answer_is_reported_not_passed(capsys):
+    check("read_off_simple", lambda path: tpskin.read_off(path))
+    out = capsys.readouterr().out
+    line = next(line for line in out.splitlines() if "the slide 'But'" in line)
+    assert line.startswith(checks.DETECTED) and "tpskin.off.read_off" in line
+
+
 def test_a_function_with_other_parameters_is_told_which_ones_the_exercise_gives(capsys):
     def triangle_area(a, b):
         return 0.0
@@ -289,7 +365,10 @@ def tuned_to_the_visible_cases(name):
         args = copy.deepcopy(case.args)
         key = _inputs(case)
         before = isinstance(args[0], str) and Path(args[0]).exists()
-        result = ex.reference(*args, **copy.deepcopy(case.kwargs))
+        try:
+            result = ex.reference(*args, **copy.deepcopy(case.kwargs))
+        except ValueError as error:  # a case whose answer is an error: raise it again
+            result = error
         wrote = isinstance(args[0], str) and not before and Path(args[0]).is_file()
         table[key] = (result, Path(args[0]).read_text() if wrote else None)
 
@@ -300,6 +379,8 @@ def tuned_to_the_visible_cases(name):
         result, text = found
         if text is not None:
             Path(args[0]).write_text(text)
+        if isinstance(result, ValueError):
+            raise ValueError(str(result))
         return copy.deepcopy(result)
 
     return answer

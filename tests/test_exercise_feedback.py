@@ -71,19 +71,28 @@ def grid(n_u, n_v, *, clockwise=False, one_based=False, by_columns=False, cells=
 
 # --------------------------------------------------------------------------- 01 read_off_simple
 def read_off(path, *, start=4, index_shift=0, polygons="fan"):
-    words = []
+    words, lines = [], []  # lines[k]: the line of words[k]
     with open(path) as file:
-        for line in file:
+        for number, line in enumerate(file, start=1):
             words += line.split("#")[0].split()
+            lines += [number] * (len(words) - len(lines))
     n_vertices, n_faces = int(words[1]), int(words[2])
+
+    def enough(n):
+        if position + n > len(words):
+            raise ValueError(f"line {lines[-1]}: the file ends before the counts of line 2")
+
     position = start
     vertices = []
     for _ in range(n_vertices):
+        enough(3)
         vertices.append([float(w) for w in words[position : position + 3]])
         position += 3
     faces = []
     for _ in range(n_faces):
+        enough(1)
         size = int(words[position])
+        enough(1 + size)
         p = [int(w) + index_shift for w in words[position + 1 : position + 1 + size]]
         position += 1 + size
         if polygons == "keep":
@@ -92,6 +101,20 @@ def read_off(path, *, start=4, index_shift=0, polygons="fan"):
             faces += [[p[k], p[k + 1], p[k + 2]] for k in range(size - 2)]
         else:
             faces += [[p[0], p[k], p[k + 1]] for k in range(1, size - 1)]
+    return np.array(vertices), np.array(faces)
+
+
+def read_off_trusting(path):
+    """Reads what is there: every line of 3 numbers a vertex, any other a face; counts unread."""
+    vertices, faces = [], []
+    with open(path) as file:
+        lines = [w for w in (line.split("#")[0].split() for line in file) if w][2:]
+    for words in lines:
+        if len(words) == 3:
+            vertices.append([float(w) for w in words])
+        else:
+            p = [int(w) for w in words[1:]]
+            faces += [[p[0], p[k], p[k + 1]] for k in range(1, len(p) - 1)]
     return np.array(vertices), np.array(faces)
 
 
@@ -248,7 +271,7 @@ def fk(parents, local_frames, local_rotations, *, order="LR", parent=True, root=
         else:
             frame = world[parents[i]] if parent else np.eye(4)
         L = local_frames[i]
-        world[i] = frame @ L @ R4 if order == "LR" else frame @ R4 @ L
+        world[i] = {"LR": frame @ L @ R4, "RL": frame @ R4 @ L, "reversed": R4 @ L @ frame}[order]
     return world
 
 
@@ -257,6 +280,41 @@ def fk_skinning(parents, local_frames, local_rotations):
     world = fk(parents, local_frames, local_rotations)
     bind = fk(parents, local_frames, np.tile(np.eye(3), (len(parents), 1, 1)))
     return world @ np.linalg.inv(bind)
+
+
+# --------------------------------------------------------------------------- 05 pose_transforms
+def poses(parents, bind_frames, rotations, *, order="chain", inverse="right", tr=False):
+    """The lecture's T_i = prod M_k R_k M_k^-1, written over the chain of each joint."""
+    n = len(parents)
+    T = np.zeros((n, 4, 4))
+    for i in range(n):
+        chain, k = [], i
+        while k >= 0:
+            chain.insert(0, k)
+            k = parents[k]
+        if order == "index":
+            chain = list(range(i + 1))
+        elif order == "reversed":
+            chain = chain[::-1]
+        T[i] = np.eye(4)
+        for k in chain:
+            R = np.eye(4)
+            R[:3, :3] = rotations[k].T if tr else rotations[k]
+            M, M_inv = bind_frames[k], np.linalg.inv(bind_frames[k])
+            factor = {"right": M @ R @ M_inv, "left": M_inv @ R @ M, "none": M @ R}[inverse]
+            T[i] = T[i] @ factor
+    return T
+
+
+def poses_from_frames(parents, bind_frames, rotations):
+    """Another right answer: T_i = S_parent M_i R_i M_i^-1, parents first (no chain to build)."""
+    T = []
+    for i, p in enumerate(parents):
+        R = np.eye(4)
+        R[:3, :3] = rotations[i]
+        factor = bind_frames[i] @ R @ np.linalg.inv(bind_frames[i])
+        T.append(factor if p < 0 else T[p] @ factor)
+    return np.array(T)
 
 
 # ---------------------------------------------------------------------------- 05 rigid_skinning
@@ -436,6 +494,7 @@ WRONG = [
     ("read_off_simple", lambda p: read_off(p, index_shift=-1), "OFF counts vertices from 0"),
     ("read_off_simple", lambda p: read_off(p, polygons="keep"), "one row per polygon"),
     ("read_off_simple", lambda p: read_off(p, polygons="strip"), "a strip, not a fan"),
+    ("read_off_simple", read_off_trusting, "without checking the counts"),
     (
         "write_off_simple",
         lambda p, v, f: write_off(p, v, f, keyword=""),
@@ -486,6 +545,12 @@ WRONG = [
     ("forward_kinematics", lambda p, L, R: fk(p, L, R, root="last"), "LAST bone's frame"),
     ("forward_kinematics", lambda p, L, R: fk(p, L, R, tr=True), "used transposed"),
     ("forward_kinematics", fk_skinning, "these are the skinning transforms"),
+    ("forward_kinematics", lambda p, L, R: fk(p, L, R, order="reversed"), "product is reversed"),
+    ("pose_transforms", lambda p, M, R: poses(p, M, R, order="reversed"), "in the wrong order"),
+    ("pose_transforms", lambda p, M, R: poses(p, M, R, inverse="left"), "each factor is M_k⁻¹"),
+    ("pose_transforms", lambda p, M, R: poses(p, M, R, inverse="none"), "M_k⁻¹ is missing"),
+    ("pose_transforms", lambda p, M, R: poses(p, M, R, order="index"), "in index order"),
+    ("pose_transforms", lambda p, M, R: poses(p, M, R, tr=True), "R_k is used transposed"),
     ("rigid_skinning", lambda v, lab, T, B: rigid(v, lab, T, B, bind="none"), "T(t) alone"),
     ("rigid_skinning", lambda v, lab, T, B: rigid(v, lab, T, B, bind="as is"), "INVERSE"),
     ("rigid_skinning", lambda v, lab, T, B: rigid(v, lab, T, B, order="BT"), "wrong order"),
@@ -555,6 +620,14 @@ RIGHT = [
     ("interpolate_rotation", lambda ts, q, t: tpskin.Keyframes(ts, q, kind="slerp")(t)),
     ("grid_triangulation", lambda u, v: np.roll(grid(u, v), 1, axis=1)[::-1]),
     ("slerp", lambda q0, q1, t: -slerp(q0, q1, t)),
+    ("pose_transforms", poses_from_frames),
+    (
+        "pose_transforms",
+        lambda p, M, R: tpskin.skinning_transforms(
+            tpskin.forward_kinematics(p, np.linalg.inv(np.r_[[np.eye(4)], M][np.add(p, 1)]) @ M, R),
+            M,
+        ),
+    ),
     ("rigid_skinning", lambda v, lab, T, B: rigid(v, lab, T, B)),
     ("dual_quaternion_blend", lambda w, dq: -dq_blend(w, dq)),
     ("dual_quaternion_blend", lambda w, dq: dq_blend(w, dq, pivot_bone=0)),
@@ -603,6 +676,8 @@ def test_no_diagnosis_fires_on_the_expected_result(name):
     ex = tpskin.exercises.get(name)
     assert ex.diagnoses, f"{name} has no diagnoses"
     for case in ex.cases():
+        if case.raises is not None:  # its right answer is an error: no result to diagnose
+            continue
         got = ex.reference(*copy.deepcopy(case.args), **copy.deepcopy(case.kwargs))
         expected = case.expected if case.expected is not None else got
         for diagnosis in ex.diagnoses:
@@ -732,6 +807,7 @@ STUDENT = {
     "twist": twist,
     "segment_transform": segments,
     "forward_kinematics": fk,
+    "pose_transforms": poses,
     "rigid_skinning": rigid,
     "point_segment_distance": distance,
     "skinning_weights": weights,

@@ -96,6 +96,8 @@ def test_every_geometric_exercise_can_draw_its_failing_cases_and_no_other_exerci
     for name in tpskin.exercises.names():
         ex = tpskin.exercises.get(name)
         for case in ex.cases():
+            if case.raises is not None:  # its answer is an error: nothing to draw
+                continue
             expected = (
                 ex.reference(*case.args, **case.kwargs) if case.expected is None else case.expected
             )

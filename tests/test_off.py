@@ -24,7 +24,7 @@ from tpskin import (
     read_off_text,
     write_off,
 )
-from tpskin.assets import LECTURE_CUBE_OFF
+from tpskin.assets import LECTURE_CUBE_OFF, LECTURE_TRUNCATED_OFF
 
 CUBE = LECTURE_CUBE_OFF
 CUBE_VERTICES = np.array(
@@ -662,6 +662,11 @@ REJECTIONS = {
     "only blank lines": ("\n\n \n", 3, "the file is empty"),
     "only comments": ("# OFF\n# 8 6 12\n", 2, "the file has only comments"),
     "NUL byte": (_cube_line(7, "1\x00 1 0"), 7, r"expected a number for coordinate x, got '1\x00'"),
+    "the lecture's listing on the slide 'But' (40 vertices declared, 15 given)": (
+        LECTURE_TRUNCATED_OFF,
+        18,
+        "expected 3 vertex coordinates, got 4 ('3 20 4 1'); a face? line 2 declares 40 vertices",
+    ),
 }
 
 

@@ -42,6 +42,7 @@ from .weights import bone_heat_weights, geodesic_weights, to_sparse
 
 __all__ = [
     "LECTURE_CUBE_OFF",
+    "LECTURE_TRUNCATED_OFF",
     "tetrahedron",
     "cube",
     "icosphere",
@@ -147,6 +148,45 @@ LECTURE_CUBE_OFF = """OFF
 4 2 6 3 0
 4 2 4 7 6
 4 0 3 5 1
+"""
+
+#: The lecture's second OFF listing (the slide "But"), exactly as on the slide: its header announces
+#: 40 vertices, 95 faces and 75 edges, but the slide shows only the first 15 vertex lines and 17
+#: face lines (it fits on a slide). A reader that checks the counts refuses it (`tpskin.read_off`).
+LECTURE_TRUNCATED_OFF = """OFF
+40 95 75
+-0.175114 -0.047799 -0.046492
+-0.199566 0.730914 -0.064795
+-0.010689 0.674496 0.008900
+-0.015558 0.153071 0.107408
+-0.070148 0.767094 -0.116107
+-0.053836 -0.782815 0.109714
+-0.162416 -0.785481 0.088014
+-0.112365 -0.782492 0.135482
+-0.240928 0.031451 0.031966
+-0.259289 0.208557 0.035420
+0.296891 -0.707385 0.143375
+-0.190129 -0.069002 0.109358
+-0.010148 0.024179 -0.067283
+-0.112968 -0.089127 0.092391
+-0.185828 0.377372 -0.111155
+3 20 4 1
+3 34 11 13
+3 12 30 0
+3 30 13 17
+3 23 22 21
+3 29 38 17
+3 32 0 13
+3 14 0 37
+3 24 4 21
+3 14 32 1
+3 24 2 22
+3 3 12 25
+3 4 24 15
+3 21 15 26
+3 35 34 13
+3 19 32 13
+3 19 13 27
 """
 
 _CUBE_QUADS = [[0, 1, 4, 2], [1, 5, 7, 4], [3, 6, 7, 5], [2, 6, 3, 0], [2, 4, 7, 6], [0, 3, 5, 1]]

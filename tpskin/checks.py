@@ -117,6 +117,12 @@ class Case:
     so a function that modifies its input cannot affect the other); ``expected`` overrides the reference's
     result; ``compare`` overrides the exercise's comparison; ``faces`` are the triangles of the mesh
     whose points the case moves, for the picture of a failing case only (`tpskin.feedback`).
+
+    ``raises`` makes a case whose right answer is an error (a file whose counts disagree with its
+    data): it passes when the function raises that exception type (or a subclass) with a message
+    containing ``says`` (compared case-insensitively; ``""``: any message). The reference must
+    raise it too (checked every time, like any reference result); the diagnoses of a function
+    that returns instead get the reference's exception as ``expected``.
     """
 
     label: str
@@ -125,6 +131,8 @@ class Case:
     expected: object = None
     compare: Callable | None = None
     faces: object = None  # the triangles of the mesh whose points the case moves (pictures only)
+    raises: type[BaseException] | None = None  # the right answer is to raise this
+    says: str = ""  # ... with a message containing this text
 
 
 @dataclass
@@ -504,6 +512,32 @@ def unseen_cases(exercise, seed) -> list[Case]:
     return list(ex.random_cases(rng))
 
 
+def _raised_as_asked(case, exc):
+    """Whether ``exc`` is the error a `Case` with ``raises`` asks for (its type, ``says`` in it)."""
+    return isinstance(exc, case.raises) and case.says.lower() in str(exc).lower()
+
+
+def _asked_error(case, *, right_type=False):
+    """What a case with ``raises`` asks for, said to the student."""
+    what = f"a {case.raises.__name__}" + (f" whose message says {case.says!r}" if case.says else "")
+    if right_type:
+        return f"the right kind of error, but the check expects {what}"
+    return f"the check expects {what}"
+
+
+def _reference_error(ex, case):
+    """The exception the reference raises on a case with ``raises``; RuntimeError if it does not."""
+    try:
+        result = ex.reference(*_copy_args(case.args), **_copy_args(case.kwargs))
+    except Exception as exc:
+        if _raised_as_asked(case, exc):
+            return exc
+        raise RuntimeError(
+            f"it raised {type(exc).__name__} ({exc}), not {case.raises.__name__}"
+        ) from None
+    raise RuntimeError(f"it returned a {type(result).__name__} instead of raising")
+
+
 def run_cases(
     ex: Exercise, func, *, cases=None, deadline=None, failures=None
 ) -> list[tuple[str, str, str]]:
@@ -530,11 +564,12 @@ def run_cases(
             results.append((FAIL, case.label, f"not run ({why})"))
             continue
         try:
-            expected = (
-                case.expected
-                if case.expected is not None
-                else ex.reference(*_copy_args(case.args), **_copy_args(case.kwargs))
-            )
+            if case.raises is not None:
+                expected = _reference_error(ex, case)
+            elif case.expected is not None:
+                expected = case.expected
+            else:
+                expected = ex.reference(*_copy_args(case.args), **_copy_args(case.kwargs))
         except Exception as exc:  # a bug in the kit, not the student's: say so plainly
             results.append(
                 (
@@ -564,17 +599,20 @@ def run_cases(
             )
             continue
         except Exception as exc:
-            msg = " ".join(str(exc).split())
-            if len(msg) > 120:
-                msg = msg[:119] + "…"
-            results.append(
-                (
-                    FAIL,
-                    case.label,
-                    f"raised {type(exc).__name__}: {msg}{_where_in_student_code(exc, func)}",
-                )
-            )
-            continue
+            if case.raises is not None and used:  # its error may be tpskin's: reported below
+                got = exc
+            elif case.raises is not None and _raised_as_asked(case, exc):
+                results.append((PASS, case.label, "ok"))
+                continue
+            else:
+                msg = " ".join(str(exc).split())
+                if len(msg) > 120:
+                    msg = msg[:119] + "…"
+                message = f"raised {type(exc).__name__}: {msg}{_where_in_student_code(exc, func)}"
+                if case.raises is not None:
+                    message += f"; {_asked_error(case, right_type=isinstance(exc, case.raises))}"
+                results.append((FAIL, case.label, message))
+                continue
         if used:
             public = [f for f in used if not f.__module__.startswith("tpskin.exercises")]
             used = public or used
@@ -585,6 +623,13 @@ def run_cases(
                     f"your function calls tpskin's own answer ({_qualified(used[0])}): "
                     "write it yourself",
                 )
+            )
+            continue
+        if case.raises is not None:  # it returned where it should have raised
+            diagnosis = _diagnose(ex, case, expected, got)
+            message = f"returned a {type(got).__name__} instead of raising; {_asked_error(case)}"
+            results.append(
+                (FAIL, case.label, message + (f"\n   ↳ {diagnosis}" if diagnosis else ""))
             )
             continue
         changed = _changed_input(func, case.args, args) if ex.inputs_unchanged else None

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..assets import LECTURE_CUBE_OFF, cube, grid, tetrahedron
+from ..assets import LECTURE_CUBE_OFF, LECTURE_TRUNCATED_OFF, cube, grid, tetrahedron
 from ..checks import Case, Exercise, Mismatch, close, compare, looks_like
 from ..mesh import Mesh
 from ..off import OFFError, read_off, write_off
@@ -154,6 +154,7 @@ def _read_off_simple_cases():
             "OFF\n6 2 8\n0 0 0\n2.5 0 0\n2.5 2 0\n1.25 3.25 0\n0 2 0\n-1.5e-1 1.0e0 0.5\n"
             "5 0 1 2 3 4\n3 0 4 5\n"
         ),
+        "but.off": LECTURE_TRUNCATED_OFF,
     }
     for name, text in files.items():
         (folder / name).write_text(text)
@@ -162,6 +163,12 @@ def _read_off_simple_cases():
         Case("the lecture's tetrahedron (4 triangles)", (str(folder / "tetrahedron.off"),)),
         Case("comments after '#' and blank lines", (str(folder / "commented.off"),)),
         Case("a pentagon and a triangle, decimals and 1e-1 notation", (str(folder / "house.off"),)),
+        Case(
+            "the slide 'But': 40 vertices announced, 15 listed (a ValueError naming the line)",
+            (str(folder / "but.off"),),
+            raises=ValueError,
+            says="line",
+        ),
     ]
 
 
@@ -229,7 +236,25 @@ def _read_not_triangulated(case, expected, got):
     return None
 
 
-READ_DIAGNOSES = (_read_vertices_too_early, _read_faces_shifted, _read_not_triangulated)
+def _read_without_counts(case, expected, got):
+    """A reader that returned a mesh where the file disagrees with its counts (a `Case.raises`)."""
+    if case.raises is None:
+        return None
+    vertices, faces = _pair(got)
+    counts = _counts_line(case.args[0])
+    return (
+        f"this reads what is there without checking the counts: {len(vertices)} vertices and "
+        f"{len(faces)} triangles, where the header announces {counts[0]} vertices and {counts[1]} "
+        "faces; raise a ValueError naming the line where the file stops agreeing with its counts"
+    )
+
+
+READ_DIAGNOSES = (
+    _read_without_counts,
+    _read_vertices_too_early,
+    _read_faces_shifted,
+    _read_not_triangulated,
+)
 
 
 # ------------------------------------------------------------------------------ write_off_simple
@@ -500,6 +525,18 @@ def _read_off_unseen(rng):
         path = folder / f"random-{k}.off"
         path.write_text(_random_off_text(rng))
         cases.append(Case(f"a random file of polygons ({path.name})", (str(path),)))
+    lines = _random_off_text(rng).splitlines()
+    missing = int(rng.integers(1, 3))  # the last face lines are cut off: fewer than the header says
+    path = folder / "random-cut.off"
+    path.write_text("\n".join(lines[:-missing]) + "\n")
+    cases.append(
+        Case(
+            f"a random file whose last {missing} face line(s) are missing ({path.name})",
+            (str(path),),
+            raises=ValueError,
+            says="line",
+        )
+    )
     return cases
 
 
@@ -562,12 +599,17 @@ EXERCISES = (
         cases=_read_off_simple_cases,
         compare=_compare_vertices_faces,
         hints=(
-            "read the words of the file in order, as the lecture's fscanf does: for each line, "
-            "drop what follows '#', then split.",
-            "the words are 'OFF', three counts (n_vertices n_faces n_edges), 3 floats per vertex, "
-            "then for each polygon its size followed by its indices; keep an index into the words.",
-            "a polygon p gives the triangles (p[0], p[k], p[k + 1]) for k = 1 .. len(p) - 2; return "
-            "np.array(vertices, dtype=float), np.array(faces, dtype=np.int64).",
+            "keep each line's number with its words: for number, line in enumerate(file, start=1), "
+            "words = line.split('#')[0].split(); skip the empty ones. The first is 'OFF', the next "
+            "the counts n_vertices n_faces n_edges.",
+            "then come n_vertices lines of 3 numbers and n_faces polygons (a size, then that many "
+            "indices); where a line does not fit, or the file ends too soon, raise "
+            "ValueError(f'line {number}: ...') saying what the counts announced.",
+            "for each of the n_vertices + n_faces lines after the counts: none left -> ValueError "
+            "naming the last line; a vertex line needs 3 words, a face line 1 + size -> else "
+            "ValueError naming its line; a polygon p gives the triangles (p[0], p[k], p[k + 1]), "
+            "k = 1 .. len(p) - 2; return np.array(vertices, dtype=float), np.array(faces, "
+            "dtype=np.int64).",
         ),
         diagnoses=READ_DIAGNOSES,
     ),

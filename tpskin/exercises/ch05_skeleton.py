@@ -1,11 +1,17 @@
-"""Exercises of 05-skeleton-and-rigid-skinning: forward kinematics and rigid skinning (with T(0)^-1)."""
+"""Exercises of 05-skeleton-and-rigid-skinning: forward kinematics, the lecture's product
+T_i = prod_k M_k R_k M_k^-1 (`pose_transforms`) and rigid skinning (with T(0)^-1)."""
 
 import numpy as np
 
 from .. import assets
 from ..checks import Case, Exercise, looks_like
 from ..rotations import rotation_matrix, translation
-from ..skeleton import Skeleton, forward_kinematics, skinning_transforms
+from ..skeleton import (
+    Skeleton,
+    forward_kinematics,
+    skinning_transforms,
+    skinning_transforms_loop,
+)
 from ..skinning import rigid_skinning
 from ..weights import nearest_bone
 from . import _random
@@ -144,7 +150,12 @@ def _fk_loop(parents, local_frames, local_rotations, *, order="LR", root="eye"):
         else:
             parent = world[parents[i]] if root != "none" else np.eye(4)
         L = local_frames[i]
-        world[i] = {"LR": parent @ L @ R4, "RL": parent @ R4 @ L, "LRt": parent @ L @ R4.T}[order]
+        world[i] = {
+            "LR": parent @ L @ R4,
+            "RL": parent @ R4 @ L,
+            "LRt": parent @ L @ R4.T,
+            "reversed": R4 @ L @ parent,
+        }[order]
     return world
 
 
@@ -155,8 +166,14 @@ FK_DIAGNOSES = (
         "rightmost (it turns the bone in its own frame)",
     ),
     looks_like(
+        lambda w, parents, L, R: _fk_loop(parents, L, R, order="reversed"),
+        "the product is reversed: T_i = T_p(i) L_i R_i, the parent's frame on the left (it acts "
+        "last) and the joint's rotation on the right (it acts first)",
+    ),
+    looks_like(
         lambda w, parents, L, R: _fk_loop(parents, L, R, order="LRt"),
-        "every R_i is used transposed (the rotation by −φ): put local_rotations[i] itself in R4",
+        "every R_i is used transposed (the rotation by −φ): the 3×3 block of the 4×4 rotation is "
+        "local_rotations[i] itself, not its transpose",
     ),
     looks_like(
         lambda w, parents, L, R: _fk_loop(parents, L, R, root="none"),
@@ -174,6 +191,136 @@ FK_DIAGNOSES = (
         ),
         "these are the skinning transforms T_i(t) T_i(0)⁻¹ (the lecture's ∏ M_k R_k M_k⁻¹); "
         "the exercise asks for the frames T_i(t) themselves",
+    ),
+)
+
+
+# ------------------------------------------------------------------------ pose_transforms
+def _ancestors_first(parents, i):
+    """The chain from the root to bone i: root first, i last."""
+    chain = []
+    while i >= 0:
+        chain.insert(0, int(i))
+        i = parents[i]
+    return chain
+
+
+def _product_loop(parents, bind_frames, rotations, *, order="chain", conjugate="MRM-1", rt=False):
+    """The lecture's T_i = prod_k M_k R_k M_k^-1 over the chain, with the typical slips.
+
+    ``order``: "chain" (root first), "reversed" (i first), "index" (bones 0..i, parents ignored);
+    ``conjugate``: "MRM-1", "M-1RM", "MR" (M^-1 forgotten); ``rt``: the rotations transposed.
+    """
+    n = len(parents)
+    factors = []
+    for k in range(n):
+        R4 = np.eye(4)
+        R4[:3, :3] = rotations[k].T if rt else rotations[k]
+        M = bind_frames[k]
+        factors.append(
+            {"MRM-1": M @ R4 @ np.linalg.inv(M), "M-1RM": np.linalg.inv(M) @ R4 @ M, "MR": M @ R4}[
+                conjugate
+            ]
+        )
+    out = np.zeros((n, 4, 4))
+    for i in range(n):
+        chain = list(range(i + 1)) if order == "index" else _ancestors_first(parents, i)
+        if order == "reversed":
+            chain = chain[::-1]
+        out[i] = np.eye(4)
+        for k in chain:
+            out[i] = out[i] @ factors[k]
+    return out
+
+
+def _pose_case(label, skeleton, rotations):
+    return Case(
+        label,
+        (skeleton.parents.copy(), np.array(skeleton.bind_frames), np.asarray(rotations, float)),
+    )
+
+
+def _three_bone_chain():
+    """Shoulder, elbow, wrist, not in a line: every bind frame has a rotation of its own."""
+    return Skeleton.from_joints(
+        ["upper_arm", "forearm", "hand"],
+        [-1, 0, 1],
+        [[0, 0, 0], [1, 0, 0], [1.8, 0.6, 0]],
+        tips={"hand": [2.3, 1.0, 0.4]},
+    )
+
+
+def _pose_cases():
+    arm, figure, chain = arm_skeleton(), stick_figure(), _three_bone_chain()
+    one = Skeleton.from_joints(["bone"], [-1], [[1, 2, 0]], tips={"bone": [1, 3, 1]})
+    arms_and_neck = np.tile(np.eye(3), (5, 1, 1))
+    arms_and_neck[1] = rotation_matrix([0, 1, 0], np.radians(-60))
+    arms_and_neck[2] = rotation_matrix([0, 1, 0], np.radians(60))
+    arms_and_neck[3] = rotation_matrix([1, 0, 0], np.radians(45))
+    return [
+        _pose_case(
+            "the arm in its bind pose: identity rotations give identities", arm, arm.rest_pose()
+        ),
+        _pose_case(
+            "one bone, its joint at (1, 2, 0), turned by 90° about its own z",
+            one,
+            rotation_matrix([[0, 0, 1]], [np.pi / 2]),
+        ),
+        _pose_case(
+            "a chain of three: shoulder 30°, elbow 90°, wrist −45°",
+            chain,
+            rotation_matrix([[0, 0, 1], [0, 0, 1], [0, 1, 0]], np.radians([30, 90, -45])),
+        ),
+        _pose_case(
+            "the stick figure, both arms and the neck turned (R_3 = R((1,0,0), 45°)): each bone "
+            "follows its own chain",
+            figure,
+            arms_and_neck,
+        ),
+        _pose_case(
+            "the stick figure in a random pose (every joint turns)", figure, _random_rotations(5, 7)
+        ),
+    ]
+
+
+def _pose_unseen(rng):
+    cases = []
+    for n_bones in (3, 4, 6):
+        parents = _random_parents(rng, n_bones)
+        cases.append(
+            Case(
+                f"a random tree of {n_bones} bones, random bind frames, a random pose",
+                (parents, _random.rigid_transforms(rng, n_bones), _random.rotations(rng, n_bones)),
+            )
+        )
+    return cases
+
+
+POSE_DIAGNOSES = (
+    looks_like(
+        lambda T, parents, M, R: _product_loop(parents, M, R, order="reversed"),
+        "the factors are multiplied in the wrong order (M_i R_i M_i⁻¹ ... M_0 R_0 M_0⁻¹): the "
+        "root's factor comes first, on the left, joint i's last, on the right",
+    ),
+    looks_like(
+        lambda T, parents, M, R: _product_loop(parents, M, R, conjugate="M-1RM"),
+        "each factor is M_k⁻¹ R_k M_k: the lecture's M_k R_k M_k⁻¹ has M_k⁻¹ on the right (it "
+        "acts first: it moves joint k to the origin; M_k moves it back)",
+    ),
+    looks_like(
+        lambda T, parents, M, R: _product_loop(parents, M, R, conjugate="MR"),
+        "M_k⁻¹ is missing: each factor is M_k R_k M_k⁻¹ (np.linalg.inv(bind_frames[k]) on the "
+        "right), so that the bind pose, R_k = I, gives identities",
+    ),
+    looks_like(
+        lambda T, parents, M, R: _product_loop(parents, M, R, order="index"),
+        "the product runs over the bones 0, 1, ..., i in index order: it must run over the chain "
+        "from the root to i (i, parents[i], parents[parents[i]], ...), not over another branch",
+    ),
+    looks_like(
+        lambda T, parents, M, R: _product_loop(parents, M, R, rt=True),
+        "every R_k is used transposed (the rotation by −φ): the 3×3 block of the 4×4 rotation is "
+        "rotations[k] itself, not its transpose",
     ),
 )
 
@@ -267,6 +414,22 @@ EXERCISES = (
             "local_frames[i] @ R4.",
         ),
         diagnoses=FK_DIAGNOSES,
+    ),
+    Exercise(
+        "pose_transforms",
+        reference=skinning_transforms_loop,
+        random_cases=_pose_unseen,
+        cases=_pose_cases,
+        hints=(
+            "each factor is notebook 03's centred rotation T R T⁻¹ with T = M_k = bind_frames[k]: "
+            "M_k⁻¹ moves joint k to the origin, R_k (made 4×4) rotates, M_k moves it back.",
+            "the chain of joint i is i, parents[i], parents[parents[i]], ... up to the root "
+            "(parents == -1); the product takes it root first, i last.",
+            "for i in range(n_bones): collect the chain (insert each parent at the front); T[i] = "
+            "np.eye(4); for k in chain: R4 = np.eye(4); R4[:3, :3] = rotations[k]; T[i] = T[i] @ "
+            "bind_frames[k] @ R4 @ np.linalg.inv(bind_frames[k]).",
+        ),
+        diagnoses=POSE_DIAGNOSES,
     ),
     Exercise(
         "rigid_skinning",
