@@ -253,3 +253,15 @@ def test_the_lecture_product_runs_over_the_chain_not_over_the_indices():
     ]
     by_index = factors[0] @ factors[1] @ factors[2]  # k = 0, 1, 2: the arm's factor is in it
     assert np.abs(by_index - moved[2]).max() > 0.1
+
+
+def test_the_lecture_factor_turns_about_the_joint_and_the_axis_in_the_joints_frame():
+    """M R M^-1 with M the bind frame (axes Q, origin c): the rotation by phi about Q n through c."""
+    rng = np.random.default_rng(11)
+    s = random_tree(rng, 1)
+    Q, c = s.bind_frames[0, :3, :3], s.bind_frames[0, :3, 3]
+    n, phi = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8]), 1.1
+    (T,) = skinning_transforms_loop(s.parents, s.bind_frames, rotation_matrix([n], [phi]))
+    points = rng.normal(size=(6, 3))
+    expected = Rotation.from_rotvec(phi * Q @ n).apply(points - c) + c  # scipy: the world axis Q n
+    np.testing.assert_allclose(points @ T[:3, :3].T + T[:3, 3], expected, atol=1e-12)

@@ -83,8 +83,10 @@ def twist(points, *, axis=(0.0, 0.0, 1.0), rate=None, total_angle=None, center=(
         Angle per unit length along the axis, in radians: ``phi(x) = rate * s`` with
         ``s = (x - center) . n``.
     total_angle : float, optional
-        Instead of ``rate``: the angle reached by the point(s) farthest along the axis, the
-        lecture's ``R(n, phi * z / z_max)``, i.e. ``rate = total_angle / s_max``. Needs
+        Instead of ``rate``: the angle reached by the point(s) farthest along the axis,
+        ``rate = total_angle / s_max``. The slide writes ``R(n, z / z_max)``, where the farthest
+        point turns by 1 radian; ``total_angle`` is an angle factor the kit adds,
+        ``R(n, total_angle * z / z_max)`` (the slide's form is ``total_angle=1.0``). Needs
         ``s_max > 0``.
     center : array_like, shape (3,)
         A point of the twist axis, where the angle is 0 (the origin by default, as in the lecture).
@@ -136,6 +138,13 @@ def twist(points, *, axis=(0.0, 0.0, 1.0), rate=None, total_angle=None, center=(
     array([1., 0., 1.])
     >>> np.array_equal(twist(points, axis=(1, 0, 0), rate=0.0), points)
     True
+
+    The slide's ``R(n, z / z_max)`` about z, with the kit's angle factor: the top turns by it
+
+    >>> column = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 2.0]])
+    >>> np.round(twist(column, total_angle=np.pi / 2), 12) + 0.0  # z = z_max: a quarter turn
+    array([[1., 0., 0.],
+           [0., 1., 2.]])
     """
     pts = as_points(points, "points", count="n_points")
     n = _direction(axis, "axis")

@@ -184,22 +184,39 @@ def forward_kinematics_loop(parents, local_frames, local_rotations):
 
 
 def skinning_transforms_loop(parents, bind_frames, local_rotations):
-    """The lecture's formula literally: ``S_i = S_parent M_i R_i M_i^-1`` with ``M_i = T_i(0)``.
+    """The lecture's formula literally: ``T_i = prod_k M_k R_k M_k^-1`` over the chain root .. i.
 
-    One bone at a time, each factor moving joint ``i`` to the origin, rotating, moving it back
-    (``T R T^-1``). Equals ``skinning_transforms(forward_kinematics(...), bind_frames)``.
+    One bone at a time, parents first: ``S_i = S_parent M_i R_i M_i^-1`` with ``M_i = T_i(0)``,
+    each factor moving joint ``i`` to the origin, rotating, moving it back (``T R T^-1``). Equals
+    ``skinning_transforms(forward_kinematics(...), bind_frames)``; the chapter 05 exercise
+    ``pose_transforms`` asks for it.
 
     Parameters
     ----------
     parents : array_like of int, shape (n_bones,)
+        Parent of each bone, ``-1`` for a root, parents listed before their children.
     bind_frames : array_like, shape (n_bones, 4, 4)
-        The world frames of the bind pose, ``T_i(0)``.
+        The world frames of the bind pose, ``M_i = T_i(0)``.
     local_rotations : array_like, shape (n_bones, 3, 3) or (n_bones, 4, 4)
+        ``R_i``, one rotation per joint in the joint's own frame (as for `forward_kinematics`).
 
     Returns
     -------
     ndarray, shape (n_bones, 4, 4)
-        The skinning transforms ``T_i(t) T_i(0)^-1``.
+        The skinning transforms ``T_i(t) T_i(0)^-1``: identities in the bind pose.
+
+    Raises
+    ------
+    ValueError
+        When a shape is wrong or a parent is listed after its child.
+
+    Notes
+    -----
+    The slide's ``T_0 = R_0, T_1 = T_0 M_1 R_1 M_1^-1, ..., T_i = prod_{k=0}^{i} M_k R_k M_k^-1``
+    numbers one chain from the root (whose ``M_0 = I``); on a branched skeleton the product runs
+    over the ancestors of ``i`` and ``i``, root first, not over the bones ``0 .. i``. Between two
+    factors ``M_p^-1 M_k = L_k`` (the local frame), so the product telescopes to
+    ``L_0 R_0 L_1 R_1 ... L_i R_i M_i^-1 = T_i(t) T_i(0)^-1`` (see `forward_kinematics`).
 
     Examples
     --------
@@ -210,6 +227,14 @@ def skinning_transforms_loop(parents, bind_frames, local_rotations):
     >>> frames[1, 0, 3] = 1.0
     >>> bool(np.allclose(skinning_transforms_loop([-1, 0], frames, np.stack([np.eye(3)] * 2)), np.eye(4)))
     True
+
+    A quarter turn of the second joint (at x = 1) about z turns the point x = 2 about that joint:
+
+    >>> from tpskin.rotations import rotation_matrix
+    >>> rotations = np.stack([np.eye(3), rotation_matrix([0, 0, 1], np.pi / 2)])
+    >>> T = skinning_transforms_loop([-1, 0], frames, rotations)
+    >>> np.round(T[1] @ [2.0, 0.0, 0.0, 1.0], 12) + 0.0
+    array([1., 1., 0., 1.])
     """
     parents = as_parents(parents)
     bind_frames = as_transforms(bind_frames, "bind_frames", sizes={"n_bones": len(parents)})
