@@ -2,6 +2,7 @@
 claimed, and shipped OFF files that are exactly what assets/make_assets.py writes."""
 
 import importlib.util
+import os
 import tempfile
 
 import numpy as np
@@ -299,6 +300,29 @@ def test_the_user_cache_follows_xdg_and_falls_back_when_unwritable(tmp_path, mon
     monkeypatch.setenv("TPSKIN_CACHE_DIR", str(blocker / "sub"))
     with pytest.raises(OSError, match="set TPSKIN_CACHE_DIR"):
         user_folder()
+
+
+def test_the_temporary_fallback_is_private_and_never_another_users(tmp_path, monkeypatch):
+    """A classmate who makes /tmp/tpskin-<uid> first (open to all, or a link) gets nothing of ours."""
+    import stat
+
+    from tpskin._kit import private_temp_folder
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    mine = private_temp_folder("tpskin")
+    assert mine == tmp_path / f"tpskin-{os.getuid()}"
+    assert stat.S_IMODE(mine.stat().st_mode) == 0o700
+    assert private_temp_folder("tpskin") == mine  # the same folder next time
+    hostile = tmp_path / f"taken-{os.getuid()}"
+    hostile.mkdir()
+    hostile.chmod(0o777)  # made first, open to everyone
+    other = private_temp_folder("taken")
+    assert other != hostile and other.parent == tmp_path and other.name.startswith(hostile.name)
+    assert stat.S_IMODE(other.stat().st_mode) == 0o700
+    target = tmp_path / "elsewhere"
+    target.mkdir(mode=0o700)
+    (tmp_path / f"linked-{os.getuid()}").symlink_to(target)  # a link to a folder of theirs
+    assert private_temp_folder("linked").resolve() != target
 
 
 def test_assets_come_from_the_package_data_or_the_checkout():
