@@ -421,3 +421,110 @@ def test_local_transforms_hold_the_whole_pose_root_translation_included():
         np.testing.assert_allclose(
             world[0, :3, 3], bind[:3, 3] + walk.root_translation(t), atol=1e-12
         )
+
+
+# --- joints' natural axes: Character.rotations ------------------------------------------------
+
+
+def test_bending_the_elbow_with_rotations_is_the_elbow_bend_clip():
+    # elbow_bend keys 0, 50, 100, 150 degrees at 0, 0.5, 1, 1.5 s about one axis: 90 at 0.9 s
+    for degrees, t in ((90.0, 0.9), (100.0, 1.0), (150.0, 1.5)):
+        rotations = BODY.rotations(elbow_r=degrees)
+        np.testing.assert_allclose(rotations, BODY.local_rotations(t, "elbow_bend"), atol=1e-9)
+        posed = BODY.deform(BODY.skeleton.skinning_transforms(rotations))
+        np.testing.assert_allclose(posed, BODY.pose(t, "elbow_bend"), atol=1e-9)
+
+
+def test_plus_90_degrees_at_the_right_elbow_brings_the_forearm_forwards():
+    frames = BODY.skeleton.pose(BODY.rotations({"elbow_r": 90}))
+    names = BODY.skeleton.index
+    elbow, wrist = frames[names("forearm_r"), :3, 3], frames[names("hand_r"), :3, 3]
+    np.testing.assert_allclose(wrist - elbow, [0.0, -0.25, 0.0], atol=1e-12)  # facing -y
+
+
+def test_the_walks_first_pose_is_mirrored_left_right_motions():
+    # walk at t = 0: both arms down by 72, both elbows bent forwards by 15, knees 40 (left) and 8
+    rotations = BODY.rotations(
+        shoulder_raise_l=-72, shoulder_raise_r=-72, elbow_l=15, elbow_r=15, knee_l=40, knee_r=8
+    )
+    np.testing.assert_allclose(rotations, BODY.local_rotations(0.0, "walk"), atol=1e-9)
+    np.testing.assert_allclose(
+        BODY.rotations(wrist_twist_r=170), BODY.local_rotations(1.0, "twist"), atol=1e-9
+    )
+
+
+@pytest.mark.parametrize(
+    ("motion", "bone", "direction"),
+    [
+        ("shoulder_raise_l", "hand_l", [0, 0, 1]),
+        ("shoulder_raise_r", "hand_r", [0, 0, 1]),
+        ("shoulder_forward_l", "hand_l", [0, -1, 0]),
+        ("shoulder_forward_r", "hand_r", [0, -1, 0]),
+        ("elbow_l", "hand_l", [0, -1, 0]),
+        ("hip_forward_l", "foot_l", [0, -1, 0]),
+        ("hip_forward_r", "foot_r", [0, -1, 0]),
+        ("hip_out_l", "foot_l", [1, 0, 0]),
+        ("hip_out_r", "foot_r", [-1, 0, 0]),
+        ("knee_l", "foot_l", [0, 1, 0]),
+        ("knee_r", "foot_r", [0, 1, 0]),
+        ("spine_bend", "head", [0, -1, 0]),
+        ("spine_side", "head", [1, 0, 0]),
+        ("neck_bend", "head", [0, -1, 0]),
+    ],
+)
+def test_a_positive_angle_moves_the_limb_the_way_its_name_says(motion, bone, direction):
+    i = BODY.skeleton.index(bone)
+    bind = BODY.skeleton.bone_segments()[i, 1]
+    moved = BODY.skeleton.bone_segments(BODY.skeleton.pose(BODY.rotations({motion: 30})))[i, 1]
+    step = moved - bind
+    assert step @ np.asarray(direction, float) > 0.8 * np.linalg.norm(step) > 0, (motion, step)
+
+
+def test_rotations_are_rotations_and_untouched_bones_stay_the_identity():
+    rotations = BODY.rotations(shoulder_raise_r=40, shoulder_forward_r=30, spine_twist=-20)
+    assert rotations.shape == (BODY.n_bones, 3, 3)
+    identities = np.broadcast_to(np.eye(3), rotations.shape)
+    np.testing.assert_allclose(rotations @ np.swapaxes(rotations, 1, 2), identities, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.det(rotations), 1.0)
+    turned = {BODY.skeleton.index(b) for b in ("upper_arm_r", "chest")}
+    for i in set(range(BODY.n_bones)) - turned:
+        np.testing.assert_array_equal(rotations[i], np.eye(3))
+    # two motions of one bone: the later one applied after the earlier, both about local axes
+    (_, raise_axis), (_, forward_axis) = (
+        BODY.joint_axes[m] for m in ("shoulder_raise_r", "shoulder_forward_r")
+    )
+    expected = tpskin.rotation_matrix(forward_axis, np.radians(30)) @ tpskin.rotation_matrix(
+        raise_axis, np.radians(40)
+    )
+    np.testing.assert_allclose(rotations[BODY.skeleton.index("upper_arm_r")], expected)
+
+
+def test_rotations_refuse_unknown_motions_and_non_angles():
+    with pytest.raises(ValueError, match="unknown motion.*elbow_x.*expected some of"):
+        BODY.rotations(elbow_x=10)
+    with pytest.raises(ValueError, match="finite angle"):
+        BODY.rotations(elbow_r=np.nan)
+    with pytest.raises(ValueError, match="expected an angle"):
+        BODY.rotations({"elbow_r": "ninety"})
+    np.testing.assert_array_equal(BODY.rotations(), BODY.skeleton.rest_pose())
+
+
+def test_joint_axes_follow_the_character_and_can_be_given():
+    assert dict(HAND.joint_axes) == {}  # the hand has none of the humanoid's bones
+    assert set(BODY.joint_axes) == set(tpskin.HUMANOID_JOINTS)
+    again = BODY.with_weights(BODY.weights).with_clips([BODY.clip("wave")])
+    assert list(again.clips) == ["wave"]
+    for motion, (bone, axis) in BODY.joint_axes.items():
+        assert again.joint_axes[motion][0] == bone
+        np.testing.assert_allclose(again.joint_axes[motion][1], axis, atol=1e-15)
+    own = Character(
+        BODY.mesh, BODY.skeleton, BODY.weights, {}, joint_axes={"nod": ("head", [2, 0, 0])}
+    )
+    assert list(own.joint_axes) == ["nod"]
+    np.testing.assert_allclose(np.linalg.norm(own.joint_axes["nod"][1]), 1.0)
+    with pytest.raises(ValueError, match="names the bone 'tail'"):
+        Character(
+            BODY.mesh, BODY.skeleton, BODY.weights, {}, joint_axes={"wag": ("tail", [1, 0, 0])}
+        )
+    with pytest.raises(ValueError, match="not all 0"):
+        Character(BODY.mesh, BODY.skeleton, BODY.weights, {}, joint_axes={"x": ("head", [0, 0, 0])})

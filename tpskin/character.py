@@ -27,10 +27,41 @@ from .skeleton import Skeleton
 from .skinning import dual_quaternion_skinning, linear_blend_skinning, rigid_skinning
 from .weights import validate_weights
 
-__all__ = ["Character", "SKINNING_METHODS"]
+__all__ = ["Character", "HUMANOID_JOINTS", "SKINNING_METHODS"]
 
 #: The skinning methods `Character.pose` knows.
 SKINNING_METHODS = ("lbs", "dqs", "rigid")
+
+_X, _Y, _Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
+_MINUS_X, _MINUS_Y, _MINUS_Z = (-1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, -1.0)
+
+#: The natural motions of the kit humanoid's joints (`tpskin.assets.character`: z up, facing -y,
+#: its left at +x, T pose): ``motion: (bone, axis)``, the axis in the **world's** axes of the bind
+#: pose, oriented so that a positive angle is the motion the name says (the clips are made the same
+#: way: ``elbow_bend`` turns ``forearm_r`` about +z). Left and right are mirror images: the mirror
+#: x -> -x keeps an axis along x and flips one along y or z.
+HUMANOID_JOINTS = {
+    "spine_bend": ("spine", _X),  # forwards
+    "spine_side": ("spine", _Y),  # towards its left
+    "spine_twist": ("chest", _Z),  # the chest turns to its left
+    "neck_bend": ("neck", _X),  # the head nods forwards
+    "head_turn": ("head", _Z),  # the head looks to its left
+    **{
+        f"{motion}_{side}": (f"{bone}_{side}", axis if side == "r" else mirror)
+        for side in "lr"
+        for motion, bone, axis, mirror in (
+            ("shoulder_raise", "upper_arm", _Y, _MINUS_Y),  # the arm goes up
+            ("shoulder_forward", "upper_arm", _Z, _MINUS_Z),  # the arm comes forwards
+            ("elbow", "forearm", _Z, _MINUS_Z),  # the forearm bends forwards
+            ("wrist", "hand", _Y, _MINUS_Y),  # the hand bends up (the back of the hand)
+            ("wrist_twist", "hand", _X, _X),  # the hand turns about the forearm (candy wrapper)
+            ("hip_forward", "thigh", _MINUS_X, _MINUS_X),  # the leg swings forwards
+            ("hip_out", "thigh", _Y, _MINUS_Y),  # the leg goes out to its side
+            ("knee", "shin", _X, _X),  # the shin bends backwards
+            ("ankle", "foot", _X, _X),  # the toes go up
+        )
+    },
+}
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,12 +81,17 @@ class Character:
         The animations, by name; the first one is the default of `pose`. Every clip may only animate
         bones of ``skeleton``.
     name : str, keyword-only
+    joint_axes : mapping, keyword-only, optional
+        The joints' natural motions for `rotations`, ``{motion: (bone, axis)}`` with the axis in the
+        world's axes of the bind pose; by default the `HUMANOID_JOINTS` whose bones the skeleton
+        has (all of them for the kit's humanoid, none for the hand). Stored as
+        ``{motion: (bone, unit axis in the bone's own frame)}``.
 
     Raises
     ------
     ValueError
-        When the weights do not match the mesh and the skeleton, a clip animates an unknown bone, or
-        a key of ``clips`` differs from that clip's name.
+        When the weights do not match the mesh and the skeleton, a clip animates an unknown bone, a
+        key of ``clips`` differs from that clip's name, or a joint axis names an unknown bone.
 
     Examples
     --------
@@ -80,6 +116,7 @@ class Character:
     weights: tuple
     clips: Mapping
     name: str = field(default="character", kw_only=True)
+    joint_axes: Mapping | None = field(default=None, kw_only=True)
 
     def __post_init__(self):
         if not isinstance(self.mesh, Mesh):
@@ -110,6 +147,35 @@ class Character:
         object.__setattr__(self, "weights", (readonly_copy(idx), readonly_copy(w)))
         object.__setattr__(self, "clips", MappingProxyType(clips))
         object.__setattr__(self, "name", str(self.name))
+        object.__setattr__(self, "joint_axes", self._local_axes(self.joint_axes))
+
+    def _local_axes(self, joints):
+        """``{motion: (bone, unit axis in the bone's own frame)}`` from ``{motion: (bone, world
+        axis)}``; by default the `HUMANOID_JOINTS` whose bone this skeleton has."""
+        if joints is None:
+            joints = {m: jb for m, jb in HUMANOID_JOINTS.items() if jb[0] in self.skeleton.names}
+        local = {}
+        for motion, entry in dict(joints).items():
+            try:
+                bone, axis = entry
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"joint_axes[{motion!r}] must be a pair (bone name, axis (3,)), got {entry!r}"
+                ) from None
+            if bone not in self.skeleton.names:
+                raise ValueError(
+                    f"joint_axes[{motion!r}] names the bone {bone!r}, which {self.name} does not "
+                    f"have: expected one of {list(self.skeleton.names)}"
+                )
+            axis = np.asarray(axis, dtype=np.float64)
+            if axis.shape != (3,) or not np.all(np.isfinite(axis)) or not np.any(axis):
+                raise ValueError(
+                    f"joint_axes[{motion!r}]: the axis must be 3 finite numbers, not all 0, got "
+                    f"{axis.tolist()}"
+                )
+            frame = self.skeleton.bind_frames[self.skeleton.index(bone), :3, :3]
+            local[str(motion)] = (bone, readonly_copy(frame.T @ (axis / np.linalg.norm(axis))))
+        return MappingProxyType(local)
 
     # --- sizes --------------------------------------------------------------------------------
 
@@ -150,6 +216,73 @@ class Character:
         local transforms instead; `world_frames` and `skinning_transforms` take either.
         """
         return self.clip(clip).local_rotations(t, self.skeleton.names)
+
+    def rotations(self, angles=None, **degrees) -> np.ndarray:
+        """Local rotations ``R_i`` from angles in degrees about the joints' natural axes.
+
+        Parameters
+        ----------
+        angles : mapping of str to float, optional
+            ``{motion: degrees}``, the motions of `joint_axes` (``"elbow_r"``, ``"knee_l"``...);
+            the motions not given stay at 0.
+        **degrees
+            The same as keywords: ``body.rotations(elbow_r=90, knee_l=30)`` (what sliders give).
+
+        Returns
+        -------
+        ndarray, shape (n_bones, 3, 3)
+            The identity for every bone that no motion turns: the input of
+            `tpskin.forward_kinematics` and `tpskin.skinning_transforms_loop` (a bone's rotation
+            is in its own frame).
+
+        Raises
+        ------
+        ValueError
+            For an unknown motion (the known ones are listed) or an angle that is not a finite
+            number.
+
+        Notes
+        -----
+        A motion turns its bone by ``R(a, phi)`` about ``a``, the world axis of `HUMANOID_JOINTS`
+        seen in the bone's bind frame, ``a = B^T n`` with ``B`` the bind frame's rotation (so that
+        ``B^T R(n, phi) B = R(a, phi)``). Several motions of one bone are applied in the order of
+        `joint_axes`, each after the ones before: ``R_i = R(a_2, phi_2) R(a_1, phi_1)``.
+
+        Examples
+        --------
+        The right elbow bent by 90 degrees: the wrist comes forwards (-y), level with the elbow.
+
+        >>> from tpskin import assets
+        >>> body = assets.character()
+        >>> frames = body.skeleton.pose(body.rotations(elbow_r=90))
+        >>> wrist = frames[body.skeleton.index("hand_r"), :3, 3]
+        >>> elbow = frames[body.skeleton.index("forearm_r"), :3, 3]
+        >>> np.round(wrist - elbow, 6).tolist()
+        [0.0, -0.25, 0.0]
+        """
+        from .rotations import rotation_matrix
+
+        given = {**dict(angles or {}), **degrees}
+        unknown = sorted(set(given) - set(self.joint_axes))
+        if unknown:
+            raise ValueError(
+                f"unknown motion(s) {unknown} for {self.name}: expected some of "
+                f"{list(self.joint_axes)}"
+            )
+        rotations = self.skeleton.rest_pose()
+        for motion, (bone, axis) in self.joint_axes.items():
+            if motion not in given:
+                continue
+            value = given[motion]
+            try:
+                phi = float(value)
+            except (TypeError, ValueError):
+                raise ValueError(f"{motion}: expected an angle in degrees, got {value!r}") from None
+            if not np.isfinite(phi):
+                raise ValueError(f"{motion}: expected a finite angle in degrees, got {phi}")
+            i = self.skeleton.index(bone)
+            rotations[i] = rotation_matrix(axis, np.radians(phi)) @ rotations[i]
+        return rotations
 
     def local_transforms(self, t, clip=None) -> np.ndarray:
         """The clip's local transforms ``X_i(t)`` at time ``t``, shape (n_bones, 4, 4): the input of
@@ -226,7 +359,25 @@ class Character:
 
     def with_weights(self, weights) -> Character:
         """The same character with other weights (a ``(bone_indices, bone_weights)`` pair)."""
-        return Character(self.mesh, self.skeleton, weights, self.clips, name=self.name)
+        return Character(
+            self.mesh, self.skeleton, weights, self.clips, name=self.name, joint_axes=self._world()
+        )
+
+    def with_clips(self, clips) -> Character:
+        """The same character with other clips (a mapping ``{name: Clip}``, or a list of clips)."""
+        if not isinstance(clips, Mapping):
+            clips = {clip.name: clip for clip in clips}
+        return Character(
+            self.mesh, self.skeleton, self.weights, clips, name=self.name, joint_axes=self._world()
+        )
+
+    def _world(self):
+        """`joint_axes` back in the world's axes (what the constructor takes)."""
+        frames = self.skeleton.bind_frames
+        return {
+            m: (b, frames[self.skeleton.index(b), :3, :3] @ a)
+            for m, (b, a) in self.joint_axes.items()
+        }
 
     def __repr__(self) -> str:
         return (
