@@ -424,6 +424,47 @@ def free_form(points, lattice, lower, upper, *, local=True, binomial=True, swapp
     return out
 
 
+# ------------------------------------------------------------------------------ 11 pose_character
+def pose(
+    vertices,
+    weights,
+    parents,
+    bind_frames,
+    rotations,
+    method="lbs",
+    *,
+    always_lbs=False,
+    frames=False,
+    world_axes=False,
+    child_first=False,
+    via_fk=False,
+):
+    """The TP's pipeline as a student writes it: the lecture's product, then LBS or DQS."""
+    M = np.array(bind_frames, dtype=float)
+    if world_axes:
+        M[:, :3, :3] = np.eye(3)
+    S = np.zeros((len(parents), 4, 4))
+    for i, p in enumerate(parents):
+        R = np.eye(4)
+        R[:3, :3] = rotations[i]
+        factor = M[i] @ R @ np.linalg.inv(M[i])
+        parent = np.eye(4) if p < 0 else S[p]
+        S[i] = factor @ parent if child_first else parent @ factor
+    if via_fk:  # another right way: the frames T_i(t) by forward kinematics, then T_i(t) T_i(0)^-1
+        local = np.array(
+            [M[i] if p < 0 else np.linalg.inv(M[p]) @ M[i] for i, p in enumerate(parents)]
+        )
+        S = tpskin.forward_kinematics(parents, local, rotations) @ np.linalg.inv(M)
+    if frames:
+        S = S @ M
+    if method == "lbs" or always_lbs:
+        return tpskin.linear_blend_skinning(vertices, weights, S)
+    if isinstance(weights, tuple):
+        weights = tpskin.to_dense(weights, len(parents))
+    dq = tpskin.dual_quaternion_from_transform(S)
+    return tpskin.dual_quaternion_transform_points(dq_blend(weights, dq), vertices)
+
+
 WRONG = [
     ("triangle_area", lambda a, b, c: area(a, b, c, half=False), "twice the area"),
     ("triangle_area", lambda a, b, c: area(a, b, c, squared=True), "squared length"),
@@ -545,6 +586,10 @@ WRONG = [
     ("ffd", lambda x, lat, lo, hi: free_form(x, lat, lo, hi, local=False), "map each point"),
     ("ffd", lambda x, lat, lo, hi: free_form(x, lat, lo, hi, binomial=False), "binomial"),
     ("ffd", lambda x, lat, lo, hi: free_form(x, lat, lo, hi, swapped=True), "exponents are swap"),
+    ("pose_character", lambda *a, **k: pose(*a, **k, always_lbs=True), "this is LBS where"),
+    ("pose_character", lambda *a, **k: pose(*a, **k, frames=True), "moved by the frames T_i(t)"),
+    ("pose_character", lambda *a, **k: pose(*a, **k, world_axes=True), "about the world's axes"),
+    ("pose_character", lambda *a, **k: pose(*a, **k, child_first=True), "in the wrong order"),
 ]
 
 #: Correct answers that differ from the reference's (another order, the other sign, a vectorised line).
@@ -564,6 +609,7 @@ RIGHT = [
     ),
     ("blend_shapes", lambda b, t, w: blend(b, t, w)),
     ("ffd", lambda x, lat, lo, hi: free_form(x, lat, lo, hi)),
+    ("pose_character", lambda *a, **k: pose(*a, **k, via_fk=True)),
 ]
 
 
@@ -741,6 +787,7 @@ STUDENT = {
     "interpolate_rotation": rotation_channel,
     "blend_shapes": blend,
     "ffd": free_form,
+    "pose_character": pose,
 }
 
 
