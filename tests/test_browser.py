@@ -101,7 +101,7 @@ PICTURE_CLOCK = r"""
 # Notebooks that play an animation with a Play control: each is played to its end in the browser. A
 # name from NOTEBOOKS is run as it is; PLAYBACK_NOTEBOOK is written by the test (the kit's character).
 PLAYBACK_NOTEBOOK = "playback-character.ipynb"
-PLAYBACK = [PLAYBACK_NOTEBOOK, "09-character-animation.ipynb"]
+PLAYBACK = [PLAYBACK_NOTEBOOK, "09-character-animation.ipynb", "11-tp-animate-the-character.ipynb"]
 PLAYBACK_CELL = """\
 import tpskin
 from tpskin import assets, viewer
@@ -131,31 +131,34 @@ from PIL import Image as _Image
 from vtkmodules.util.numpy_support import vtk_to_numpy as _v2n
 from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter as _W2I
 
+def _picture_at(inter, values):
+    \"\"\"The view drawn off the record (nothing sent to the browser) for ``values``: a PNG, base64.\"\"\"
+    rw = inter.figure.plotter.render_window
+    result = inter.callback(**values)
+    layers = result if isinstance(result, dict) else {inter.target: result}
+    for layer, points in layers.items():
+        points = points.get("points") if isinstance(points, dict) else points
+        if points is not None:
+            inter.figure.update(layer, points, render=False)
+    rw.Render()
+    w2i = _W2I()
+    w2i.SetInput(rw)
+    w2i.ReadFrontBufferOff()
+    w2i.ShouldRerenderOff()
+    w2i.Update()
+    image = w2i.GetOutput()
+    w, h, _ = image.GetDimensions()
+    pixels = _v2n(image.GetPointData().GetScalars()).reshape(h, w, -1)[::-1, :, :3]
+    buffer = io.BytesIO()
+    _Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="PNG")
+    return base64.b64encode(buffer.getvalue()).decode()
+
 def _reference_pictures(before, inter):
     name = next(k for k, slider in inter.sliders.items() if slider is inter.clock.slider)
-    rw = inter.figure.plotter.render_window
     end = inter.clock.slider.max
-    out = {}
-    for key, value in (("before", end - before), ("end", end)):  # the view is left at its end
-        result = inter.callback(**{**inter.values, name: value})
-        layers = result if isinstance(result, dict) else {inter.target: result}
-        for layer, points in layers.items():
-            points = points.get("points") if isinstance(points, dict) else points
-            if points is not None:
-                inter.figure.update(layer, points, render=False)
-        rw.Render()
-        w2i = _W2I()
-        w2i.SetInput(rw)
-        w2i.ReadFrontBufferOff()
-        w2i.ShouldRerenderOff()
-        w2i.Update()
-        image = w2i.GetOutput()
-        w, h, _ = image.GetDimensions()
-        pixels = _v2n(image.GetPointData().GetScalars()).reshape(h, w, -1)[::-1, :, :3]
-        buffer = io.BytesIO()
-        _Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="PNG")
-        out[key] = base64.b64encode(buffer.getvalue()).decode()
-    return out
+    # the view is left at its end
+    return {key: _picture_at(inter, {**inter.values, name: value})
+            for key, value in (("before", end - before), ("end", end))}
 """
 
 
@@ -808,6 +811,115 @@ def test_notebook_09s_brush_paints_with_the_mouse_and_its_undo_toggle_takes_the_
             lambda: json.loads(kernel_output(page, state))["w"] == first["w"],
             30,
             what="09's undo toggle to take the stroke back",
+        )
+        assert not errors_in_outputs(page), errors_in_outputs(page)
+    finally:
+        page.close()
+        lab.shutdown_kernels()
+
+
+# The TP's live view runs the student's functions: after Run All, a deliberately wrong pose_character (the
+# right one squashed to 60 % of its height) is defined in the kernel, and a slider is dragged.
+TP_NOTEBOOK = "11-tp-animate-the-character.ipynb"
+TP_WRONG = """\
+import tpskin.exercises
+_right = tpskin.exercises.get("pose_character").reference
+
+
+def pose_character(vertices, weights, parents, bind_frames, rotations, method="lbs"):
+    return _right(vertices, weights, parents, bind_frames, rotations, method) * [1.0, 1.0, 0.6]
+"""
+
+
+def _drag_by_keys(page, output, steps=40, every=0.05):
+    """Hold a slider's arrow key as a drag does: ``steps`` moves ``every`` seconds apart.
+
+    Returns (first and last key times in ms, the slider's final value).
+    """
+    slider = output.locator(".widget-slider [role=slider]").first
+    readout = output.locator(".widget-slider .widget-readout").first
+    low, now, high = (
+        float(slider.get_attribute(f"aria-value{key}")) for key in ("min", "now", "max")
+    )
+    key = "ArrowRight" if high - now >= now - low else "ArrowLeft"
+    slider.focus()
+    first = time.time() * 1e3
+    for _ in range(steps):
+        page.keyboard.press(key)
+        time.sleep(every)
+    last = page.evaluate("() => Math.max(...window.__tpskinKeys)")
+    return first, last, float(readout.inner_text().replace("\u2212", "-"))  # a minus sign
+
+
+def test_the_tp_sliders_run_the_students_own_pose_character(lab, browser):
+    """Redefine pose_character in the TP's kernel, drag a slider: the view shows the new function's skin,
+    not the reference's at the same pose. Prints the new pictures per second while dragging (never asserted).
+    """
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    page = browser.new_page(viewport={"width": 1280, "height": 1000})
+    page.add_init_script(PICTURE_CLOCK)
+    try:
+        output, view = _run_and_find_the_view(
+            page,
+            lab,
+            TP_NOTEBOOK,
+            ".widget-toggle-buttons",
+            "the TP's live view",
+        )
+        output = page.locator(
+            ".jp-OutputArea-output:has(iframe):has(.widget-slider):not(:has(.widget-play))"
+        ).first
+        view = output.locator("iframe").first
+        time.sleep(1.0)
+        kernel_output(page, REFERENCE_PICTURES)
+        found = kernel_output(
+            page,
+            "_live = next(i for i in _s._INTERACTIVES if i.callback is posed)\n"
+            "print(sorted(_live.sliders)[:3])",
+        )
+        assert "elbow_r" in found, found
+        kernel_output(page, TP_WRONG)  # from now on the sliders should run this one
+        frame = view.element_handle().content_frame()
+        n_before = frame.evaluate("() => window.__tpskinPictures.length")
+        first, last, final = _drag_by_keys(page, output)
+        shown, _, drawn = _final_picture(page, output, final, last, "the TP's live view")
+        stamps = frame.evaluate("() => window.__tpskinPictures")[n_before:]
+        during = [t for t in stamps if first <= t <= last]
+        rate = len(during) / ((last - first) / 1e3)
+        time.sleep(1.5)  # the anti-aliased picture of the last pose
+        output.screenshot(path=str(ARTIFACTS / "11-tp-redefined-pose-character.png"))
+        shown_png = _png(frame.evaluate("() => window.__tpskinLastPicture()").split(",", 1)[1])
+        pictures = json.loads(
+            kernel_output(
+                page,
+                "import json\n"
+                "_values = _live.values\n"
+                "_wrong = pose_character\n"
+                "pose_character = _right\n"
+                "_r = _picture_at(_live, _values)\n"
+                "pose_character = _wrong\n"
+                "print(json.dumps({'reference': _r, 'wrong': _picture_at(_live, _values),"
+                " 'values': _values}))",
+            )
+        )
+        assert abs(pictures["values"]["shoulder_raise_r"] - final) < 1e-6, (
+            pictures["values"],
+            final,
+        )
+        reference, wrong = _png(pictures["reference"]), _png(pictures["wrong"])
+        assert shown_png.shape == reference.shape, (shown_png.shape, reference.shape)
+        d_wrong = np.abs(shown_png.astype(int) - wrong).mean()
+        d_reference = np.abs(shown_png.astype(int) - reference).mean()
+        assert d_wrong < 0.5 * d_reference, (
+            f"the view does not show the redefined pose_character (mean difference {d_wrong:.2f} to "
+            f"it, {d_reference:.2f} to the reference at the same pose)"
+        )
+        _report(
+            f"11-tp: dragging a slider ({(last - first) / 1e3:.1f} s of key presses): {rate:.1f} new "
+            f"pictures/s in the browser, release -> final picture {shown:.0f} ms (callback "
+            f"{drawn['callback_ms']:.0f} ms, draw {drawn['draw_ms']:.0f} ms); the redefined "
+            f"pose_character is what the view shows ({d_wrong:.2f} from it, {d_reference:.2f} from "
+            f"the reference); load average {os.getloadavg()[0]:.1f}"
         )
         assert not errors_in_outputs(page), errors_in_outputs(page)
     finally:
