@@ -291,3 +291,11 @@ def test_notebook_of_follows_the_chapters_module():
     assert exercises.notebook_of("linear_blend_skinning") == "06-smooth-skinning.ipynb"
     with pytest.raises(KeyError, match="no exercise named"):
         exercises.notebook_of("nothing")
+
+
+def test_whose_says_tpskins_for_a_reference_or_a_stand_in_and_yours_otherwise(gathered):
+    mine, _ = gathered
+    for piece in mine.pieces:
+        assert student.whose(piece.name, piece.function) == ("yours" if piece.yours else "tpskin's")
+    assert student.whose("pose_character", exercises.get("pose_character").reference) == "tpskin's"
+    assert student.whose("pose_character", lambda *args: None) == "yours"

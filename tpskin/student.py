@@ -53,6 +53,7 @@ __all__ = [
     "find_notebook",
     "gather",
     "solution_cells",
+    "whose",
 ]
 
 #: The pieces the TP assembles, in the order of the lecture.
@@ -166,6 +167,28 @@ class Gathered(Mapping):
 
     def __repr__(self):
         return f"Gathered({', '.join(f'{p.name}={p.runs!r}' for p in self.pieces)})"
+
+
+def whose(name, function) -> str:
+    """``"tpskin's"`` when ``function`` is tpskin's own for the piece ``name``, else ``"yours"``.
+
+    tpskin's own: the exercise's reference (what a check that does not pass gives) or, for a piece
+    that is no exercise yet, its stand-in (`STAND_INS`). What a table or a printed line should say
+    before a result computed with ``function``.
+
+    Examples
+    --------
+    >>> import tpskin, tpskin.exercises
+    >>> whose("slerp", tpskin.exercises.get("slerp").reference), whose("slerp", lambda q0, q1, t: q0)
+    ("tpskin's", 'yours')
+    """
+    from . import exercises
+
+    if name in exercises.names() and function is exercises.get(name).reference:
+        return "tpskin's"
+    if name in STAND_INS and function is _stand_in(name):
+        return "tpskin's"
+    return "yours"
 
 
 def find_notebook(name, folder=".") -> Path | None:
