@@ -417,6 +417,20 @@ def _report(line):
         f.write(line + "\n")
 
 
+def _last_picture(frame):
+    """The last picture a view's frame showed, as an (h, w, 3) array."""
+    return _png(frame.evaluate("() => window.__tpskinLastPicture()").split(",", 1)[1])
+
+
+def _distances(picture, *others):
+    """The mean absolute pixel difference of ``picture`` to each of ``others`` (base64 PNGs)."""
+    found = []
+    for other in map(_png, others):
+        assert picture.shape == other.shape, (picture.shape, other.shape)
+        found.append(np.abs(picture.astype(int) - other).mean())
+    return found
+
+
 def _png(data):
     import base64
     import io
@@ -511,12 +525,7 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
         refs = json.loads(
             kernel_output(page, "import json; print(json.dumps(_reference_pictures(0.25, _i)))")
         )
-        last = frame.evaluate("() => window.__tpskinLastPicture()")
-        picture = _png(last.split(",", 1)[1])
-        at_end, before = _png(refs["end"]), _png(refs["before"])
-        assert picture.shape == at_end.shape, (picture.shape, at_end.shape)
-        d_end = np.abs(picture.astype(int) - at_end).mean()
-        d_before = np.abs(picture.astype(int) - before).mean()
+        d_end, d_before = _distances(_last_picture(frame), refs["end"], refs["before"])
         assert d_end < 0.5 * d_before, (
             f"{notebook}: the last picture is not the end's (mean difference {d_end:.2f} to the end, "
             f"{d_before:.2f} to 0.25 before it)"
@@ -888,7 +897,7 @@ def test_the_tp_sliders_run_the_students_own_pose_character(lab, browser):
         rate = len(during) / ((last - first) / 1e3)
         time.sleep(1.5)  # the anti-aliased picture of the last pose
         output.screenshot(path=str(ARTIFACTS / "11-tp-redefined-pose-character.png"))
-        shown_png = _png(frame.evaluate("() => window.__tpskinLastPicture()").split(",", 1)[1])
+        shown_png = _last_picture(frame)
         pictures = json.loads(
             kernel_output(
                 page,
@@ -906,10 +915,7 @@ def test_the_tp_sliders_run_the_students_own_pose_character(lab, browser):
             pictures["values"],
             final,
         )
-        reference, wrong = _png(pictures["reference"]), _png(pictures["wrong"])
-        assert shown_png.shape == reference.shape, (shown_png.shape, reference.shape)
-        d_wrong = np.abs(shown_png.astype(int) - wrong).mean()
-        d_reference = np.abs(shown_png.astype(int) - reference).mean()
+        d_wrong, d_reference = _distances(shown_png, pictures["wrong"], pictures["reference"])
         assert d_wrong < 0.5 * d_reference, (
             f"the view does not show the redefined pose_character (mean difference {d_wrong:.2f} to "
             f"it, {d_reference:.2f} to the reference at the same pose)"

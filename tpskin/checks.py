@@ -66,9 +66,7 @@ from __future__ import annotations
 import builtins
 import inspect
 import os
-import signal
 import sys
-import threading
 import time
 import traceback
 import types
@@ -80,6 +78,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import feedback
+from ._timing import time_limit
 
 __all__ = [
     "Case",
@@ -324,24 +323,9 @@ class CheckFailed(AssertionError):
     """Raised by `check`, after its lines, when it does not pass under nbgrader (``NBGRADER_EXECUTION``)."""
 
 
-@contextmanager
 def _time_limit(seconds):
     """Interrupt a case that runs too long (main thread on POSIX only; elsewhere no limit)."""
-    usable = hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread()
-    if not usable:
-        yield
-        return
-
-    def on_alarm(signum, frame):
-        raise CaseTimeout()
-
-    previous = signal.signal(signal.SIGALRM, on_alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+    return time_limit(seconds, CaseTimeout)
 
 
 def _copy_args(args):

@@ -35,13 +35,13 @@ import contextlib
 import io
 import json
 import os
-import signal
-import threading
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from ._timing import time_limit
 
 __all__ = [
     "CELL_TIME_LIMIT",
@@ -250,26 +250,6 @@ class _Timeout(Exception):
 
 
 @contextlib.contextmanager
-def _time_limit(seconds):
-    """Interrupt the block after ``seconds`` (main thread on POSIX; elsewhere no limit)."""
-    usable = hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread()
-    if not usable:
-        yield
-        return
-
-    def on_alarm(signum, frame):
-        raise _Timeout()
-
-    previous = signal.signal(signal.SIGALRM, on_alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
-
-
-@contextlib.contextmanager
 def _quiet_checks(seconds):
     """Checks with a budget of ``seconds`` that leave no feedback file behind (the TP's are not
     graded here: each notebook's own run is)."""
@@ -314,7 +294,7 @@ def _run_cell(source, namespace, label, seconds):
     except SyntaxError as exc:
         return f"a syntax error in your cell (line {exc.lineno}: {exc.msg})"
     try:
-        with _time_limit(seconds), contextlib.redirect_stdout(io.StringIO()):
+        with time_limit(seconds, _Timeout), contextlib.redirect_stdout(io.StringIO()):
             exec(code, namespace)  # noqa: S102 - the student's own cell, as their notebook runs it
     except _Timeout:
         return f"your cell was still running after {seconds:g} s (an endless loop?)"
