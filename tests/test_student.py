@@ -54,8 +54,11 @@ DISTANCE_THEN_LOOP = """
 def point_segment_distance(points, a, b):
     return np.zeros(len(points))
 
-while True:  # at the top of the cell: the cell never ends
-    pass
+while True:  # at the top of the cell: the cell never ends, whatever it catches
+    try:
+        pass
+    except Exception:
+        pass
 """
 
 WEIGHTS_CALLING_DISTANCE = """
@@ -63,6 +66,12 @@ def skinning_weights(points, segments, power=1.0, epsilon=1e-6):
     d = np.stack([point_segment_distance(points, a, b) for a, b in segments], axis=1)
     alpha = 1.0 / (d + epsilon) ** power
     return alpha / alpha.sum(axis=1, keepdims=True)
+"""
+
+A_CELL_THAT_EXITS = """
+import sys
+
+sys.exit("a cell that ends the program")
 """
 
 LBS_RAISES_AT_DEFINITION = """
@@ -121,7 +130,8 @@ def work(tmp_path_factory):
         folder / "09-character-animation.ipynb",
         [("interpolate_rotation", ROTATION_LOOPS_WHEN_CALLED)],
     )
-    # no 07: dual_quaternion_blend's notebook is missing
+    # no 07: dual_quaternion_blend's notebook is missing; 10's cell calls sys.exit
+    _notebook(folder / "10-beyond-skinning.ipynb", [("blend_shapes", A_CELL_THAT_EXITS)])
     return folder
 
 
@@ -299,3 +309,9 @@ def test_whose_says_tpskins_for_a_reference_or_a_stand_in_and_yours_otherwise(ga
         assert student.whose(piece.name, piece.function) == ("yours" if piece.yours else "tpskin's")
     assert student.whose("pose_character", exercises.get("pose_character").reference) == "tpskin's"
     assert student.whose("pose_character", lambda *args: None) == "yours"
+
+
+def test_a_cell_that_calls_sys_exit_gives_the_reference(work):
+    mine = student.gather(["blend_shapes"], folder=work, quiet=True)
+    assert mine["blend_shapes"] is _reference("blend_shapes")
+    assert mine.piece("blend_shapes").reason.startswith("your cell raised SystemExit")

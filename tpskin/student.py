@@ -245,8 +245,8 @@ def solution_cells(path) -> list[tuple[str, str]]:
     return found
 
 
-class _Timeout(Exception):
-    pass
+class _Timeout(BaseException):
+    """A cell's time is up (not an Exception: a cell's ``except Exception`` does not stop it)."""
 
 
 @contextlib.contextmanager
@@ -298,7 +298,7 @@ def _run_cell(source, namespace, label, seconds):
             exec(code, namespace)  # noqa: S102 - the student's own cell, as their notebook runs it
     except _Timeout:
         return f"your cell was still running after {seconds:g} s (an endless loop?)"
-    except Exception as exc:  # noqa: BLE001 - whatever the cell does, the TP runs on
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - whatever the cell does, the TP runs on
         return f"your cell raised {type(exc).__name__}: {_short(exc)}"
     return None
 
@@ -313,7 +313,7 @@ def _checked(name, func, seconds):
         try:
             with contextlib.redirect_stdout(io.StringIO()):
                 chosen = check(name, func, quiet=True)
-        except Exception as exc:  # noqa: BLE001 - CheckFailed under nbgrader, or a crash
+        except (Exception, SystemExit) as exc:  # noqa: BLE001 - CheckFailed under nbgrader, exit()
             return ex.reference, False, f"its check stopped ({type(exc).__name__}: {_short(exc)})"
         if chosen is func:
             n = len(list(ex.cases()))
