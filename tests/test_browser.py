@@ -16,10 +16,12 @@ import shutil
 import time
 from pathlib import Path
 
+import nbformat
 import numpy as np
 import pytest
 from labdriver import (
     JupyterLab,
+    cell_texts,
     chromium,
     element_pixels,
     errors_in_outputs,
@@ -28,6 +30,7 @@ from labdriver import (
     n_colours,
     open_notebook,
     run_all_cells,
+    student_edition_problems,
     wait_until,
 )
 
@@ -348,6 +351,15 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
         open_notebook(page, lab, notebook)
         run_all_cells(page, timeout=600)
         assert not errors_in_outputs(page), errors_in_outputs(page)
+        # the student edition ran to the end: every check says "not done yet", no cell failed
+        # (tests/test_notebooks.py leaves this run to here where Chromium is)
+        cells = cell_texts(page)
+        edition = nbformat.read(lab.root / notebook, as_version=4)
+        assert [source for source, _, _ in cells] == [
+            c.source for c in edition.cells if c.cell_type == "code"
+        ], "JupyterLab's cells are not the student edition's"
+        problems = student_edition_problems(cells)
+        assert not problems, "\n".join(problems)
         error_outputs = page.locator(
             ".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.error']"
         )

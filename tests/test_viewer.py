@@ -720,3 +720,24 @@ def test_the_browsers_mouse_messages_reach_the_picker(arm_figure):
     send(x1, y1, False)
     x = arm.vertices[[c.vertex for c in calls], 0]
     assert calls[0].start and abs(x[0] - 0.4) < 0.05 and abs(x[-1] - 1.6) < 0.05
+
+
+def test_the_empty_wasm_folder_is_this_users_own_even_if_another_user_took_the_name(
+    tmp_path, monkeypatch
+):
+    """A classmate's /tmp/tpskin-no-vtk-wasm-<uid>, made first and open to all, is never pointed at."""
+    import os
+    import stat
+    import tempfile
+
+    from tpskin.viewer import environment
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    taken = tmp_path / f"tpskin-no-vtk-wasm-{os.getuid()}"
+    taken.mkdir()
+    taken.chmod(0o777)
+    monkeypatch.delenv("VTK_WASM_DIR_OVERRIDE", raising=False)
+    environment.no_wasm_download()
+    folder = os.environ["VTK_WASM_DIR_OVERRIDE"]
+    assert folder != str(taken) and os.path.dirname(folder) == str(tmp_path)
+    assert stat.S_IMODE(os.stat(folder).st_mode) == 0o700 and not os.listdir(folder)

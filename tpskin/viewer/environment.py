@@ -114,11 +114,11 @@ def no_wasm_download() -> None:
     is trame-vtklocal's own switch for using local files instead.
     """
     if "VTK_WASM_DIR_OVERRIDE" not in os.environ:
-        import tempfile
+        # a folder of this user's only: a fixed name in a shared /tmp could be taken first by another
+        # user (every other student's views then failed with FileExistsError, or read their files)
+        from .._kit import private_temp_folder
 
-        folder = os.path.join(tempfile.gettempdir(), "tpskin-no-vtk-wasm")
-        os.makedirs(folder, exist_ok=True)
-        os.environ["VTK_WASM_DIR_OVERRIDE"] = folder
+        os.environ["VTK_WASM_DIR_OVERRIDE"] = str(private_temp_folder("tpskin-no-vtk-wasm"))
 
 
 def behind_jupyterhub() -> None:
