@@ -18,7 +18,6 @@ from __future__ import annotations
 import numpy as np
 
 from ._validate import as_points, as_scalars, as_stack, check_affine, check_rotation, unit_vectors
-from .rotations import homogeneous
 
 __all__ = [
     "quaternion_from_axis_angle",
@@ -599,7 +598,11 @@ def dual_quaternion_to_transform(dq):
     True
     """
     dq = dual_quaternion_normalize(dq)
-    return homogeneous(quaternion_to_matrix(dq[..., :4]), _translation_of(dq))
+    rotation = quaternion_to_matrix(dq[..., :4])
+    # tpskin.homogeneous's [[R, t], [0, 1]], assembled here: rotations imports this module (rigid_log)
+    M = np.zeros(rotation.shape[:-2] + (4, 4))
+    M[..., :3, :3], M[..., :3, 3], M[..., 3, 3] = rotation, _translation_of(dq), 1.0
+    return M
 
 
 def dual_quaternion_multiply(a, b):

@@ -29,6 +29,7 @@ from ._validate import (
     rotation_errors,
     unit_vectors,
 )
+from .quaternions import quaternion_from_matrix
 
 __all__ = [
     "rotation_matrix",
@@ -613,8 +614,6 @@ def rigid_log(transform):
     >>> np.allclose(rigid_exp(xi), rotation([0, 0, 1], np.pi, center=[1, 0, 0]))
     True
     """
-    from .quaternions import quaternion_from_matrix  # quaternions imports this module
-
     M = as_stack(transform, "transform", (4, 4))
     check_affine(M, "transform")
     check_rigid(M, "transform")
