@@ -12,10 +12,7 @@ from pathlib import Path
 import pytest
 
 from tpskin.cli import (
-    COMMS_SETTING,
     DEFAULT_WORKDIR,
-    configure_jupyterlab,
-    jupyterlab_overrides_path,
     lab_command,
     main,
 )
@@ -35,19 +32,6 @@ def test_lab_prepares_working_folder(tmp_path, capsys):
     assert main(["lab", "--workdir", str(work), "--dry-run"]) == 0
     assert (work / "00-start-here.ipynb").exists()
     assert "would run:" in capsys.readouterr().out
-
-
-def test_configure_jupyterlab_merges_settings(tmp_path):
-    path = tmp_path / "share" / "jupyter" / "lab" / "settings" / "overrides.json"
-    path.parent.mkdir(parents=True)
-    path.write_text('{"@jupyterlab/apputils-extension:themes": {"theme": "JupyterLab Dark"}}')
-    configure_jupyterlab(tmp_path)
-    settings = json.loads(path.read_text())
-    assert settings["@jupyterlab/apputils-extension:themes"]["theme"] == "JupyterLab Dark"
-    assert (
-        settings["@jupyterlab/apputils-extension:kernels-settings"]["commsOverSubshells"]
-        == "disabled"
-    )
 
 
 def test_release_refuses_to_overwrite_with_a_clear_message(tmp_path, capsys):
@@ -184,18 +168,6 @@ def test_doctor_exits_1_when_something_is_wrong(monkeypatch, capsys):
     monkeypatch.setattr(doctor, "IMPORTED_WITH", {})
     assert main(["doctor"]) == 1
     assert "❌ no-such-dist: missing" in capsys.readouterr().out
-
-
-def test_overrides_path_is_under_the_prefix(tmp_path):
-    assert jupyterlab_overrides_path(tmp_path) == (
-        tmp_path / "share" / "jupyter" / "lab" / "settings" / "overrides.json"
-    )
-
-
-def test_configure_jupyterlab_writes_the_setting_doctor_reads(tmp_path):
-    path = configure_jupyterlab(tmp_path)
-    plugin, key = COMMS_SETTING
-    assert json.loads(path.read_text())[plugin][key] == "disabled"
 
 
 def test_lab_command_passes_allow_root_and_opens_00_start_here(tmp_path):

@@ -37,10 +37,11 @@ notebooks, a folder it cannot write, a bad argument), with a message on stderr s
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
+
+from .labsettings import configure_jupyterlab, jupyterlab_overrides_path
 
 __all__ = [
     "main",
@@ -50,10 +51,6 @@ __all__ = [
     "jupyterlab_overrides_path",
     "configure_jupyterlab",
 ]
-
-#: The JupyterLab setting that would hand widget messages to a kernel side thread.
-COMMS_SETTING = ("@jupyterlab/apputils-extension:kernels-settings", "commsOverSubshells")
-
 
 #: The working folder `tpskin lab` makes in the current directory when no ``--workdir`` is given.
 DEFAULT_WORKDIR = "tpskin-work"
@@ -65,37 +62,6 @@ def kit_root() -> Path:
     from .edition import source_folder
 
     return source_folder().parent
-
-
-def jupyterlab_overrides_path(prefix=None) -> Path:
-    """JupyterLab's settings overrides of an environment: ``<prefix>/share/jupyter/lab/settings/overrides.json``."""
-    return Path(prefix or sys.prefix) / "share" / "jupyter" / "lab" / "settings" / "overrides.json"
-
-
-def configure_jupyterlab(prefix=None) -> Path:
-    """Make JupyterLab deliver widget messages on the kernel's main thread.
-
-    JupyterLab 4.6 handles widget messages on a kernel side thread ("comms over subshells"), where
-    rendering VTK crashes the kernel. tpskin's viewer already hands rendering to the main thread; this
-    setting (in ``<prefix>/share/jupyter/lab/settings/overrides.json``, merged with what is there) is a
-    second line of defence that also protects other code the students write.
-    """
-    path = jupyterlab_overrides_path(prefix)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    settings = {}
-    if path.exists():
-        try:
-            settings = json.loads(path.read_text(encoding="utf-8") or "{}")
-        except json.JSONDecodeError as exc:
-            raise SystemExit(
-                f"tpskin: {path} is not valid JSON ({exc}); fix or remove it"
-            ) from None
-    plugin, key = COMMS_SETTING
-    section = settings.setdefault(plugin, {})
-    if section.get(key) != "disabled":
-        section[key] = "disabled"
-        path.write_text(json.dumps(settings, indent=2) + "\n", encoding="utf-8")
-    return path
 
 
 def _fail(command, message, status=2):

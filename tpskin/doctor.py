@@ -129,7 +129,7 @@ def _rendering():
 
 
 def _jupyterlab_setting():
-    from .cli import COMMS_SETTING, jupyterlab_overrides_path
+    from .labsettings import COMMS_SETTING, jupyterlab_overrides_path
 
     plugin, key = COMMS_SETTING
     try:
