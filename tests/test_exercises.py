@@ -1,16 +1,15 @@
 """The one registry of exercises: every notebook check names a declared exercise, and vice versa."""
 
 import json
-import re
 from pathlib import Path
 
 import pytest
 
 import tpskin.exercises
+from tpskin.cells import CHECK_CALL
 from tpskin.checks import Exercise
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
-CHECK = re.compile(r"""\bcheck\(\s*["']([A-Za-z_]\w*)["']""")
 
 
 def _checked_names():
@@ -18,7 +17,7 @@ def _checked_names():
     for path in sorted(NOTEBOOKS.glob("[0-9][0-9]-*.ipynb")):
         for cell in json.loads(path.read_text())["cells"]:
             if cell["cell_type"] == "code":
-                for name in CHECK.findall("".join(cell["source"])):
+                for name in CHECK_CALL.findall("".join(cell["source"])):
                     found.setdefault(name, []).append(path.name)
     return found
 

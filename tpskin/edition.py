@@ -53,6 +53,7 @@ import re
 from pathlib import Path
 
 from ._kit import folder
+from .cells import BEGIN, CHECK_MARK, END, check_name, is_check_cell
 
 __all__ = [
     "BEGIN",
@@ -79,9 +80,6 @@ __all__ = [
     "write_hint_policy",
 ]
 
-BEGIN = "### BEGIN SOLUTION"
-END = "### END SOLUTION"
-CHECK_MARK = "# NBVAL_CHECK_OUTPUT"
 _BEGIN_RE = re.compile(r"^(?P<indent>[ \t]*)### BEGIN SOLUTION[ \t]*$")
 _END_RE = re.compile(r"^[ \t]*### END SOLUTION[ \t]*$")
 _HINT_RE = re.compile(r"^[ \t]*# HINT:?\s?(?P<text>.*)$")
@@ -89,10 +87,6 @@ _HINT_RE = re.compile(r"^[ \t]*# HINT:?\s?(?P<text>.*)$")
 
 class EditionError(ValueError):
     """A source notebook does not follow the exercise pattern (says which notebook, cell and line)."""
-
-
-def is_check_cell(cell) -> bool:
-    return cell.get("cell_type") == "code" and CHECK_MARK in _text(cell.get("source", ""))
 
 
 def _text(source) -> str:
@@ -422,8 +416,6 @@ def nbgrader_metadata(cell, *, taken=()) -> dict | None:
         return None
     text = _text(cell.get("source", ""))
     if is_check_cell(cell):
-        from .grading import check_name
-
         name = check_name(cell)
         meta = {"grade": True, "locked": True, "points": 1, "solution": False}
         stem = f"check-{name or cell.get('id') or 'cell'}"

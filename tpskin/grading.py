@@ -75,7 +75,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import feedback as _feedback
-from .edition import is_check_cell, notebook_paths, submitted_notebook
+from .cells import check_name, is_check_cell
+from .edition import notebook_paths, submitted_notebook
 
 __all__ = [
     "nbval_command",
@@ -101,15 +102,6 @@ SEAL_CELL = (
     "import tpskin.checks\ntpskin.checks.seal()"
 )
 _DETECTED = "⛔"
-
-_CHECK_CALL = re.compile(r"""\b(?:graded_)?check\(\s*["']([A-Za-z_][A-Za-z0-9_]*)["']""")
-
-
-def check_name(cell) -> str | None:
-    """The exercise a check cell checks (``check("name")``), or None."""
-    source = cell.source if isinstance(cell.source, str) else "".join(cell.source)
-    found = _CHECK_CALL.search(source)
-    return found.group(1) if found else None
 
 
 @dataclass

@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from ._timing import time_limit
+from .cells import solution_name, source_of
 
 __all__ = [
     "CELL_TIME_LIMIT",
@@ -231,17 +232,9 @@ def solution_cells(path) -> list[tuple[str, str]]:
         raise ValueError(f"{Path(path).name} is not a readable notebook ({exc})") from None
     found = []
     for cell in cells:
-        if not isinstance(cell, dict) or cell.get("cell_type") != "code":
-            continue
-        grade_id = str(cell.get("metadata", {}).get("nbgrader", {}).get("grade_id", ""))
-        if not grade_id.startswith("answer-"):
-            continue
-        name = grade_id.removeprefix("answer-")
-        stem, _, suffix = name.rpartition("-")
-        if stem and suffix.isdigit():
-            name = stem
-        source = cell.get("source", "")
-        found.append((name, "".join(source) if isinstance(source, list) else str(source)))
+        name = solution_name(cell) if isinstance(cell, dict) else None
+        if name is not None:
+            found.append((name, source_of(cell)))
     return found
 
 
