@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from ..checks import Case, Exercise, close, looks_like
+from ..exercise_spec import Case, Exercise, close, looks_like
 
 
 def triangle_area(a, b, c):

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from ..assets import LECTURE_CUBE_OFF, LECTURE_TRUNCATED_OFF, cube, grid, tetrahedron
-from ..checks import Case, Exercise, Mismatch, close, compare, looks_like
+from ..exercise_spec import Case, Exercise, Mismatch, close, compare, looks_like
 from ..mesh import Mesh
 from ..off import OFFError, read_off, write_off
 from ..topology import one_ring

@@ -3,7 +3,7 @@
 import numpy as np
 
 from ..assets import cube, icosphere, tetrahedron
-from ..checks import Case, Exercise, looks_like
+from ..exercise_spec import Case, Exercise, looks_like
 from ..normals import face_normals, vertex_normals
 from . import _random
 

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from ..checks import Case, Exercise, Mismatch, looks_like
+from ..exercise_spec import Case, Exercise, Mismatch, looks_like
 from ..quaternions import quaternion_from_axis_angle, quaternion_slerp
 from ..rotations import apply_transform, rotation, rotation_matrix
 from . import _random

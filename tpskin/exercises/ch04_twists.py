@@ -3,8 +3,8 @@
 import numpy as np
 
 from ..assets import arm
-from ..checks import Case, Exercise, looks_like
 from ..deformers import labels_by_plane, segment_transform, twist
+from ..exercise_spec import Case, Exercise, looks_like
 from ..rotations import rotation, rotation_matrix, translation
 from . import _random
 

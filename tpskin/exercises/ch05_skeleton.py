@@ -4,7 +4,7 @@ T_i = prod_k M_k R_k M_k^-1 (`pose_transforms`) and rigid skinning (with T(0)^-1
 import numpy as np
 
 from .. import assets
-from ..checks import Case, Exercise, looks_like
+from ..exercise_spec import Case, Exercise, looks_like
 from ..rotations import rotation_matrix, translation
 from ..skeleton import (
     Skeleton,

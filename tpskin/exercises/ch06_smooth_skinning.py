@@ -3,7 +3,7 @@
 import numpy as np
 
 from .. import assets
-from ..checks import Case, Exercise, looks_like
+from ..exercise_spec import Case, Exercise, looks_like
 from ..rotations import rotation_matrix
 from ..skeleton import Skeleton
 from ..skinning import linear_blend_skinning

@@ -8,7 +8,7 @@ and the TP (notebook 11) measures the student's own pipeline with the same funct
 import numpy as np
 
 from ..assets import arm, cube, icosphere, tetrahedron
-from ..checks import Case, Exercise, close, looks_like
+from ..exercise_spec import Case, Exercise, close, looks_like
 from ..rotations import rotation_matrix
 from ..skeleton import Skeleton
 from ..skinning import enclosed_volume, linear_blend_skinning, ring_radius

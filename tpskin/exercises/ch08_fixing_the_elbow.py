@@ -13,7 +13,7 @@ passed even without the division by the norm).
 import numpy as np
 
 from ..assets import arm, cube, grid
-from ..checks import Case, Exercise, Mismatch, close, looks_like
+from ..exercise_spec import Case, Exercise, Mismatch, close, looks_like
 from ..quaternions import (
     dual_quaternion_from_transform,
     dual_quaternion_to_transform,

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..animation import LECTURE_ELBOW_ROTATE_Y, interpolate_keyframes, parse_collada_animation
 from ..assets import character
-from ..checks import Case, Exercise, Mismatch, close, looks_like
+from ..exercise_spec import Case, Exercise, Mismatch, close, looks_like
 from ..quaternions import quaternion_from_axis_angle
 from . import _random
 

@@ -4,8 +4,8 @@ from math import comb
 
 import numpy as np
 
-from ..checks import Case, Exercise, looks_like
 from ..deformers import blend_shapes, ffd, ffd_lattice
+from ..exercise_spec import Case, Exercise, looks_like
 from ..rotations import rotation
 
 

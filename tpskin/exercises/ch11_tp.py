@@ -8,7 +8,7 @@ hierarchy and its order, the rotations in each joint's own frame, and the method
 import numpy as np
 
 from .. import assets
-from ..checks import Case, Exercise, looks_like
+from ..exercise_spec import Case, Exercise, looks_like
 from ..rotations import rotation_matrix
 from ..skeleton import Skeleton, skinning_transforms_loop
 from ..skinning import dual_quaternion_skinning, linear_blend_skinning
