@@ -34,12 +34,18 @@ LECTURE_MODULES = (
     "weights",
     "skinning",
     "animation",
+    "collada",
     "character",
     "gltf",
     "laplacian",
     "multires",
     "painting",
 )
+
+#: Names that moved from one lecture module to another (a file format out of the concept it carries):
+#: the package binds them in their former module too, so that ``tpskin.animation.collada_clip`` still
+#: works, without the former module importing the new one (that would be an import circle).
+FORMER_HOMES = {"collada": "animation"}
 
 
 def _load():
@@ -53,6 +59,11 @@ def _load():
         for name in module.__all__:
             names[name] = getattr(module, name)
         exported += module.__all__
+    for module_name, former in FORMER_HOMES.items():
+        moved = importlib.import_module(f"{__name__}.{module_name}")
+        old = importlib.import_module(f"{__name__}.{former}")
+        for name in moved.__all__:
+            setattr(old, name, getattr(moved, name))
     names["assets"] = importlib.import_module(f"{__name__}.assets")
     names["__all__"] = exported
 
