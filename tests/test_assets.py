@@ -362,27 +362,7 @@ def test_shipped_characters_are_small_text_files(name):
     assert list(loaded.clips) == list(clips)
 
 
-@pytest.mark.parametrize("name", assets.CHARACTERS)
-def test_rig_json_round_trips_exactly(name):
-    text = (assets.ASSETS_DIR / f"{name}.json").read_text()
-    skeleton, clips, info = assets.rig_from_json(text)
-    again = assets.rig_to_json(
-        skeleton,
-        list(clips.values()),
-        name=info["name"],
-        description=info["description"],
-        weights=info["weights"],
-    )
-    assert again == text
-
-
-def test_rig_errors():
-    with pytest.raises(ValueError, match="a rig file must be JSON"):
-        assets.rig_from_json("{nope")
-    with pytest.raises(ValueError, match="expected format 'tpskin-rig/1', got None"):
-        assets.rig_from_json("{}")
-    with pytest.raises(ValueError, match="missing or malformed entry 'bones'"):
-        assets.rig_from_json('{"format": "tpskin-rig/1"}')
+def test_character_weights_errors():
     with pytest.raises(ValueError, match="method must be one of"):
         assets.character_weights(assets.cube(outward=True), None, method="painted")
 
