@@ -10,9 +10,10 @@ of the way between them, and for rotations the short way round (``q`` and ``-q``
 
 import numpy as np
 
-from ..animation import LECTURE_ELBOW_ROTATE_Y, interpolate_keyframes, parse_collada_animation
+from ..animation import LECTURE_ELBOW_ROTATE_Y, interpolate_keyframes
 from ..assets import character
 from ..checks import Case, Exercise, Mismatch, close, looks_like
+from ..collada import parse_collada_animation
 from ..quaternions import quaternion_from_axis_angle
 from . import _random
 
