@@ -80,10 +80,11 @@ def test_the_lecture_excerpts_stay_with_the_keyframes():
         assert name in vars(animation)
 
 
-def _imported_modules(path):
-    """Every tpskin module ``path`` names in an import, at module level or in a function."""
+def _imported_modules(code):
+    """Every tpskin module that ``code`` (a module's text) imports, at module level or in a function,
+    or names as ``"tpskin.<module>"`` for importlib."""
     found = set()
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in ast.walk(ast.parse(code)):
         if isinstance(node, ast.ImportFrom):
             base = node.module or ""
             if node.level:
@@ -96,9 +97,29 @@ def _imported_modules(path):
         elif isinstance(node, ast.Constant) and isinstance(node.value, str):
             if node.value.startswith("tpskin.") and node.value.count(".") == 1:
                 found.add(node.value.split(".")[1])
+    found.discard("")
     return found
 
 
-def test_the_concept_modules_never_import_their_formats():
-    assert "collada" not in _imported_modules(PACKAGE / "animation.py")
-    assert "animation" in _imported_modules(PACKAGE / "collada.py")
+def test_the_import_scan_sees_function_level_and_importlib_imports():
+    code = (
+        "from .animation import Clip\nimport tpskin.rig\n"
+        "def f():\n    from . import gltf\n    from ..collada import x\n"
+        "    importlib.import_module('tpskin.mesh')\n"
+    )
+    assert _imported_modules(code) == {"animation", "rig", "gltf", "collada", "mesh"}
+
+
+FORMATS = {"collada", "gltf", "rig"}
+
+
+@pytest.mark.parametrize("concept", ["animation", "character", "skeleton", "mesh"])
+def test_the_concept_modules_never_import_the_formats(concept):
+    assert not _imported_modules((PACKAGE / f"{concept}.py").read_text()) & FORMATS
+
+
+def test_the_formats_import_the_concepts_they_carry():
+    assert "animation" in _imported_modules((PACKAGE / "collada.py").read_text())
+    assert {"animation", "skeleton"} <= _imported_modules((PACKAGE / "rig.py").read_text())
+    reading = (PACKAGE / "gltf" / "_reading.py").read_text()
+    assert {"animation", "character", "skeleton"} <= _imported_modules(reading)
