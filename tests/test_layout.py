@@ -133,3 +133,116 @@ def test_no_private_name_crosses_between_modules_of_the_package():
                     if a.name.startswith("_") and not (path.parent / f"{a.name}.py").exists()
                 ]
     assert not found, f"private names imported from another module: {found}"
+
+
+# ------------------------------------------------------------------ floors (docs/architecture.md)
+def _module_name(path):
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path, modules):
+    """The tpskin modules that ``path`` imports, anywhere in it (inside functions too)."""
+    name = _module_name(path)
+    package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join(base + ([node.module] if node.module else []))
+            else:
+                base = node.module or ""
+            targets = [
+                f"{base}.{a.name}" if f"{base}.{a.name}" in modules else base for a in node.names
+            ]
+        else:
+            continue
+        for target in targets:
+            while target and target not in modules:  # tpskin.gltf.write_gltf -> tpskin.gltf
+                target = target.rpartition(".")[0]
+            if target and target != name:
+                found.add(target)
+    return found
+
+
+def _import_graph():
+    paths = {_module_name(p): p for p in PACKAGE.rglob("*.py")}
+    return {name: _imports(path, paths) for name, path in paths.items()}
+
+
+def _floors():
+    """{module: floor} from the table of docs/architecture.md (``pkg/*``: every module of a package)."""
+    modules = set(_import_graph())
+    floors = {}
+    for line in (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8").splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) != 3 or not cells[0].isdigit():
+            continue
+        for entry in re.findall(r"`([\w/*]+)`", cells[2]):
+            if entry.endswith("/*"):
+                prefix = "tpskin." + entry[:-2].replace("/", ".") + "."
+                matched = [m for m in modules if m.startswith(prefix)]
+            else:
+                matched = [m for m in modules if m == "tpskin." + entry.replace("/", ".")]
+            assert matched, f"docs/architecture.md places {entry!r}, which is no module of tpskin/"
+            floors.update(dict.fromkeys(matched, int(cells[0])))
+    return floors
+
+
+def _circles(graph):
+    """The strongly connected groups of more than one module (Tarjan's algorithm)."""
+    index, low, stack, on_stack, groups = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            group = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                group.append(w)
+                if w == v:
+                    break
+            if len(group) > 1:
+                groups.append(sorted(group))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return groups
+
+
+def test_the_import_scan_sees_lazy_relative_and_package_imports():
+    graph = _import_graph()
+    assert (
+        "tpskin.exercise_spec" in graph["tpskin.exercises.ch01_surfaces_and_off"]
+    )  # ..exercise_spec
+    assert "tpskin.exercises" in graph["tpskin.checks"]  # a lazy `from . import exercises`
+    assert "tpskin.gltf" in graph["tpskin.assets"] or "tpskin.gltf._writing" in graph["tpskin.gltf"]
+    assert _circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+def test_no_import_circle_and_every_import_goes_down_the_floors():
+    graph = _import_graph()
+    assert not _circles(graph), f"import circles: {_circles(graph)}"
+    floors = _floors()
+    unplaced = sorted(set(graph) - set(floors) - {"tpskin"})
+    assert not unplaced, f"files with no floor in docs/architecture.md: {unplaced}"
+    climbing = [
+        f"{a} (floor {floors[a]}) imports {b} (floor {floors[b]})"
+        for a, targets in graph.items()
+        for b in targets
+        if a in floors and b in floors and floors[b] > floors[a]
+    ]
+    assert not climbing, "imports that climb back up:\n" + "\n".join(climbing)
