@@ -76,7 +76,8 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from . import feedback
+from . import _protocol, feedback
+from ._protocol import grading_seed
 from ._timing import time_limit
 from .exercise_spec import Case, Exercise, Mismatch, close, compare, copied, looks_like
 
@@ -102,7 +103,7 @@ PASS, FAIL, TODO = "✅ PASS", "❌ FAIL", "⏳ TODO"
 CASE_TIME_LIMIT = 20.0  # seconds a single case may run before it is reported as too slow
 CHECK_TIME_BUDGET = 45.0  # seconds all the cases of one check may take together
 DETECTED = "⛔"  # starts every line that reports tampering or tpskin's own answer being used
-SEED_ENV = "TPSKIN_GRADING_SEED"  # the grader's seed for the cases the student has not seen
+SEED_ENV = _protocol.SEED  # the grader's seed for the cases the student has not seen
 # a failing check's picture may take this share of the check's budget (the check and its picture
 # then stay inside the grader's cell limit: the budget is 60 % of it)
 PICTURE_SHARE = 0.3
@@ -206,12 +207,7 @@ def _caller_namespace(depth=2):
 
 def _check_budget():
     """`CHECK_TIME_BUDGET`, or ``TPSKIN_CHECK_BUDGET`` seconds when that is set to a positive number."""
-    text = os.environ.get("TPSKIN_CHECK_BUDGET", "").strip()
-    try:
-        value = float(text) if text else CHECK_TIME_BUDGET
-    except ValueError:
-        return CHECK_TIME_BUDGET
-    return value if value > 0 else CHECK_TIME_BUDGET
+    return _protocol.check_budget(CHECK_TIME_BUDGET)
 
 
 def _answer_functions(ex):
@@ -261,22 +257,6 @@ def _watch_calls(codes):
 
 def _qualified(func):
     return f"{func.__module__}.{func.__qualname__}"
-
-
-def grading_seed():
-    """The grader's seed for the unseen cases: ``TPSKIN_GRADING_SEED`` as an int, or None when unset.
-
-    Raises
-    ------
-    ValueError
-        If the variable is set to something else than a non-negative integer.
-    """
-    text = os.environ.get(SEED_ENV, "").strip()
-    if not text:
-        return None
-    if not (text.isascii() and text.isdigit()):
-        raise ValueError(f"{SEED_ENV} must be a non-negative integer, got {text!r}")
-    return int(text)
 
 
 def unseen_cases(exercise, seed) -> list[Case]:
@@ -549,7 +529,7 @@ def check(name, func=None, *, namespace=None, quiet=False, seed=None):
             quiet=quiet,
             time_limit=PICTURE_SHARE * _check_budget(),
         )
-    if not passed and os.environ.get("NBGRADER_EXECUTION"):
+    if not passed and _protocol.under_nbgrader():
         # nbgrader gives a graded cell its points when it runs without raising; students in
         # JupyterLab never see this (the variable is set only while nbgrader runs notebooks).
         # The raise skips the cell's assignment: the notebook gets tpskin's reference here, as

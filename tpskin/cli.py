@@ -306,22 +306,13 @@ def _cmd_grade(args):
         "bwrap": "each student's run in a bubblewrap sandbox",
         "tempdir": "no sandbox (bwrap missing or not allowed): each notebook in a private copy only",
     }[sandbox()]
-    seed = args.seed
-    if seed is not None and seed < 0:
-        print(f"tpskin grade: --seed must be a non-negative integer, got {seed}", file=sys.stderr)
+    from ._protocol import resolve_seed
+
+    try:  # --seed, else TPSKIN_GRADING_SEED, else a random one: printed, so a run can be repeated
+        seed = resolve_seed(args.seed)
+    except ValueError as exc:
+        print(f"tpskin grade: {exc}", file=sys.stderr)
         return 2
-    if seed is None:
-        from .checks import grading_seed
-
-        try:
-            seed = grading_seed()
-        except ValueError as exc:
-            print(f"tpskin grade: {exc}", file=sys.stderr)
-            return 2
-    if seed is None:
-        import secrets
-
-        seed = secrets.randbelow(2**32)
     print(
         f"tpskin grade: {jobs} at a time, {where}; unseen cases from seed {seed}",
         file=sys.stderr,

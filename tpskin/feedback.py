@@ -45,6 +45,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _protocol
+
 __all__ = [
     "FEEDBACK_ENV",
     "KINDS",
@@ -56,7 +58,7 @@ __all__ = [
     "write_feedback",
 ]
 
-FEEDBACK_ENV = "TPSKIN_FEEDBACK_DIR"  # where a graded kernel writes its failing checks' records
+FEEDBACK_ENV = _protocol.FEEDBACK_DIR  # where a graded kernel writes its failing checks' records
 KINDS = ("points", "vertex normals", "face normals")
 PICTURE_SIZE = (600, 300)
 _PNG = b"\x89PNG\r\n\x1a\n"
@@ -282,7 +284,7 @@ def _drawn_elsewhere(arrays, folder, name, time_limit):
         kind=np.array(arrays["kind"]),
         **{k: v for k, v in arrays.items() if k != "kind" and v is not None},
     )
-    env = {k: v for k, v in os.environ.items() if k != "TPSKIN_GRADING"}
+    env = {k: v for k, v in os.environ.items() if k != _protocol.GRADING}
     try:
         done = subprocess.run(
             [sys.executable, "-m", __name__, str(data), str(png)],

@@ -62,7 +62,6 @@ import csv
 import functools
 import os
 import re
-import secrets
 import shutil
 import subprocess
 import sys
@@ -74,6 +73,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import _protocol
 from . import feedback as _feedback
 from .cells import check_name, is_check_cell
 from .edition import notebook_paths, submitted_notebook
@@ -530,10 +530,13 @@ def _kernel_env(home, *, cell_timeout, seed=None, feedback=False, threads=None):
         if not key.startswith(("JPY_", "JUPYTER_", "PYTEST_", "NBGRADER_"))
     }
     budget = max(2.0, 0.6 * cell_timeout)
+    env.pop(_protocol.FEEDBACK_DIR, None)
     env.update(
-        TPSKIN_VIEWER="static",
-        TPSKIN_GRADING="1",
-        TPSKIN_CHECK_BUDGET=f"{budget:g}",
+        _protocol.kernel_variables(
+            budget=budget, seed=seed, feedback=Path(home) / _FEEDBACK if feedback else None
+        )
+    )
+    env.update(
         HOME=str(home),
         TMPDIR=str(home),
         IPYTHONDIR=str(Path(home) / ".ipython"),
@@ -543,14 +546,9 @@ def _kernel_env(home, *, cell_timeout, seed=None, feedback=False, threads=None):
         # pytest would import every installed plugin (hypothesis alone takes seconds): nbval is named
         PYTEST_DISABLE_PLUGIN_AUTOLOAD="1",
     )
-    if seed is not None:
-        env["TPSKIN_GRADING_SEED"] = str(seed)
     if threads is not None:
         for name in _THREAD_VARIABLES:
             env.setdefault(name, str(threads))
-    env.pop(_feedback.FEEDBACK_ENV, None)
-    if feedback:
-        env[_feedback.FEEDBACK_ENV] = str(Path(home) / _FEEDBACK)
     return env
 
 
@@ -1004,7 +1002,7 @@ def grade_folder(
         sources = [p for p in sources if p.name in notebooks or p.stem in notebooks]
     sources = [p for p in sources if any(is_check_cell(c) for c in _read(p).cells)]
     if seed is None:
-        seed = int(os.environ.get("TPSKIN_GRADING_SEED", "").strip() or secrets.randbelow(2**32))
+        seed = _protocol.resolve_seed()
     pairs = _submissions(submissions)
     if shard is not None:
         keep = set(shard_students([s for s, _ in pairs], shard))

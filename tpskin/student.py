@@ -246,10 +246,11 @@ class _Timeout(BaseException):
 def _quiet_checks(seconds):
     """Checks with a budget of ``seconds`` that leave no feedback file behind (the TP's are not
     graded here: each notebook's own run is)."""
-    from .feedback import FEEDBACK_ENV
+    from ._protocol import CHECK_BUDGET
+    from ._protocol import FEEDBACK_DIR as FEEDBACK_ENV
 
-    saved = {k: os.environ.get(k) for k in ("TPSKIN_CHECK_BUDGET", FEEDBACK_ENV)}
-    os.environ["TPSKIN_CHECK_BUDGET"] = str(seconds)
+    saved = {k: os.environ.get(k) for k in (CHECK_BUDGET, FEEDBACK_ENV)}
+    os.environ[CHECK_BUDGET] = str(seconds)
     os.environ.pop(FEEDBACK_ENV, None)
     try:
         yield

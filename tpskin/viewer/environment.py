@@ -96,7 +96,9 @@ def grading() -> bool:
     made in this mode has no pyvista plotter (pyvista's plotting, VTK's rendering and matplotlib are
     not even imported), `Figure.show` and `Figure.render` do nothing and `Figure.image` is blank.
     """
-    return os.environ.get("TPSKIN_GRADING", "") == "1"
+    from .._protocol import grading as graded  # the grader writes it (tpskin/_protocol.py)
+
+    return graded()
 
 
 def prepare_offscreen() -> None:
