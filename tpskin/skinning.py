@@ -571,12 +571,15 @@ def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None, ker
     >>> np.round(x, 6).tolist(), round(float(np.linalg.norm(x)), 12)
     ([[0.707107, 0.707107, 0.0]], 1.0)
     """
-    fast = _fast.dual_quaternion_skinning(
-        vertices, weights, transforms, normals=normals, kernels=kernels
-    )
+    try:
+        dq = bone_dual_quaternions(transforms)
+    except ValueError:
+        as_points(vertices)  # the vertices are checked first: their error wins
+        raise
+    fast = _fast.dual_quaternion_skinning(vertices, weights, dq, normals=normals, kernels=kernels)
     if fast is not None:
         return fast
-    vertices, weights, dq, normals = _dqs_inputs(vertices, weights, transforms, normals)
+    vertices, weights, normals = _dqs_inputs(vertices, weights, len(dq), normals)
     blended = _aligned_blend(weights, dq)  # the hemisphere flip, then the weighted sum
 
     # the blend's real part has a positive dot product with the pivot, so its norm is never 0
@@ -592,15 +595,13 @@ def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None, ker
     return deformed, unit_rows(np.einsum("vij,vj->vi", rotation, normals))
 
 
-def _dqs_inputs(vertices, weights, transforms, normals):
-    """The checks of `dual_quaternion_skinning`, in order; the bones as unit dual quaternions."""
+def _dqs_inputs(vertices, weights, n_bones, normals):
+    """The checks of `dual_quaternion_skinning` after the bones', in order: validated copies."""
     vertices = as_points(vertices)
-    dq = bone_dual_quaternions(transforms)
-    n_vertices, n_bones = len(vertices), len(dq)
-    weights = validate_weights(weights, n_vertices=n_vertices, n_bones=n_bones)
+    weights = validate_weights(weights, n_vertices=len(vertices), n_bones=n_bones)
     if normals is not None:
-        normals = as_points(normals, "normals", sizes={"n_vertices": n_vertices})
-    return vertices, weights, dq, normals
+        normals = as_points(normals, "normals", sizes={"n_vertices": len(vertices)})
+    return vertices, weights, normals
 
 
 # ----------------------------------------------------------------------------------------------

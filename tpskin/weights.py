@@ -22,7 +22,7 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.sparse.linalg import splu
 
 from ._geometry import cotangent_laplacian
-from ._validate import WEIGHT_NEG_TOL, WEIGHT_SUM_TOL, as_array, as_faces, as_points
+from ._validate import as_array, as_faces, as_points, validate_weights  # its public home: here
 from .topology import unique_edges
 
 __all__ = [
@@ -473,90 +473,6 @@ def bone_heat_weights(vertices, faces, segments, *, heat=1.0, epsilon=1e-6, max_
 # ----------------------------------------------------------------------------------------------
 # layouts
 # ----------------------------------------------------------------------------------------------
-
-
-def _check_rows(weights, name, indices=None):
-    """Non-negative rows summing to 1 (within 1e-6)."""
-    neg = np.argwhere(weights < -WEIGHT_NEG_TOL)
-    if len(neg):
-        i, j = (int(x) for x in neg[0])
-        raise ValueError(f"{name} must be non-negative, got {name}[{i}, {j}] = {weights[i, j]}")
-    sums = weights.sum(axis=1)
-    bad = np.flatnonzero(np.abs(sums - 1.0) > WEIGHT_SUM_TOL)
-    if len(bad):
-        i = int(bad[0])
-        raise ValueError(
-            f"every row of {name} must sum to 1, row {i} sums to {sums[i]:.9g} "
-            f"({len(bad)} rows off; normalise with tpskin.normalize_weights)"
-        )
-
-
-def validate_weights(weights, n_vertices=None, n_bones=None, *, name="weights"):
-    """Check weights in either layout and return a validated copy in the same layout.
-
-    Parameters
-    ----------
-    weights : array_like of shape (n_vertices, n_bones), or tuple (bone_indices, bone_weights)
-        Dense weights, or the sparse pair of two ``(n_vertices, k)`` arrays. A sparse pair must be a
-        ``tuple``; a list is read as a dense array.
-    n_vertices, n_bones : int, optional
-        Expected counts; checked when given (``bone_indices`` must lie in ``[0, n_bones)``).
-    name : str, optional
-        The argument's name for error messages.
-
-    Returns
-    -------
-    ndarray, shape (n_vertices, n_bones), or tuple (bone_indices, bone_weights)
-        The same layout as given: float64 dense weights, or int64 and float64 ``(n_vertices, k)``.
-
-    Raises
-    ------
-    ValueError
-        Naming the expected and the actual shape, a negative weight, a row not summing to 1 or a
-        bone index out of range.
-
-    Examples
-    --------
-    >>> validate_weights([[0.25, 0.75]], n_vertices=1, n_bones=2).tolist()
-    [[0.25, 0.75]]
-    >>> validate_weights([[0.25, 0.75]], n_vertices=1, n_bones=3)
-    Traceback (most recent call last):
-    ...
-    ValueError: weights must have shape (n_vertices, n_bones) = (1, 3), got (1, 2)
-    """
-    sizes = {}
-    if n_vertices is not None:
-        sizes["n_vertices"] = int(n_vertices)
-    if n_bones is not None:
-        sizes["n_bones"] = int(n_bones)
-    if isinstance(weights, tuple):
-        if len(weights) != 2:
-            raise ValueError(
-                f"{name} given as a tuple must be the pair (bone_indices, bone_weights), "
-                f"got {len(weights)} items"
-            )
-        w = as_array(weights[1], f"{name}[1] (bone_weights)", ("n_vertices", "k"), sizes=sizes)
-        sizes["k"] = w.shape[1]
-        idx = as_array(
-            weights[0],
-            f"{name}[0] (bone_indices)",
-            ("n_vertices", "k"),
-            dtype=np.int64,
-            sizes=sizes,
-        )
-        out_of_range = (idx < 0) | ((idx >= n_bones) if n_bones is not None else False)
-        bad = np.argwhere(out_of_range)
-        if len(bad):
-            i, k = (int(x) for x in bad[0])
-            limit = f"0 <= index < n_bones = {n_bones}" if n_bones is not None else "index >= 0"
-            raise ValueError(
-                f"{name}[0] (bone_indices)[{i}, {k}] = {idx[i, k]} is not a bone: expected {limit}"
-            )
-        _check_rows(w, f"{name}[1] (bone_weights)")
-        return idx, w
-    w = as_array(weights, name, ("n_vertices", "n_bones"), sizes=sizes)
-    _check_rows(w, name)
-    return w
 
 
 def normalize_weights(weights):

@@ -120,16 +120,18 @@ def linear_blend_skinning(vertices, weights, transforms, *, normals=None, kernel
     return skinning.linear_blend_skinning(vertices, weights, transforms, normals=normals)
 
 
-def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None, kernels=None):
+def dual_quaternion_skinning(vertices, weights, dual_quaternions, *, normals=None, kernels=None):
     """`tpskin.dual_quaternion_skinning` on the compiled kernel, or None where numpy should run.
 
-    None also when a row fails the kernel's checks: the numpy version then raises the error.
+    ``dual_quaternions`` are the bones' unit dual quaternions ``(n_bones, 8)``, validated by the
+    caller (`tpskin.bone_dual_quaternions`). None also when a row fails the kernel's checks: the
+    numpy version then raises the error.
     """
     if not use_compiled(kernels, _n_rows(vertices)):
         return None
     from . import skinning
 
-    return skinning.dual_quaternion_skinning(vertices, weights, transforms, normals=normals)
+    return skinning.dual_quaternion_skinning(vertices, weights, dual_quaternions, normals=normals)
 
 
 def area_vertex_normals(vertices, faces, *, tiny):

@@ -35,9 +35,14 @@ from numba import njit, prange, types
 from numba.core import cgutils
 from numba.extending import intrinsic, models, register_model
 
-from .._validate import WEIGHT_NEG_TOL, WEIGHT_SUM_TOL, as_points, as_transforms
-from ..skinning import bone_dual_quaternions
-from ..weights import validate_weights
+from .._validate import (
+    WEIGHT_NEG_TOL,
+    WEIGHT_SUM_TOL,
+    as_array,
+    as_points,
+    as_transforms,
+    validate_weights,
+)
 
 __all__ = ["PARALLEL_MIN_VERTICES", "linear_blend_skinning", "dual_quaternion_skinning"]
 
@@ -500,14 +505,14 @@ def linear_blend_skinning(vertices, weights, transforms, *, normals=None):
     return _skin(_linear_blend_skinning, _lbs_columns(transforms), vertices, weights, normals)
 
 
-def dual_quaternion_skinning(vertices, weights, transforms, *, normals=None):
-    """`tpskin.dual_quaternion_skinning` on the fused kernel; None when a row fails a check."""
-    try:
-        dq = bone_dual_quaternions(transforms)
-    except ValueError:
-        as_points(vertices)  # the numpy path checks the vertices first: raise its error
-        raise
-    return _skin(_dual_quaternion_skinning, np.ascontiguousarray(dq), vertices, weights, normals)
+def dual_quaternion_skinning(vertices, weights, dual_quaternions, *, normals=None):
+    """`tpskin.dual_quaternion_skinning` on the fused kernel; None when a row fails a check.
+
+    ``dual_quaternions``: the bones' unit dual quaternions ``(n_bones, 8)``, already validated by
+    the caller (`tpskin.bone_dual_quaternions`).
+    """
+    dq = np.ascontiguousarray(as_array(dual_quaternions, "dual_quaternions", ("n_bones", 8)))
+    return _skin(_dual_quaternion_skinning, dq, vertices, weights, normals)
 
 
 def _lbs_columns(transforms):
