@@ -143,6 +143,27 @@ def test_dqs_compiled_flips_antipodal_quaternions_like_numpy(k):
 
 
 @needs_numba
+def test_dqs_compiled_blends_on_the_first_bones_side_only_where_that_is_the_pivots():
+    """Three turns of 0, 120 and 240 degrees about z: bone 0 and bone 2 lie on opposite sides,
+    bone 1 on both's side, so the first slot's side is not the pivot's for every vertex; the
+    kernel's shortcut (`_transitive_signs`) must see it and give the numpy result anyway."""
+    from tpskin._fast.skinning import _pivot_signs, _transitive_signs
+    from tpskin.skinning import bone_dual_quaternions
+
+    turns = np.tile(np.eye(4), (3, 1, 1))
+    for i, degrees in enumerate([0.0, 120.0, 240.0]):
+        turns[i, :3, :3] = Rotation.from_rotvec([0.0, 0.0, np.radians(degrees)]).as_matrix()
+    table = _transitive_signs(_pivot_signs(bone_dual_quaternions(turns)))
+    assert not table.all() and table.any()
+    rng = np.random.default_rng(12)
+    vertices, normals = rng.normal(size=(300, 3)), unit_rows(rng, 300)
+    idx = np.stack([rng.permutation(3) for _ in range(300)])
+    w = rng.random((300, 3)) + 0.05
+    weights = (idx, w / w.sum(axis=1, keepdims=True))
+    assert_same(*both(dual_quaternion_skinning, vertices, weights, turns, normals=normals))
+
+
+@needs_numba
 def test_dqs_compiled_blends_nearly_opposite_rotations_the_short_way():
     """Two bones 179 degrees apart, pivot on either side: both paths take the same short way."""
     half = np.eye(4)

@@ -306,6 +306,27 @@ def _pivot_signs(dual_quaternions):
     return signs
 
 
+@njit(cache=True, fastmath=_FMA)
+def _transitive_signs(signs):
+    """``table[r, p]``: whether ``signs[p, b] == signs[p, r] * signs[r, b]`` for every bone ``b``.
+
+    Where it holds, a vertex may blend its bones on the side of any bone ``r`` and learn its pivot
+    ``p`` on the way: the sum is ``signs[p, r]`` times the pivot's sum, the same motion (every
+    formula after the blend is quadratic in it), bit for bit. One ``(n_bones, n_bones)`` table per
+    frame; it holds everywhere unless two bones' rotations differ by more than 180 degrees.
+    """
+    n_bones = signs.shape[0]
+    table = np.empty((n_bones, n_bones), dtype=np.bool_)
+    for r in range(n_bones):
+        for p in range(n_bones):
+            holds = True
+            for b in range(n_bones):
+                if signs[p, b] != signs[p, r] * signs[r, b]:
+                    holds = False
+            table[r, p] = holds
+    return table
+
+
 @njit(cache=True, parallel=True, fastmath=_FMA)
 def _dual_quaternion_skinning(
     vertices,
@@ -323,41 +344,51 @@ def _dual_quaternion_skinning(
     quaternion rotation formula (fewer operations than building the matrix).
 
     ``dual_quaternions`` is ``(n_bones, 8)`` C-contiguous float64, ``[real (w, x, y, z), dual (w,
-    x, y, z)]``; the other arguments and the result are as in `_linear_blend_skinning`.
+    x, y, z)]``; the other arguments and the result are as in `_linear_blend_skinning`. One pass
+    over each vertex's influences checks them, finds the pivot (the first slot with the largest
+    weight, np.argmax's choice) and blends on the side of the first slot's bone
+    (`_transitive_signs`); a second pass on the pivot's side runs only where that differs.
     """
     n_vertices, k = bone_indices.shape
     n_bones = dual_quaternions.shape[0]
     with_normals = normals.shape[0] > 0
     signs = _pivot_signs(dual_quaternions)
+    transitive = _transitive_signs(signs)
     n_bad = 0
     for v in prange(n_vertices):
-        # checks, and the pivot: the first slot with the largest weight (np.argmax's choice)
+        r = min(max(bone_indices[v, 0], 0), n_bones - 1)  # in range: read before the checks
+        p = r
+        best = -np.inf
         total = 0.0
         ok = True
-        pivot = 0
+        real = dual = _v4_zero()
         for j in range(k):
-            w = bone_weights[v, j]
+            w = np.float64(bone_weights[v, j])
             b = bone_indices[v, j]
             if not (w >= -neg_tol and w < np.inf) or b < 0 or b >= n_bones:
                 ok = False
+                continue  # never read outside the bones
             total += w
-            if w > bone_weights[v, pivot]:
-                pivot = j
-        x, y, z = vertices[v, 0], vertices[v, 1], vertices[v, 2]
+            better = w > best
+            best = w if better else best
+            p = b if better else p
+            w_r = w * signs[r, b]
+            real = _v4_fma(real, w_r, _v4_load(dual_quaternions, 8 * b))
+            dual = _v4_fma(dual, w_r, _v4_load(dual_quaternions, 8 * b + 4))
+        x, y, z = np.float64(vertices[v, 0]), np.float64(vertices[v, 1]), np.float64(vertices[v, 2])
         if not (ok and abs(total - 1.0) <= sum_tol and _finite3(x, y, z)):
-            # a bone index out of range must not be read: leave this row at 0
             n_bad += 1
             deformed[v, 0] = deformed[v, 1] = deformed[v, 2] = 0.0
             if with_normals:
                 deformed_normals[v, 0] = deformed_normals[v, 1] = deformed_normals[v, 2] = 0.0
             continue
-        side = signs[bone_indices[v, pivot]]  # q and -q are one motion: take the pivot's side
-        real = dual = _v4_zero()
-        for j in range(k):
-            b = bone_indices[v, j]
-            w = bone_weights[v, j] * side[b]
-            real = _v4_fma(real, w, _v4_load(dual_quaternions, 8 * b))
-            dual = _v4_fma(dual, w, _v4_load(dual_quaternions, 8 * b + 4))
+        if not transitive[r, p]:  # q and -q are one motion: blend again on the pivot's side
+            real = dual = _v4_zero()
+            for j in range(k):
+                b = bone_indices[v, j]
+                w_p = np.float64(bone_weights[v, j]) * signs[p, b]
+                real = _v4_fma(real, w_p, _v4_load(dual_quaternions, 8 * b))
+                dual = _v4_fma(dual, w_p, _v4_load(dual_quaternions, 8 * b + 4))
         b0, b1, b2, b3 = _v4_lane(real, 0), _v4_lane(real, 1), _v4_lane(real, 2), _v4_lane(real, 3)
         b4, b5, b6, b7 = _v4_lane(dual, 0), _v4_lane(dual, 1), _v4_lane(dual, 2), _v4_lane(dual, 3)
         # c = b / |b_0| (b_0 has a positive dot product with the pivot, so |b_0| > 0). With
