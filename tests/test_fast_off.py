@@ -1,6 +1,6 @@
 """Tests of tpskin._fast.off, the vectorised path behind `tpskin.read_off`: which files it reads by
 itself, which it hands to the careful line-by-line loop, and, on damaged files, that it never
-disagrees with that loop (``read_off_text(..., fast=False)``, the reference)."""
+disagrees with that loop (``read_off_text(..., kernels="numpy")``, the reference)."""
 
 import warnings
 
@@ -23,7 +23,7 @@ from tpskin import OFFError, OFFWarning, format_off, read_off_text
 from tpskin._fast import off as fast_off
 
 
-def fast_path_reads(text, monkeypatch):
+def fast_path_reads(text, monkeypatch, **options):
     """Whether `read_off_text` had `fast_off.parse_body` read the file (rather than hand it over)."""
     results = []
     parse_body = fast_off.parse_body
@@ -36,7 +36,7 @@ def fast_path_reads(text, monkeypatch):
         patch.setattr(fast_off, "parse_body", spy)
         warnings.simplefilter("ignore", OFFWarning)  # CGAL's extra line; tested in test_off.py
         try:
-            mesh = read_off_text(text)
+            mesh = read_off_text(text, **options)
         except OFFError:  # the careful loop found an error: the fast path had handed over
             mesh = None
     assert len(results) == 1
@@ -95,12 +95,28 @@ def test_irregular_files_are_handed_to_the_careful_loop(text, monkeypatch):
     assert not fast_path_reads(text, monkeypatch)
 
 
-def test_fast_false_never_calls_the_fast_path(monkeypatch):
+def test_kernels_numpy_never_calls_the_fast_path(monkeypatch):
+    """The one switch of tpskin._fast: the keyword, else TPSKIN_KERNELS; fast= is its old spelling."""
+
     def refuse(*args, **kwargs):
-        raise AssertionError("parse_body called with fast=False")
+        raise AssertionError("parse_body called with kernels='numpy'")
 
     monkeypatch.setattr(fast_off, "parse_body", refuse)
-    assert read_off_text(CUBE, fast=False).n_faces == 12
+    assert read_off_text(CUBE, kernels="numpy").n_faces == 12
+    monkeypatch.setenv("TPSKIN_KERNELS", "numpy")
+    assert read_off_text(CUBE).n_faces == 12
+    with pytest.warns(DeprecationWarning, match=r"fast=\.\.\.\) is deprecated: use kernels="):
+        assert read_off_text(CUBE, fast=False).n_faces == 12
+    with pytest.raises(TypeError, match="not both"):
+        read_off_text(CUBE, kernels="numpy", fast=False)
+    with pytest.raises(ValueError, match=r"kernels must be one of .*got 'fast'"):
+        read_off_text(CUBE, kernels="fast")
+
+
+def test_deprecated_fast_true_takes_the_fast_path(monkeypatch):
+    monkeypatch.delenv("TPSKIN_KERNELS", raising=False)
+    with pytest.warns(DeprecationWarning, match="kernels='auto' \\(fast=True\\)"):
+        assert fast_path_reads(CUBE, monkeypatch, fast=True)
 
 
 def test_parse_body_gives_the_blocks():
@@ -203,12 +219,12 @@ def damaged_files(draw):
     return bytes(data)
 
 
-def outcome(data, fast, strict):
+def outcome(data, kernels, strict):
     """The mesh, or the error message, that one path gives, with the warnings it gives."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            result = read_off_text(data, name="fuzz.off", fast=fast, strict=strict)
+            result = read_off_text(data, name="fuzz.off", kernels=kernels, strict=strict)
         except OFFError as error:
             result = str(error)
     return result, [str(w.message) for w in caught]
@@ -221,8 +237,8 @@ def test_fast_path_never_disagrees_with_the_careful_one(data, strict):
     it never accepts a file the careful path rejects, nor returns another mesh, nor warns
     differently."""
     (fast, fast_warnings), (careful, careful_warnings) = (
-        outcome(data, fast=True, strict=strict),
-        outcome(data, fast=False, strict=strict),
+        outcome(data, kernels="auto", strict=strict),
+        outcome(data, kernels="numpy", strict=strict),
     )
     assert fast_warnings == careful_warnings
     if isinstance(careful, str):

@@ -396,3 +396,9 @@ def test_compiled_area_normals_agree_with_numpy(monkeypatch):
     assert _fast.area_vertex_normals(v, f, tiny=1e-12) is None  # below the threshold
     monkeypatch.setattr(_fast, "COMPILED_MIN_ELEMENTS", len(f))
     np.testing.assert_array_equal(_fast.area_vertex_normals(v, f, tiny=1e-12), fast)
+    # the keyword, spelt as for skinning, takes the variable's place
+    np.testing.assert_array_equal(tpskin.vertex_normals(v, f, "area", kernels="numpy"), slow)
+    monkeypatch.setenv("TPSKIN_KERNELS", "numpy")
+    np.testing.assert_array_equal(tpskin.vertex_normals(v, f, "area", kernels="numba"), fast)
+    with pytest.raises(ValueError, match=r"kernels must be one of .*got 'fast'"):
+        tpskin.vertex_normals(v, f, "uniform", kernels="fast")

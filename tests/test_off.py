@@ -1,7 +1,7 @@
 """Tests of tpskin.off: the lecture's cube, each accepted variant of the format (Geomview's face
 colours, CGAL's extra lines), each rejection with its line number, round trips, and independent
 readers. The fast path behind `read_off` is tested in test_fast_off.py; here every file is read both
-with and without it (``fast=False``), and the two must agree."""
+with and without it (``kernels="numpy"``), and the two must agree."""
 
 import math
 import pickle
@@ -73,7 +73,7 @@ def parse_both(text, name="test.off", **options):
     """Read with the fast path and without it, check that they agree, return the mesh."""
     data = _bytes(text)
     fast = read_off_text(data, name=name, **options)
-    careful = read_off_text(data, name=name, fast=False, **options)
+    careful = read_off_text(data, name=name, kernels="numpy", **options)
     assert_same_mesh(fast, careful)
     return fast
 
@@ -452,13 +452,13 @@ STRICT_REJECTIONS = {
     ("text", "line", "reason"), STRICT_REJECTIONS.values(), ids=STRICT_REJECTIONS.keys()
 )
 def test_strict_rejects_data_after_the_faces(text, line, reason):
-    for fast in (True, False):
+    for kernels in ("auto", "numpy"):
         with pytest.raises(OFFError) as caught:
-            read_off_text(text, name="cube.off", strict=True, fast=fast)
+            read_off_text(text, name="cube.off", strict=True, kernels=kernels)
         assert (caught.value.path, caught.value.line) == ("cube.off", line)
         assert reason in caught.value.reason, caught.value.reason
         with pytest.warns(OFFWarning, match=rf"^cube\.off, line {line}: "):
-            read_off_text(text, name="cube.off", fast=fast)
+            read_off_text(text, name="cube.off", kernels=kernels)
 
 
 def test_all_triangles_means_no_polygons():
@@ -672,9 +672,9 @@ REJECTIONS = {
 
 @pytest.mark.parametrize(("text", "line", "reason"), REJECTIONS.values(), ids=REJECTIONS.keys())
 def test_rejections_name_the_file_and_the_line(text, line, reason):
-    for fast, strict in ((True, False), (False, False), (True, True), (False, True)):
+    for kernels, strict in (("auto", False), ("numpy", False), ("auto", True), ("numpy", True)):
         with pytest.raises(OFFError) as caught:
-            read_off_text(_bytes(text), name="cube.off", fast=fast, strict=strict)
+            read_off_text(_bytes(text), name="cube.off", kernels=kernels, strict=strict)
         error = caught.value
         assert str(error).startswith(f"cube.off, line {line}: "), str(error)
         assert reason in error.reason, error.reason

@@ -160,7 +160,7 @@ def _corner_matrix(faces, n_vertices, corner_weights):
     return csc_array((corner_weights.ravel(), faces.ravel(), indptr), shape=(n_vertices, n_faces))
 
 
-def vertex_normals(vertices, faces, weighting="uniform"):
+def vertex_normals(vertices, faces, weighting="uniform", *, kernels=None):
     r"""One normal per vertex: the weighted mean of the normals of the faces around it.
 
     Parameters
@@ -176,6 +176,11 @@ def vertex_normals(vertices, faces, weighting="uniform"):
           product's length is already twice the area);
         - ``"angle"``: by the face's interior angle at the vertex (Thürmer and Wüthrich),
           independent of how a flat region around the vertex is cut into triangles.
+    kernels : {"auto", "numpy", "numba"}, optional
+        Which implementation computes ``"area"`` normals (the one switch, see `tpskin._fast`): by
+        default the ``TPSKIN_KERNELS`` environment variable, else ``"auto"``, the compiled kernel
+        from ``tpskin._fast.COMPILED_MIN_ELEMENTS`` faces on when numba can be imported. The same
+        normals either way; the other weightings always run numpy.
 
     Returns
     -------
@@ -186,7 +191,9 @@ def vertex_normals(vertices, faces, weighting="uniform"):
     Raises
     ------
     ValueError
-        For an unknown ``weighting`` (listing the choices) or badly shaped arrays.
+        For an unknown ``weighting`` (listing the choices) or ``kernels``, or badly shaped arrays.
+    ImportError
+        For ``kernels="numba"`` with ``"area"`` when numba is not installed.
 
     Notes
     -----
@@ -242,7 +249,10 @@ def vertex_normals(vertices, faces, weighting="uniform"):
     """
     _check_weighting(weighting)
     vertices, faces = _inputs(vertices, faces)
-    fast = _fast.area_vertex_normals(vertices, faces, tiny=TINY) if weighting == "area" else None
+    _fast.kernel_choice(kernels)  # one switch, checked for every weighting
+    fast = None
+    if weighting == "area":
+        fast = _fast.area_vertex_normals(vertices, faces, tiny=TINY, kernels=kernels)
     if fast is not None:  # a large mesh: the compiled kernel (tpskin._fast), the same normals
         return fast
     if weighting == "area":

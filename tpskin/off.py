@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _fast
 from ._fast import off as _fast_off
 from ._geometry import polygon_edge_count
 from ._validate import as_array, as_faces, as_points
@@ -93,7 +94,7 @@ class OFFWarning(UserWarning):
 # Reading
 
 
-def read_off(path, *, strict=False, fast=True) -> Mesh:
+def read_off(path, *, strict=False, kernels=None, fast=None) -> Mesh:
     """Read an OFF, COFF, NOFF, STOFF, ... file into a `Mesh`.
 
     Parameters
@@ -103,10 +104,15 @@ def read_off(path, *, strict=False, fast=True) -> Mesh:
     strict : bool
         Raise `OFFError` on data after the faces the counts declare. By default such lines are
         ignored with an `OFFWarning` (the mesh is read as declared, as Geomview and CGAL do).
-    fast : bool
-        Let the vectorised reader (``tpskin/_fast/off.py``) take over for regular files. With
-        ``False`` every file goes through the line-by-line loop, the reference: the same mesh and
-        the same errors, several times slower on large files.
+    kernels : {"auto", "numpy", "numba"}, optional
+        The one switch of the fast paths (see `tpskin._fast`; by default the ``TPSKIN_KERNELS``
+        environment variable, else ``"auto"``): ``"auto"`` or ``"numba"`` let the vectorised
+        reader (``tpskin/_fast/off.py``, numpy, nothing to compile) take over for regular files;
+        with ``"numpy"`` every file goes through the line-by-line loop, the reference: the same
+        mesh and the same errors, several times slower on large files.
+    fast : bool, optional
+        Deprecated (``DeprecationWarning``): ``True`` is ``kernels="auto"``, ``False`` is
+        ``kernels="numpy"``.
 
     Returns
     -------
@@ -207,10 +213,11 @@ def read_off(path, *, strict=False, fast=True) -> Mesh:
     [1, 2, 3]
     >>> folder.cleanup()
     """
-    return _parse(Path(path).read_bytes(), os.fspath(path), strict=strict, fast=fast)
+    kernels = _reader_kernels(kernels, fast, "read_off")
+    return _parse(Path(path).read_bytes(), os.fspath(path), strict=strict, kernels=kernels)
 
 
-def read_off_text(text, *, name="<text>", strict=False, fast=True) -> Mesh:
+def read_off_text(text, *, name="<text>", strict=False, kernels=None, fast=None) -> Mesh:
     """Parse the contents of an OFF file given as a string (or bytes).
 
     Parameters
@@ -225,7 +232,7 @@ def read_off_text(text, *, name="<text>", strict=False, fast=True) -> Mesh:
     Mesh
         As for `read_off`.
 
-    strict, fast : bool
+    strict, kernels, fast
         As for `read_off`.
 
     Raises
@@ -286,7 +293,23 @@ def read_off_text(text, *, name="<text>", strict=False, fast=True) -> Mesh:
         text = text.encode("utf-8")
     elif not isinstance(text, bytes | bytearray | memoryview):
         raise TypeError(f"text must be str or bytes, got {type(text).__name__}")
-    return _parse(bytes(text), str(name), strict=strict, fast=fast)
+    kernels = _reader_kernels(kernels, fast, "read_off_text")
+    return _parse(bytes(text), str(name), strict=strict, kernels=kernels)
+
+
+def _reader_kernels(kernels, fast, function):
+    """``kernels``, or the deprecated ``fast=`` as its value (with a ``DeprecationWarning``)."""
+    if fast is None:
+        return kernels
+    if kernels is not None:
+        raise TypeError(f"{function}() takes kernels= or the deprecated fast=, not both")
+    warnings.warn(
+        f"{function}(fast=...) is deprecated: use kernels='auto' (fast=True) or "
+        "kernels='numpy' (fast=False)",
+        DeprecationWarning,
+        stacklevel=3,
+    )
+    return "auto" if fast else "numpy"
 
 
 @dataclass(frozen=True)
@@ -467,11 +490,11 @@ def _keyword_flags(prefix: bytes):
     return flags
 
 
-def _parse(data: bytes, name: str, *, strict: bool, fast: bool) -> Mesh:
+def _parse(data: bytes, name: str, *, strict: bool, kernels) -> Mesh:
     """Parse a whole file: the header, then the body by the fast path if it can, else carefully."""
     data = data.removeprefix(_BOM)
     header = _read_header(data, name)
-    if fast:  # the one place where the fast path takes over (tpskin/_fast/off.py)
+    if _fast.fast_path_allowed(kernels):  # the one place where it takes over (_fast/off.py)
         body = _fast_off.parse_body(
             data,
             header.body_start,

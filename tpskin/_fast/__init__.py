@@ -1,27 +1,35 @@
 """The machinery behind the lecture modules: compiled kernels, and the one switch that picks them.
 
 Nothing here is needed to understand the lecture. Each lecture module computes its concept in
-readable numpy and makes one call here first; that call returns the compiled result, or ``None``
-when the readable version should run:
+readable code and makes one call here first; that call returns the fast result, or ``None`` when
+the readable version should run:
 
 * `linear_blend_skinning`, `dual_quaternion_skinning`: for `tpskin.linear_blend_skinning` and
   `tpskin.dual_quaternion_skinning` (kernels in `tpskin._fast.skinning`);
 * `area_vertex_normals`: for ``tpskin.vertex_normals(..., weighting="area")``
-  (`tpskin._fast.normals`).
+  (`tpskin._fast.normals`);
+* `tpskin._fast.off.parse_body`: for `tpskin.read_off` and `tpskin.read_off_text` (a vectorised
+  numpy reader, nothing to compile), when `fast_path_allowed`.
 
 The switch
 ----------
-This is the one place that reads the environment variable ``TPSKIN_KERNELS``. It has one meaning
-everywhere, and the skinning functions' ``kernels=`` keyword, when given, takes its place:
+One keyword, ``kernels``, spelt the same on every function that has a fast path
+(`tpskin.read_off`, `tpskin.read_off_text`, `tpskin.linear_blend_skinning`,
+`tpskin.dual_quaternion_skinning`, `tpskin.vertex_normals`), and one environment variable,
+``TPSKIN_KERNELS``, read only here, that takes its place when the keyword is not given (None):
 
-* ``"numpy"``: the readable numpy version, always;
-* ``"numba"``: the compiled kernel, always (``ImportError`` when numba cannot be imported);
+* ``"numpy"``: the readable version, always (for the OFF reader: its line-by-line loop);
+* ``"numba"``: the compiled kernel, always (``ImportError`` when numba cannot be imported); the OFF
+  reader has no compiled kernel and takes its vectorised path, as on ``"auto"``;
 * ``"auto"`` (the default, also for an unset or empty variable): the compiled kernel when the work
   has at least `COMPILED_MIN_ELEMENTS` *elements*, what the kernel loops over (vertices for
-  skinning, faces for normals), and numba can be imported; numpy below.
+  skinning, faces for normals), and numba can be imported; numpy below. The OFF reader's
+  vectorised path takes every regular file, whatever its size.
 
 Anything else is a ``ValueError`` naming the choices. numba is imported only once a compiled
-kernel is chosen, so ``import tpskin`` and every call below the threshold never pay for it.
+kernel is chosen, so ``import tpskin`` and every call below the threshold never pay for it. The
+readers' former ``fast=True|False`` keyword still works, with a ``DeprecationWarning``: it means
+``kernels="auto"|"numpy"``.
 
 Why `COMPILED_MIN_ELEMENTS` = 50 000: the first compiled call of a process costs 0.4-0.7 s
 (importing numba and loading the cached machine code; compiling takes a few seconds more, once
@@ -43,7 +51,9 @@ __all__ = [
     "KERNEL_CHOICES",
     "COMPILED_MIN_ELEMENTS",
     "numba_available",
+    "kernel_choice",
     "use_compiled",
+    "fast_path_allowed",
     "linear_blend_skinning",
     "dual_quaternion_skinning",
     "area_vertex_normals",
@@ -66,6 +76,23 @@ def numba_available():
     return True
 
 
+def kernel_choice(kernels):
+    """``(where, choice)``: ``kernels`` if given, else ``TPSKIN_KERNELS``, else ``"auto"``.
+
+    Raises
+    ------
+    ValueError
+        For a value not in `KERNEL_CHOICES`, naming where it came from.
+    """
+    name, choice = "kernels", kernels
+    if kernels is None:
+        name = ENVIRONMENT_VARIABLE
+        choice = os.environ.get(ENVIRONMENT_VARIABLE, "").strip().lower() or "auto"
+    if choice not in KERNEL_CHOICES:
+        raise ValueError(f"{name} must be one of {KERNEL_CHOICES}, got {choice!r}")
+    return name, choice
+
+
 def use_compiled(kernels, n_elements):
     """Whether the compiled kernel runs: ``kernels`` if given, else ``TPSKIN_KERNELS``, else auto.
 
@@ -83,12 +110,7 @@ def use_compiled(kernels, n_elements):
     ImportError
         For ``"numba"`` when numba cannot be imported.
     """
-    name, choice = "kernels", kernels
-    if kernels is None:
-        name = ENVIRONMENT_VARIABLE
-        choice = os.environ.get(ENVIRONMENT_VARIABLE, "").strip().lower() or "auto"
-    if choice not in KERNEL_CHOICES:
-        raise ValueError(f"{name} must be one of {KERNEL_CHOICES}, got {choice!r}")
+    name, choice = kernel_choice(kernels)
     if choice == "numpy":
         return False
     if choice == "numba":
@@ -99,6 +121,11 @@ def use_compiled(kernels, n_elements):
             )
         return True
     return n_elements >= COMPILED_MIN_ELEMENTS and numba_available()
+
+
+def fast_path_allowed(kernels):
+    """Whether a fast path that needs no compiler (the OFF reader's) may run: all but ``"numpy"``."""
+    return kernel_choice(kernels)[1] != "numpy"
 
 
 def _n_rows(value):
@@ -134,13 +161,13 @@ def dual_quaternion_skinning(vertices, weights, dual_quaternions, *, normals=Non
     return skinning.dual_quaternion_skinning(vertices, weights, dual_quaternions, normals=normals)
 
 
-def area_vertex_normals(vertices, faces, *, tiny):
+def area_vertex_normals(vertices, faces, *, tiny, kernels=None):
     """Area-weighted unit vertex normals on the compiled kernel, or None where numpy should run.
 
     ``vertices`` ``(n_vertices, 3)`` float64 and ``faces`` ``(n_faces, 3)`` int64 are validated
     by the caller; ``tiny`` is the relative size below which a sum counts as zero.
     """
-    if not use_compiled(None, len(faces)):
+    if not use_compiled(kernels, len(faces)):
         return None
     from . import normals
 
