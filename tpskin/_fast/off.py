@@ -103,9 +103,45 @@ def parse_body(
     ...                  n_faces=1, vertex_sizes=(3,), color_column=None))  # index 3: careful path
     None
     """
-    # Normalise to '\n' line ends, no comments, no blank lines: then line i of the body is data
-    # line i, vertices first, then faces. Only then is the body copied. Byte positions below count
-    # from the body's start.
+    normalised = _normalised(data, start)
+    if normalised is None:
+        return None
+    data, start, buf, newlines = normalised
+    size = len(data) - start
+    if not size:
+        if n_vertices == n_faces == 0:
+            return Body(np.zeros((0, vertex_sizes[0])), False, np.zeros((0, 3), np.int64))
+        return None
+    if len(newlines) + (not data.endswith(b"\n")) != n_vertices + n_faces or n_vertices == 0:
+        return None  # lines missing or extra; or faces without vertices, all out of range
+    starts = _token_starts(buf)
+    split = int(newlines[n_vertices - 1]) if n_vertices <= len(newlines) else size
+    vertex_block = _vertex_block(
+        data, start, split, starts, newlines, n_vertices, vertex_sizes, color_column
+    )
+    if vertex_block is None:
+        return None
+    values, vertex_float_color = vertex_block
+    n_vertex_tokens = values.size
+    if n_faces == 0:
+        if len(starts) != n_vertex_tokens:
+            return None
+        return Body(values, vertex_float_color, np.zeros((0, 3), np.int64))
+    face_block = _face_block(
+        data, start, split, starts, newlines, n_vertices, n_faces, n_vertex_tokens
+    )
+    if face_block is None:
+        return None
+    faces, colors, polygons, face_to_polygon = face_block
+    return Body(values, vertex_float_color, faces, polygons, face_to_polygon, colors)
+
+
+def _normalised(data, start):
+    """``(data, start, buf, newlines)`` with '\\n' line ends, no comments, no blank lines, or None.
+
+    Then line i of the body is data line i, vertices first, then faces. The body is copied only
+    when it must change. Byte positions count from the body's start.
+    """
     if data.find(b"\r", start) >= 0 or data.find(b"#", start) >= 0:
         body = data[start:].replace(b"\r\n", b"\n").replace(b"\r", b"\n")
         data, start = _COMMENT.sub(b"", body), 0
@@ -116,17 +152,12 @@ def parse_body(
         buf, newlines, regular = _line_ends(data, start)
         if not regular:
             return None  # lines of control characters, say: let the careful path judge
-    size = len(data) - start
-    if not size:
-        if n_vertices == n_faces == 0:
-            return Body(np.zeros((0, vertex_sizes[0])), False, np.zeros((0, 3), np.int64))
-        return None
-    if len(newlines) + (not data.endswith(b"\n")) != n_vertices + n_faces or n_vertices == 0:
-        return None  # lines missing or extra; or faces without vertices, all out of range
-    starts = _token_starts(buf)
+    return data, start, buf, newlines
 
-    # Vertices: k values per line, k read from the first line.
-    split = int(newlines[n_vertices - 1]) if n_vertices <= len(newlines) else size
+
+def _vertex_block(data, start, split, starts, newlines, n_vertices, vertex_sizes, color_column):
+    """``(values (n_vertices, k), colours written as floats)``, or None; k read from line one."""
+    size = len(data) - start
     k = len(data[start : start + (newlines[0] if len(newlines) else size)].split())
     n_vertex_tokens = n_vertices * k
     if k not in vertex_sizes or not _lines_hold(starts, newlines, 0, 0, n_vertices, k):
@@ -149,13 +180,16 @@ def parse_body(
         colors = values[:, color_column : color_column + n_colors]
         if np.any(~written_as_float & ((colors < 0) | (colors > 255))):
             return None  # integer components must be in 0..255, as the careful path says
-    if n_faces == 0:
-        if len(starts) != n_vertex_tokens:
-            return None
-        return Body(values, vertex_float_color, np.zeros((0, 3), np.int64))
+    return values, vertex_float_color
 
-    # Faces: integers only (float colours go the careful way). Triangles, the common case, have
-    # the same number of tokens on every line and parse as one block [3, a, b, c, colour...].
+
+def _face_block(data, start, split, starts, newlines, n_vertices, n_faces, n_vertex_tokens):
+    """``(faces, colours or None, polygons, face_to_polygon)`` of the face lines, or None.
+
+    Integers only (float colours go the careful way). Triangles, the common case, have the same
+    number of tokens on every line and parse as one block [3, a, b, c, colour...].
+    """
+    size = len(data) - start
     tokens = _fromstring(data[start + split + 1 :], np.int64)
     if tokens is None or tokens.size != len(starts) - n_vertex_tokens:
         return None
@@ -197,7 +231,7 @@ def parse_body(
         colors = None
     elif not np.all((colors >= 0) & (colors <= 255)):
         return None
-    return Body(values, vertex_float_color, faces, polygons, face_to_polygon, colors)
+    return faces, colors, polygons, face_to_polygon
 
 
 def fan_triangulate(flat, sizes):
