@@ -511,12 +511,9 @@ def _cmd_demo(args):
     return 0
 
 
-def main(argv=None):
+def _add_student_commands(sub):
+    """``lab`` and ``release``: the workbook for a student."""
     from .edition import HINT_POLICIES
-
-    argv = list(sys.argv[1:] if argv is None else argv)
-    parser = argparse.ArgumentParser(prog="tpskin", description=__doc__.split("\n\n")[0])
-    sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser(
         "lab", help="open the student workbook in JupyterLab (extra arguments go to jupyter lab)"
@@ -543,6 +540,9 @@ def main(argv=None):
         "last step withheld) or none (no hint lines); written to OUTDIR/tpskin-hints.json",
     )
 
+
+def _add_author_commands(sub):
+    """``refresh`` and ``tidy``: the notebooks for their authors."""
     p = sub.add_parser(
         "refresh", help="(instructors) run source notebooks and store the check outputs"
     )
@@ -557,6 +557,9 @@ def main(argv=None):
         "--check", action="store_true", help="change nothing; exit 1 if a notebook would change"
     )
 
+
+def _add_grade_command(sub):
+    """``grade``: a folder of submissions, with nbval."""
     p = sub.add_parser("grade", help="(instructors) grade a folder of submissions with nbval")
     p.add_argument("submissions", help="a folder with one sub-folder of notebooks per student")
     p.add_argument(
@@ -601,6 +604,9 @@ def main(argv=None):
         "--no-feedback", action="store_true", help="write no feedback files (not even with --csv)"
     )
 
+
+def _add_other_commands(sub):
+    """``merge``, ``doctor`` and ``demo``."""
     p = sub.add_parser("merge", help="(instructors) join the CSVs of graded shards into one table")
     p.add_argument(
         "csvs", nargs="+", help="the CSV files written by tpskin grade --shard ... --csv"
@@ -640,6 +646,20 @@ def main(argv=None):
         help="skinning of the walk (default dqs)",
     )
 
+
+def _parser():
+    parser = argparse.ArgumentParser(prog="tpskin", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    _add_student_commands(sub)
+    _add_author_commands(sub)
+    _add_grade_command(sub)
+    _add_other_commands(sub)
+    return parser
+
+
+def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = _parser()
     args, extra = parser.parse_known_args(argv)
     if extra and args.command != "lab":
         parser.error(f"unrecognized arguments: {' '.join(extra)}")
