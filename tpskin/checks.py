@@ -319,103 +319,90 @@ def run_cases(
         deadline = time.monotonic() + _check_budget()
     stuck = False
     for case in ex.cases() if cases is None else cases:
-        cmp = case.compare or ex.compare or compare
-        left = deadline - time.monotonic()
-        if stuck or left <= 0:
+        if stuck or deadline - time.monotonic() <= 0:
             why = "an earlier case did not finish" if stuck else "the check's time is up"
             results.append((FAIL, case.label, f"not run ({why})"))
             continue
-        try:
-            if case.raises is not None:
-                expected = _reference_error(ex, case)
-            elif case.expected is not None:
-                expected = case.expected
-            else:
-                expected = ex.reference(*copied(case.args), **copied(case.kwargs))
-        except Exception as exc:  # a bug in the kit, not the student's: say so plainly
-            results.append(
-                (
-                    FAIL,
-                    case.label,
-                    f"the reference itself failed ({type(exc).__name__}: {exc});"
-                    " please report this to your instructor",
-                )
-            )
-            continue
-        args, kwargs = copied(case.args), copied(case.kwargs)
-        mismatch = _signature_mismatch(func, ex.reference, args, kwargs)
-        if mismatch:
-            results.append((FAIL, case.label, mismatch))
-            continue
-        limit = max(0.1, min(CASE_TIME_LIMIT, deadline - time.monotonic()))
-        try:
-            with _time_limit(limit), _watch_calls(answers) as used:
-                got = func(*args, **kwargs)
-        except NotImplementedError:
-            results.append((TODO, case.label, "not done yet"))
-            continue
-        except CaseTimeout:
-            stuck = True
-            results.append(
-                (FAIL, case.label, f"still running after {limit:.2g} s (an endless loop?)")
-            )
-            continue
-        except Exception as exc:
-            if case.raises is not None and used:  # its error may be tpskin's: reported below
-                got = exc
-            elif case.raises is not None and _raised_as_asked(case, exc):
-                results.append((PASS, case.label, "ok"))
-                continue
-            else:
-                msg = " ".join(str(exc).split())
-                if len(msg) > 120:
-                    msg = msg[:119] + "…"
-                message = f"raised {type(exc).__name__}: {msg}{_where_in_student_code(exc, func)}"
-                if case.raises is not None:
-                    message += f"; {_asked_error(case, right_type=isinstance(exc, case.raises))}"
-                results.append((FAIL, case.label, message))
-                continue
-        if used:
-            public = [f for f in used if not f.__module__.startswith("tpskin.exercises")]
-            used = public or used
-            results.append(
-                (
-                    DETECTED,
-                    case.label,
-                    f"your function calls tpskin's own answer ({_qualified(used[0])}): "
-                    "write it yourself",
-                )
-            )
-            continue
-        if case.raises is not None:  # it returned where it should have raised
-            diagnosis = _diagnose(ex, case, expected, got)
-            message = f"returned a {type(got).__name__} instead of raising; {_asked_error(case)}"
-            results.append(
-                (FAIL, case.label, message + (f"\n   ↳ {diagnosis}" if diagnosis else ""))
-            )
-            continue
-        changed = _changed_input(func, case.args, args) if ex.inputs_unchanged else None
-        if changed:
-            results.append(
-                (
-                    FAIL,
-                    case.label,
-                    f"your function changed its input {changed}: leave it as it is and return a "
-                    "new array",
-                )
-            )
-            continue
-        try:
-            cmp(expected, got)
-        except Mismatch as mismatch:
-            if failures is not None:
-                failures.append((case, expected, got))
-            diagnosis = _diagnose(ex, case, expected, got)
-            message = str(mismatch) + (f"\n   ↳ {diagnosis}" if diagnosis else "")
-            results.append((FAIL, case.label, message))
-            continue
-        results.append((PASS, case.label, "ok"))
+        status, message, stuck = _run_case(ex, func, case, deadline, answers, failures)
+        results.append((status, case.label, message))
     return results
+
+
+def _run_case(ex, func, case, deadline, answers, failures):
+    """One case of `run_cases`: ``(status, message, whether it ran out of time)``."""
+    try:
+        if case.raises is not None:
+            expected = _reference_error(ex, case)
+        elif case.expected is not None:
+            expected = case.expected
+        else:
+            expected = ex.reference(*copied(case.args), **copied(case.kwargs))
+    except Exception as exc:  # a bug in the kit, not the student's: say so plainly
+        return (
+            FAIL,
+            f"the reference itself failed ({type(exc).__name__}: {exc});"
+            " please report this to your instructor",
+            False,
+        )
+    args, kwargs = copied(case.args), copied(case.kwargs)
+    mismatch = _signature_mismatch(func, ex.reference, args, kwargs)
+    if mismatch:
+        return FAIL, mismatch, False
+    limit = max(0.1, min(CASE_TIME_LIMIT, deadline - time.monotonic()))
+    try:
+        with _time_limit(limit), _watch_calls(answers) as used:
+            got = func(*args, **kwargs)
+    except NotImplementedError:
+        return TODO, "not done yet", False
+    except CaseTimeout:
+        return FAIL, f"still running after {limit:.2g} s (an endless loop?)", True
+    except Exception as exc:
+        if case.raises is None or not used:
+            return (*_raised(case, exc, func), False)
+        got = exc  # its error may be tpskin's: reported below
+    if used:
+        public = [f for f in used if not f.__module__.startswith("tpskin.exercises")]
+        used = public or used
+        message = (
+            f"your function calls tpskin's own answer ({_qualified(used[0])}): write it yourself"
+        )
+        return DETECTED, message, False
+    return (*_judged(ex, func, case, expected, got, args, failures), False)
+
+
+def _raised(case, exc, func):
+    """``(status, message)`` of a student's function that raised ``exc``."""
+    if case.raises is not None and _raised_as_asked(case, exc):
+        return PASS, "ok"
+    msg = " ".join(str(exc).split())
+    if len(msg) > 120:
+        msg = msg[:119] + "…"
+    message = f"raised {type(exc).__name__}: {msg}{_where_in_student_code(exc, func)}"
+    if case.raises is not None:
+        message += f"; {_asked_error(case, right_type=isinstance(exc, case.raises))}"
+    return FAIL, message
+
+
+def _judged(ex, func, case, expected, got, args, failures):
+    """``(status, message)`` of a result ``got``: compared, and its mistake named when known."""
+    if case.raises is not None:  # it returned where it should have raised
+        diagnosis = _diagnose(ex, case, expected, got)
+        message = f"returned a {type(got).__name__} instead of raising; {_asked_error(case)}"
+        return FAIL, message + (f"\n   ↳ {diagnosis}" if diagnosis else "")
+    changed = _changed_input(func, case.args, args) if ex.inputs_unchanged else None
+    if changed:
+        return (
+            FAIL,
+            f"your function changed its input {changed}: leave it as it is and return a new array",
+        )
+    try:
+        (case.compare or ex.compare or compare)(expected, got)
+    except Mismatch as mismatch:
+        if failures is not None:
+            failures.append((case, expected, got))
+        diagnosis = _diagnose(ex, case, expected, got)
+        return FAIL, str(mismatch) + (f"\n   ↳ {diagnosis}" if diagnosis else "")
+    return PASS, "ok"
 
 
 def check(name, func=None, *, namespace=None, quiet=False, seed=None):
