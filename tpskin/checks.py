@@ -457,50 +457,7 @@ def check(name, func=None, *, namespace=None, quiet=False, seed=None):
         )
         passed = False
     else:
-        if seed is None:
-            seed = grading_seed()
-        deadline = time.monotonic() + _check_budget()
-        results = run_cases(ex, func, deadline=deadline, failures=failures)
-        todo = all(status == TODO for status, _, _ in results)
-        if todo:
-            lines.append(
-                f"{TODO} {name}: not done yet — {len(results)} checks are waiting for your code."
-            )
-            if _given_steps(ex):
-                lines.append(f'   stuck? hint("{name}") gives a first step.')
-            passed = False
-        else:
-            for status, label, message in results:
-                lines.append(f"{status} {name} — {label}: {message}")
-            n_pass = sum(status == PASS for status, _, _ in results)
-            passed = n_pass == len(results)
-            unseen = []
-            if passed and seed is not None:
-                unseen = run_cases(
-                    ex, func, cases=unseen_cases(ex, seed), deadline=deadline, failures=failures
-                )
-            failed = [(k, r) for k, r in enumerate(unseen, 1) if r[0] != PASS]
-            if passed and not failed:  # the unseen cases add nothing when they pass (module notes)
-                lines.append(f"🎉 {name}: all {len(results)} checks pass.")
-            elif passed:
-                passed = False
-                for k, (status, label, message) in failed:
-                    status = DETECTED if status == DETECTED else FAIL
-                    lines.append(
-                        f"{status} {name} — unseen case {k} ({label}, seed {seed}): {message}"
-                    )
-                lines.append(
-                    f"   {name}: the {len(results)} visible checks pass, but {len(failed)} of "
-                    f"{len(unseen)} cases you have not seen do not (seed {seed}): make sure your "
-                    "function computes its answer for any input."
-                )
-            else:
-                lines.append(f"   {name}: {n_pass} of {len(results)} checks pass.")
-                steps = _given_steps(ex)  # what the instructor's choice gives (hint_text)
-                if steps:
-                    lines.append(f"   hint: {steps[0]}")
-                if len(steps) > 1:
-                    lines.append(f'   more: hint("{name}", 2)')
+        passed = _check_lines(ex, func, grading_seed() if seed is None else seed, lines, failures)
     if not passed:
         note = (
             ex.fallback_note or f"the rest of the notebook uses tpskin's reference {name} meanwhile"
@@ -525,6 +482,49 @@ def check(name, func=None, *, namespace=None, quiet=False, seed=None):
             ns[name] = ex.reference
         raise CheckFailed(f"{name}: the check does not pass (see the lines above)")
     return func if passed else ex.reference
+
+
+def _check_lines(ex, func, seed, lines, failures):
+    """Run the visible cases (then, when they pass and ``seed`` is given, the unseen ones) and append
+    the check's lines to ``lines``; True when every case passes."""
+    name = ex.name
+    deadline = time.monotonic() + _check_budget()
+    results = run_cases(ex, func, deadline=deadline, failures=failures)
+    if all(status == TODO for status, _, _ in results):
+        lines.append(
+            f"{TODO} {name}: not done yet — {len(results)} checks are waiting for your code."
+        )
+        if _given_steps(ex):
+            lines.append(f'   stuck? hint("{name}") gives a first step.')
+        return False
+    lines += [f"{status} {name} — {label}: {message}" for status, label, message in results]
+    n_pass = sum(status == PASS for status, _, _ in results)
+    if n_pass < len(results):
+        lines.append(f"   {name}: {n_pass} of {len(results)} checks pass.")
+        steps = _given_steps(ex)  # what the instructor's choice gives (hint_text)
+        if steps:
+            lines.append(f"   hint: {steps[0]}")
+        if len(steps) > 1:
+            lines.append(f'   more: hint("{name}", 2)')
+        return False
+    unseen = []
+    if seed is not None:
+        unseen = run_cases(
+            ex, func, cases=unseen_cases(ex, seed), deadline=deadline, failures=failures
+        )
+    failed = [(k, r) for k, r in enumerate(unseen, 1) if r[0] != PASS]
+    if not failed:  # the unseen cases add nothing when they pass (module notes)
+        lines.append(f"🎉 {name}: all {len(results)} checks pass.")
+        return True
+    for k, (status, label, message) in failed:
+        status = DETECTED if status == DETECTED else FAIL
+        lines.append(f"{status} {name} — unseen case {k} ({label}, seed {seed}): {message}")
+    lines.append(
+        f"   {name}: the {len(results)} visible checks pass, but {len(failed)} of "
+        f"{len(unseen)} cases you have not seen do not (seed {seed}): make sure your "
+        "function computes its answer for any input."
+    )
+    return False
 
 
 # ---------------------------------------------------------------------- grading
