@@ -431,7 +431,7 @@ def _sent_ms():  # when the browser sent the message being handled (its header's
 inter.sliders["angle"].observe(
     lambda change: bench_log(kind="msg", value=change["new"], t=1e3 * time.time(), sent=_sent_ms(),
                              thread=threading.current_thread().name), names="value")
-BENCH_RENDER_WINDOW, BENCH_POLY = fig.plotter.render_window, fig._layers["arm"].poly
+BENCH_RENDER_WINDOW, BENCH_POLY = fig.plotter.render_window, fig.layers["arm"].poly
 BENCH_SLIDER = inter.sliders["angle"]
 BENCH_VIEWER, BENCH_RENDER = (lambda: fig._view.viewer), fig.render
 inter

@@ -8,7 +8,7 @@ import pytest
 from tpskin import Mesh, viewer
 from tpskin.viewer import Figure
 from tpskin.viewer.environment import behind_jupyterhub
-from tpskin.viewer.sliders import MainLoopScheduler
+from tpskin.viewer.scheduler import MainLoopScheduler
 
 
 def _colours(image):
@@ -40,11 +40,11 @@ def test_update_moves_points_in_place_without_new_actors(cube):
     name = fig.add_mesh(cube, shading="smooth", normals="faces")
     before = fig.image()
     actors = dict(fig.plotter.actors)
-    poly = fig._layers[name].poly
+    poly = fig.layers[name].poly
     fig.update(name, cube.vertices * [1.0, 1.0, 2.5])
     after = fig.image()
     assert fig.plotter.actors.keys() == actors.keys(), "update must not add actors"
-    assert fig._layers[name].poly is poly
+    assert fig.layers[name].poly is poly
     np.testing.assert_allclose(poly.points, cube.vertices * [1.0, 1.0, 2.5])
     assert not np.array_equal(before, after)
     fig.close()
@@ -82,11 +82,11 @@ def test_interact_callback_moves_mesh_and_reports_errors(cube):
 
     inter = viewer.interact(fig, stretch, height=(0.0, 3.0, 1.0))
     inter.update(height=2.0)
-    np.testing.assert_allclose(fig._layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 2.0)
+    np.testing.assert_allclose(fig.layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 2.0)
     inter.sliders["height"].min = -1.0
     inter.update(height=-1.0)
     assert inter.error == "ValueError: negative height"
-    np.testing.assert_allclose(fig._layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 2.0)
+    np.testing.assert_allclose(fig.layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 2.0)
     fig.close()
 
 
@@ -158,7 +158,7 @@ def test_interact_can_recolour_and_look_at_frames_a_close_up(cube):
 
     inter = viewer.interact(fig, colour_by, axis=(0, 2, 2))
     inter.update(axis=0)
-    np.testing.assert_allclose(fig._layers["cube"].poly.point_data["values"], cube.vertices[:, 0])
+    np.testing.assert_allclose(fig.layers["cube"].poly.point_data["values"], cube.vertices[:, 0])
     fig.look_at(cube.vertices[7], direction=(-1.0, -1.0, -1.0), distance=0.8)
     close = fig.image()
     assert _colours(close) > 5
@@ -175,7 +175,7 @@ def test_smooth_shading_interpolates_and_flat_does_not():
     for shading in ("flat", "smooth"):
         fig = Figure(window_size=(160, 160))
         name = fig.add_mesh(ball, shading=shading, edges=False)
-        assert fig._layers[name].actor.prop.interpolation.name.lower() == (
+        assert fig.layers[name].actor.prop.interpolation.name.lower() == (
             "flat" if shading == "flat" else "gouraud"
         )
         pictures[shading] = fig.image()
@@ -468,7 +468,7 @@ def test_a_removed_layer_can_be_drawn_again_and_a_static_figure_stays_off_screen
     fig.add_mesh(cube, name="cube", normals="faces")
     n_actors = len(fig.plotter.actors)
     fig.remove("cube")
-    assert "cube" not in fig._layers and len(fig.plotter.actors) == n_actors - 2
+    assert "cube" not in fig.layers and len(fig.plotter.actors) == n_actors - 2
     assert _colours(fig.image()) == 1, "nothing drawn once the only layer is removed"
     fig.add_mesh(cube, name="cube")  # the name is free again
     assert _colours(fig.image()) > 10
@@ -741,3 +741,40 @@ def test_the_empty_wasm_folder_is_this_users_own_even_if_another_user_took_the_n
     folder = os.environ["VTK_WASM_DIR_OVERRIDE"]
     assert folder != str(taken) and os.path.dirname(folder) == str(tmp_path)
     assert stat.S_IMODE(os.stat(folder).st_mode) == 0o700 and not os.listdir(folder)
+
+
+def test_the_viewer_has_no_import_circle():
+    """No module of tpskin/viewer imports, even inside a function, one that imports it back."""
+    import ast
+    from pathlib import Path
+
+    folder = Path(viewer.__file__).parent
+    modules = {path.stem: path for path in folder.glob("*.py")}
+    imports = {}
+    for name, path in modules.items():
+        found = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                found.update(
+                    [node.module.split(".")[0]] if node.module else [a.name for a in node.names]
+                )
+            elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith(
+                "tpskin.viewer."
+            ):
+                found.add(node.module.split(".")[2])
+            elif isinstance(node, ast.Import):
+                found.update(
+                    a.name.split(".")[2] for a in node.names if a.name.startswith("tpskin.viewer.")
+                )
+        imports[name] = found & set(modules)
+    assert (
+        "scheduler" in imports["sliders"] and "scheduler" in imports["picking"]
+    )  # the scan sees imports
+
+    def reaches(start, goal, seen=()):
+        return any(
+            d == goal or (d not in seen and reaches(d, goal, (*seen, d))) for d in imports[start]
+        )
+
+    circles = sorted(name for name in modules if reaches(name, name))
+    assert circles == [], f"import circle through {circles}: {imports}"

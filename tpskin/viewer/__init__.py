@@ -15,7 +15,7 @@ Three display modes, chosen by `display_mode` (override with the ``TPSKIN_VIEWER
     No browser at all (nbval, CI, a script): one off-screen picture, displayed as PNG in a notebook or
     written with `Figure.screenshot`.
 
-Slider callbacks never render on the thread they arrive on: JupyterLab 4.6 delivers widget messages on a
+Slider callbacks never render on the thread they arrive on: JupyterLab delivers widget messages on a
 kernel side thread ("comms over subshells"), and rendering VTK there crashes the kernel. The callback only
 records the newest slider values and asks the kernel's main event loop to run one update; values that arrive
 while an update is pending are merged into it, so a fast drag never piles up renders and the last position
@@ -38,9 +38,10 @@ The package, one part per file:
 ``picking``
     `PickHandler` and `Pick`: `Figure.on_pick` hands the vertex under the mouse (a click or a drag on a
     mesh of a live view) to a callback on the kernel's main thread, drags merged, never queued.
+``scheduler``
+    ``MainLoopScheduler``: the hand-over of slider and pick updates to the kernel's main thread.
 ``sliders``
-    `interact`, `Interactive`, the Play control and its clock (``PlayClock``), ``MainLoopScheduler`` and
-    `thread_report`.
+    `interact`, `Interactive`, the Play control and its clock (``PlayClock``), and `thread_report`.
 ``_trame_internals``
     Everything taken from pyvista's, trame-pyvista's and trame-vtk's private internals, with the versions
     it was written against (``tests/test_viewer_internals.py`` fails when they change).

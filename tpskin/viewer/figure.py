@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import types
 
 import numpy as np
 
@@ -21,7 +22,7 @@ from .environment import (
 )
 from .live import LiveImages
 
-__all__ = ["Figure", "show"]
+__all__ = ["Figure", "Layer", "show"]
 
 
 def _as_vertices_faces(mesh, faces=None):
@@ -35,8 +36,20 @@ def _as_vertices_faces(mesh, faces=None):
     return vertices, as_faces(faces, len(vertices), "faces")
 
 
-class _Layer:
-    """One drawn object: its pyvista data set, actor and how to refresh derived data."""
+class Layer:
+    """One drawn object of a `Figure`, as `Figure.layers` gives it (read it; `Figure.update` moves it).
+
+    Attributes
+    ----------
+    kind : {"mesh", "points", "labels", "lines"}
+        What `Figure.add_mesh`, `add_points`, `add_labels` or `add_lines` drew.
+    at : int
+        The view it is drawn in (0 is the leftmost).
+    poly : pyvista.PolyData or None
+        Its points and connectivity as drawn (None for labels); ``poly.points`` are the current positions.
+    actor : pyvista.Actor
+        Its VTK actor (colour, lighting, visibility).
+    """
 
     def __init__(self, kind, poly, actor, *, smooth=False, normals_glyph=None, faces=None, at=0):
         self.kind = kind
@@ -180,7 +193,7 @@ class Figure:
         self._linked = bool(link_views)
         if self.n_views > 1 and link_views:
             self.plotter.link_views()
-        self._layers: dict[str, _Layer] = {}
+        self._layers: dict[str, Layer] = {}
         self._camera_set = False
         self._camera_request = None  # ("view", view, zoom) from set_view, "look_at", or None
         self._motion_bounds: dict[
@@ -327,7 +340,7 @@ class Figure:
             glyph_poly = self._normals_glyph(vertices, faces, normals, scale)
             self.plotter.add_mesh(glyph_poly, color="#c0392b", name=name + "-normals")
             glyph = (glyph_poly, scale, normals)
-        self._layers[name] = _Layer(
+        self._layers[name] = Layer(
             "mesh", poly, actor, smooth=smooth, normals_glyph=glyph, faces=faces, at=int(at)
         )
         return name
@@ -362,7 +375,7 @@ class Figure:
         actor = self.plotter.add_mesh(
             poly, color=color, point_size=size, render_points_as_spheres=True, name=name
         )
-        self._layers[name] = _Layer("points", poly, actor, at=int(at))
+        self._layers[name] = Layer("points", poly, actor, at=int(at))
         return name
 
     def add_labels(self, points, labels=None, *, name=None, size=14, at=0):
@@ -403,7 +416,7 @@ class Figure:
             always_visible=True,
             name=name,
         )
-        self._layers[name] = _Layer("labels", None, actor, at=int(at))
+        self._layers[name] = Layer("labels", None, actor, at=int(at))
         return name
 
     def add_lines(self, segments, *, name=None, color="#2c3e50", width=4.0, at=0):
@@ -438,7 +451,7 @@ class Figure:
         lines = np.column_stack([np.full(n, 2), 2 * np.arange(n), 2 * np.arange(n) + 1]).ravel()
         poly = pv.PolyData(segs.reshape(-1, 3).copy(), lines=lines)
         actor = self.plotter.add_mesh(poly, color=color, line_width=width, name=name)
-        self._layers[name] = _Layer("lines", poly, actor, at=int(at))
+        self._layers[name] = Layer("lines", poly, actor, at=int(at))
         return name
 
     def _select_view(self, at):
@@ -543,6 +556,22 @@ class Figure:
         if layer.normals_glyph is not None:
             self.plotter.remove_actor(name + "-normals", render=False)
         del self._layers[name]
+
+    @property
+    def layers(self):
+        """What the figure draws: a read-only ``{name: Layer}`` mapping, in the order it was drawn.
+
+        Examples
+        --------
+        >>> fig = Figure(window_size=(64, 64), mode="static")
+        >>> fig.add_points([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], name="ends")
+        'ends'
+        >>> layer = fig.layers["ends"]
+        >>> layer.kind, layer.at, layer.poly.n_points
+        ('points', 0, 2)
+        >>> fig.close()
+        """
+        return types.MappingProxyType(self._layers)
 
     def _layer(self, name):
         try:

@@ -26,7 +26,7 @@ import time
 import weakref
 from dataclasses import dataclass
 
-from .sliders import MainLoopScheduler
+from .scheduler import MainLoopScheduler
 
 __all__ = ["Pick", "PickHandler"]
 
@@ -217,7 +217,7 @@ class PickHandler:
         picker = self._picker
         picker.InitializePickList()
         for name in self.layers:
-            layer = figure._layers.get(name)
+            layer = figure.layers.get(name)
             if layer is not None and figure.plotter.renderers[layer.at] is renderer:
                 picker.AddPickList(layer.actor)
                 actors[layer.actor.GetAddressAsString("vtkObject")] = name

@@ -13,10 +13,10 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from .figure import Figure
+from .scheduler import MainLoopScheduler
 
 __all__ = [
     "Interactive",
-    "MainLoopScheduler",
     "PlayClock",
     "draw_report",
     "interact",
@@ -24,93 +24,6 @@ __all__ = [
     "nice_step",
     "thread_report",
 ]
-
-
-class MainLoopScheduler:
-    """Run the newest pending update on the kernel's main thread, merging bursts.
-
-    Slider callbacks may arrive on another thread (JupyterLab 4.6's comms over subshells); VTK must only
-    render on the main thread, where the kernel's asyncio loop and the trame server live.
-
-    Updates never queue up: while one runs, new submissions merge into one pending update, which starts
-    ``min_gap`` seconds after the previous one ended (time for the kernel to read the slider messages
-    that came meanwhile, and merge them too, when they arrive on the main thread). A slider drag or a
-    Play control therefore always draws its newest position, skipping the ones it has no time for.
-
-    Parameters
-    ----------
-    run : callable
-        Called on the main thread with the merged ``{slider name: value}`` of every `submit` since its last
-        call. It must be made on the main thread, in the kernel's running asyncio loop (a cell or a
-        callback); without a running loop, `submit` runs ``run`` at once when called on the main thread and
-        drops the update when called from another one (a skipped frame rather than a crashed kernel).
-    min_gap : float, default 0.003
-        Seconds between the end of one update and the start of the next (a few milliseconds are
-        enough for the kernel to read the messages waiting on its main thread; a larger gap only
-        lowers the number of pictures per second).
-
-    Examples
-    --------
-    >>> import asyncio
-    >>> seen = []
-    >>> async def burst():
-    ...     scheduler = MainLoopScheduler(seen.append)
-    ...     for angle in range(5):
-    ...         scheduler.submit({"angle": angle})
-    ...     await asyncio.sleep(0)
-    >>> asyncio.run(burst())
-    >>> seen                      # five submissions, one update with the newest value
-    [{'angle': 4}]
-    """
-
-    def __init__(self, run, *, min_gap=0.003):
-        self._run = run
-        self._min_gap = float(min_gap)
-        self._next_start = 0.0  # loop time before which no update starts
-        self._lock = threading.Lock()
-        self._pending: dict | None = None
-        self._scheduled = False
-        try:
-            self._loop = asyncio.get_running_loop()
-        except RuntimeError:
-            self._loop = None
-        self._main = threading.main_thread()
-
-    def submit(self, values: Mapping) -> None:
-        """Ask for one update with ``values`` merged into those still pending; safe from any thread.
-
-        Parameters
-        ----------
-        values : mapping
-            ``{slider name: new value}``.
-        """
-        with self._lock:
-            self._pending = {**(self._pending or {}), **values}
-            if self._scheduled:
-                return
-            self._scheduled = True
-        if self._loop is not None and not self._loop.is_closed():
-            self._loop.call_soon_threadsafe(self._flush)
-        elif threading.current_thread() is self._main:
-            self._flush()
-        else:  # no loop to hand over to: better to skip a frame than crash the kernel
-            with self._lock:
-                self._scheduled = False
-
-    def _flush(self):
-        if self._loop is not None and threading.current_thread() is self._main:
-            wait = self._next_start - self._loop.time()
-            if wait > 0:  # right after an update: let the messages that came meanwhile merge first
-                self._loop.call_later(wait, self._flush)
-                return
-        with self._lock:
-            values, self._pending, self._scheduled = self._pending, None, False
-        if values is not None:
-            try:
-                self._run(values)
-            finally:
-                if self._loop is not None:
-                    self._next_start = self._loop.time() + self._min_gap
 
 
 class PlayClock:
@@ -188,7 +101,7 @@ class PlayClock:
             return  # no kernel loop (a script): nothing plays
         if threading.current_thread() is threading.main_thread():
             fn()
-        else:  # JupyterLab 4.6 delivers widget messages on a side thread
+        else:  # JupyterLab delivers widget messages on a side thread
             self._loop.call_soon_threadsafe(fn)
 
     def start(self):
@@ -387,7 +300,7 @@ def thread_report() -> dict:
     """Where the slider messages of this kernel's interactive figures arrived, and where they were drawn.
 
     ``{"arrived": {thread: count}, "updated": {thread: count}}``, thread names cut at the first ``-``
-    (``subshell`` for JupyterLab 4.6's side threads). Updates always run on ``MainThread``.
+    (``subshell`` for JupyterLab's side threads). Updates always run on ``MainThread``.
     """
     total = {"arrived": collections.Counter(), "updated": collections.Counter()}
     for inter in list(_INTERACTIVES):
@@ -532,14 +445,14 @@ class Interactive:
             except Exception:  # noqa: BLE001 - framing only; the view reports it when a slider gets there
                 continue
             for name, (points, _) in updates.items():
-                if points is None or name not in self.figure._layers:
+                if points is None or name not in self.figure.layers:
                     continue
                 p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
                 p = p[np.all(np.isfinite(p), axis=1)]
                 if len(p):
                     lo, hi = p.min(axis=0), p.max(axis=0)
                     box = (lo[0], hi[0], lo[1], hi[1], lo[2], hi[2])
-                    boxes.setdefault(self.figure._layers[name].at, []).append(box)
+                    boxes.setdefault(self.figure.layers[name].at, []).append(box)
         merged = {}
         for k, views in boxes.items():
             b = np.array(views)
@@ -557,7 +470,7 @@ class Interactive:
             t1 = time.perf_counter()
             for name, (points, scalars) in updates.items():
                 if points is None:
-                    points = self.figure._layer(name).poly.points
+                    points = self.figure.layers[name].poly.points
                 self.figure.update(name, points, scalars=scalars, render=False)
             self.figure.render()
             t2 = time.perf_counter()
@@ -695,10 +608,11 @@ def interact(
     else:
         figure = Figure()
         figure.add_mesh(figure_or_mesh)
-    if not figure._layers:
+    if not figure.layers:
         raise ValueError("the figure has nothing drawn in it; add a mesh first")
-    target = target or next(iter(figure._layers))
-    figure._layer(target)
+    target = target or next(iter(figure.layers))
+    if target not in figure.layers:
+        raise KeyError(f"no layer named {target!r}; this figure has {sorted(figure.layers)}")
     if not sliders:
         raise ValueError("interact needs at least one slider, e.g. angle=(0.0, 3.14, 0.0)")
     made = {key: make_slider(key, spec) for key, spec in sliders.items()}
