@@ -56,32 +56,42 @@ def test_the_command_says_what_it_wrote_and_how_long_it_took(demo_run):
     assert f"{FRAMES}/{FRAMES}" in err  # the progress bar got to its end
 
 
-def test_the_elbow_picture_is_three_drawn_views(demo_run):
-    folder = demo_run[0]
-    for panel in _panels(folder / "elbow.png"):
-        colours = np.unique(panel.reshape(-1, 3), axis=0)
-        assert len(colours) > 50  # shaded, not flat or blank
-        assert 0.15 < _drawn(panel).mean() < 0.9  # the arm fills the view without drowning it
+def _blue(panel):
+    return (panel[..., 2] - panel[..., 0]) > 40
 
 
-def test_lbs_and_dqs_differ_at_the_elbow(demo_run):
+def _red(panel):
+    return (panel[..., 0] - panel[..., 2]) > 40
+
+
+def _skin(frame):
+    """The character's pixels (its skin is orange; the floor is grey-blue, the title black)."""
+    return (frame[..., 0] > 120) & (frame[..., 0] - frame[..., 2] > 40)
+
+
+def test_the_elbow_picture_is_three_shaded_arms(demo_run):
+    for panel in _panels(demo_run[0] / "elbow.png"):
+        assert len(np.unique(panel.reshape(-1, 3), axis=0)) > 50  # shaded, not flat or blank
+        drawn = _drawn(panel)
+        assert drawn.mean() > 0.15  # the arm is close up, not a speck
+        assert not drawn.all(axis=0).any()  # not drowned: background in every column
+
+
+def test_the_colours_say_lbs_collapses_and_dqs_bulges(demo_run):
+    """The skin's distance to the bones over that at rest: blue where it sinks, red where it swells."""
     rigid, lbs, dqs = _panels(demo_run[0] / "elbow.png")
-    for a, b in ((rigid, lbs), (lbs, dqs)):
+    for a, b in ((rigid, lbs), (lbs, dqs)):  # three different skins
         assert np.any(np.abs(a - b) > 30, axis=-1).mean() > 0.01
-    # where they differ: round the elbow, which the camera puts left of the middle (the bottom holds titles)
-    differ = np.any(np.abs(lbs - dqs) > 30, axis=-1)[: int(0.85 * HEIGHT)]
-    columns = np.nonzero(differ)[1]
-    assert np.percentile(columns, 90) < 0.5 * WIDTH
 
-    def blue(p):
-        return ((p[..., 2] - p[..., 0]) > 40).sum()
+    # shares of each view's arm, whatever the camera's distance
+    def share(colour, panel):
+        return colour(panel).sum() / _drawn(panel).sum()
 
-    def red(p):
-        return ((p[..., 0] - p[..., 2]) > 40).sum()
-
-    # the colour is the skin's distance to the bones over that at rest: LBS collapses (blue), DQS bulges (red)
-    assert blue(lbs) > 1.3 * blue(dqs)
-    assert red(dqs) > 2 * red(lbs)
+    assert share(_blue, lbs) > 1.3 * share(_blue, dqs)  # LBS's elbow collapses
+    assert share(_blue, lbs) > share(_blue, rigid)
+    assert (
+        share(_red, dqs) > 2 * share(_red, lbs) and share(_red, dqs) > 0.005
+    )  # DQS's elbow bulges
 
 
 def test_the_gif_loops_over_moving_frames_at_the_clip_speed(demo_run):
@@ -93,11 +103,16 @@ def test_the_gif_loops_over_moving_frames_at_the_clip_speed(demo_run):
             durations.append(frame.info["duration"])
             frames.append(np.asarray(frame.convert("RGB")).astype(int))
     assert frames[0].shape == (HEIGHT, WIDTH, 3)
-    assert sum(durations) == 1200  # one loop of the 1.2 s walk
+    assert (
+        durations == gif_frame_durations(1.2, FRAMES) and sum(durations) == 1200
+    )  # the 1.2 s walk
     for k, frame in enumerate(frames):
-        assert 0.05 < _drawn(frame).mean() < 0.9
-        following = frames[(k + 1) % FRAMES]  # the last frame is followed by the first
-        assert np.any(np.abs(frame - following) > 30, axis=-1).sum() > 50
+        skin = _skin(frame)
+        assert skin.mean() > 0.03  # the character is there, not a speck
+        border = np.concatenate([skin[0], skin[-1], skin[:, 0], skin[:, -1]])
+        assert not border.any()  # and whole: no part of it leaves the picture
+        following = _skin(frames[(k + 1) % FRAMES])  # the last frame is followed by the first
+        assert (skin != following).sum() > 50  # it moves
 
 
 def test_help():

@@ -778,3 +778,47 @@ def test_the_viewer_has_no_import_circle():
 
     circles = sorted(name for name in modules if reaches(name, name))
     assert circles == [], f"import circle through {circles}: {imports}"
+
+
+@pytest.mark.parametrize("direction", [(0.0, -1.0, 0.0), (0.45, 1.0, -0.35), (-1.0, 0.2, -0.6)])
+def test_frame_fits_the_points_it_is_given_and_only_those(direction):
+    """A long bar, framed from any side: it fills the picture without touching its border."""
+    from tpskin import assets
+
+    sphere = assets.icosphere(2)
+    bar = sphere.vertices * [2.0, 0.3, 0.5] + [5.0, 1.0, -2.0]
+    far = sphere.vertices * 0.2 + [40.0, 40.0, 40.0]  # drawn, not asked for: it may leave the view
+    fig = Figure(window_size=(240, 160), mode="static")
+    fig.add_mesh(bar, sphere.faces, name="bar", edges=False)
+    fig.add_mesh(far, sphere.faces, name="far", edges=False)
+    fig.frame(bar, direction=direction)
+    image = fig.image()
+    fig.close()
+    drawn = np.nonzero(np.any(image < 250, axis=2))
+    assert _border_is_background(image)
+    rows, columns = np.ptp(drawn[0]) / 160, np.ptp(drawn[1]) / 240
+    assert max(rows, columns) > 0.7  # as close as it can: one extent (nearly) fills the view
+
+
+def test_frame_aims_one_view_of_unlinked_views_and_checks_its_input(cube):
+    fig = Figure(window_size=(300, 150), n_views=2, link_views=False, mode="static")
+    for k in range(2):
+        fig.add_mesh(cube, at=k)
+    fig.set_view("xz")
+    before = fig.plotter.renderers[1].camera.position
+    fig.frame(cube.vertices[:4], at=0, direction=(1.0, 0.0, 0.0))
+    assert fig.plotter.renderers[1].camera.position == before  # the other view is left alone
+    np.testing.assert_allclose(
+        fig.plotter.renderers[0].camera.focal_point,
+        np.ptp(cube.vertices[:4], axis=0) / 2 + cube.vertices[:4].min(axis=0),
+    )
+    for bad, said in (
+        (dict(points=np.zeros((0, 3))), "at least one point"),
+        (dict(points=cube.vertices, direction=(0.0, 0.0, 0.0)), "non-zero"),
+        (dict(points=cube.vertices, direction=(0.0, 0.0, 1.0)), "parallel"),
+        (dict(points=cube.vertices, zoom=0.0), "zoom must be positive"),
+        (dict(points=cube.vertices, at=2), "view index"),
+    ):
+        with pytest.raises(ValueError, match=said):
+            fig.frame(**bad)
+    fig.close()

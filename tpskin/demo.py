@@ -162,8 +162,8 @@ def elbow_comparison(path, *, size=(400, 400), character=None, t=None):
     Notes
     -----
     The camera looks down on the right elbow from above and in front (the arm bends in the horizontal
-    plane), close enough for the elbow to fill a third of each view. The colour is
-    `bone_distance_ratio` on a blue-white-red scale from 0.5 to 1.5: LBS's elbow turns blue (the
+    plane), framing the skin within 20 cm of the elbow's side of the forearm (`tpskin.viewer.Figure.frame`).
+    The colour is `bone_distance_ratio` on a blue-white-red scale from 0.5 to 1.5: LBS's elbow turns blue (the
     collapse: the blend of two rotations is no rotation), DQS's stays white with a little red on the
     outside (its bulge), rigid skinning is white but cracked at the joint.
     """
@@ -182,8 +182,8 @@ def elbow_comparison(path, *, size=(400, 400), character=None, t=None):
     ]
     fig = Figure(window_size=(3 * width, height), n_views=3, titles=titles)
     try:
-        for k, method in enumerate(methods):
-            posed = character.pose(t, clip, method=method)
+        poses = [character.pose(t, clip, method=method) for method in methods]
+        for k, (method, posed) in enumerate(zip(methods, poses, strict=True)):
             fig.add_mesh(
                 posed,
                 character.mesh.faces,
@@ -200,36 +200,14 @@ def elbow_comparison(path, *, size=(400, 400), character=None, t=None):
         elbow, wrist = segments[forearm]
         # between the elbow and the middle of the forearm, so that the arm's two halves are in view
         center = elbow + 0.35 * (wrist - elbow)
-        # a narrow view sees less across: step back so that it still holds the elbow and the forearm
-        distance = 0.75 * max(1.0, height / width)
-        fig.look_at(center, direction=(0.2, 0.5, -1.0), up=(0.0, 1.0, 0.0), distance=distance)
+        near = np.concatenate(
+            [posed[np.linalg.norm(posed - center, axis=1) < 0.2] for posed in poses]
+        )
+        fig.frame(near, direction=(0.2, 0.5, -1.0), up=(0.0, 1.0, 0.0), zoom=0.9)
         fig.screenshot(path)
     finally:
         fig.close()
     return Path(path)
-
-
-def _look_at_everything(fig, points, *, direction, up=(0.0, 0.0, 1.0), aspect=1.0, margin=1.06):
-    """Aim the camera along ``direction`` at ``points``, as close as it can with all of them in view.
-
-    For a point at ``x`` across, ``y`` up and ``z`` deep from the centre of their box (camera axes), a
-    camera at ``distance`` sees it when ``|x| <= (distance + z) tan(a_x)`` and the same for ``y``, with
-    VTK's vertical view angle ``2 a_y = 30`` degrees and ``tan(a_x) = aspect tan(a_y)``.
-    """
-    forward = np.asarray(direction, dtype=float)
-    forward /= np.linalg.norm(forward)
-    right = np.cross(forward, up)
-    right /= np.linalg.norm(right)
-    screen_up = np.cross(right, forward)
-    center = (points.min(axis=0) + points.max(axis=0)) / 2
-    offsets = points - center
-    tan_y = np.tan(np.radians(15.0))
-    tan_x = aspect * tan_y
-    depth = offsets @ forward
-    needed = np.maximum(
-        np.abs(offsets @ right) / tan_x - depth, np.abs(offsets @ screen_up) / tan_y - depth
-    )
-    fig.look_at(center, direction=forward, up=up, distance=margin * float(needed.max()))
 
 
 def walk_animation(
@@ -352,7 +330,7 @@ def clip_animation(
         floor_vertices = floor.vertices + [lo[0] - margin, lo[1] - margin, lo[2]]
         fig.add_mesh(floor_vertices, floor.faces, name="floor", color="#d9dde3", edges=True)
         fig.add_mesh(poses[0], character.mesh.faces, name="body", edges=False, shading="smooth")
-        _look_at_everything(fig, everything, direction=(-0.45, 1.0, -0.35), aspect=width / height)
+        fig.frame(everything, direction=(-0.45, 1.0, -0.35))  # every pose of the clip in view
         pictures = []
         for k, posed in enumerate(poses):
             fig.update("body", posed)

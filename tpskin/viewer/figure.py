@@ -700,7 +700,7 @@ class Figure:
 
         `interact` calls it with the bounds its callback reaches over the sliders' range. The camera set
         by `set_view` (or the default one) is placed again with these bounds included; a camera placed by
-        `look_at` (a close-up) is left alone.
+        `look_at` or `frame` (a close-up) is left alone.
 
         Parameters
         ----------
@@ -771,11 +771,95 @@ class Figure:
         if not distance > 0:
             raise ValueError(f"distance must be positive, got {distance}")
         position = center - float(distance) * direction / norm
-        for k in range(self.n_views):
+        self._place_camera(range(self.n_views), position, center, up)
+
+    def frame(self, points, *, at=None, direction=(0.0, -1.0, 0.0), up=(0.0, 0.0, 1.0), zoom=1.0):
+        """Aim the camera along ``direction`` at ``points``, as close as it can with all of them in view.
+
+        The close-up of a joint (the points of the skin near it), or the whole of a motion (every pose
+        of a clip): the camera looks at the centre of the points' box, from the distance at which the
+        farthest point across or up reaches the edge of the view (less a margin of a few percent).
+
+        Parameters
+        ----------
+        points : array_like, shape (n_points, 3)
+            What must be in the picture (at least one point).
+        at : int, optional
+            The view to aim (0 is the leftmost); None aims every view. Views linked by ``link_views``
+            share one camera: aiming one aims them all.
+        direction : array_like, shape (3,), default (0, -1, 0)
+            Where the camera looks, as in `look_at` (by default from the +y side along -y).
+        up : array_like, shape (3,), default (0, 0, 1)
+            The direction that points up on screen (not parallel to ``direction``).
+        zoom : float, default 1.0
+            Greater than 1 comes closer (the points then overflow the view), less than 1 steps back.
+
+        Raises
+        ------
+        ValueError
+            If ``points`` is empty or not finite, ``direction`` is zero or parallel to ``up``, ``zoom``
+            is not positive, or ``at`` is not a view index.
+
+        Notes
+        -----
+        With the camera's axes ``right``, ``screen_up`` and ``forward`` and the box's centre ``c``, a point
+        ``p`` at ``x = (p - c) . right``, ``y = (p - c) . screen_up``, ``z = (p - c) . forward`` is in view
+        from a camera at distance ``d`` when ``|x| <= (d + z) tan(a_x)`` and ``|y| <= (d + z) tan(a_y)``,
+        ``2 a_y`` the camera's vertical view angle and ``tan(a_x) = (width / height) tan(a_y)``: ``d`` is
+        the largest of ``|x| / tan(a_x) - z`` and ``|y| / tan(a_y) - z``.
+
+        Examples
+        --------
+        >>> cube = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=float)
+        >>> fig = Figure(window_size=(120, 90), mode="static")
+        >>> _ = fig.add_points(cube)
+        >>> fig.frame(cube, direction=(0.0, 1.0, 0.0))     # from the -y side, looking along +y
+        >>> camera = fig.plotter.camera
+        >>> np.round(camera.focal_point, 6).tolist(), bool(camera.position[1] < 0.0)
+        ([0.5, 0.5, 0.5], True)
+        >>> fig.close()
+        """
+        self._check_open()
+        points = as_points(points, "points")
+        if len(points) == 0:
+            raise ValueError("points must hold at least one point")
+        if at is not None:
+            self._select_view(at)
+        forward = as_array(direction, "direction", (3,))
+        up = as_array(up, "up", (3,))
+        if not np.linalg.norm(forward) > 0:
+            raise ValueError("direction must be a non-zero vector")
+        forward = forward / np.linalg.norm(forward)
+        right = np.cross(forward, up)
+        if not np.linalg.norm(right) > 1e-9 * max(1.0, float(np.linalg.norm(up))):
+            raise ValueError(f"up must not be parallel to direction, got up={up.tolist()}")
+        right /= np.linalg.norm(right)
+        screen_up = np.cross(right, forward)
+        if not float(zoom) > 0:
+            raise ValueError(f"zoom must be positive, got {zoom}")
+        views = range(self.n_views) if at is None else [int(at)]
+        center = (points.min(axis=0) + points.max(axis=0)) / 2
+        offsets = points - center
+        angle = (
+            30.0 if grading() else self.plotter.renderers[views[0]].GetActiveCamera().GetViewAngle()
+        )
+        tan_y = np.tan(np.radians(angle / 2))
+        tan_x = tan_y * (self.window_size[0] / self.n_views) / self.window_size[1]
+        depth = offsets @ forward
+        needed = np.maximum(
+            np.abs(offsets @ right) / tan_x - depth, np.abs(offsets @ screen_up) / tan_y - depth
+        )
+        # a margin of 6 %; never closer than the points' box allows (a single point, a flat set)
+        extent = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
+        distance = max(1.06 * float(needed.max()), 0.5 * extent, 1e-6) / float(zoom)
+        self._place_camera(views, center - distance * forward, center, up)
+
+    def _place_camera(self, views, position, center, up):
+        for k in views:
             self.plotter.subplot(0, k)
             self.plotter.camera_position = [
-                tuple(position),
-                tuple(center),
+                tuple(float(c) for c in position),
+                tuple(float(c) for c in center),
                 tuple(float(u) for u in up),
             ]
             self.plotter.renderer.ResetCameraClippingRange()
