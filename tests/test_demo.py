@@ -250,3 +250,18 @@ def test_any_clip_goes_to_a_gif_that_ends_on_its_last_pose(tmp_path):
     with pytest.raises(ValueError, match="unknown clip 'run'"):
         clip_animation(tmp_path / "x.gif", "run", character=body)
     assert not (tmp_path / "x.gif").exists()
+
+
+def test_distance_to_bones_is_the_nearest_point_of_any_bone():
+    from tpskin.demo import distance_to_bones
+
+    rng = np.random.default_rng(3)
+    bones = rng.normal(size=(3, 2, 3))
+    points = rng.normal(size=(40, 3)) * 2
+    u = np.linspace(0.0, 1.0, 20001)[:, None]
+    sampled = np.concatenate([a + u * (b - a) for a, b in bones])  # every bone, finely sampled
+    brute = np.linalg.norm(points[:, None] - sampled[None], axis=2).min(axis=1)
+    np.testing.assert_allclose(distance_to_bones(points, bones), brute, atol=1e-3)
+    assert distance_to_bones(bones[:, 0], bones).max() == 0.0  # each bone's start is on it
+    with pytest.raises(ValueError, match=r"shape \(n_bones, 2, 3\)"):
+        distance_to_bones(points, bones[:, 0])

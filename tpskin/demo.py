@@ -23,6 +23,7 @@ __all__ = [
     "ELBOW_CLIP",
     "WALK_CLIP",
     "MIN_FRAME_MS",
+    "distance_to_bones",
     "bone_distance_ratio",
     "gif_frame_durations",
     "elbow_comparison",
@@ -54,6 +55,47 @@ def _size(size, name="size"):
     return width, height
 
 
+def distance_to_bones(points, segments) -> np.ndarray:
+    """The distance from each point to the nearest bone, the bones drawn as segments.
+
+    Parameters
+    ----------
+    points : array_like, shape (n_points, 3)
+        The skin's vertices, say.
+    segments : array_like, shape (n_bones, 2, 3)
+        Each bone's start and end (`tpskin.Skeleton.bone_segments`, `tpskin.Character.bone_segments`).
+
+    Returns
+    -------
+    ndarray, shape (n_points,)
+        ``min_j d(p, [a_j b_j])``, with ``d`` the distance to a segment (`tpskin.point_segment_distance`).
+
+    Raises
+    ------
+    ValueError
+        If ``segments`` is not an ``(n_bones, 2, 3)`` array of at least one bone.
+
+    Examples
+    --------
+    Two bones along x, from 0 to 1 and from 1 to 2: a point 0.5 above the joint is 0.5 from both, one
+    beyond the end of the second bone is as far as its tip:
+
+    >>> bones = [[[0, 0, 0], [1, 0, 0]], [[1, 0, 0], [2, 0, 0]]]
+    >>> distance_to_bones([[1.0, 0.5, 0.0], [3.0, 0.0, 0.0]], bones).tolist()
+    [0.5, 1.0]
+    """
+    from ._validate import as_points
+    from .weights import point_segment_distance
+
+    segments = np.asarray(segments, dtype=np.float64)
+    if segments.ndim != 3 or segments.shape[1:] != (2, 3) or len(segments) == 0:
+        raise ValueError(
+            f"segments must have shape (n_bones, 2, 3) with n_bones >= 1, got {segments.shape}"
+        )
+    points = as_points(points, "points")
+    return point_segment_distance(points, segments[:, 0], segments[:, 1]).min(axis=1)
+
+
 def bone_distance_ratio(character, vertices, t, clip=None) -> np.ndarray:
     """How far the skin is from the skeleton at time ``t``, relative to the bind pose.
 
@@ -71,7 +113,7 @@ def bone_distance_ratio(character, vertices, t, clip=None) -> np.ndarray:
     -------
     ndarray, shape (n_vertices,)
         ``d_t(v) / d_0(v)``, where ``d`` is the distance from a vertex to the nearest bone segment
-        (`tpskin.point_segment_distance`) in the pose and in the bind pose: 1 where the skin keeps its
+        (`distance_to_bones`) in the pose and in the bind pose: 1 where the skin keeps its
         thickness, below 1 where it collapses onto the bones, above 1 where it bulges.
 
     Examples
@@ -86,13 +128,8 @@ def bone_distance_ratio(character, vertices, t, clip=None) -> np.ndarray:
     >>> float(bone_distance_ratio(body, bent, 2.0, "elbow_bend").min()) < 0.8
     True
     """
-    from .weights import point_segment_distance
-
-    def nearest(points, segments):
-        return point_segment_distance(points, segments[:, 0], segments[:, 1]).min(axis=1)
-
-    rest = nearest(character.mesh.vertices, character.bone_segments())
-    posed = nearest(np.asarray(vertices, dtype=np.float64), character.bone_segments(t, clip))
+    rest = distance_to_bones(character.mesh.vertices, character.bone_segments())
+    posed = distance_to_bones(vertices, character.bone_segments(t, clip))
     return posed / np.maximum(rest, 1e-12)
 
 

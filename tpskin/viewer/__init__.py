@@ -25,7 +25,8 @@ In live mode with server-side rendering a figure sends its new picture itself (`
 encoded and published to the view at once, instead of pyvista's ``plotter.render()`` (which renders twice,
 and whose trame view publishes the *previous* picture, the new one following only when trame-vtk's
 stale-image timer fires half a second later). While updates keep coming the picture is drawn without
-multisampling (a third of the cost with software OpenGL) and, once they stop, drawn again with it.
+multisampling (much cheaper with software OpenGL; ``benchmarks/README.md`` has the figures) and, once they
+stop, drawn again with it.
 
 The package, one part per file:
 

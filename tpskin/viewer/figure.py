@@ -936,8 +936,8 @@ class Figure:
                 io.StringIO()
             ):  # trame-vtklocal prints where its files are
                 # the toolbar starts folded into one small round button in the top-left corner;
-                # the view's page loads only when scrolled to (after Run All, eleven views loading
-                # at once took 11 s to show the first one)
+                # the view's page loads only when scrolled to (after Run All, views loading all at once
+                # kept the first one blank for long: benchmarks/README.md, views after Run All)
                 self._view = self.plotter.show(
                     jupyter_backend="trame",
                     return_viewer=True,

@@ -25,11 +25,12 @@ class LiveImages:
     geometry on every update, for client-side rendering it does not show. `push` instead:
 
     * renders once, reads the pixels back, encodes a JPEG here and publishes it on the view's image topic
-      right away (about 2 ms on top of the render for 600x400);
-    * draws without multisampling while updates keep coming (MSAA 4x costs 3x the whole render with
-      llvmpipe) and, ``refine_after`` seconds after the last one, once more with the figure's own setting,
-      this time through trame-vtk's image cache (``vtkWebApplication.StillRenderToBuffer``) so that trame's
-      own later pushes (camera moved with the mouse, resize) start from the current picture;
+      right away (a small cost next to the render: ``benchmarks/README.md``, live view latency);
+    * draws without multisampling while updates keep coming (with software OpenGL, multisampling costs
+      more than the rest of the render together) and, ``refine_after`` seconds after the last one, once
+      more with the figure's own setting, this time through trame-vtk's image cache
+      (``vtkWebApplication.StillRenderToBuffer``) so that trame's own later pushes (camera moved with the
+      mouse, resize) start from the current picture;
     * leaves the geometry alone while the view renders on the server, and sends it when the view's toolbar
       switches to client-side rendering (then `push` does what ``plotter.render()`` does).
 

@@ -32,7 +32,7 @@ class PlayClock:
     The ``ipywidgets.Play`` control gives the buttons (play / pause, stop, repeat); the clock runs here,
     in the kernel's main loop, not in the browser: a browser-side Play sends one message per frame,
     and each message makes the kernel go busy and idle, which JupyterLab shows (status bar, tab icon)
-    at a cost for the browser of about half a core at 30 frames/s here. While playing, every
+    at a cost for the browser (measured in ``benchmarks/README.md``, playback). While playing, every
     ``1 / fps`` seconds the clock sets the slider to the animation's time now,
     ``start + speed * (seconds since play was pressed)``, and the figure draws it (through
     `MainLoopScheduler`, which merges what it has no time for). A frame that comes late is dropped,
