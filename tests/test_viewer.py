@@ -8,7 +8,7 @@ import pytest
 from tpskin import Mesh, viewer
 from tpskin.viewer import Figure
 from tpskin.viewer.environment import behind_jupyterhub
-from tpskin.viewer.sliders import MainLoopScheduler
+from tpskin.viewer.scheduler import MainLoopScheduler
 
 
 def _colours(image):
@@ -40,11 +40,11 @@ def test_update_moves_points_in_place_without_new_actors(cube):
     name = fig.add_mesh(cube, shading="smooth", normals="faces")
     before = fig.image()
     actors = dict(fig.plotter.actors)
-    poly = fig._layers[name].poly
+    poly = fig.layers[name].poly
     fig.update(name, cube.vertices * [1.0, 1.0, 2.5])
     after = fig.image()
     assert fig.plotter.actors.keys() == actors.keys(), "update must not add actors"
-    assert fig._layers[name].poly is poly
+    assert fig.layers[name].poly is poly
     np.testing.assert_allclose(poly.points, cube.vertices * [1.0, 1.0, 2.5])
     assert not np.array_equal(before, after)
     fig.close()
@@ -82,11 +82,11 @@ def test_interact_callback_moves_mesh_and_reports_errors(cube):
 
     inter = viewer.interact(fig, stretch, height=(0.0, 3.0, 1.0))
     inter.update(height=2.0)
-    np.testing.assert_allclose(fig._layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 2.0)
+    np.testing.assert_allclose(fig.layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 2.0)
     inter.sliders["height"].min = -1.0
     inter.update(height=-1.0)
     assert inter.error == "ValueError: negative height"
-    np.testing.assert_allclose(fig._layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 2.0)
+    np.testing.assert_allclose(fig.layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 2.0)
     fig.close()
 
 
@@ -158,7 +158,7 @@ def test_interact_can_recolour_and_look_at_frames_a_close_up(cube):
 
     inter = viewer.interact(fig, colour_by, axis=(0, 2, 2))
     inter.update(axis=0)
-    np.testing.assert_allclose(fig._layers["cube"].poly.point_data["values"], cube.vertices[:, 0])
+    np.testing.assert_allclose(fig.layers["cube"].poly.point_data["values"], cube.vertices[:, 0])
     fig.look_at(cube.vertices[7], direction=(-1.0, -1.0, -1.0), distance=0.8)
     close = fig.image()
     assert _colours(close) > 5
@@ -175,7 +175,7 @@ def test_smooth_shading_interpolates_and_flat_does_not():
     for shading in ("flat", "smooth"):
         fig = Figure(window_size=(160, 160))
         name = fig.add_mesh(ball, shading=shading, edges=False)
-        assert fig._layers[name].actor.prop.interpolation.name.lower() == (
+        assert fig.layers[name].actor.prop.interpolation.name.lower() == (
             "flat" if shading == "flat" else "gouraud"
         )
         pictures[shading] = fig.image()
@@ -468,7 +468,7 @@ def test_a_removed_layer_can_be_drawn_again_and_a_static_figure_stays_off_screen
     fig.add_mesh(cube, name="cube", normals="faces")
     n_actors = len(fig.plotter.actors)
     fig.remove("cube")
-    assert "cube" not in fig._layers and len(fig.plotter.actors) == n_actors - 2
+    assert "cube" not in fig.layers and len(fig.plotter.actors) == n_actors - 2
     assert _colours(fig.image()) == 1, "nothing drawn once the only layer is removed"
     fig.add_mesh(cube, name="cube")  # the name is free again
     assert _colours(fig.image()) > 10
@@ -741,3 +741,84 @@ def test_the_empty_wasm_folder_is_this_users_own_even_if_another_user_took_the_n
     folder = os.environ["VTK_WASM_DIR_OVERRIDE"]
     assert folder != str(taken) and os.path.dirname(folder) == str(tmp_path)
     assert stat.S_IMODE(os.stat(folder).st_mode) == 0o700 and not os.listdir(folder)
+
+
+def test_the_viewer_has_no_import_circle():
+    """No module of tpskin/viewer imports, even inside a function, one that imports it back."""
+    import ast
+    from pathlib import Path
+
+    folder = Path(viewer.__file__).parent
+    modules = {path.stem: path for path in folder.glob("*.py")}
+    imports = {}
+    for name, path in modules.items():
+        found = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                found.update(
+                    [node.module.split(".")[0]] if node.module else [a.name for a in node.names]
+                )
+            elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith(
+                "tpskin.viewer."
+            ):
+                found.add(node.module.split(".")[2])
+            elif isinstance(node, ast.Import):
+                found.update(
+                    a.name.split(".")[2] for a in node.names if a.name.startswith("tpskin.viewer.")
+                )
+        imports[name] = found & set(modules)
+    assert (
+        "scheduler" in imports["sliders"] and "scheduler" in imports["picking"]
+    )  # the scan sees imports
+
+    def reaches(start, goal, seen=()):
+        return any(
+            d == goal or (d not in seen and reaches(d, goal, (*seen, d))) for d in imports[start]
+        )
+
+    circles = sorted(name for name in modules if reaches(name, name))
+    assert circles == [], f"import circle through {circles}: {imports}"
+
+
+@pytest.mark.parametrize("direction", [(0.0, -1.0, 0.0), (0.45, 1.0, -0.35), (-1.0, 0.2, -0.6)])
+def test_frame_fits_the_points_it_is_given_and_only_those(direction):
+    """A long bar, framed from any side: it fills the picture without touching its border."""
+    from tpskin import assets
+
+    sphere = assets.icosphere(2)
+    bar = sphere.vertices * [2.0, 0.3, 0.5] + [5.0, 1.0, -2.0]
+    far = sphere.vertices * 0.2 + [40.0, 40.0, 40.0]  # drawn, not asked for: it may leave the view
+    fig = Figure(window_size=(240, 160), mode="static")
+    fig.add_mesh(bar, sphere.faces, name="bar", edges=False)
+    fig.add_mesh(far, sphere.faces, name="far", edges=False)
+    fig.frame(bar, direction=direction)
+    image = fig.image()
+    fig.close()
+    drawn = np.nonzero(np.any(image < 250, axis=2))
+    assert _border_is_background(image)
+    rows, columns = np.ptp(drawn[0]) / 160, np.ptp(drawn[1]) / 240
+    assert max(rows, columns) > 0.7  # as close as it can: one extent (nearly) fills the view
+
+
+def test_frame_aims_one_view_of_unlinked_views_and_checks_its_input(cube):
+    fig = Figure(window_size=(300, 150), n_views=2, link_views=False, mode="static")
+    for k in range(2):
+        fig.add_mesh(cube, at=k)
+    fig.set_view("xz")
+    before = fig.plotter.renderers[1].camera.position
+    fig.frame(cube.vertices[:4], at=0, direction=(1.0, 0.0, 0.0))
+    assert fig.plotter.renderers[1].camera.position == before  # the other view is left alone
+    np.testing.assert_allclose(
+        fig.plotter.renderers[0].camera.focal_point,
+        np.ptp(cube.vertices[:4], axis=0) / 2 + cube.vertices[:4].min(axis=0),
+    )
+    for bad, said in (
+        (dict(points=np.zeros((0, 3))), "at least one point"),
+        (dict(points=cube.vertices, direction=(0.0, 0.0, 0.0)), "non-zero"),
+        (dict(points=cube.vertices, direction=(0.0, 0.0, 1.0)), "parallel"),
+        (dict(points=cube.vertices, zoom=0.0), "zoom must be positive"),
+        (dict(points=cube.vertices, at=2), "view index"),
+    ):
+        with pytest.raises(ValueError, match=said):
+            fig.frame(**bad)
+    fig.close()
