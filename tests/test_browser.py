@@ -852,8 +852,10 @@ def pose_character(vertices, weights, parents, bind_frames, rotations, method="l
 """
 
 
-def _drag_by_keys(page, output, steps=40, every=0.05):
-    """Hold a slider's arrow key as a drag does: ``steps`` moves ``every`` seconds apart.
+def _drag_by_keys(page, output, steps=60, every=0.01):
+    """Hold a slider's arrow key as a drag does: ``steps`` moves ``every`` seconds apart (with the
+    time a key press takes, some 30 moves a second: more than the 20 new pictures a second the view
+    should keep up with).
 
     Returns (first and last key times in ms, the slider's final value).
     """
