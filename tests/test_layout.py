@@ -142,11 +142,17 @@ def _module_name(path):
 
 
 def _imports(path, modules):
-    """The tpskin modules that ``path`` imports, anywhere in it (inside functions too)."""
+    """The tpskin modules that ``path`` imports, anywhere in it (inside functions too, and the
+    ``"tpskin.<module>"`` strings given to importlib)."""
+    return _imports_of(path.read_text(encoding="utf-8"), path, modules)
+
+
+def _imports_of(code, path, modules):
+    """`_imports` of ``code``, read as the file ``path`` of the package."""
     name = _module_name(path)
     package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
     found = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in ast.walk(ast.parse(code)):
         if isinstance(node, ast.Import):
             targets = [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom):
@@ -158,6 +164,8 @@ def _imports(path, modules):
             targets = [
                 f"{base}.{a.name}" if f"{base}.{a.name}" in modules else base for a in node.names
             ]
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str):
+            targets = [node.value] if node.value in modules else []  # importlib's "tpskin.x"
         else:
             continue
         for target in targets:
@@ -229,6 +237,9 @@ def test_the_import_scan_sees_lazy_relative_and_package_imports():
         "tpskin.exercise_spec" in graph["tpskin.exercises.ch01_surfaces_and_off"]
     )  # ..exercise_spec
     assert "tpskin.exercises" in graph["tpskin.checks"]  # a lazy `from . import exercises`
+    fake = PACKAGE / "_scan_probe_.py"  # never written: the scan reads only what it is given
+    code = "def f():\n    from .collada import x\n    importlib.import_module('tpskin.mesh')\n"
+    assert {"tpskin.collada", "tpskin.mesh"} <= _imports_of(code, fake, set(graph))
     assert "tpskin.gltf" in graph["tpskin.assets"] or "tpskin.gltf._writing" in graph["tpskin.gltf"]
     assert _circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 

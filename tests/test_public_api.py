@@ -2,11 +2,11 @@
 modules of their own (``collada``, the ``gltf`` package, ``rig``) is still listed, and the names a
 notebook reads from a format's former module still answer there."""
 
-import ast
 import importlib
 from pathlib import Path
 
 import pytest
+from test_layout import _import_graph, _imports
 
 import tpskin
 
@@ -80,34 +80,10 @@ def test_the_lecture_excerpts_stay_with_the_keyframes():
         assert name in vars(animation)
 
 
-def _imported_modules(code):
-    """Every tpskin module that ``code`` (a module's text) imports, at module level or in a function,
-    or names as ``"tpskin.<module>"`` for importlib."""
-    found = set()
-    for node in ast.walk(ast.parse(code)):
-        if isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                found.add(base.split(".")[0])
-                found.update(a.name for a in node.names if not base)
-            elif base.startswith("tpskin"):
-                found.update(base.split(".")[1:2] or [a.name for a in node.names])
-        elif isinstance(node, ast.Import):
-            found.update(a.name.split(".")[1] for a in node.names if a.name.startswith("tpskin."))
-        elif isinstance(node, ast.Constant) and isinstance(node.value, str):
-            if node.value.startswith("tpskin.") and node.value.count(".") == 1:
-                found.add(node.value.split(".")[1])
-    found.discard("")
-    return found
-
-
-def test_the_import_scan_sees_function_level_and_importlib_imports():
-    code = (
-        "from .animation import Clip\nimport tpskin.rig\n"
-        "def f():\n    from . import gltf\n    from ..collada import x\n"
-        "    importlib.import_module('tpskin.mesh')\n"
-    )
-    assert _imported_modules(code) == {"animation", "rig", "gltf", "collada", "mesh"}
+def _imported_modules(path):
+    """The tpskin modules (short names) that the file ``path`` imports: tests/test_layout.py's scan."""
+    modules = set(_import_graph())
+    return {m.split(".")[1] for m in _imports(path, modules) if m.count(".") >= 1}
 
 
 FORMATS = {"collada", "gltf", "rig"}
@@ -115,11 +91,11 @@ FORMATS = {"collada", "gltf", "rig"}
 
 @pytest.mark.parametrize("concept", ["animation", "character", "skeleton", "mesh"])
 def test_the_concept_modules_never_import_the_formats(concept):
-    assert not _imported_modules((PACKAGE / f"{concept}.py").read_text()) & FORMATS
+    assert not _imported_modules(PACKAGE / f"{concept}.py") & FORMATS
 
 
 def test_the_formats_import_the_concepts_they_carry():
-    assert "animation" in _imported_modules((PACKAGE / "collada.py").read_text())
-    assert {"animation", "skeleton"} <= _imported_modules((PACKAGE / "rig.py").read_text())
-    reading = (PACKAGE / "gltf" / "_reading.py").read_text()
+    assert "animation" in _imported_modules(PACKAGE / "collada.py")
+    assert {"animation", "skeleton"} <= _imported_modules(PACKAGE / "rig.py")
+    reading = PACKAGE / "gltf" / "_reading.py"
     assert {"animation", "character", "skeleton"} <= _imported_modules(reading)
