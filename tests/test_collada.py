@@ -353,3 +353,28 @@ def test_collada_channel_errors_name_the_element_and_its_line(tmp_path):
         collada_clip(parse_collada_channels(_library(good)), body.skeleton, bones, angle_unit="rad")
     with pytest.raises(ValueError, match="none of the channels holds keys"):
         collada_clip(parse_collada_channels(LECTURE_RIGHT_ARM, strict=False)[:3], body.skeleton, {})
+
+
+def test_the_collada_names_are_still_offered_by_tpskin_animation_in_a_fresh_interpreter():
+    """They moved to tpskin.collada; ``from tpskin.animation import ...`` must not depend on the
+    package having been used before (nor on tpskin.collada having been imported)."""
+    import subprocess
+    import sys
+
+    import tpskin.collada
+
+    code = (
+        "import sys\n"
+        f"from tpskin.animation import {', '.join(tpskin.collada.__all__)}\n"
+        "import tpskin.collada\n"
+        f"assert all(getattr(tpskin.animation, n) is getattr(tpskin.collada, n) "
+        f"for n in {tpskin.collada.__all__!r})\n"
+        "try:\n"
+        "    from tpskin.animation import no_such_name\n"
+        "except ImportError as exc:\n"
+        "    print('refused:', exc)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120
+    ).stdout
+    assert "refused: cannot import name 'no_such_name'" in out

@@ -33,6 +33,23 @@ __all__ = ["Keyframes", "Clip", "interpolate_keyframes"]
 
 KINDS = ("linear", "step", "cubic", "slerp")
 
+
+def __getattr__(name):
+    """The COLLADA names that lived here before `tpskin.collada` took them (``tpskin.FORMER_HOMES``).
+
+    ``from tpskin.animation import parse_collada_animation`` keeps working in a fresh interpreter:
+    the package binds the moved names here when it loads its modules, so this module asks it to, and
+    never imports `tpskin.collada` itself (which imports this module: that would be a circle).
+    """
+    if not name.startswith("_"):
+        import tpskin
+
+        tpskin.__all__  # noqa: B018  (loads every module, binding the moved names here)
+        if name in globals():
+            return globals()[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 #: The channel shown in the lecture, as a COLLADA fragment (the elbow's rotation about y). The
 #: lecture's excerpt is truncated: both arrays declare ``count="134"`` but list 28 times and 26
 #: angles, so ``parse_collada_animation(LECTURE_ELBOW_ROTATE_Y)`` raises and ``strict=False`` keeps

@@ -566,28 +566,9 @@ def _parse_body_careful(data: bytes, h: _Header, name: str, *, strict: bool) -> 
             if extra_line is None:
                 extra_line, extra_content = line, content
             n_extra_lines += 1
-    if len(rows) < n_vertices:
-        raise OFFError(
-            name,
-            line,
-            f"the file ends after {len(rows)} of the {n_vertices} vertices declared on line "
-            f"{h.counts_line}",
-        )
-    if len(polygons) < n_faces:
-        raise OFFError(
-            name,
-            line,
-            f"the file ends after {len(polygons)} of the {n_faces} faces declared on line "
-            f"{h.counts_line}",
-        )
-    if extra_line is not None:
-        lines = "1 line" if n_extra_lines == 1 else f"{n_extra_lines} lines"
-        reason = (
-            f"{lines} of data after the last of the {n_faces} faces declared on line "
-            f"{h.counts_line}, from this one on ({_show(extra_content)!r}), ignored: the mesh is "
-            "read as declared (strict=True makes this an error)"
-        )
-        warnings.warn(OFFWarning(name, extra_line, reason), stacklevel=4)
+    _check_body_end(
+        h, name, line, len(rows), len(polygons), extra_line, extra_content, n_extra_lines
+    )
     values = np.array(rows, dtype=np.float64).reshape(n_vertices, k or h.vertex_sizes[0])
     all_triangles = all(len(p) == 3 for p in polygons)
     colors, color_sizes, colormap_index = _face_color_arrays(face_colors)
@@ -602,6 +583,29 @@ def _parse_body_careful(data: bytes, h: _Header, name: str, *, strict: bool) -> 
         face_color_sizes=color_sizes,
         colormap_index=colormap_index,
     )
+
+
+def _check_body_end(h, name, line, n_rows, n_polygons, extra_line, extra_content, n_extra_lines):
+    """Raise if the body ended before the declared counts; warn once about data after the last face."""
+    for n_read, n_declared, what in (
+        (n_rows, h.n_vertices, "vertices"),
+        (n_polygons, h.n_faces, "faces"),
+    ):
+        if n_read < n_declared:
+            raise OFFError(
+                name,
+                line,
+                f"the file ends after {n_read} of the {n_declared} {what} declared on line "
+                f"{h.counts_line}",
+            )
+    if extra_line is not None:
+        lines = "1 line" if n_extra_lines == 1 else f"{n_extra_lines} lines"
+        reason = (
+            f"{lines} of data after the last of the {h.n_faces} faces declared on line "
+            f"{h.counts_line}, from this one on ({_show(extra_content)!r}), ignored: the mesh is "
+            "read as declared (strict=True makes this an error)"
+        )
+        warnings.warn(OFFWarning(name, extra_line, reason), stacklevel=5)
 
 
 _NONE = ((), False)  # a face without a colour
