@@ -10,7 +10,7 @@ import numpy as np
 
 from .._validate import as_array, as_faces, as_points
 from ..mesh import Mesh
-from . import _trame_internals
+from . import _server, _trame_internals
 from .environment import (
     behind_jupyterhub,
     display_mode,
@@ -942,8 +942,9 @@ class Figure:
                     jupyter_backend="trame",
                     return_viewer=True,
                     jupyter_kwargs={
+                        "name": _server.view_server(),  # this kernel's: loopback, its own secret
                         "collapse_menu": True,
-                        "handler": _trame_internals.lazy_view_widget,
+                        "handler": _server.with_secret(_trame_internals.lazy_view_widget),
                     },
                 )
             self._live = LiveImages.for_view(self.plotter, self._view)
