@@ -7,6 +7,7 @@ what another user of the machine can and cannot reach.
 """
 
 import asyncio
+import functools
 import os
 import stat
 import subprocess
@@ -57,11 +58,14 @@ def _iframe_secret(widget):
     return parse_qs(urlsplit(widget.src).query)["secret"][0]
 
 
-async def _session(port, secret, calls=()):
-    """A raw wslink client: hello with ``secret``, then each ``(method, args)``; the replies, in order."""
+async def _session(port, secret, calls=(), *, url=None):
+    """A raw wslink client: hello with ``secret``, then each ``(method, args)``; the replies, in order.
+
+    It connects to the view server's ``ws`` endpoint on ``port``, or to ``url`` (through a proxy).
+    """
     replies = []
     async with aiohttp.ClientSession() as session:
-        async with session.ws_connect(f"http://127.0.0.1:{port}/ws") as ws:
+        async with session.ws_connect(url or f"http://127.0.0.1:{port}/ws") as ws:
             unchunker = chunking.UnChunker()
             unchunker.set_max_message_size(1 << 30)  # ours: we trust this server's replies
 
@@ -95,6 +99,7 @@ def _run(coroutine):
     return asyncio.get_event_loop().run_until_complete(coroutine)
 
 
+@functools.cache
 def _secret_of_another_kernel():
     code = "from tpskin.viewer import _server; print(_server.secret())"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -145,6 +150,15 @@ def test_the_views_own_secret_is_accepted_and_reads_the_state(live_view):
     assert isinstance(state["result"], dict) and state["result"], state
 
 
+def test_without_the_secret_http_serves_only_the_environments_own_files(live_view):
+    """The page and scripts anyone may load come from the installed packages, nothing of the student's."""
+    served = {Path(folder).resolve() for folder in live_view.viewer.server.serve.values()}
+    assert served, "the view server serves no static folder (trame's modules)"
+    environment = Path(sys.prefix).resolve()
+    outside = [str(f) for f in served if not f.is_relative_to(environment)]
+    assert not outside, f"the view server serves folders outside the environment: {outside}"
+
+
 def test_the_view_server_listens_on_the_loopback_only(live_view):
     port = _port(live_view)
     listening = [
@@ -153,6 +167,29 @@ def test_the_view_server_listens_on_the_loopback_only(live_view):
         if c.status == psutil.CONN_LISTEN and c.laddr.port == port
     ]
     assert listening == [_server.LOOPBACK], f"port {port} listens on {listening}"
+
+
+async def _through_the_proxy(lab, port, secret):
+    """The view's page and a hello, through jupyter-server-proxy's ``/proxy/<port>/`` (as on a hub)."""
+    base = f"{lab.url}/proxy/{port}"
+    async with aiohttp.ClientSession() as session:
+        async with session.get(f"{base}/index.html", params={"token": lab.token}) as page:
+            text = await page.text()
+    (hello,) = await _session(port, secret, url=f"{base}/ws?token={lab.token}")
+    return page.status, text, hello
+
+
+def test_jupyter_server_proxy_reaches_the_loopback_server_with_the_secret_only(live_view, tmp_path):
+    from labdriver import JupyterLab
+
+    pytest.importorskip("jupyter_server_proxy")
+    port = _port(live_view)
+    with JupyterLab(tmp_path) as lab:
+        status, page, hello = _run(_through_the_proxy(lab, port, _iframe_secret(live_view)))
+        assert status == 200 and "<html" in page.lower(), (status, page[:200])
+        assert hello["result"]["clientID"], hello
+        _, _, hello = _run(_through_the_proxy(lab, port, DEFAULT_SECRET))
+        assert hello.get("error", {}).get("message") == REFUSED, hello
 
 
 @pytest.mark.parametrize(
