@@ -43,6 +43,8 @@ The package, one part per file:
     ``MainLoopScheduler``: the hand-over of slider and pick updates to the kernel's main thread.
 ``sliders``
     `interact`, `Interactive`, the Play control and its clock (``PlayClock``), and `thread_report`.
+``_server``
+    The kernel's view server: its own trame server on the loopback, behind a secret of the kernel's own.
 ``_trame_internals``
     Everything taken from pyvista's, trame-pyvista's and trame-vtk's private internals, with the versions
     it was written against (``tests/test_viewer_internals.py`` fails when they change).
