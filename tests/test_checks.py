@@ -57,7 +57,7 @@ def test_exception_reports_type_and_line(capsys):
 
 
 def test_endless_loop_is_stopped(capsys, monkeypatch):
-    monkeypatch.setattr(checks, "CASE_TIME_LIMIT", 0.2)
+    monkeypatch.setattr(checks.judging, "CASE_TIME_LIMIT", 0.2)  # where run_case reads it
 
     def triangle_area(a, b, c):
         while True:
@@ -310,6 +310,61 @@ def test_graded_check_refuses_a_patched_checker_and_reports_a_rebound_check(caps
     del ns["check"]
     checks.graded_check("triangle_area", ns)
     assert "is tpskin's own answer" in capsys.readouterr().out
+
+
+def test_patching_a_module_of_the_checker_package_reaches_the_check_and_the_seal_sees_it(
+    capsys, monkeypatch
+):
+    """The checker is a package: a patch of ``tpskin.checks.judging.compare`` (what a case's
+    result is compared with) or of ``tpskin.checks.runner.run_case`` changes what `check` prints,
+    and `graded_check` reports it like a patch of ``tpskin.checks.compare``."""
+    monkeypatch.setattr(checks.graded_check, "sealed", None)  # a fresh kernel: seal anew
+    checks.seal()
+
+    def wrong(a, b, c):
+        return 0.0
+
+    ns = {"triangle_area": wrong}
+    patches = [
+        (checks.judging, "compare", lambda *a, **k: None),
+        (checks.runner, "run_case", lambda *a, **k: (checks.PASS, "ok", False)),
+    ]
+    for module, name, fake in patches:
+        with monkeypatch.context() as m:
+            m.setattr(module, name, fake)
+            assert check("triangle_area", wrong) is wrong  # the patch reaches the check...
+            assert "🎉 triangle_area" in capsys.readouterr().out
+            assert checks.graded_check("triangle_area", ns) is not wrong  # ...and is refused
+            out = capsys.readouterr().out
+            assert out.startswith("⛔ triangle_area: not checked")
+            assert f"{module.__name__}.{name} replaced" in out and "🎉" not in out
+    with monkeypatch.context() as m:
+        m.setattr(checks.sealing, "extra", lambda: None, raising=False)
+        checks.graded_check("triangle_area", ns)
+        assert "tpskin.checks.sealing.extra added" in capsys.readouterr().out
+    checks.graded_check("triangle_area", ns)  # every patch undone: checked again, and failing
+    assert "❌ FAIL triangle_area" in capsys.readouterr().out
+
+
+def test_every_module_of_the_checker_package_is_sealed(capsys, monkeypatch):
+    import inspect
+    import pkgutil
+
+    monkeypatch.setattr(checks.graded_check, "sealed", None)  # a fresh kernel: seal anew
+    checks.seal()
+    found = [checks] + [getattr(checks, m.name) for m in pkgutil.iter_modules(checks.__path__)]
+    assert {m.__name__ for m in found} >= {"tpskin.checks.runner", "tpskin.checks.sealing"}
+    ns = {"triangle_area": reference}
+    for module in found:
+        name = next(
+            key
+            for key, value in vars(module).items()
+            if inspect.isfunction(value) and value.__module__.startswith("tpskin.checks")
+        )
+        with monkeypatch.context() as m:
+            m.setattr(module, name, lambda *a, **k: None)
+            checks.graded_check("triangle_area", ns)
+            assert f"{module.__name__}.{name} replaced" in capsys.readouterr().out, module
 
 
 def test_under_nbgrader_a_failing_check_raises_after_its_lines(capsys, monkeypatch):

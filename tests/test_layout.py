@@ -236,7 +236,7 @@ def test_the_import_scan_sees_lazy_relative_and_package_imports():
     assert (
         "tpskin.exercise_spec" in graph["tpskin.exercises.ch01_surfaces_and_off"]
     )  # ..exercise_spec
-    assert "tpskin.exercises" in graph["tpskin.checks"]  # a lazy `from . import exercises`
+    assert "tpskin.exercises" in graph["tpskin.checks.runner"]  # a lazy `from .. import exercises`
     fake = PACKAGE / "_scan_probe_.py"  # never written: the scan reads only what it is given
     code = "def f():\n    from .collada import x\n    importlib.import_module('tpskin.mesh')\n"
     assert {"tpskin.collada", "tpskin.mesh"} <= _imports_of(code, fake, set(graph))
