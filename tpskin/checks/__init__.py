@@ -25,6 +25,9 @@ The package, a file per part (everything a notebook imports is here, as ``tpskin
 * `tpskin.checks.watching`: whether the function calls tpskin's own answer;
 * `tpskin.checks.sealing`: the tamper seal, `seal` and `graded_check` (see `tpskin.grading`);
 * `tpskin.checks.hints`: `hint` and `hint_text`, the steps the instructor's release gives.
+
+The names here are the modules' own objects, bound again: the code reads each in the module that
+defines it (a test that shortens the case limit sets ``tpskin.checks.judging.CASE_TIME_LIMIT``).
 """
 
 from __future__ import annotations
