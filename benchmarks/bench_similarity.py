@@ -100,7 +100,9 @@ def synthetic_class(n_students, n_copies, seed=0):
             for ex, code in reference.items()
         }
     planted = set()
-    for k, (a, b) in enumerate(zip(names[0 : 2 * n_copies : 2], names[1 : 2 * n_copies : 2], strict=True)):
+    for k, (a, b) in enumerate(
+        zip(names[0 : 2 * n_copies : 2], names[1 : 2 * n_copies : 2], strict=True)
+    ):
         solutions[b] = {ex: disguised(code, f"_{k}") for ex, code in solutions[a].items()}
         planted.add((a, b))
     return solutions, starter, planted
