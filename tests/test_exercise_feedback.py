@@ -206,8 +206,8 @@ def rot(axis, angle, *, transpose=False, typo=False, normalise=True, degrees=Fal
 
 
 # ------------------------------------------------------------------------------ 03 rotate_about
-def about(points, axis, angle, center, *, sub=1, add=1, rows_times_R=False):
-    R = rot(axis, angle)
+def about(points, axis, angle, center, *, sub=1, add=1, rows_times_R=False, degrees=None):
+    R = rot(axis, {None: angle, "in": np.radians(angle), "to": np.degrees(angle)}[degrees])
     x0 = _f(center)
     moved = _f(points) - sub * x0
     return (moved @ R if rows_times_R else moved @ R.T) + add * x0
@@ -366,7 +366,7 @@ def weights(
 
 
 # --------------------------------------------------------------------- 06 linear_blend_skinning
-def lbs(vertices, w, transforms, *, main_only=False, point_w=1.0, rows=False):
+def lbs(vertices, w, transforms, *, main_only=False, point_w=1.0, rows=False, row_point=False):
     vertices = _f(vertices)
     if isinstance(w, tuple):
         idx, ww = w
@@ -384,6 +384,8 @@ def lbs(vertices, w, transforms, *, main_only=False, point_w=1.0, rows=False):
             D += weight * transforms[bone]
         if rows:
             out[k] = vertices[k] @ D[:3, :3] + D[:3, 3]
+        elif row_point:  # [x, 1] @ D
+            out[k] = (np.append(vertices[k], 1.0) @ D)[:3]
         else:
             out[k] = (D @ np.append(vertices[k], point_w))[:3]
     return out
@@ -585,6 +587,32 @@ def test_swapped_u_is_not_blamed_on_step_interpolation():
     assert all("(STEP interpolation)" in line or "u = 1" in line for line in step), step
 
 
+@pytest.mark.parametrize(
+    ("name", "wrong", "says"),
+    [
+        (
+            "rigid_skinning",
+            lambda v, lab, T, B: rigid(v, lab, T, B, w=0.0),
+            "translation is missing",
+        ),
+        ("linear_blend_skinning", lambda v, w, T: lbs(v, w, T, row_point=True), "[x, 1] @ D"),
+        ("rotate_about", lambda p, n, a, c: about(p, n, a, c, degrees="in"), "as if in degrees"),
+    ],
+)
+def test_every_failing_case_of_these_slips_names_the_slip(name, wrong, says):
+    """A walkthrough found each named in one failing case of three (or never): every one now."""
+    results = checks.run_cases(tpskin.exercises.get(name), wrong)
+    failing = [message for status, _, message in results if status == checks.FAIL]
+    assert len(failing) >= 2
+    for message in failing:
+        assert ARROW in message and says in message.split(ARROW, 1)[1], (name, message)
+
+
+def test_the_first_hint_of_linear_blend_skinning_is_the_formula_not_the_weight_layouts():
+    steps = tpskin.exercises.get("linear_blend_skinning").hint_steps
+    assert "D @ [x, y, z, 1]" in steps[0] and "layout" not in steps[0] and "layout" in steps[1]
+
+
 def test_the_first_hint_of_interpolate_channel_is_a_nudge_not_the_loop():
     steps = tpskin.exercises.get("interpolate_channel").hint_steps
     assert "while" not in steps[0] and "min(max(" not in steps[0] and len(steps) >= 3
@@ -708,6 +736,8 @@ WRONG = [
     ("rotate_about", lambda p, n, a, c: about(p, n, a, c, add=0), "but not back"),
     ("rotate_about", lambda p, n, a, c: about(p, n, a, c, sub=-1, add=-1), "wrong way round"),
     ("rotate_about", lambda p, n, a, c: about(p, n, a, c, rows_times_R=True), "not points @ R"),
+    ("rotate_about", lambda p, n, a, c: about(p, n, a, c, degrees="in"), "as if in degrees"),
+    ("rotate_about", lambda p, n, a, c: about(p, n, a, c, degrees="to"), "turned into degrees"),
     ("slerp", lambda q0, q1, t: slerp(q0, q1, t, flip=False), "the long way round"),
     ("slerp", lambda q0, q1, t: slerp(q0, q1, t, lerp=True), "this is nlerp"),
     ("slerp", lambda q0, q1, t: slerp(q0, q1, t, lerp=True, normalise=False), "straight blend"),
@@ -750,6 +780,7 @@ WRONG = [
     ("linear_blend_skinning", lambda v, w, T: lbs(v, w, T, main_only=True), "only its main bone"),
     ("linear_blend_skinning", lambda v, w, T: lbs(v, w, T, point_w=0.0), "translation is missing"),
     ("linear_blend_skinning", lambda v, w, T: lbs(v, w, T, rows=True), "rotation is transposed"),
+    ("linear_blend_skinning", lambda v, w, T: lbs(v, w, T, row_point=True), "this is [x, 1] @ D"),
     ("enclosed_volume", lambda v, f: volume(v, f, scale=1.0), "six times the volume"),
     ("enclosed_volume", lambda v, f: volume(v, f, scale=0.5), "three times the volume"),
     ("enclosed_volume", lambda v, f: volume(v, f, absolute=True), "made positive"),

@@ -58,6 +58,9 @@ def _slide_matrix(axis, angle, *, normalise=True, swap=False, typo=False):
     )
 
 
+IN_DEGREES = "the angle was converted as if in degrees: it is already in radians, use it as it is"
+TO_DEGREES = "the angle was turned into degrees: np.cos and np.sin take radians"
+
 ROTATION_DIAGNOSES = (
     looks_like(
         lambda R, axis, angle: R.T,
@@ -72,14 +75,8 @@ ROTATION_DIAGNOSES = (
         lambda R, axis, angle: _slide_matrix(axis, angle, normalise=False),
         "the axis is not normalised: the formula needs a unit n, divide the axis by its length",
     ),
-    looks_like(
-        lambda R, axis, angle: _slide_matrix(axis, np.radians(angle)),
-        "the angle was converted as if in degrees: it is already in radians, use it as it is",
-    ),
-    looks_like(
-        lambda R, axis, angle: _slide_matrix(axis, np.degrees(angle)),
-        "the angle was turned into degrees: np.cos and np.sin take radians",
-    ),
+    looks_like(lambda R, axis, angle: _slide_matrix(axis, np.radians(angle)), IN_DEGREES),
+    looks_like(lambda R, axis, angle: _slide_matrix(axis, np.degrees(angle)), TO_DEGREES),
     looks_like(
         lambda R, axis, angle: _slide_matrix(axis, angle, swap=True),
         "cos φ and sin φ are swapped: c = np.cos(angle), s = np.sin(angle)",
@@ -167,6 +164,12 @@ ROTATE_ABOUT_DIAGNOSES = (
     looks_like(
         lambda x, p, n, a, c: _rotated(p, n, a, c, before=1, after=1, transposed=True),
         "the points turned by −φ: with points as rows, R x is points @ R.T, not points @ R",
+    ),
+    looks_like(
+        lambda x, p, n, a, c: _rotated(p, n, np.radians(a), c, before=1, after=1), IN_DEGREES
+    ),
+    looks_like(
+        lambda x, p, n, a, c: _rotated(p, n, np.degrees(a), c, before=1, after=1), TO_DEGREES
     ),
 )
 

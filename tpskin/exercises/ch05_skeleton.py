@@ -334,26 +334,44 @@ def _skinned(vertices, labels, matrices, *, rows=False, linear_only=False):
     return np.einsum("kij,kj->ki", R, x) + t
 
 
+def _both(first, second, says):
+    """A diagnosis for a case where two slips give the same result: it fires when both match."""
+
+    def diagnose(case, expected, got):
+        return says if first(case, expected, got) and second(case, expected, got) else None
+
+    diagnose.says = says
+    return diagnose
+
+
+_NO_TRANSLATION = looks_like(
+    lambda x, v, labels, T, B: _skinned(v, labels, T @ np.linalg.inv(B), linear_only=True),
+    "the translation is missing: a point meets a 4×4 matrix as [x, y, z, 1], not [x, y, z, 0] "
+    "or the 3×3 block alone",
+)
+_WRONG_ORDER = looks_like(
+    lambda x, v, labels, T, B: _skinned(v, labels, np.linalg.inv(B) @ T),
+    "the product is in the wrong order: T(t) T(0)⁻¹ (B acts first, on the right), not T(0)⁻¹ T(t)",
+)
+
 RIGID_DIAGNOSES = (
+    _both(
+        _NO_TRANSLATION,
+        _WRONG_ORDER,
+        "the translation is missing, or the product is in the wrong order (T(0)⁻¹ T(t)): here both "
+        "give the same bare rotation; the other cases tell which",
+    ),
     looks_like(
         lambda x, v, labels, T, B: _skinned(v, labels, T),
         "this applies T(t) alone: the lecture's T*B has B = T(0)⁻¹, the inverse of the bind pose "
         "(a vertex is first expressed in its bone's frame at bind time)",
     ),
-    looks_like(
-        lambda x, v, labels, T, B: _skinned(v, labels, np.linalg.inv(B) @ T),
-        "the product is in the wrong order: T(t) T(0)⁻¹ (B acts first, on the right), not "
-        "T(0)⁻¹ T(t)",
-    ),
+    _WRONG_ORDER,
     looks_like(
         lambda x, v, labels, T, B: _skinned(v, labels, T @ B),
         "B is the INVERSE of the bind frame: np.linalg.inv(bind_frames[b]), not bind_frames[b]",
     ),
-    looks_like(
-        lambda x, v, labels, T, B: _skinned(v, labels, T @ np.linalg.inv(B), linear_only=True),
-        "the translation is missing: a point meets a 4×4 matrix as [x, y, z, 1], not [x, y, z, 0] "
-        "or the 3×3 block alone",
-    ),
+    _NO_TRANSLATION,
     looks_like(
         lambda x, v, labels, T, B: _skinned(v, labels, T @ np.linalg.inv(B), rows=True),
         "the rotation part is transposed: for a row x, M x is M @ [x, 1], not [x, 1] @ M",

@@ -263,8 +263,14 @@ LBS_DIAGNOSES = (
         "the translation is missing: D @ [x, y, z, 1] (the 4×4 blend on the homogeneous point)",
     ),
     looks_like(
+        lambda out, v, w, T: _blend(v, w, T, rows=True, linear_only=True),
+        "this is [x, 1] @ D: with the point as a row the 4×4 matrix acts transposed and its "
+        "translation (the last column) never reaches x'; use D @ [x, y, z, 1]",
+    ),
+    looks_like(
         lambda out, v, w, T: _blend(v, w, T, rows=True),
-        "the blended rotation is transposed: for a row x, D x is D @ [x, 1], not [x, 1] @ D",
+        "the blended rotation is transposed (x @ R where R x is meant; the translation is right): "
+        "for a row x, R x is x @ R.T",
     ),
 )
 
@@ -364,6 +370,8 @@ EXERCISES = (
         random_cases=_lbs_unseen,
         cases=_lbs_cases,
         hints=(
+            "for each vertex, D = Σ_j ω_j T_j is one 4×4 matrix (its weights sum to 1) and the "
+            "new position is (D @ [x, y, z, 1])[:3].",
             "make both layouts one: dense weights pair bone j with weights[k, j], i.e. bone_indices "
             "= np.tile(np.arange(n_bones), (n_vertices, 1)) and bone_weights = weights.",
             "then the lecture's loop over the vertices and their (bone, weight) pairs; D starts as "
