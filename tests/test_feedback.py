@@ -5,6 +5,7 @@ import contextlib
 import io
 import json
 import re
+from html import escape as html_escape
 
 import nbformat
 import numpy as np
@@ -278,3 +279,53 @@ def test_grading_a_class_writes_one_feedback_file_per_student(tmp_path, capsys):
     )  # twist's only: area is not drawn
     rgb = _pixels(base64.b64decode(data))
     assert rgb.shape == (300, 600, 3) and _error_red(rgb[:, 300:550]).sum() > 100
+
+
+# --------------------------------------------------------------- feedback read afterwards
+def test_the_picture_is_of_the_case_whose_error_shows_not_a_symmetric_one(tmp_path, monkeypatch):
+    """rotate_about's first case turns the cube about its own axis by a quarter turn: whatever the
+    mistake, the student's cube lands on the expected cube, and two alike panels teach nothing."""
+    monkeypatch.setenv(feedback.FEEDBACK_ENV, str(tmp_path))
+
+    def about_the_origin(points, axis, angle, center):
+        return np.asarray(points, dtype=float) @ tpskin.rotation_matrix(axis, angle).T
+
+    out = _printed("rotate_about", about_the_origin)
+    assert "❌ FAIL rotate_about — the lecture's cube, a quarter turn" in out  # it fails there too
+    record = json.loads((tmp_path / "rotate_about.json").read_text())
+    assert record["picture"] and "quarter turn about the vertical line" not in record["case"]
+    cube = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=float)
+    turned = cube[:, [1, 0, 2]] * [-1, 1, 1] + [1, 0, 0]  # a quarter turn about the centre's axis
+    assert feedback.telling({"kind": "points", "expected": cube, "got": turned}) == 0.0
+
+
+def test_the_feedback_file_shows_the_code_and_the_hints_and_no_notebook_instructions(tmp_path):
+    grade = _grade("ann", "03-rotations.ipynb", [("slerp", False, "wrong output")])
+    grade.feedback = {
+        "slerp": {
+            "lines": [
+                "❌ FAIL slerp — t = 0.5 between two quarter turns: ...",
+                "   ↳ this looks like a linear blend",
+                "   slerp: 3 of 5 checks pass.",
+                "   hint: the angle between them is alpha = arccos(q0 · q1).",
+                '   more: hint("slerp", 2)',
+                "   (the rest of the notebook uses tpskin's reference slerp meanwhile.)",
+            ],
+            "case": None,
+            "note": "",
+            "png": None,
+        }
+    }
+    code = {"ann": {"slerp": "def slerp(q0, q1, t):\n    return (1 - t) * q0 + t * q1  # <lerp>\n"}}
+    steps = tpskin.exercises.get("slerp").hint_steps
+    (path,) = feedback.write_feedback([grade], tmp_path / "all", solutions=code)
+    text = path.read_text()
+    assert "↳ this looks like a linear blend" in text and "3 of 5 checks pass" in text
+    assert "more: hint(" not in text and "the rest of the notebook" not in text
+    assert "return (1 - t) * q0 + t * q1  # &lt;lerp&gt;" in text
+    assert all(html_escape(step) in text for step in steps)
+    (path,) = feedback.write_feedback([grade], tmp_path / "no-recipe", hints="no-recipe")
+    text = path.read_text()
+    assert html_escape(steps[-1]) not in text and html_escape(steps[0]) in text
+    (path,) = feedback.write_feedback([grade], tmp_path / "none", hints="none")
+    assert "hints, step by step" not in path.read_text()

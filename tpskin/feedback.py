@@ -2,8 +2,8 @@
 
 When a check of a geometric exercise fails (its result is points or vectors, shape ``(n, 3)``:
 twists, transforms, skinning, normals...), `tpskin.checks.check` calls `after_check` once its
-lines are printed. One failing case (the first drawn as a mesh, else the first that can be drawn
-at all) becomes a small `picture`: the expected result beside the student's, the student's
+lines are printed. One failing case (the one whose error shows best, `telling`) becomes a small
+`picture`: the expected result beside the student's, the student's
 coloured by the distance ``|got - expected|`` of each vertex, with a colour bar in scene units and
 one camera for both. A passing check never gets here: its output is the same bytes as without
 this module.
@@ -54,7 +54,9 @@ __all__ = [
     "after_check",
     "case_picture",
     "collect",
+    "notebook_only",
     "picture",
+    "telling",
     "write_feedback",
 ]
 
@@ -148,10 +150,40 @@ def picture(kind, expected, got, *, vertices=None, faces=None, size=PICTURE_SIZE
             _draw_points(fig, expected, got, error, faces, top)
         else:
             _draw_normals(fig, kind, expected, got, error, vertices, faces, top)
-        fig.set_view("oblique", zoom=0.8)  # a margin for the colour bar
+        if kind == "points":  # from the side where the points' errors are seen across, not end on
+            fig.frame(np.concatenate([expected, got]), direction=_seeing(got - expected), zoom=0.7)
+        else:
+            fig.set_view("oblique", zoom=0.8)  # a margin for the colour bar
         return fig.png()
     finally:
         fig.close()
+
+
+# where the camera looks from, all a little above: `set_view("oblique")`'s first, then its turns
+_OBLIQUE = np.array(
+    [[-1.0, 2.2, -1.3], [1.0, 2.2, -1.3], [-1.0, -2.2, -1.3], [1.0, -2.2, -1.3]]
+    + [[-2.2, 1.0, -1.3], [2.2, 1.0, -1.3], [-2.2, -1.0, -1.3], [2.2, -1.0, -1.3]]
+)
+
+
+def _seeing(displacements):
+    """The oblique camera direction that sees the most of ``displacements`` across the screen.
+
+    A camera looking along the error sees the student's points hide behind the expected ones.
+    The first direction (the usual oblique view) wins a tie, so an error seen equally well from
+    every side keeps the view the other pictures have.
+
+    >>> _seeing(np.array([[0.0, 0.0, 1.0]])).tolist() == _OBLIQUE[0].tolist()
+    True
+    >>> _seeing(np.array([[-1.0, 2.2, -1.3]])).tolist() == _OBLIQUE[0].tolist()  # end on: turn
+    False
+    """
+    forward = _OBLIQUE / np.linalg.norm(_OBLIQUE, axis=1, keepdims=True)
+    along = displacements @ forward.T  # (n_rows, n_directions)
+    across = np.sqrt(np.maximum((displacements**2).sum(axis=1)[:, None] - along**2, 0.0)).sum(
+        axis=0
+    )
+    return _OBLIQUE[int(np.argmax(across > across.max() * (1 - 1e-9)))]
 
 
 def _error_options(top):
@@ -305,16 +337,49 @@ def _drawn_elsewhere(arrays, folder, name, time_limit):
     return png.read_bytes()
 
 
+def telling(arrays) -> float:
+    """How visible a failing case's error is in its picture: 0 when expected and got look alike.
+
+    For points, the mean distance from each point of one result to the nearest point of the other
+    (both ways), over the expected result's size: a case where the student's points land on
+    *other* expected points (a cube turned by a quarter turn about its own axis, whatever the
+    mistake) draws two identical shapes and scores 0. For normals, the mean length of the
+    difference.
+
+    >>> square = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], dtype=float)
+    >>> telling({"kind": "points", "expected": square, "got": square[[1, 2, 3, 0]]})
+    0.0
+    >>> round(telling({"kind": "points", "expected": square, "got": square + [0, 0, 0.5]}), 3)
+    0.354
+    """
+    expected = np.asarray(arrays["expected"], dtype=np.float64)
+    got = np.asarray(arrays["got"], dtype=np.float64)
+    if arrays["kind"] != "points":
+        return float(np.mean(np.linalg.norm(got - expected, axis=1)))
+    from scipy.spatial import cKDTree
+
+    size = float(np.linalg.norm(np.ptp(expected, axis=0))) or 1.0
+    there = cKDTree(expected).query(got)[0]
+    back = cKDTree(got).query(expected)[0]
+    return float((there.mean() + back.mean()) / 2 / size)
+
+
 def _chosen(exercise, failures):
-    """``(case, arrays)``: the first failing case drawn as a mesh, else the first drawn at all."""
-    chosen = (None, None)
+    """``(case, arrays)``: the failing case whose picture shows the error best (`telling`).
+
+    A case whose error shows beats one whose two panels look alike; then a case drawn as a mesh
+    beats points drawn as spheres; then the larger error wins (the first on a tie).
+    """
+    best, best_key = (None, None), None
     for case, expected, got in failures:
         arrays = case_picture(exercise, case, expected, got)
-        if arrays is not None and arrays["faces"] is not None:
-            return case, arrays
-        if arrays is not None and chosen[0] is None:
-            chosen = (case, arrays)
-    return chosen
+        if arrays is None:
+            continue
+        score = telling(arrays)
+        key = (score > 1e-6, arrays["faces"] is not None, score)
+        if best_key is None or key > best_key:
+            best, best_key = (case, arrays), key
+    return best
 
 
 def after_check(exercise, lines, failures, *, quiet=False, time_limit=10.0):
@@ -336,8 +401,8 @@ def after_check(exercise, lines, failures, *, quiet=False, time_limit=10.0):
     Notes
     -----
     In a Jupyter kernel (not under ``tpskin grade``) the picture of one failing case is displayed
-    after one line naming it: the first that is drawn as a mesh, else the first that can be drawn
-    at all (`case_picture`). When ``TPSKIN_FEEDBACK_DIR`` names a folder, ``<exercise>.json``
+    after one line naming it: the one whose error shows best (`telling`, among the cases
+    `case_picture` can draw). When ``TPSKIN_FEEDBACK_DIR`` names a folder, ``<exercise>.json``
     (the lines, the case) and ``<exercise>.png`` are written there for the grader. Drawing never
     makes a check fail or raise: an error becomes one short line (``no picture: ...``).
     """
@@ -459,11 +524,40 @@ _STYLE = (
 )
 
 
-def _check_html(check, record):
+_NOTEBOOK_ONLY = ("hint:", "more: hint(", "next: hint(", "(the rest of the notebook uses")
+
+
+def notebook_only(line: str) -> bool:
+    """Whether a check's line speaks to the student at work in the notebook, not in a report read
+    afterwards (the hint it points to, the reference the next cells use).
+
+    >>> notebook_only('   more: hint("slerp", 2)'), notebook_only("❌ FAIL slerp — t = 0: ...")
+    (True, False)
+    """
+    return line.strip().startswith(_NOTEBOOK_ONLY)
+
+
+def _given_hints(exercise, policy):
+    """The hint steps of ``exercise`` that the release's hint policy gives (`tpskin.edition`)."""
+    from . import exercises
+
+    try:
+        steps = tuple(exercises.get(exercise).hint_steps)
+    except KeyError:
+        return ()
+    return {"all": steps, "no-recipe": steps[:-1], "none": ()}.get(policy, steps)
+
+
+def _check_html(check, record, code, hints):
     e = html.escape
     parts = [f"<h3>{e(check.exercise)}</h3>", f'<p class="why">{e(check.reason or "failed")}</p>']
-    if record and record["lines"]:
-        parts.append(f"<pre>{e(chr(10).join(record['lines']))}</pre>")
+    lines = [line for line in (record or {}).get("lines", []) if not notebook_only(line)]
+    if lines:
+        parts.append(f"<pre>{e(chr(10).join(lines))}</pre>")
+    if code:
+        parts.append(
+            f"<details open><summary>your {e(check.exercise)}</summary><pre>{e(code)}</pre></details>"
+        )
     if record and record["png"] is not None:
         data = base64.b64encode(record["png"]).decode("ascii")
         caption = (
@@ -476,10 +570,14 @@ def _check_html(check, record):
         )
     elif record and record["note"]:
         parts.append(f'<p class="why">({e(record["note"])})</p>')
+    steps = _given_hints(check.exercise, hints)
+    if steps:
+        items = "".join(f"<li>{e(step)}</li>" for step in steps)
+        parts.append(f"<details><summary>hints, step by step</summary><ol>{items}</ol></details>")
     return "\n".join(parts)
 
 
-def _student_html(student, grades):
+def _student_html(student, grades, solutions, hints):
     e = html.escape
     n_pass = sum(g.score for g in grades)
     n_total = sum(g.total for g in grades)
@@ -497,7 +595,10 @@ def _student_html(student, grades):
         failed = [c for c in grade.checks if not c.passed]
         if not failed:
             body.append('<p class="ok">All checks pass.</p>')
-        body += [_check_html(c, grade.feedback.get(c.exercise)) for c in failed]
+        body += [
+            _check_html(c, grade.feedback.get(c.exercise), solutions.get(c.exercise, ""), hints)
+            for c in failed
+        ]
     return (
         '<!DOCTYPE html>\n<html lang="en">\n<head><meta charset="utf-8">'
         f"<title>Feedback: {e(student)}</title><style>{_STYLE}</style></head>\n<body>\n"
@@ -506,7 +607,7 @@ def _student_html(student, grades):
     )
 
 
-def write_feedback(grades, folder) -> list[Path]:
+def write_feedback(grades, folder, *, solutions=None, hints="all") -> list[Path]:
     """One self-contained HTML file per student, ``folder/<student>.html``: what to fix, and where.
 
     Parameters
@@ -516,6 +617,11 @@ def write_feedback(grades, folder) -> list[Path]:
         holds each failing check's lines and picture; without it, the files hold the reasons).
     folder : str or path-like
         Created if needed.
+    solutions : mapping, optional
+        ``{student: {exercise: source}}``: each student's solution cells
+        (`tpskin.similarity.solution_cells`), shown beside their failing checks.
+    hints : {"all", "no-recipe", "none"}
+        The release's hint policy (`tpskin.edition.hint_policy`): which hint steps the file gives.
 
     Returns
     -------
@@ -526,8 +632,9 @@ def write_feedback(grades, folder) -> list[Path]:
     -----
     Per notebook: its score, a problem with the whole notebook (missing, stopped), and for each
     failing check the grader's reason, the check's lines (failing, not done, detected: every line
-    but the passing cases') and the picture of its first failing case, embedded in base64, so one
-    file can be mailed or uploaded. A student who passed everything gets a short file saying so.
+    but the passing cases' and those meant for the notebook, `notebook_only`), the student's code,
+    the picture of its most telling failing case (`telling`), embedded in base64 so that one file
+    can be mailed or uploaded, and the hint steps as text. A student who passed everything gets a short file saying so.
     Everything a student controls (names, messages) is HTML-escaped.
     """
     folder = Path(folder)
@@ -538,7 +645,8 @@ def write_feedback(grades, folder) -> list[Path]:
     written = []
     for student, theirs in by_student.items():
         path = folder / f"{student}.html"
-        path.write_text(_student_html(student, theirs), encoding="utf-8")
+        page = _student_html(student, theirs, (solutions or {}).get(student, {}), hints)
+        path.write_text(page, encoding="utf-8")
         written.append(path)
     return written
 
