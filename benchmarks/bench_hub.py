@@ -90,10 +90,12 @@ class Frames:
 
     def __init__(self, page):
         self.frames = []
+        self.sockets = 0
         page.on("websocket", self._socket)
 
     def _socket(self, ws):
         if "/proxy/" in ws.url:
+            self.sockets += 1
             ws.on(
                 "framereceived",
                 lambda payload: self.frames.append((time.monotonic(), len(payload))),
@@ -105,22 +107,47 @@ class Frames:
         return {"frames": len(sizes), "pictures": len(pictures), "bytes": sum(sizes)}
 
 
-def drag_together(pages, outputs, seconds, gap=0.03):
-    """Every student's slider moved by key presses at once (round robin, ``gap`` s per round), back and forth."""
-    for name in pages:
-        outputs[name].locator(".widget-slider [role=slider]").first.focus()
+DRAG = """([gap, seconds]) => {
+    const out = [...document.querySelectorAll('.jp-OutputArea-output')]
+        .find((o) => o.querySelector('iframe') && o.querySelector('.widget-slider'));
+    const handle = out.querySelector('.widget-slider .noUi-handle');
+    const readout = out.querySelector('.widget-slider .widget-readout');
+    const drag = {keys: 0, moves: 0, last: readout.textContent};
+    window.__tpskinDrag = drag;
+    const t0 = performance.now();
+    const timer = setInterval(() => {
+        if (performance.now() - t0 > seconds * 1000) { clearInterval(timer); return; }
+        const right = Math.floor(drag.keys / 40) % 2 === 0;
+        const key = right ? 'ArrowRight' : 'ArrowLeft';
+        handle.dispatchEvent(new KeyboardEvent('keydown', {key: key, code: key, keyCode: right ? 39 : 37,
+                                                           which: right ? 39 : 37, bubbles: true}));
+        drag.keys += 1;
+        if (readout.textContent !== drag.last) { drag.moves += 1; drag.last = readout.textContent; }
+    }, gap);
+}"""
+
+
+def drag_together(pages, seconds, gap_ms=30):
+    """Every student's slider moved at once, each page by its own timer (a key every ``gap_ms``, back and forth).
+
+    The keys are sent inside each page, so that N students drag at the same rate whatever N (a driver that
+    presses keys page after page would divide the rate by N). Returns (start, end, {name: slider moves}).
+    """
     start = time.monotonic()
-    k = 0
-    while time.monotonic() - start < seconds:
-        key = "ArrowRight" if (k // 40) % 2 == 0 else "ArrowLeft"
-        for page in pages.values():
-            page.keyboard.press(key)
-        k += 1
-        time.sleep(max(0.0, gap - 0.002 * len(pages)))
-    return start, time.monotonic()
+    for page in pages.values():
+        page.evaluate(DRAG, [gap_ms, seconds])
+    time.sleep(seconds + 0.2)
+    end = time.monotonic()
+    moves = {name: page.evaluate("() => window.__tpskinDrag.moves") for name, page in pages.items()}
+    stuck = [name for name, n in moves.items() if n == 0]
+    if stuck:
+        raise RuntimeError(
+            f"the slider of {stuck} did not move: the page's key events no longer reach it"
+        )
+    return start, end, moves
 
 
-def hub_part(counts, seconds):
+def hub_part(counts, seconds, notebook="hub-view.ipynb"):
     """The ``hub`` part: per-student figures for each N in ``counts``, and the memory of every process."""
     import psutil
     from labdriver import chromium
@@ -130,7 +157,7 @@ def hub_part(counts, seconds):
     names = [f"tpb{tag}{k}" for k in range(most)]
     root = Path(tempfile.mkdtemp(prefix="tpskin-hubbench-"))
     root.chmod(0o711)
-    results = {"load_before": _load(), "drags": []}
+    results = {"load_before": _load(), "drags": [], "notebook": notebook}
     try:
         kit = hubtools.kit_copy(root / "kit")
         files = hubtools.home_files(root / "home")
@@ -143,7 +170,7 @@ def hub_part(counts, seconds):
                     frames[name] = Frames(pages[name])
                 for name in names:
                     hub.wait_for_lab(pages[name], name)
-                outputs = {n: o for n, (o, _) in hubtools.open_live_views(pages, hub).items()}
+                hubtools.open_live_views(pages, hub, notebook=notebook)
                 procs, hub_proc, proxy = _processes(students, hub)
                 time.sleep(3)
                 for n in counts:
@@ -151,7 +178,7 @@ def hub_part(counts, seconds):
                     watched = [p for name in dragging for p in procs[name].values()] + [proxy]
                     cpu0 = {p.pid: _cpu(p) for p in watched}
                     busy0 = psutil.cpu_times()
-                    start, end = drag_together(dragging, outputs, seconds)
+                    start, end, moves = drag_together(dragging, seconds)
                     time.sleep(1.0)  # the last pictures arrive
                     cpu1 = {p.pid: _cpu(p) for p in watched}
                     busy1 = psutil.cpu_times()
@@ -165,6 +192,8 @@ def hub_part(counts, seconds):
                         server = procs[name]["server"]
                         each.append(
                             {
+                                "slider_moves_per_s": moves[name] / elapsed,
+                                "views_connected": frames[name].sockets,
                                 "pictures_per_s": got["pictures"] / elapsed,
                                 "bytes_per_picture": got["bytes"] / max(got["pictures"], 1),
                                 "mb_per_s": got["bytes"] / elapsed / MB,
@@ -295,54 +324,65 @@ def notebook_part(notebook="06-smooth-skinning"):
     return {"notebook": path.stem, "cells": rows, "loaded": loaded}
 
 
-def capacity(figures, classes=(30, 100, 300), interacting=1 / 3):
+#: Pictures per second a dragging student is given in the capacity table: a course's choice of smoothness (the
+#: rate `benchmarks/bench_live.py` measured for one drag on a quiet machine is of this order).
+RATE = 15.0
+
+
+def capacity(figures, classes=(30, 100, 300), interacting=1 / 3, rate=RATE):
     """Cores, memory and proxy bandwidth for each class size, from the measured figures.
 
-    Model: at any moment ``interacting`` of the students drag (at the pictures per second one dragging
-    student got, N = 1); every student holds a kernel and a server in memory (PSS, the shared libraries
-    counted once per share; the notebook's kernel when the ``notebook`` part ran, else the hub part's);
-    the proxy's CPU scales with its bytes.
+    Model: at any moment ``interacting`` of the students drag a slider and each is given ``rate`` pictures
+    per second; a picture costs what one dragging student's picture cost in the hub part (N = 1): the
+    kernel's, the single-user server's and the proxy's CPU per picture, and the bytes per picture through
+    the proxy. Every student holds a kernel and a server in memory (PSS, the shared libraries counted once
+    per share; the largest of the hub part's kernels and of the ``notebook`` part's).
+    The drag's figures are notebook 06's when the hub part ran on it (``--notebook
+    work/06-smooth-skinning.ipynb``: its views, its mesh sizes), else the one-view notebook's.
     """
-    one = next(d for d in figures["hub"]["drags"] if d["students"] == 1)["each"][0]
-    proxy_drag = next(d for d in figures["hub"]["drags"] if d["students"] == 1)
-    cores_each = one["kernel_cores"] + one["server_cores"]
-    proxy_core_per_mb = proxy_drag["proxy_cores"] / max(one["mb_per_s"], 1e-9)
-    memory = figures["hub"]["memory"]
+    drags = figures.get("hub 06-smooth-skinning") or figures["hub"]
+    first = next(d for d in drags["drags"] if d["students"] == 1)
+    one = first["each"][0]
+    pictures = max(one["pictures_per_s"], 1e-9)
+    cpu_per_picture = (one["kernel_cores"] + one["server_cores"] + first["proxy_cores"]) / pictures
+    proxy_per_picture = first["proxy_cores"] / pictures
+    mb_per_picture = one["mb_per_s"] / pictures
+    memory = drags["memory"]
     server_mb = max(m["pss_mb"] for m in memory["server"])
-    if figures.get("notebook"):
-        kernel_mb = max(row[3] for row in figures["notebook"]["cells"])
+    kernel_mb = max(m["pss_mb"] for m in memory["kernel"])
+    kernel_what = f"{Path(drags.get('notebook', 'hub-view.ipynb')).stem} after Run All, on the hub"
+    if figures.get("notebook") and max(row[2] for row in figures["notebook"]["cells"]) > kernel_mb:
+        kernel_mb = max(row[2] for row in figures["notebook"]["cells"])
         kernel_what = f"{figures['notebook']['notebook']} after Run All"
-    else:
-        kernel_mb = max(m["pss_mb"] for m in memory["kernel"])
-        kernel_what = "the one-view notebook"
     rows = []
     for n in classes:
         active = n * interacting
-        mb_s = active * one["mb_per_s"]
         rows.append(
             {
                 "students": n,
                 "dragging": round(active),
-                "cores": active * cores_each + mb_s * proxy_core_per_mb,
+                "cores": active * rate * cpu_per_picture,
                 "memory_gb": (
                     n * (kernel_mb + server_mb)
                     + memory["hub"]["pss_mb"]
                     + memory["proxy"]["pss_mb"]
                 )
                 / 1024,
-                "proxy_mb_s": mb_s,
-                "proxy_cores": mb_s * proxy_core_per_mb,
+                "proxy_mb_s": active * rate * mb_per_picture,
+                "proxy_cores": active * rate * proxy_per_picture,
             }
         )
     return {
         "assumptions": {
             "interacting": interacting,
-            "cores_per_dragging_student": cores_each,
+            "rate": rate,
+            "dragged": drags.get("notebook", "hub-view.ipynb"),
+            "cpu_ms_per_picture": 1000 * cpu_per_picture,
+            "kernel_ms_per_picture": 1000 * one["kernel_cores"] / pictures,
+            "kb_per_picture": 1024 * mb_per_picture,
             "kernel_pss_mb": kernel_mb,
             "kernel": kernel_what,
             "server_pss_mb": server_mb,
-            "mb_s_per_dragging_student": one["mb_per_s"],
-            "proxy_cores_per_mb_s": proxy_core_per_mb,
         },
         "rows": rows,
     }
@@ -351,10 +391,11 @@ def capacity(figures, classes=(30, 100, 300), interacting=1 / 3):
 def capacity_markdown(table):
     a = table["assumptions"]
     lines = [
-        f"Model: {a['interacting']:.0%} of the class dragging at once, {a['cores_per_dragging_student']:.2f} core each "
-        f"(kernel + server), {a['mb_s_per_dragging_student']:.2f} MB/s each through the proxy "
-        f"({a['proxy_cores_per_mb_s'] * 100:.1f} % of a core per MB/s); every student holds a kernel "
-        f"({a['kernel']}, {a['kernel_pss_mb']:.0f} MB PSS) and a server ({a['server_pss_mb']:.0f} MB PSS).",
+        f"Model: {a['interacting']:.0%} of the class dragging a slider of `{a['dragged']}` at once, each given "
+        f"{a['rate']:.0f} pictures/s; a picture costs {a['cpu_ms_per_picture']:.0f} ms of CPU (of which the "
+        f"kernel {a['kernel_ms_per_picture']:.0f} ms; the rest the server and the proxy) and "
+        f"{a['kb_per_picture']:.0f} kB through the proxy; every student holds a kernel ({a['kernel']}, "
+        f"{a['kernel_pss_mb']:.0f} MB PSS) and a server ({a['server_pss_mb']:.0f} MB PSS).",
         "",
         "| students | dragging at once | cores | memory (GB) | proxy traffic (MB/s) | of which the proxy (cores) |",
         "|---|---|---|---|---|---|",
@@ -362,20 +403,22 @@ def capacity_markdown(table):
     for r in table["rows"]:
         lines.append(
             f"| {r['students']} | {r['dragging']} | {r['cores']:.0f} | {r['memory_gb']:.0f} | "
-            f"{r['proxy_mb_s']:.0f} | {r['proxy_cores']:.2f} |"
+            f"{r['proxy_mb_s']:.1f} | {r['proxy_cores']:.1f} |"
         )
     return "\n".join(lines)
 
 
 def report(figures):
-    if "hub" in figures:
-        hub = figures["hub"]
-        print(f"\n## hub (load average before: {hub['load_before']})\n")
+    for key in [k for k in figures if k.startswith("hub")]:
+        hub = figures[key]
         print(
-            "| students dragging | pictures/s each | bytes/picture | MB/s each | kernel CPU ms/picture | "
-            "kernel cores | server cores | proxy cores | other processes (cores) | load |"
+            f"\n## {key}: {hub.get('notebook', 'hub-view.ipynb')} (load average before: {hub['load_before']})\n"
         )
-        print("|---|---|---|---|---|---|---|---|---|---|")
+        print(
+            "| students dragging | slider moves/s each | pictures/s each | bytes/picture | MB/s each | "
+            "kernel CPU ms/picture | kernel cores | server cores | proxy cores | other processes (cores) | load |"
+        )
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
         for d in hub["drags"]:
             e = d["each"]
 
@@ -388,10 +431,24 @@ def report(figures):
                 )
 
             print(
-                f"| {d['students']} | {spread('pictures_per_s', '{:.1f}')} | {spread('bytes_per_picture', '{:.0f}')} | "
+                f"| {d['students']} | {spread('slider_moves_per_s', '{:.1f}')} | "
+                f"{spread('pictures_per_s', '{:.1f}')} | "
+                f"{spread('bytes_per_picture', '{:.0f}')} | "
                 f"{spread('mb_per_s', '{:.2f}')} | {spread('kernel_cpu_ms_per_picture', '{:.0f}')} | "
                 f"{spread('kernel_cores', '{:.2f}')} | {spread('server_cores', '{:.2f}')} | {d['proxy_cores']:.3f} | "
                 f"{d['others_cores']:.2f} | {d['load']} |"
+            )
+        connected = sorted(
+            {
+                x["views_connected"]
+                for d in hub["drags"]
+                for x in d["each"]
+                if "views_connected" in x
+            }
+        )
+        if connected:
+            print(
+                f"\nviews connected in each student's page (websockets through the proxy): {connected}"
             )
         m = hub["memory"]
         print("\n| process | RSS (MB) | PSS (MB) |\n|---|---|---|")
@@ -435,6 +492,11 @@ def main(argv=None):
     parser.add_argument("--seconds", type=float, default=8.0, help="each drag's length")
     parser.add_argument("--json", type=Path, help="write the figures there")
     parser.add_argument(
+        "--notebook",
+        default="hub-view.ipynb",
+        help="what each student opens in their home (default: one view; e.g. work/06-smooth-skinning.ipynb)",
+    )
+    parser.add_argument(
         "--capacity", type=Path, help="print the report and capacity table of a --json file"
     )
     args = parser.parse_args(argv)
@@ -445,13 +507,17 @@ def main(argv=None):
         missing = hubtools.missing_parts()
         if missing:
             sys.exit("bench_hub: " + "; ".join(missing))
-    figures = {"cores": os.cpu_count(), "date": time.strftime("%Y-%m-%d %H:%M")}
+    figures = {}
+    if args.json and args.json.exists():  # a part run alone keeps the others' figures
+        figures = json.loads(args.json.read_text())
+    figures.update({"cores": os.cpu_count(), "date": time.strftime("%Y-%m-%d %H:%M")})
     if "imports" in args.parts:
         figures["imports"] = imports_part()
     if "notebook" in args.parts:
         figures["notebook"] = notebook_part()
     if "hub" in args.parts:
-        figures["hub"] = hub_part(args.students, args.seconds)
+        key = "hub" if args.notebook == "hub-view.ipynb" else f"hub {Path(args.notebook).stem}"
+        figures[key] = hub_part(args.students, args.seconds, args.notebook)
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(figures, indent=1))

@@ -417,7 +417,9 @@ def open_live_views(pages, hub, notebook="hub-view.ipynb", timeout=300):
         assert not errors, f"{name}'s notebook printed errors: {errors}"
         output = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-slider)").first
         wait_until(lambda o=output: o.count() > 0, 60, what=f"{name}'s live view")
-        output.scroll_into_view_if_needed()
+        output.evaluate(
+            "e => e.scrollIntoView({block: 'center'})"
+        )  # no wait for "stable" under load
         found[name] = (output, output.locator("iframe").first)
     for name, (_, view) in found.items():
         wait_until(lambda v=view: picture(v), 90, what=f"{name}'s view to show a picture")

@@ -238,3 +238,32 @@ def test_two_students_on_a_real_hub_each_drive_their_own_view_and_cannot_reach_t
         f"hub: the test took {time.monotonic() - started:.0f} s; ports checked: {len(seen_ports)}"
     )
     assert not failures, "the other student reached the first one's view:\n" + "\n".join(failures)
+
+
+def _bench_hub():
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_hub.py"
+    spec = importlib.util.spec_from_file_location("bench_hub", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_capacity_table_in_docs_deploying_is_computed_from_the_measured_figures():
+    bench = _bench_hub()
+    root = Path(__file__).resolve().parents[1]
+    figures = json.loads((root / "benchmarks" / "hub-figures.json").read_text())
+    table = bench.capacity_markdown(bench.capacity(figures))
+    doc = (root / "docs" / "deploying.md").read_text()
+    start = doc.index("<!-- capacity table: generated, do not edit by hand -->\n")
+    end = doc.index("<!-- end of the capacity table -->")
+    assert doc[start:end].split("\n", 1)[1].strip() == table.strip(), (
+        "docs/deploying.md's capacity table is not `python benchmarks/bench_hub.py --capacity "
+        "benchmarks/hub-figures.json`'s output: run it and paste the table"
+    )
+    rows = bench.capacity(figures)["rows"]
+    assert [r["students"] for r in rows] == [30, 100, 300]
+    # the model is linear in the class: ten times the students, ten times the cores and the proxy's traffic
+    assert rows[2]["cores"] == pytest.approx(10 * rows[0]["cores"])
+    assert rows[2]["proxy_mb_s"] == pytest.approx(10 * rows[0]["proxy_mb_s"])
