@@ -7,7 +7,8 @@ The hub's parts come from `.ci/run`: JupyterHub in a virtual environment made fr
 student. The kit the students import is a copy of this checkout's ``tpskin``, ``notebooks`` and ``assets``
 in a folder they can read (put first on their ``PYTHONPATH``), so the hub runs the code under test.
 
-Run as a script, ``python hubtools.py probe URL --secret S ...`` is the "other student": a wslink client that
+Run as a script, ``python hubtools.py probe URL`` is the "other student" (the secrets it tries in
+``$TPSKIN_PROBE_SECRETS``, the hub cookies in ``$TPSKIN_PROBE_COOKIE``): a wslink client that
 says hello to a trame view server with each secret, then asks it for its state, a picture, to turn its camera
 and to exit, listens for what it publishes, and prints one JSON line of what it got (tests/test_hub.py runs
 it as the second student, with ``runuser``).
@@ -34,6 +35,8 @@ VENV = PREFIX / "venv"
 PROXY = REPO / ".node" / "node_modules" / ".bin" / "configurable-http-proxy"
 #: trame's and wslink's built-in secret: what a view server accepts unless told otherwise.
 DEFAULT_SECRET = "wslink-secret"
+SECRETS_VARIABLE = "TPSKIN_PROBE_SECRETS"  # the secrets the probe tries, as a JSON list
+COOKIE_VARIABLE = "TPSKIN_PROBE_COOKIE"  # the hub cookies it sends, if any
 PASSWORD = "tpskin-hub-test"  # SharedPasswordAuthenticator wants 8 characters or more
 
 # Run in a kernel: each running trame server's port and the secret its wslink hello expects.
@@ -484,16 +487,30 @@ def view_port(view, name) -> int:
 
 
 def run_probe(
-    url, secrets_to_try, *, user=None, cookie=None, origin=None, listen=0.0, exit_each=False
+    url,
+    secrets_to_try,
+    *,
+    user=None,
+    cookie=None,
+    origin=None,
+    listen=0.0,
+    exit_each=False,
+    script=None,
 ):
-    """Start `probe` (as ``user`` with ``runuser`` when given); returns the running process (JSON on stdout)."""
+    """Start `probe` (as ``user`` with ``runuser`` when given); returns the running process (JSON on stdout).
+
+    ``script``: this file, or a copy ``user`` can read (`kit_copy` makes one).
+    """
     python = str(VENV / "bin" / "python") if user else sys.executable
-    script = Path(__file__)
+    script = Path(script or __file__)
     command = [python, str(script), "probe", url, "--listen", str(listen)]
-    for secret in secrets_to_try:
-        command += ["--secret", secret]
-    if cookie:
-        command += ["--cookie", cookie]
+    # the secrets and the cookie in the environment, which only the probe's user can read (a command line
+    # is public)
+    env = {
+        **os.environ,
+        SECRETS_VARIABLE: json.dumps(list(secrets_to_try)),
+        COOKIE_VARIABLE: cookie or "",
+    }
     if origin:
         command += ["--origin", origin]
     if exit_each:
@@ -501,7 +518,7 @@ def run_probe(
     if user:
         command = ["runuser", "-u", user, "--", *command]
     return subprocess.Popen(
-        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd="/"
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd="/", env=env
     )
 
 
@@ -627,8 +644,6 @@ def main(argv=None):
     sub = parser.add_subparsers(dest="command", required=True)
     probe = sub.add_parser("probe", help="say hello to a trame view server and try to use it")
     probe.add_argument("url")
-    probe.add_argument("--secret", action="append", default=[])
-    probe.add_argument("--cookie")
     probe.add_argument("--origin")
     probe.add_argument("--listen", type=float, default=0.0)
     probe.add_argument(
@@ -638,8 +653,8 @@ def main(argv=None):
     report = asyncio.run(
         _probe(
             args.url,
-            args.secret or [DEFAULT_SECRET],
-            args.cookie,
+            json.loads(os.environ.get(SECRETS_VARIABLE, "[]")) or [DEFAULT_SECRET],
+            os.environ.get(COOKIE_VARIABLE) or None,
             args.origin,
             args.listen,
             args.exit,

@@ -187,7 +187,12 @@ def test_two_students_on_a_real_hub_each_drive_their_own_view_and_cannot_reach_t
                         listen=4.0,
                     ),
                     "directly as the other student": hubtools.run_probe(
-                        direct, guesses, user=second, listen=4.0, exit_each=True
+                        direct,
+                        guesses,
+                        user=second,
+                        listen=4.0,
+                        exit_each=True,
+                        script=kit / "hubtools.py",
                     ),
                 }
                 time.sleep(1.5)
