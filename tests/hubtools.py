@@ -30,6 +30,9 @@ import urllib.request
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+#: The checkout whose tpskin, notebooks and assets the students run: this one, or ``$TPSKIN_HUB_KIT`` (e.g. an
+#: older commit's ``git archive``, to see the hub test fail where the views were not yet private).
+KIT = Path(os.environ.get("TPSKIN_HUB_KIT") or REPO)
 PREFIX = Path(os.environ.get("TPSKIN_HUB_PREFIX", "/opt/tpskin-hub"))
 VENV = PREFIX / "venv"
 PROXY = REPO / ".node" / "node_modules" / ".bin" / "configurable-http-proxy"
@@ -160,11 +163,11 @@ class Students:
 
 
 def kit_copy(folder: Path) -> Path:
-    """This checkout's ``tpskin``, ``notebooks`` and ``assets`` copied into ``folder`` (readable by all)."""
+    """`KIT`'s ``tpskin``, ``notebooks`` and ``assets`` copied into ``folder`` (readable by all)."""
     folder.mkdir(parents=True, exist_ok=True)
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "_data")
     for name in ("tpskin", "notebooks", "assets"):
-        shutil.copytree(REPO / name, folder / name, ignore=ignore, dirs_exist_ok=True)
+        shutil.copytree(KIT / name, folder / name, ignore=ignore, dirs_exist_ok=True)
     shutil.copy2(Path(__file__), folder / "hubtools.py")
     subprocess.run(["chmod", "-R", "a+rX", str(folder)], check=True)
     return folder
@@ -372,7 +375,7 @@ def home_files(folder: Path, notebook="hub-view.ipynb") -> Path:
         ],
         check=True,
         capture_output=True,
-        env={**os.environ, "PYTHONPATH": str(REPO)},
+        env={**os.environ, "PYTHONPATH": str(KIT)},
     )
     view_notebook(folder / notebook)
     settings = folder / ".jupyter" / "lab" / "user-settings" / "@jupyterlab" / "apputils-extension"

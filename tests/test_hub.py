@@ -13,7 +13,9 @@ secret (read in student 1's kernel) opens both. Finally the hub is stopped, the 
 the hub, the servers, the kernels or the views listened on is left open.
 
 Skipped, with the reason, on a machine without the hub's parts (not root, no hub install, no Chromium);
-under ``CI=true`` it fails instead.
+under ``CI=true`` it fails instead. ``TPSKIN_HUB_KIT=<folder with tpskin/, notebooks/, assets/>`` runs
+another version of the kit in the students' kernels (``git archive <commit> tpskin notebooks assets``): with
+a kit from before the per-kernel view secret, the cross-student checks fail.
 """
 
 from __future__ import annotations
