@@ -1,0 +1,529 @@
+"""What a class costs on a JupyterHub: CPU, memory and proxy traffic per student, measured on a real hub.
+
+Run on demand as root (it creates system users), after `.ci/run` installed the hub's parts:
+
+    PYTHONPATH=$PWD .venv/bin/python benchmarks/bench_hub.py --json benchmarks/_data/hub.json
+    .venv/bin/python benchmarks/bench_hub.py --capacity benchmarks/_data/hub.json   # the table only
+
+Parts (``--parts``, all by default):
+
+* ``hub``: the harness of tests/test_hub.py (tests/hubtools.py): one JupyterHub, LocalProcessSpawner, one
+  system user per student, each in headless Chromium on a notebook with one live view and a slider. For
+  N = 1, 2, 4 students dragging at once (keys on the slider, as fast as the browser sends them), for each:
+  the pictures their browser received per second and the bytes per picture, through the hub's proxy (the
+  view's websocket frames, as the browser gets them); the kernel's CPU per picture; the single-user
+  server's and the proxy's CPU. Then the memory (RSS and PSS) of each kernel, server, the hub and the proxy.
+* ``imports``: a fresh Python's memory after each step of what a notebook-06 kernel loads: numpy,
+  scipy, tpskin, VTK, pyvista, trame, the live view's server, numba (and one compiled kernel).
+* ``notebook``: notebook 06 run cell by cell in a real kernel (live mode, as a student's after Run All),
+  the kernel's memory after each cell; the cells that add the most.
+* the capacity table for 30, 100 and 300 students, computed from the figures above (``--capacity`` reads
+  them back from ``--json``).
+
+The machine is shared: the load average and the CPU other processes took are printed with the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import secrets
+import shutil
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+import hubtools  # noqa: E402
+
+MB = 1024 * 1024
+PICTURE_BYTES = (
+    2000  # a websocket frame this big from a view server is a picture (the rest: state, acks)
+)
+
+
+def _load():
+    return " / ".join(f"{x:.1f}" for x in os.getloadavg())
+
+
+def _memory(proc):
+    info = proc.memory_full_info()
+    return {"rss_mb": info.rss / MB, "pss_mb": getattr(info, "pss", info.rss) / MB}
+
+
+def _cpu(proc):
+    t = proc.cpu_times()
+    return t.user + t.system + getattr(t, "children_user", 0) + getattr(t, "children_system", 0)
+
+
+def _processes(students, hub):
+    """{name: {"kernel": Process, "server": Process}}, and the hub's and the proxy's Process."""
+    import psutil
+
+    found = {}
+    for name in students.made:
+        mine = {}
+        for proc in hubtools.processes_of(students.uid(name)):
+            line = " ".join(proc.cmdline())
+            if "ipykernel" in line:
+                mine["kernel"] = proc
+            elif "jupyterhub-singleuser" in line:
+                mine["server"] = proc
+        found[name] = mine
+    hub_proc = psutil.Process(hub.process.pid)
+    proxy = next(
+        p
+        for p in hub_proc.children(recursive=True)
+        if "configurable-http-proxy" in " ".join(p.cmdline())
+    )
+    return found, hub_proc, proxy
+
+
+class Frames:
+    """The websocket frames a student's browser receives from their views (through the hub's proxy)."""
+
+    def __init__(self, page):
+        self.frames = []
+        self.sockets = 0
+        page.on("websocket", self._socket)
+
+    def _socket(self, ws):
+        if "/proxy/" in ws.url:
+            self.sockets += 1
+            ws.on(
+                "framereceived",
+                lambda payload: self.frames.append((time.monotonic(), len(payload))),
+            )
+
+    def between(self, start, end):
+        sizes = [n for t, n in self.frames if start <= t <= end]
+        pictures = [n for n in sizes if n >= PICTURE_BYTES]
+        return {"frames": len(sizes), "pictures": len(pictures), "bytes": sum(sizes)}
+
+
+DRAG = """([gap, seconds]) => {
+    const out = [...document.querySelectorAll('.jp-OutputArea-output')]
+        .find((o) => o.querySelector('iframe') && o.querySelector('.widget-slider'));
+    const handle = out.querySelector('.widget-slider .noUi-handle');
+    const readout = out.querySelector('.widget-slider .widget-readout');
+    const drag = {keys: 0, moves: 0, last: readout.textContent};
+    window.__tpskinDrag = drag;
+    const t0 = performance.now();
+    const timer = setInterval(() => {
+        if (performance.now() - t0 > seconds * 1000) { clearInterval(timer); return; }
+        const right = Math.floor(drag.keys / 40) % 2 === 0;
+        const key = right ? 'ArrowRight' : 'ArrowLeft';
+        handle.dispatchEvent(new KeyboardEvent('keydown', {key: key, code: key, keyCode: right ? 39 : 37,
+                                                           which: right ? 39 : 37, bubbles: true}));
+        drag.keys += 1;
+        if (readout.textContent !== drag.last) { drag.moves += 1; drag.last = readout.textContent; }
+    }, gap);
+}"""
+
+
+def drag_together(pages, seconds, gap_ms=30):
+    """Every student's slider moved at once, each page by its own timer (a key every ``gap_ms``, back and forth).
+
+    The keys are sent inside each page, so that N students drag at the same rate whatever N (a driver that
+    presses keys page after page would divide the rate by N). Returns (start, end, {name: slider moves}).
+    """
+    start = time.monotonic()
+    for page in pages.values():
+        page.evaluate(DRAG, [gap_ms, seconds])
+    time.sleep(seconds + 0.2)
+    end = time.monotonic()
+    moves = {name: page.evaluate("() => window.__tpskinDrag.moves") for name, page in pages.items()}
+    stuck = [name for name, n in moves.items() if n == 0]
+    if stuck:
+        raise RuntimeError(
+            f"the slider of {stuck} did not move: the page's key events no longer reach it"
+        )
+    return start, end, moves
+
+
+def hub_part(counts, seconds, notebook="hub-view.ipynb"):
+    """The ``hub`` part: per-student figures for each N in ``counts``, and the memory of every process."""
+    import psutil
+    from labdriver import chromium
+
+    most = max(counts)
+    tag = secrets.token_hex(3)
+    names = [f"tpb{tag}{k}" for k in range(most)]
+    root = Path(tempfile.mkdtemp(prefix="tpskin-hubbench-"))
+    root.chmod(0o711)
+    results = {"load_before": _load(), "drags": [], "notebook": notebook}
+    try:
+        kit = hubtools.kit_copy(root / "kit")
+        files = hubtools.home_files(root / "home")
+        with hubtools.Students(names, files) as students:
+            with hubtools.Hub(names, kit, state=root / "hub") as hub, chromium() as browser:
+                pages, frames = {}, {}
+                for name in names:
+                    context = browser.new_context(viewport={"width": 1000, "height": 800})
+                    pages[name] = hub.login(context, name)
+                    frames[name] = Frames(pages[name])
+                for name in names:
+                    hub.wait_for_lab(pages[name], name)
+                hubtools.open_live_views(pages, hub, notebook=notebook)
+                procs, hub_proc, proxy = _processes(students, hub)
+                time.sleep(3)
+                for n in counts:
+                    dragging = {name: pages[name] for name in names[:n]}
+                    watched = [p for name in dragging for p in procs[name].values()] + [proxy]
+                    cpu0 = {p.pid: _cpu(p) for p in watched}
+                    busy0 = psutil.cpu_times()
+                    start, end, moves = drag_together(dragging, seconds)
+                    time.sleep(1.0)  # the last pictures arrive
+                    cpu1 = {p.pid: _cpu(p) for p in watched}
+                    busy1 = psutil.cpu_times()
+                    elapsed = end - start
+                    ours = sum(cpu1[p] - cpu0[p] for p in cpu0)
+                    total = (busy1.user + busy1.system) - (busy0.user + busy0.system)
+                    each = []
+                    for name in dragging:
+                        got = frames[name].between(start, end + 1.0)
+                        kernel = procs[name]["kernel"]
+                        server = procs[name]["server"]
+                        each.append(
+                            {
+                                "slider_moves_per_s": moves[name] / elapsed,
+                                "views_connected": frames[name].sockets,
+                                "pictures_per_s": got["pictures"] / elapsed,
+                                "bytes_per_picture": got["bytes"] / max(got["pictures"], 1),
+                                "mb_per_s": got["bytes"] / elapsed / MB,
+                                "kernel_cpu_ms_per_picture": 1000
+                                * (cpu1[kernel.pid] - cpu0[kernel.pid])
+                                / max(got["pictures"], 1),
+                                "kernel_cores": (cpu1[kernel.pid] - cpu0[kernel.pid]) / elapsed,
+                                "server_cores": (cpu1[server.pid] - cpu0[server.pid]) / elapsed,
+                            }
+                        )
+                    results["drags"].append(
+                        {
+                            "students": n,
+                            "seconds": elapsed,
+                            "each": each,
+                            "proxy_cores": (cpu1[proxy.pid] - cpu0[proxy.pid]) / elapsed,
+                            "others_cores": max(0.0, total - ours) / elapsed,
+                            "load": _load(),
+                        }
+                    )
+                    time.sleep(2)
+                results["memory"] = {
+                    "kernel": [_memory(procs[n]["kernel"]) for n in names],
+                    "server": [_memory(procs[n]["server"]) for n in names],
+                    "hub": _memory(hub_proc),
+                    "proxy": _memory(proxy),
+                }
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+    return results
+
+
+IMPORT_STEPS = [
+    ("python", "pass"),
+    ("numpy", "import numpy"),
+    ("scipy (sparse, spatial, linalg)", "import scipy.sparse, scipy.spatial, scipy.linalg"),
+    ("tpskin (the lecture's modules)", "import tpskin"),
+    ("pyvista (and the VTK modules it imports)", "import pyvista"),
+    ("trame, trame-vtk, trame-pyvista", "import trame.app, trame_vtk.modules.vtk, trame_pyvista"),
+    ("matplotlib", "import matplotlib.pyplot"),
+    ("ipywidgets", "import ipywidgets"),
+    ("numba", "import numba"),
+    (
+        "one numba kernel compiled",
+        "import numpy as np, tpskin; m = tpskin.assets.arm(n_around=320, n_rings=200);"
+        " tpskin.vertex_normals(m.vertices, m.faces, kernels='numba')",
+    ),
+    ("the rest of VTK (vtkmodules.all)", "import vtkmodules.all"),
+    (
+        "an off-screen render window",
+        "import pyvista as pv; p = pv.Plotter(off_screen=True, window_size=(600, 400));"
+        " p.add_mesh(pv.Sphere()); p.screenshot(return_img=True)",
+    ),
+]
+
+LADDER = """
+import json, os, sys, psutil
+me = psutil.Process()
+def mem():
+    info = me.memory_full_info()
+    return [info.rss / 1048576, info.pss / 1048576]
+for what, code in json.loads(sys.argv[1]):
+    exec(code)
+    print(json.dumps([what, *mem()]), flush=True)
+"""
+
+
+def imports_part():
+    """RSS and PSS of one fresh Python after each step of `IMPORT_STEPS` (cumulative)."""
+    env = {
+        **os.environ,
+        "VTK_DEFAULT_OPENGL_WINDOW": "vtkEGLRenderWindow",
+        "TPSKIN_VIEWER": "static",
+    }
+    out = subprocess.run(
+        [sys.executable, "-c", LADDER, json.dumps(IMPORT_STEPS)],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
+        timeout=600,
+    ).stdout
+    return [json.loads(line) for line in out.splitlines() if line.startswith("[")]
+
+
+LOADED = (  # what a kernel holds after Run All
+    "import sys, json\n"
+    "_vtk = [m for m in sys.modules if m.startswith('vtkmodules.vtk')]\n"
+    "print(json.dumps({'numba': 'numba' in sys.modules, 'vtkmodules.all': 'vtkmodules.all' in sys.modules,\n"
+    "                  'VTK modules': len(_vtk), 'matplotlib': 'matplotlib.pyplot' in sys.modules}))"
+)
+
+
+def notebook_part(notebook="06-smooth-skinning"):
+    """Notebook ``notebook`` run cell by cell in a real kernel: its RSS and PSS after each code cell."""
+    import nbformat
+    import psutil
+    from nbclient import NotebookClient
+
+    path = next((ROOT / "notebooks").glob(f"{notebook}*.ipynb"))
+    nb = nbformat.read(path, as_version=4)
+    work = Path(tempfile.mkdtemp(prefix="tpskin-nbmem-"))
+    shutil.copy(path, work / path.name)
+    client = NotebookClient(
+        nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(work)}}
+    )
+    rows = []
+    env_saved = os.environ.pop("TPSKIN_VIEWER", None)
+    try:
+        with client.setup_kernel():
+            pid = client.km.provisioner.process.pid
+            kernel = psutil.Process(pid)
+            rows.append(["kernel started", *_memory(kernel).values()])
+            for k, cell in enumerate(nb.cells):
+                if cell.cell_type != "code":
+                    continue
+                client.execute_cell(cell, k)
+                first = next((line for line in cell.source.splitlines() if line.strip()), "")
+                rows.append([f"cell {k}: {first[:60]}", *_memory(kernel).values()])
+            probe = nbformat.v4.new_code_cell(LOADED)
+            nb.cells.append(probe)
+            client.execute_cell(probe, len(nb.cells) - 1)
+            loaded = "".join(o.get("text", "") for o in probe.outputs).strip()
+    finally:
+        if env_saved is not None:
+            os.environ["TPSKIN_VIEWER"] = env_saved
+        shutil.rmtree(work, ignore_errors=True)
+    return {"notebook": path.stem, "cells": rows, "loaded": loaded}
+
+
+#: Pictures per second a dragging student is given in the capacity table: a course's choice of smoothness (the
+#: rate `benchmarks/bench_live.py` measured for one drag on a quiet machine is of this order).
+RATE = 15.0
+
+
+def capacity(figures, classes=(30, 100, 300), interacting=1 / 3, rate=RATE):
+    """Cores, memory and proxy bandwidth for each class size, from the measured figures.
+
+    Model: at any moment ``interacting`` of the students drag a slider and each is given ``rate`` pictures
+    per second; a picture costs what one dragging student's picture cost in the hub part (N = 1): the
+    kernel's, the single-user server's and the proxy's CPU per picture, and the bytes per picture through
+    the proxy. Every student holds a kernel and a server in memory (PSS, the shared libraries counted once
+    per share; the largest of the hub part's kernels and of the ``notebook`` part's).
+    The drag's figures are notebook 06's when the hub part ran on it (``--notebook
+    work/06-smooth-skinning.ipynb``: its views, its mesh sizes), else the one-view notebook's.
+    """
+    drags = figures.get("hub 06-smooth-skinning") or figures["hub"]
+    first = next(d for d in drags["drags"] if d["students"] == 1)
+    one = first["each"][0]
+    pictures = max(one["pictures_per_s"], 1e-9)
+    cpu_per_picture = (one["kernel_cores"] + one["server_cores"] + first["proxy_cores"]) / pictures
+    proxy_per_picture = first["proxy_cores"] / pictures
+    mb_per_picture = one["mb_per_s"] / pictures
+    memory = drags["memory"]
+    server_mb = max(m["pss_mb"] for m in memory["server"])
+    kernel_mb = max(m["pss_mb"] for m in memory["kernel"])
+    kernel_what = f"{Path(drags.get('notebook', 'hub-view.ipynb')).stem} after Run All, on the hub"
+    if figures.get("notebook") and max(row[2] for row in figures["notebook"]["cells"]) > kernel_mb:
+        kernel_mb = max(row[2] for row in figures["notebook"]["cells"])
+        kernel_what = f"{figures['notebook']['notebook']} after Run All"
+    rows = []
+    for n in classes:
+        active = n * interacting
+        rows.append(
+            {
+                "students": n,
+                "dragging": round(active),
+                "cores": active * rate * cpu_per_picture,
+                "memory_gb": (
+                    n * (kernel_mb + server_mb)
+                    + memory["hub"]["pss_mb"]
+                    + memory["proxy"]["pss_mb"]
+                )
+                / 1024,
+                "proxy_mb_s": active * rate * mb_per_picture,
+                "proxy_cores": active * rate * proxy_per_picture,
+            }
+        )
+    return {
+        "assumptions": {
+            "interacting": interacting,
+            "rate": rate,
+            "dragged": drags.get("notebook", "hub-view.ipynb"),
+            "cpu_ms_per_picture": 1000 * cpu_per_picture,
+            "kernel_ms_per_picture": 1000 * one["kernel_cores"] / pictures,
+            "kb_per_picture": 1024 * mb_per_picture,
+            "kernel_pss_mb": kernel_mb,
+            "kernel": kernel_what,
+            "server_pss_mb": server_mb,
+        },
+        "rows": rows,
+    }
+
+
+def capacity_markdown(table):
+    a = table["assumptions"]
+    lines = [
+        f"Model: {a['interacting']:.0%} of the class dragging a slider of `{a['dragged']}` at once, each given "
+        f"{a['rate']:.0f} pictures/s; a picture costs {a['cpu_ms_per_picture']:.0f} ms of CPU (of which the "
+        f"kernel {a['kernel_ms_per_picture']:.0f} ms; the rest the server and the proxy) and "
+        f"{a['kb_per_picture']:.0f} kB through the proxy; every student holds a kernel ({a['kernel']}, "
+        f"{a['kernel_pss_mb']:.0f} MB PSS) and a server ({a['server_pss_mb']:.0f} MB PSS).",
+        "",
+        "| students | dragging at once | cores | memory (GB) | proxy traffic (MB/s) | of which the proxy (cores) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in table["rows"]:
+        lines.append(
+            f"| {r['students']} | {r['dragging']} | {r['cores']:.0f} | {r['memory_gb']:.0f} | "
+            f"{r['proxy_mb_s']:.1f} | {r['proxy_cores']:.1f} |"
+        )
+    return "\n".join(lines)
+
+
+def report(figures):
+    for key in [k for k in figures if k.startswith("hub")]:
+        hub = figures[key]
+        print(
+            f"\n## {key}: {hub.get('notebook', 'hub-view.ipynb')} (load average before: {hub['load_before']})\n"
+        )
+        print(
+            "| students dragging | slider moves/s each | pictures/s each | bytes/picture | MB/s each | "
+            "kernel CPU ms/picture | kernel cores | server cores | proxy cores | other processes (cores) | load |"
+        )
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
+        for d in hub["drags"]:
+            e = d["each"]
+
+            def spread(key, fmt, e=e):
+                values = sorted(x[key] for x in e)
+                return (
+                    fmt.format(values[0])
+                    if len(values) == 1
+                    else f"{fmt.format(values[0])}-{fmt.format(values[-1])}"
+                )
+
+            print(
+                f"| {d['students']} | {spread('slider_moves_per_s', '{:.1f}')} | "
+                f"{spread('pictures_per_s', '{:.1f}')} | "
+                f"{spread('bytes_per_picture', '{:.0f}')} | "
+                f"{spread('mb_per_s', '{:.2f}')} | {spread('kernel_cpu_ms_per_picture', '{:.0f}')} | "
+                f"{spread('kernel_cores', '{:.2f}')} | {spread('server_cores', '{:.2f}')} | {d['proxy_cores']:.3f} | "
+                f"{d['others_cores']:.2f} | {d['load']} |"
+            )
+        connected = sorted(
+            {
+                x["views_connected"]
+                for d in hub["drags"]
+                for x in d["each"]
+                if "views_connected" in x
+            }
+        )
+        if connected:
+            print(
+                f"\nviews connected in each student's page (websockets through the proxy): {connected}"
+            )
+        m = hub["memory"]
+        print("\n| process | RSS (MB) | PSS (MB) |\n|---|---|---|")
+        for what in ("kernel", "server"):
+            rss = [x["rss_mb"] for x in m[what]]
+            pss = [x["pss_mb"] for x in m[what]]
+            print(
+                f"| {what} (each) | {min(rss):.0f}-{max(rss):.0f} | {min(pss):.0f}-{max(pss):.0f} |"
+            )
+        for what in ("hub", "proxy"):
+            print(f"| {what} | {m[what]['rss_mb']:.0f} | {m[what]['pss_mb']:.0f} |")
+    if "imports" in figures:
+        print("\n## a kernel's memory, step by step (one fresh Python, cumulative)\n")
+        print("| after | RSS (MB) | +RSS | PSS (MB) |\n|---|---|---|---|")
+        last = 0.0
+        for what, rss, pss in figures["imports"]:
+            print(f"| {what} | {rss:.0f} | {rss - last:+.0f} | {pss:.0f} |")
+            last = rss
+    if figures.get("notebook"):
+        cells = figures["notebook"]["cells"]
+        print(f"\n## {figures['notebook']['notebook']} in a real kernel, cell by cell\n")
+        steps = [
+            (cells[k][0], cells[k][1] - cells[k - 1][1], cells[k][1]) for k in range(1, len(cells))
+        ]
+        print(
+            f"kernel started: {cells[0][1]:.0f} MB RSS; after the last cell: {cells[-1][1]:.0f} MB RSS, "
+            f"{cells[-1][2]:.0f} MB PSS; loaded then: {figures['notebook']['loaded']}"
+        )
+        print("\n| cell (the 8 that add most) | +RSS (MB) | RSS after (MB) |\n|---|---|---|")
+        for what, grew, after in sorted(steps, key=lambda s: -s[1])[:8]:
+            print(f"| `{what}` | {grew:+.0f} | {after:.0f} |")
+    if "hub" in figures:
+        print("\n## capacity\n")
+        print(capacity_markdown(capacity(figures)))
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--parts", nargs="+", default=["hub", "imports", "notebook"])
+    parser.add_argument("--students", nargs="+", type=int, default=[1, 2, 4])
+    parser.add_argument("--seconds", type=float, default=8.0, help="each drag's length")
+    parser.add_argument("--json", type=Path, help="write the figures there")
+    parser.add_argument(
+        "--notebook",
+        default="hub-view.ipynb",
+        help="what each student opens in their home (default: one view; e.g. work/06-smooth-skinning.ipynb)",
+    )
+    parser.add_argument(
+        "--capacity", type=Path, help="print the report and capacity table of a --json file"
+    )
+    args = parser.parse_args(argv)
+    if args.capacity:
+        report(json.loads(args.capacity.read_text()))
+        return
+    if "hub" in args.parts:
+        missing = hubtools.missing_parts()
+        if missing:
+            sys.exit("bench_hub: " + "; ".join(missing))
+    figures = {}
+    if args.json and args.json.exists():  # a part run alone keeps the others' figures
+        figures = json.loads(args.json.read_text())
+    figures.update({"cores": os.cpu_count(), "date": time.strftime("%Y-%m-%d %H:%M")})
+    if "imports" in args.parts:
+        figures["imports"] = imports_part()
+    if "notebook" in args.parts:
+        figures["notebook"] = notebook_part()
+    if "hub" in args.parts:
+        key = "hub" if args.notebook == "hub-view.ipynb" else f"hub {Path(args.notebook).stem}"
+        figures[key] = hub_part(args.students, args.seconds, args.notebook)
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(figures, indent=1))
+    print(textwrap.dedent(f"bench_hub: {figures['date']}, {figures['cores']} cores"))
+    report(figures)
+
+
+if __name__ == "__main__":
+    main()
