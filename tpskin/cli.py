@@ -285,7 +285,7 @@ def _cmd_tidy(args):
 
 
 def _cmd_grade(args):
-    from .grading import grade_folder, sandbox
+    from .grading import GradeOptions, grade_folder, sandbox
 
     shard = None
     if args.shard:
@@ -308,8 +308,20 @@ def _cmd_grade(args):
     }[sandbox()]
     from ._protocol import resolve_seed
 
+    feedback_dir = args.feedback
+    if feedback_dir is None and args.csv:
+        feedback_dir = str(Path(args.csv).resolve().parent / "feedback")
+    if args.no_feedback:
+        feedback_dir = None
     try:  # --seed, else TPSKIN_GRADING_SEED, else a random one: printed, so a run can be repeated
         seed = resolve_seed(args.seed)
+        options = GradeOptions(
+            cell_timeout=args.cell_timeout,
+            notebook_timeout=args.notebook_timeout,
+            jobs=jobs,
+            seed=seed,
+            feedback=feedback_dir is not None,
+        )
     except ValueError as exc:
         print(f"tpskin grade: {exc}", file=sys.stderr)
         return 2
@@ -328,22 +340,13 @@ def _cmd_grade(args):
             flush=True,
         )
 
-    feedback_dir = args.feedback
-    if feedback_dir is None and args.csv:
-        feedback_dir = str(Path(args.csv).resolve().parent / "feedback")
-    if args.no_feedback:
-        feedback_dir = None
     grades = grade_folder(
         args.submissions,
         args.source,
-        cell_timeout=args.cell_timeout,
-        notebook_timeout=args.notebook_timeout,
         notebooks=args.notebook or None,
         progress=progress,
-        jobs=jobs,
         shard=shard,
-        feedback=feedback_dir is not None,
-        seed=seed,
+        options=options,
     )
     if on_tty:
         print(file=sys.stderr)
