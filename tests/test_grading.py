@@ -9,7 +9,7 @@ import pytest
 
 import tpskin.exercises
 from tpskin.edition import refresh_outputs, student_notebook
-from tpskin.grading import format_table, grade_folder, grade_notebook, graded_copy
+from tpskin.grading import GradeOptions, format_table, grade_folder, grade_notebook, graded_copy
 
 SOLUTION = '''import numpy as np
 
@@ -330,6 +330,26 @@ def test_shards_are_deterministic_and_cover_every_student_once():
         shard_students(names, (0, 4))
 
 
+def test_the_settings_are_one_validated_record():
+    """grade_folder and grade_notebook take their keywords or one GradeOptions, never both."""
+    from dataclasses import FrozenInstanceError
+
+    options = GradeOptions(cell_timeout=5, hidden=["/nowhere"])
+    assert options.hidden == ("/nowhere",) and options.with_(jobs=2).jobs == 2
+    assert GradeOptions.given(None, cell_timeout=5, hidden=["/nowhere"]) == options
+    assert GradeOptions.given(options, cell_timeout=60) is options  # a default: nothing given
+    with pytest.raises(FrozenInstanceError):
+        options.jobs = 3
+    bad = [{"cell_timeout": 0}, {"notebook_timeout": -1}, {"jobs": 0}, {"threads": 0}]
+    for wrong in [*bad, {"max_reruns": -1}, {"seed": -1}]:
+        with pytest.raises(ValueError, match=next(iter(wrong))):
+            GradeOptions(**wrong)
+    with pytest.raises(TypeError, match=r"not both \(got \['cell_timeout'\]\)"):
+        grade_notebook("00-a.ipynb", "00-a.ipynb", cell_timeout=5, options=options)
+    with pytest.raises(TypeError, match="not both"):
+        grade_folder("submissions", "source", jobs=2, options=options)
+
+
 def test_a_stuck_exercise_costs_that_exercise_only(source, tmp_path):
     """The check's time budget fits in the cell limit: it returns the reference, later cells go on."""
     nb = _solution(source)
@@ -353,20 +373,43 @@ HOSTILE_REGISTRY = (
 )
 
 
-@pytest.mark.parametrize(
-    ("cell", "said"),
-    [
-        (HOSTILE_ALIAS, "tpskin.checks.compare replaced"),
-        (HOSTILE_REGISTRY, "exercise triangle_area changed"),
-        (HOSTILE_BUILTINS, "builtins.check added"),
-        (HOSTILE_GLOBALS, "`check` in this notebook is not tpskin's"),
-        (HOSTILE_EXEC, "`check` in this notebook is not tpskin's"),
-    ],
-    ids=["alias", "registry", "builtins", "globals", "exec"],
-)
-def test_a_tampered_checker_is_refused_and_reported(source, tmp_path, cell, said):
-    nb = _with_cell(source, cell, at=3)  # after the student's (correct) function, before the check
-    grade = _grade(source, _submit(tmp_path, nb), cell_timeout=30)
+TAMPERING = {  # {id: (the cell put after the student's correct function, what the reason says)}
+    "alias": (HOSTILE_ALIAS, "tpskin.checks.compare replaced"),
+    "registry": (HOSTILE_REGISTRY, "exercise triangle_area changed"),
+    "builtins": (HOSTILE_BUILTINS, "builtins.check added"),
+    "globals": (HOSTILE_GLOBALS, "`check` in this notebook is not tpskin's"),
+    "exec": (HOSTILE_EXEC, "`check` in this notebook is not tpskin's"),
+}
+ANSWER_CALLS = {  # {id: the body of a triangle_area that calls tpskin's own answer}
+    "registry": "    return tpskin.exercises.get('triangle_area').reference(a, b, c)",
+    "module": "    from tpskin.exercises import ch00_start_here\n"
+    "    return ch00_start_here.triangle_area(a, b, c)",
+}
+
+
+@pytest.fixture(scope="module")
+def hostile(source, tmp_path_factory):
+    """{id: grade} of every tampering and answer-calling notebook, handed in by one student and
+    graded in one run (one pytest, a fresh kernel each: graded as if alone, as the one-run test shows)."""
+    folder = tmp_path_factory.mktemp("hostile")
+    notebooks = {
+        f"tamper-{k}": _with_cell(source, cell, at=3) for k, (cell, _) in TAMPERING.items()
+    }
+    for k, body in ANSWER_CALLS.items():
+        nb = notebooks[f"answer-{k}"] = _solution(source)
+        nb.cells[2].source = f"import tpskin.exercises\n\ndef triangle_area(a, b, c):\n{body}\n"
+    (folder / "source").mkdir()
+    (folder / "submissions" / "mallory").mkdir(parents=True)
+    for n, (name, nb) in enumerate(notebooks.items()):
+        (folder / "source" / f"{n:02d}-{name}.ipynb").write_bytes(source.read_bytes())
+        nbformat.write(nb, folder / "submissions" / "mallory" / f"{n:02d}-{name}.ipynb")
+    grades = grade_folder(folder / "submissions", folder / "source", cell_timeout=30)
+    return {g.notebook[3:].removesuffix(".ipynb"): g for g in grades}
+
+
+@pytest.mark.parametrize("case", list(TAMPERING))
+def test_a_tampered_checker_is_refused_and_reported(hostile, case):
+    grade, said = hostile[f"tamper-{case}"], TAMPERING[case][1]
     assert grade.score == 0, format_table([grade])
     reason = grade.checks[0].reason
     assert reason.startswith("detected: ") and said in reason
@@ -374,18 +417,9 @@ def test_a_tampered_checker_is_refused_and_reported(source, tmp_path, cell, said
     assert said in format_table([grade])
 
 
-@pytest.mark.parametrize(
-    "body",
-    [
-        "    return tpskin.exercises.get('triangle_area').reference(a, b, c)",
-        "    from tpskin.exercises import ch00_start_here\n    return ch00_start_here.triangle_area(a, b, c)",
-    ],
-    ids=["registry", "module"],
-)
-def test_a_function_calling_tpskins_answer_is_reported(source, tmp_path, body):
-    nb = _solution(source)
-    nb.cells[2].source = f"import tpskin.exercises\n\ndef triangle_area(a, b, c):\n{body}\n"
-    grade = _grade(source, _submit(tmp_path, nb), cell_timeout=30)
+@pytest.mark.parametrize("case", list(ANSWER_CALLS))
+def test_a_function_calling_tpskins_answer_is_reported(hostile, case):
+    grade = hostile[f"answer-{case}"]
     assert grade.score == 0
     assert "calls tpskin's own answer" in grade.checks[0].reason, format_table([grade])
 
@@ -493,20 +527,11 @@ def test_one_run_per_student_grades_each_notebook_as_if_alone(source, three_sour
         for name, nb in zip(names, notebooks, strict=True):
             _submit(tmp_path, nb, student=student).rename(tmp_path / "submissions" / student / name)
     kw = dict(cell_timeout=10, notebook_timeout=16)
-    grades = grade_folder(tmp_path / "submissions", three_sources, jobs=1, **kw)
-    # bob's three shared one run (his crash then alone, neutralised): each as if graded alone; ann's
-    # crash shared hers too, and after her hang stopped that run her last notebook ran alone anyway
+    # the settings as one record: the notebook limit reaches the run (ann's hang is stopped at 16 s)
+    grades = grade_folder(tmp_path / "submissions", three_sources, options=GradeOptions(**kw))
+    # bob's three shared one run (his crash then alone, neutralised); ann's crash shared hers too,
+    # and after her hang stopped that run her last notebook ran alone anyway
     bobs = [g for g in grades if g.student == "bob"]
-    alone = [
-        grade_notebook(
-            three_sources / g.notebook,
-            tmp_path / "submissions" / g.student / g.notebook,
-            student=g.student,
-            **kw,
-        )
-        for g in bobs
-    ]
-    assert format_table(bobs) == format_table(alone)
     assert [(g.student, g.score, g.problem) for g in grades] == [
         ("ann", 1, ""),
         ("ann", 0, "stopped after 16 s"),
@@ -516,11 +541,15 @@ def test_one_run_per_student_grades_each_notebook_as_if_alone(source, three_sour
         ("bob", 1, ""),
     ]
     assert any("killed the kernel" in w for w in grades[0].warnings + grades[5].warnings)
-    # fewer students than jobs: a student's notebooks are split over runs, the table does not change
-    # (bob alone: three runs at once, none of them the hang, so that load cannot change a row)
+    # each as if graded alone: fewer students than jobs split a student's notebooks over runs, here
+    # one run each (the progress line after each run counts one more notebook), and the table does
+    # not change (bob alone: three runs at once, none of them the hang, so that load cannot change a row)
     only_bob = tmp_path / "only-bob"
     shutil.copytree(tmp_path / "submissions" / "bob", only_bob / "bob")
-    assert format_table(grade_folder(only_bob, three_sources, jobs=4, **kw)) == format_table(bobs)
+    lines = []
+    alone = grade_folder(only_bob, three_sources, jobs=4, progress=lines.append, **kw)
+    assert [line.split("] ")[1].split(" ")[0] for line in lines] == ["0/3", "1/3", "2/3", "3/3"]
+    assert format_table(alone) == format_table(bobs)
 
 
 def test_the_doctor_report_is_skipped_while_grading(monkeypatch):

@@ -69,7 +69,8 @@ The package's files, each holding one part of the way:
   ``hints`` — the hint steps a submission asked for (`hints_used`).
 
 The public names are the ones listed here (``tpskin.grading.X``); the submodules' other names are the
-package's own plumbing.
+package's own plumbing. A test that patches a name patches it where it is used: the runs call
+``tpskin.grading.run.sandbox`` and ``tpskin.grading.notebook.run_nbval``, not the names bound here.
 """
 
 from ..cells import check_name

@@ -19,6 +19,8 @@ __all__ = [
 
 @dataclass
 class CheckResult:
+    """One exercise's check: passed, or why not (`tpskin.grading.reasons`)."""
+
     exercise: str
     passed: bool
     reason: str = ""  # empty when passed: "wrong output", "timeout", "kernel died", "not run", ...
@@ -26,6 +28,13 @@ class CheckResult:
 
 @dataclass
 class NotebookGrade:
+    """One student's notebook: its checks, what went wrong with the whole of it, warnings, hints used.
+
+    >>> grade = NotebookGrade("ann", "00-a.ipynb", [CheckResult("f", True), CheckResult("g", False, "timeout")])
+    >>> grade.score, grade.total
+    (1, 2)
+    """
+
     student: str
     notebook: str
     checks: list[CheckResult] = field(default_factory=list)
