@@ -12,7 +12,7 @@ drawn per student), so that students share the reference's structure but differ 
 ``--copies`` pairs are planted: the second student hands in the first one's notebooks with every
 variable renamed, comments and blank lines added.
 
-It prints the time to fingerprint the class and to find the pairs with `tpskin.similarity`, the
+It prints the time to fingerprint the class and to find the pairs with `tpskin.grading.similarity`, the
 pairs found against those planted (missed and extra ones named), and, for comparison, the time of
 the obvious approach — ``difflib.SequenceMatcher`` on the normalised tokens of every pair of
 students — measured on ``--difflib-students`` students and scaled to the class by the number of
@@ -35,7 +35,7 @@ from pathlib import Path
 import nbformat
 
 from tpskin.edition import notebook_paths, student_notebook
-from tpskin.similarity import normalised_tokens, similar_pairs, solution_cells
+from tpskin.grading.similarity import normalised_tokens, similar_pairs, solution_cells
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -143,7 +143,7 @@ def main(argv=None):
     print(f"python {sys.version.split()[0]}; {args.students} students, {n_cells} solution cells")
     print(f"class made in {made:.1f} s")
     print(f"{'method':40} {'seconds':>10}")
-    print(f"{'tpskin.similarity (winnowing)':40} {took:10.2f}")
+    print(f"{'tpskin.grading.similarity (winnowing)':40} {took:10.2f}")
     print(
         f"{'difflib all pairs, scaled from ' + str(small):40} {d_small * scale:10.2f}"
         f"   ({d_small:.2f} s measured for {small} students; {d_small * scale / took:.0f}x)"

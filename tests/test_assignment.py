@@ -5,7 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from tpskin.assignment import (
+from tpskin.edition import notebook_paths
+from tpskin.grading.assignment import (
     Assignment,
     AssignmentError,
     LatePolicy,
@@ -13,7 +14,6 @@ from tpskin.assignment import (
     read_assignment,
     read_submission_times,
 )
-from tpskin.edition import notebook_paths
 
 ROOT = Path(__file__).resolve().parents[1]
 KIT = [p.name for p in notebook_paths(ROOT / "notebooks")]

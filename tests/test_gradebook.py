@@ -6,8 +6,8 @@ from types import SimpleNamespace
 
 import pytest
 
-from tpskin.assignment import Assignment, LatePolicy
-from tpskin.gradebook import (
+from tpskin.grading.assignment import Assignment, LatePolicy
+from tpskin.grading.gradebook import (
     gradebook,
     read_roster,
     write_canvas,

@@ -12,7 +12,7 @@ import nbformat
 import pytest
 
 from tpskin.edition import student_notebook
-from tpskin.similarity import (
+from tpskin.grading.similarity import (
     fingerprints,
     normalised_tokens,
     similar_pairs,
@@ -142,7 +142,7 @@ def test_what_many_students_write_alike_is_not_a_copy():
 
 def test_pairs_are_the_same_in_every_process():
     code = (
-        "import json\nfrom tpskin.similarity import similar_pairs\n"
+        "import json\nfrom tpskin.grading.similarity import similar_pairs\n"
         "a = 'def f(x):\\n    y = x * 2 + 1\\n    z = y - x\\n    return z * y + x\\n'\n"
         "b = a.replace('x', 'q')\n"
         "print(json.dumps([p.__dict__ for p in similar_pairs({'a': {'f': a}, 'b': {'f': b}},"

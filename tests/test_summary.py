@@ -4,9 +4,9 @@ import re
 from html.parser import HTMLParser
 from types import SimpleNamespace
 
-from tpskin.gradebook import gradebook
-from tpskin.similarity import similar_pairs
-from tpskin.summary import score_histogram_svg, write_class_summary
+from tpskin.grading.gradebook import gradebook
+from tpskin.grading.similarity import similar_pairs
+from tpskin.grading.summary import score_histogram_svg, write_class_summary
 
 
 def _check(exercise, passed, reason="", diagnosis=""):

@@ -619,7 +619,7 @@ def write_feedback(grades, folder, *, solutions=None, hints="all") -> list[Path]
         Created if needed.
     solutions : mapping, optional
         ``{student: {exercise: source}}``: each student's solution cells
-        (`tpskin.similarity.solution_cells`), shown beside their failing checks.
+        (`tpskin.grading.similarity.solution_cells`), shown beside their failing checks.
     hints : {"all", "no-recipe", "none"}
         The release's hint policy (`tpskin.edition.hint_policy`): which hint steps the file gives.
 

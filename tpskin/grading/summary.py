@@ -122,8 +122,8 @@ def write_class_summary(path, *, title, grades, rows, pairs=(), solutions=None) 
         The assignment's name.
     grades : iterable of NotebookGrade
         The grades the rows were made from (each check's ``reason`` and ``diagnosis``).
-    rows : list of tpskin.gradebook.GradebookRow
-    pairs : iterable of tpskin.similarity.SimilarPair
+    rows : list of tpskin.grading.gradebook.GradebookRow
+    pairs : iterable of tpskin.grading.similarity.SimilarPair
     solutions : mapping, optional
         ``{student: {exercise: source}}``: the code shown beside each similar pair.
 

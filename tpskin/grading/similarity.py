@@ -34,7 +34,7 @@ from collections import defaultdict
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from .cells import solution_name, source_of
+from ..cells import solution_name, source_of
 
 __all__ = [
     "K",

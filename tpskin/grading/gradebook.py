@@ -1,7 +1,7 @@
 """A gradebook from a class's grades: one row per student, and the files Moodle and Canvas import.
 
 `gradebook` turns the grader's results (one `tpskin.grading.NotebookGrade` per student and notebook)
-into one `GradebookRow` per student: the points of each exercise (an `tpskin.assignment.Assignment`
+into one `GradebookRow` per student: the points of each exercise (an `tpskin.grading.assignment.Assignment`
 gives them, 1 per check otherwise; with partial credit, the share of its cases a check passed), per
 notebook, the total and the percentage, the late penalty, the final points. Three files are written
 from the rows:
@@ -126,7 +126,7 @@ def gradebook(
     grades : iterable of NotebookGrade
         The grader's results (``student``, ``notebook``, ``checks``; each check ``exercise``,
         ``passed`` and, for partial credit, ``cases_passed``/``cases_total``).
-    assignment : tpskin.assignment.Assignment, optional
+    assignment : tpskin.grading.assignment.Assignment, optional
         Points per exercise, partial credit, the deadline; without it every check is worth 1 and no
         submission is late. Grades of notebooks outside the assignment are left out.
     submitted : mapping of str to datetime, optional
