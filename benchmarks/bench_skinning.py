@@ -5,11 +5,13 @@ Run on demand (not a test; it never gates CI)::
     env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE .venv/bin/python benchmarks/bench_skinning.py
 
 Options: ``--sizes 100000 1000000``, ``--bones 2 20``, ``--indices int64 int32``, ``--repeats 7``,
-``--quick`` (10k and 100k vertices, 3 repeats), ``--blends`` (only the last table: LBS, DQS and
-``exponential_map_skinning``, numpy only, on the kit's character, 6 326 vertices, then on tubes of
-``--sizes`` vertices). See ``benchmarks/README.md`` for the accounting and
-the last results. The script only uses tpskin's public API, so it also times an older checkout
-(``PYTHONPATH=/path/to/checkout``) against the same bound.
+``--quick`` (10k and 100k vertices, 3 repeats), ``--before REV`` (also time the kernels of
+``tpskin/_fast/skinning.py`` as of git revision ``REV``, in the same rounds: see below),
+``--blends`` (only the last table: LBS, DQS and ``exponential_map_skinning``, numpy only, on the
+kit's character, 6 326 vertices, then on tubes of ``--sizes`` vertices). See
+``benchmarks/README.md`` for the accounting and the last results. Without ``--before`` the script
+only uses tpskin's public API, so it also times an older checkout (``PYTHONPATH=/path/to/checkout``)
+against the same bound.
 
 One *frame* is one call that turns bind-pose vertices into deformed ones for a new set of bone
 transforms, with 4 influences per vertex:
@@ -25,6 +27,9 @@ transforms, with 4 influences per vertex:
 * ``tpskin numpy``: the readable reference, ``kernels="numpy"``, sparse layout;
 * ``libigl``: ``M = igl.lbs_matrix(V, W)`` once (not timed), then per frame only ``M @ T`` with
   ``T`` the stacked transposed 3x4 matrices (LBS only: libigl's Python bindings have no DQS);
+* ``before REV`` (with ``--before REV``): the same call as ``tpskin numba``, with the module
+  ``tpskin/_fast/skinning.py`` of revision ``REV`` (read with ``git show``, imported beside the
+  current one) in place of the current kernels for the call; ``before REV, 1 thread`` likewise;
 * ``copy, all cores``: a parallel copy moving as many bytes as the frame (read + write), timed in
   the same rounds: what a pure memory pass achieves on the machine as busy as it is;
 * ``memory bound``: the bytes a frame must move, counted from the arrays the caller passes (vertices,
@@ -43,18 +48,24 @@ the median's (and the best's) ratio to the memory bound.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import platform
+import subprocess
+import sys
+import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 from importlib.metadata import version
+from pathlib import Path
 
 import igl
 import numba
 import numpy as np
 
 import tpskin
+import tpskin._fast.skinning
 from tpskin.skinning import (
     dual_quaternion_skinning,
     exponential_map_skinning,
@@ -159,7 +170,50 @@ def one_thread(f):
     return run
 
 
-def run_case(n_vertices, n_bones, index_dtype, repeats, rng, bandwidth, threads):
+def previous_kernels(revision):
+    """``(label, module)``: ``tpskin/_fast/skinning.py`` as of git ``revision``, imported as
+    ``tpskin._fast._skinning_<commit>`` (its relative imports find the current tpskin).
+
+    The source goes to a folder of the temporary directory named after the commit and is rewritten
+    only if it changed, so numba's on-disk cache compiles it once.
+    """
+    root = Path(__file__).resolve().parent.parent
+
+    def git(*args):
+        return subprocess.run(
+            ["git", "-C", str(root), *args], check=True, capture_output=True, text=True
+        ).stdout
+
+    commit = git("rev-parse", "--short", f"{revision}^{{commit}}").strip()
+    source = git("show", f"{commit}:tpskin/_fast/skinning.py")
+    path = Path(tempfile.gettempdir()) / "tpskin-bench-skinning" / commit / "skinning.py"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not path.exists() or path.read_text() != source:
+        path.write_text(source)
+    name = f"tpskin._fast._skinning_{commit}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return f"before {commit}", module
+
+
+def with_kernels(module, f):
+    """``f`` with ``module`` in place of ``tpskin._fast.skinning`` (where the dispatch finds it)."""
+    package = sys.modules["tpskin._fast"]
+
+    def run():
+        current = package.skinning
+        package.skinning = module
+        try:
+            return f()
+        finally:
+            package.skinning = current
+
+    return run
+
+
+def run_case(n_vertices, n_bones, index_dtype, repeats, rng, bandwidth, threads, before=None):
     vertices, (idx, w), dense, transforms = make_rig(n_vertices, n_bones, rng)
     idx = idx.astype(index_dtype)
     sparse = (idx, w)
@@ -175,6 +229,10 @@ def run_case(n_vertices, n_bones, index_dtype, repeats, rng, bandwidth, threads)
             "tpskin numba": compiled,
             "tpskin numba, 1 thread": one_thread(compiled),
         }
+        if before is not None:
+            name, module = before
+            methods[label][name] = with_kernels(module, compiled)
+            methods[label][f"{name}, 1 thread"] = with_kernels(module, one_thread(compiled))
         if full:
             methods[label]["tpskin numba, dense W"] = partial(
                 skin, vertices, dense, transforms, kernels="numba"
@@ -293,19 +351,26 @@ def main():
         action="store_true",
         help="only the table of LBS, DQS and the exponential map (the character, then --sizes)",
     )
+    parser.add_argument(
+        "--before",
+        metavar="REV",
+        help="also time tpskin/_fast/skinning.py as of git revision REV, in the same rounds",
+    )
     args = parser.parse_args()
     if args.quick:
         args.sizes, args.repeats = [10_000, 100_000], 3
 
+    before = previous_kernels(args.before) if args.before else None
     rng = np.random.default_rng(0)
     # load (and if needed compile) the kernels before any timing, for every index dtype
     tiny = make_rig(10, 2, rng)
-    for index_dtype in args.indices:
-        sparse = (tiny[1][0].astype(INDEX_DTYPES[index_dtype]), tiny[1][1])
-        linear_blend_skinning(tiny[0], sparse, tiny[3], kernels="numba")
-        dual_quaternion_skinning(tiny[0], sparse, tiny[3], kernels="numba")
-    dual_quaternion_skinning(tiny[0], tiny[2], tiny[3], kernels="numba")
-    linear_blend_skinning(tiny[0], tiny[2], tiny[3], kernels="numba")
+    for module in [tpskin._fast.skinning] + ([before[1]] if before else []):
+        for index_dtype in args.indices:
+            sparse = (tiny[1][0].astype(INDEX_DTYPES[index_dtype]), tiny[1][1])
+            for skin in (linear_blend_skinning, dual_quaternion_skinning):
+                with_kernels(module, partial(skin, tiny[0], sparse, tiny[3], kernels="numba"))()
+        for skin in (linear_blend_skinning, dual_quaternion_skinning):
+            with_kernels(module, partial(skin, tiny[0], tiny[2], tiny[3], kernels="numba"))()
     print(
         f"tpskin from {os.path.dirname(tpskin.__file__)}\n"
         f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__} "
@@ -355,6 +420,7 @@ def main():
                     rng,
                     bandwidth,
                     threads,
+                    before,
                 )
                 for skin, name, ms, best, ratio, best_ratio in rows:
                     print(

@@ -143,24 +143,58 @@ def test_dqs_compiled_flips_antipodal_quaternions_like_numpy(k):
 
 
 @needs_numba
-def test_dqs_compiled_blends_on_the_first_bones_side_only_where_that_is_the_pivots():
+def test_dqs_compiled_blends_on_the_reference_side_only_where_that_is_the_pivots():
     """Three turns of 0, 120 and 240 degrees about z: bone 0 and bone 2 lie on opposite sides,
-    bone 1 on both's side, so the first slot's side is not the pivot's for every vertex; the
-    kernel's shortcut (`_transitive_signs`) must see it and give the numpy result anyway."""
-    from tpskin._fast.skinning import _pivot_signs, _transitive_signs
+    bone 1 on both's side, so no bone's side is every pivot's; the kernel's shortcut
+    (`_one_side`, from `_transitive_signs`) must see it, blend again on the pivot's side where it
+    must, and give the numpy result anyway."""
+    from tpskin._fast.skinning import _one_side, _pivot_signs, _transitive_signs
     from tpskin.skinning import bone_dual_quaternions
 
     turns = np.tile(np.eye(4), (3, 1, 1))
     for i, degrees in enumerate([0.0, 120.0, 240.0]):
         turns[i, :3, :3] = Rotation.from_rotvec([0.0, 0.0, np.radians(degrees)]).as_matrix()
-    table = _transitive_signs(_pivot_signs(bone_dual_quaternions(turns)))
+    dq = bone_dual_quaternions(turns)
+    table = _transitive_signs(_pivot_signs(dq))
     assert not table.all() and table.any()
+    _, _, consistent, track = _one_side(dq)
+    assert track and consistent.any() and not consistent.all()
     rng = np.random.default_rng(12)
     vertices, normals = rng.normal(size=(300, 3)), unit_rows(rng, 300)
     idx = np.stack([rng.permutation(3) for _ in range(300)])
     w = rng.random((300, 3)) + 0.05
     weights = (idx, w / w.sum(axis=1, keepdims=True))
     assert_same(*both(dual_quaternion_skinning, vertices, weights, turns, normals=normals))
+
+
+@needs_numba
+@pytest.mark.parametrize("first_sign", [1.0, -1.0])
+def test_dqs_compiled_blends_a_one_sided_frame_on_one_bones_side(first_sign):
+    """Turns of at most 0.3 rad (every pair of bones well under 180 degrees apart), some bones'
+    dual quaternions negated: bone 0's side is every pivot's, `_one_side` needs no pivot
+    (``track`` False) and puts every bone on bone 0's side; the results are numpy's."""
+    from tpskin._fast.skinning import _one_side
+
+    rng = np.random.default_rng(13)
+    transforms = random_rigid(rng, N_BONES)
+    transforms[:, :3, :3] = Rotation.from_rotvec(0.3 * unit_rows(rng, N_BONES)).as_matrix()
+    dq = dual_quaternion_from_transform(transforms)
+    assert np.all(dq[:, :4] @ dq[:, :4].T > 0)  # all on one side to begin with
+    flips = np.where(rng.random(N_BONES) < 0.5, -1.0, 1.0)
+    flips[0] = first_sign
+    flipped = dq * flips[:, None]
+    signs, aligned, consistent, track = _one_side(flipped)
+    assert not track and consistent.all()
+    np.testing.assert_array_equal(signs[0], flips * flips[0])
+    np.testing.assert_array_equal(aligned, dq * flips[0])
+    vertices, normals = rng.normal(size=(600, 3)), unit_rows(rng, 600)
+    weights = sparse_weights(rng, 600, N_BONES, 4, n_zero=1)
+    expected = dual_quaternion_skinning(vertices, weights, dq, normals=normals, kernels="numpy")
+    for kernels in ("numpy", "numba"):
+        result = dual_quaternion_skinning(
+            vertices, weights, flipped, normals=normals, kernels=kernels
+        )
+        assert_same(expected, result)
 
 
 @needs_numba

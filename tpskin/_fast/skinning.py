@@ -9,10 +9,11 @@ reference; ``tests/test_fast.py`` checks that both agree to 1e-12 and raise the 
 Every kernel works on the sparse layout ``(bone_indices, bone_weights)``, two ``(n_vertices, k)``
 arrays, read as the caller passed them (int64 or int32 indices, float64 or float32 weights and
 positions: numba compiles one version per combination, never a converted copy), and does all the
-work for one vertex at once (*fused*): gather its k bones, blend, apply to the point and the
-normal, write the result. Nothing of size ``(n_vertices, k, ...)`` is ever built, so a frame moves
-little more than the input and output arrays through memory (``benchmarks/bench_skinning.py``
-compares it with that bound). From `PARALLEL_MIN_VERTICES` vertices on, the vertices are spread
+work for one vertex, or one block of `_BLOCK` vertices, at once (*fused*): gather its k bones,
+blend, apply to the point and the normal, write the result (DQS blends a block, then moves it in
+a loop LLVM vectorises over the vertices). Nothing of size ``(n_vertices, k, ...)`` is ever built,
+so a frame moves little more than the input and output arrays through memory
+(``benchmarks/bench_skinning.py`` compares it with that bound). From `PARALLEL_MIN_VERTICES` vertices on, the vertices are spread
 over the cores with ``prange``; below, one thread runs them: the gain would be a millisecond or two
 at most, and on a busy two-core machine (the browser drawing the live view) waiting for the second
 thread can cost more than the frame.
@@ -144,6 +145,28 @@ def _v4_lane(typingctx, x, lane):
         return builder.extract_element(args[0], ir.Constant(ir.IntType(32), index))
 
     return types.float64(_vec4, lane), codegen
+
+
+@intrinsic
+def _v4_store(typingctx, array, offset, x):
+    """Store ``x`` at ``array.ravel()[offset:offset + 4]`` (C-contiguous; in bounds: checked by
+    the caller)."""
+    if not (
+        isinstance(array, types.Array)
+        and array.dtype == types.float64
+        and array.layout == "C"
+        and isinstance(offset, types.Integer)
+        and x == _vec4
+    ):
+        return None
+
+    def codegen(context, builder, signature, args):
+        data = context.make_array(signature.args[0])(context, builder, args[0]).data
+        pointer = builder.bitcast(builder.gep(data, [args[1]]), _V4.as_pointer())
+        builder.store(args[2], pointer, align=8)
+        return context.get_dummy_value()
+
+    return types.none(array, offset, _vec4), codegen
 
 
 # ----------------------------------------------------------------------------------------------
@@ -310,7 +333,7 @@ def _pivot_signs(dual_quaternions):
 def _transitive_signs(signs):
     """``table[r, p]``: whether ``signs[p, b] == signs[p, r] * signs[r, b]`` for every bone ``b``.
 
-    Where it holds, a vertex may blend its bones on the side of any bone ``r`` and learn its pivot
+    Where it holds, a vertex may blend its bones on the side of bone ``r`` and learn its pivot
     ``p`` on the way: the sum is ``signs[p, r]`` times the pivot's sum, the same motion (every
     formula after the blend is quadratic in it), bit for bit. One ``(n_bones, n_bones)`` table per
     frame; it holds everywhere unless two bones' rotations differ by more than 180 degrees.
@@ -327,6 +350,129 @@ def _transitive_signs(signs):
     return table
 
 
+@njit(cache=True, fastmath=_FMA)
+def _one_side(dual_quaternions):
+    """The frame's side: ``(signs, aligned, consistent, track)``, once per frame.
+
+    ``signs`` is `_pivot_signs`; the reference bone ``r`` is the one whose row of
+    `_transitive_signs` holds for the most pivots (the first such); ``aligned[b]`` =
+    ``signs[r, b] * dual_quaternions[b]`` (every bone on ``r``'s side, exactly: a sign flip);
+    ``consistent[p]`` = ``table[r, p]``, whether a vertex with pivot ``p`` may keep the sum on
+    ``r``'s side; ``track`` = whether some pivot may not (then each vertex finds its pivot).
+    """
+    signs = _pivot_signs(dual_quaternions)
+    table = _transitive_signs(signs)
+    n_bones = signs.shape[0]
+    ref, most = 0, -1
+    for r in range(n_bones):
+        count = 0
+        for p in range(n_bones):
+            count += table[r, p]
+        if count > most:
+            ref, most = r, count
+    aligned = np.empty((n_bones, 8))
+    for b in range(n_bones):
+        for c in range(8):
+            aligned[b, c] = signs[ref, b] * dual_quaternions[b, c]
+    return signs, aligned, table[ref].copy(), most < n_bones
+
+
+#: Vertices per block of the DQS kernel: its blended dual quaternions (8 float64 each) stay in
+#: the L1 cache between the two passes.
+_BLOCK = 256
+
+
+@njit(cache=True, fastmath=_FMA)
+def _dqs_blend(start, stop, arrays, sides, blended, neg_tol, sum_tol):
+    """Check and blend the influences of vertices ``start:stop``; the number of bad rows.
+
+    ``arrays`` = ``(vertices, bone_indices, bone_weights, dual_quaternions, normals)``, ``sides``
+    = `_one_side`'s. Writes ``blended[8 i : 8 i + 8]``, the sum ``b`` of vertex ``start + i``
+    (zero for a bad row, whose result the caller drops). One pass over the influences checks them
+    and blends on the reference bone's side; where the vertex's pivot (the first slot with the
+    largest weight, np.argmax's choice) is not `consistent` with it, a second pass blends again on
+    the pivot's side.
+    """
+    vertices, bone_indices, bone_weights, dual_quaternions, normals = arrays
+    signs, aligned, consistent, track = sides
+    k = bone_indices.shape[1]
+    n_bones = aligned.shape[0]
+    with_normals = normals.shape[0] > 0
+    n_bad = 0
+    for v in range(start, stop):
+        p, best, total, ok = 0, -np.inf, 0.0, True
+        real = dual = _v4_zero()
+        for j in range(k):
+            w = np.float64(bone_weights[v, j])
+            b = bone_indices[v, j]
+            if not (w >= -neg_tol and w < np.inf) or b < 0 or b >= n_bones:
+                ok = False
+                continue  # never read outside the bones
+            total += w
+            if track:
+                better = w > best
+                best = w if better else best
+                p = b if better else p
+            real = _v4_fma(real, w, _v4_load(aligned, 8 * b))
+            dual = _v4_fma(dual, w, _v4_load(aligned, 8 * b + 4))
+        ok = ok and abs(total - 1.0) <= sum_tol
+        ok = ok and _finite3(vertices[v, 0], vertices[v, 1], vertices[v, 2])
+        if with_normals:
+            ok = ok and _finite3(normals[v, 0], normals[v, 1], normals[v, 2])
+        if not ok:
+            n_bad += 1
+            real = dual = _v4_zero()
+        elif track and not consistent[p]:  # q and -q are one motion: blend on the pivot's side
+            real = dual = _v4_zero()
+            for j in range(k):
+                b = bone_indices[v, j]
+                w_p = np.float64(bone_weights[v, j]) * signs[p, b]
+                real = _v4_fma(real, w_p, _v4_load(dual_quaternions, 8 * b))
+                dual = _v4_fma(dual, w_p, _v4_load(dual_quaternions, 8 * b + 4))
+        _v4_store(blended, 8 * (v - start), real)
+        _v4_store(blended, 8 * (v - start) + 4, dual)
+    return n_bad
+
+
+@njit(cache=True, fastmath=_FMA, error_model="numpy")
+def _dqs_move(blended, points, out, rigid):
+    """``out[i] = R_i points[i] (+ t_i if rigid, else normalised)`` from the sums ``blended``.
+
+    ``points`` and ``out`` are flat (``3 n``, C order), so that LLVM vectorises the loop over the
+    vertices (4 at a time with AVX2: no branch, no division check, interleaved loads and stores).
+    With ``c = b / |b_0|`` and ``c_0 = (w, u)``, rotating ``p`` is ``p + 2 w (u x p) + 2 u x (u x
+    p)`` and the translation ``t = vec(2 c_eps c_0^*)``; written with ``b`` itself (``e = (b_4,
+    b_5, b_6, b_7)``, ``r = (b_1, b_2, b_3)``) both are quadratic in ``b``, scaled by ``s = 2 /
+    |b_0|^2``: no square root. ``|b_0| > 0``: every bone has a positive dot product with the
+    pivot. For normals (``rigid`` False), the rotated vector divided by its length, 0 if it is 0.
+    """
+    for i in range(len(out) // 3):
+        b0, b1, b2, b3 = blended[8 * i], blended[8 * i + 1], blended[8 * i + 2], blended[8 * i + 3]
+        x = np.float64(points[3 * i])
+        y = np.float64(points[3 * i + 1])
+        z = np.float64(points[3 * i + 2])
+        s = 2.0 / (b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3)
+        sw = s * b0
+        ux, uy, uz = b2 * z - b3 * y, b3 * x - b1 * z, b1 * y - b2 * x  # r x p
+        vx, vy, vz = b2 * uz - b3 * uy, b3 * ux - b1 * uz, b1 * uy - b2 * ux  # r x (r x p)
+        ox = x + (sw * ux + s * vx)
+        oy = y + (sw * uy + s * vy)
+        oz = z + (sw * uz + s * vz)
+        if rigid:
+            b4, b5 = blended[8 * i + 4], blended[8 * i + 5]
+            b6, b7 = blended[8 * i + 6], blended[8 * i + 7]
+            ox += s * (b0 * b5 - b4 * b1 + (b2 * b7 - b3 * b6))
+            oy += s * (b0 * b6 - b4 * b2 + (b3 * b5 - b1 * b7))
+            oz += s * (b0 * b7 - b4 * b3 + (b1 * b6 - b2 * b5))
+        else:  # a zero normal stays zero
+            norm = np.sqrt(ox * ox + oy * oy + oz * oz)
+            inv = 1.0 / norm if norm > 0.0 else 0.0
+            ox, oy, oz = ox * inv, oy * inv, oz * inv
+        out[3 * i] = ox
+        out[3 * i + 1] = oy
+        out[3 * i + 2] = oz
+
+
 @njit(cache=True, parallel=True, fastmath=_FMA)
 def _dual_quaternion_skinning(
     vertices,
@@ -339,82 +485,31 @@ def _dual_quaternion_skinning(
     neg_tol,
     sum_tol,
 ):
-    """Fused DQS: gather k unit dual quaternions, flip them to the main bone's side, blend,
-    normalise, and move the point (``R x + t``) and the normal (``R n``), ``R`` applied with the
-    quaternion rotation formula (fewer operations than building the matrix).
+    """Fused DQS, by blocks of `_BLOCK` vertices: gather k unit dual quaternions on one side,
+    blend (`_dqs_blend`), normalise and move the points (``R x + t``) and the normals (``R n``,
+    `_dqs_move`), ``R`` applied with the quaternion rotation formula.
 
     ``dual_quaternions`` is ``(n_bones, 8)`` C-contiguous float64, ``[real (w, x, y, z), dual (w,
-    x, y, z)]``; the other arguments and the result are as in `_linear_blend_skinning`. One pass
-    over each vertex's influences checks them, finds the pivot (the first slot with the largest
-    weight, np.argmax's choice) and blends on the side of the first slot's bone
-    (`_transitive_signs`); a second pass on the pivot's side runs only where that differs.
+    x, y, z)]``; the other arguments and the result are as in `_linear_blend_skinning`. The sides
+    (`_one_side`) are found once per frame; the blocks are spread over the threads.
     """
-    n_vertices, k = bone_indices.shape
-    n_bones = dual_quaternions.shape[0]
+    n_vertices = bone_indices.shape[0]
+    sides = _one_side(dual_quaternions)
+    arrays = (vertices, bone_indices, bone_weights, dual_quaternions, normals)
+    points, moved = vertices.reshape(-1), deformed.reshape(-1)
+    directions, turned = normals.reshape(-1), deformed_normals.reshape(-1)
     with_normals = normals.shape[0] > 0
-    signs = _pivot_signs(dual_quaternions)
-    transitive = _transitive_signs(signs)
     n_bad = 0
-    for v in prange(n_vertices):
-        r = min(max(bone_indices[v, 0], 0), n_bones - 1)  # in range: read before the checks
-        p = r
-        best = -np.inf
-        total = 0.0
-        ok = True
-        real = dual = _v4_zero()
-        for j in range(k):
-            w = np.float64(bone_weights[v, j])
-            b = bone_indices[v, j]
-            if not (w >= -neg_tol and w < np.inf) or b < 0 or b >= n_bones:
-                ok = False
-                continue  # never read outside the bones
-            total += w
-            better = w > best
-            best = w if better else best
-            p = b if better else p
-            w_r = w * signs[r, b]
-            real = _v4_fma(real, w_r, _v4_load(dual_quaternions, 8 * b))
-            dual = _v4_fma(dual, w_r, _v4_load(dual_quaternions, 8 * b + 4))
-        x, y, z = np.float64(vertices[v, 0]), np.float64(vertices[v, 1]), np.float64(vertices[v, 2])
-        if not (ok and abs(total - 1.0) <= sum_tol and _finite3(x, y, z)):
-            n_bad += 1
-            deformed[v, 0] = deformed[v, 1] = deformed[v, 2] = 0.0
-            if with_normals:
-                deformed_normals[v, 0] = deformed_normals[v, 1] = deformed_normals[v, 2] = 0.0
-            continue
-        if not transitive[r, p]:  # q and -q are one motion: blend again on the pivot's side
-            real = dual = _v4_zero()
-            for j in range(k):
-                b = bone_indices[v, j]
-                w_p = np.float64(bone_weights[v, j]) * signs[p, b]
-                real = _v4_fma(real, w_p, _v4_load(dual_quaternions, 8 * b))
-                dual = _v4_fma(dual, w_p, _v4_load(dual_quaternions, 8 * b + 4))
-        b0, b1, b2, b3 = _v4_lane(real, 0), _v4_lane(real, 1), _v4_lane(real, 2), _v4_lane(real, 3)
-        b4, b5, b6, b7 = _v4_lane(dual, 0), _v4_lane(dual, 1), _v4_lane(dual, 2), _v4_lane(dual, 3)
-        # c = b / |b_0| (b_0 has a positive dot product with the pivot, so |b_0| > 0). With
-        # c_0 = (w, u), rotating p is p + 2 w (u x p) + 2 u x (u x p), and the translation is
-        # t = vec(2 c_eps c_0^*); written with b itself (e = (b_4, b_5, b_6, b_7), r = (b_1, b_2,
-        # b_3)) both are quadratic in b, scaled by s = 2 / |b_0|^2: no square root needed
-        s = 2.0 / (b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3)
-        tx = s * (b0 * b5 - b4 * b1 + (b2 * b7 - b3 * b6))
-        ty = s * (b0 * b6 - b4 * b2 + (b3 * b5 - b1 * b7))
-        tz = s * (b0 * b7 - b4 * b3 + (b1 * b6 - b2 * b5))
-        sw = s * b0
-        ux, uy, uz = b2 * z - b3 * y, b3 * x - b1 * z, b1 * y - b2 * x  # r x p
-        vx, vy, vz = b2 * uz - b3 * uy, b3 * ux - b1 * uz, b1 * uy - b2 * ux  # r x (r x p)
-        deformed[v, 0] = x + (sw * ux + s * vx) + tx
-        deformed[v, 1] = y + (sw * uy + s * vy) + ty
-        deformed[v, 2] = z + (sw * uz + s * vz) + tz
+    for block in prange((n_vertices + _BLOCK - 1) // _BLOCK):
+        start = block * _BLOCK
+        stop = min(start + _BLOCK, n_vertices)
+        blended = np.empty(8 * (stop - start))
+        n_bad += _dqs_blend(start, stop, arrays, sides, blended, neg_tol, sum_tol)
+        _dqs_move(blended, points[3 * start : 3 * stop], moved[3 * start : 3 * stop], True)
         if with_normals:
-            nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
-            if not _finite3(nx, ny, nz):
-                n_bad += 1
-            ux, uy, uz = b2 * nz - b3 * ny, b3 * nx - b1 * nz, b1 * ny - b2 * nx
-            vx, vy, vz = b2 * uz - b3 * uy, b3 * ux - b1 * uz, b1 * uy - b2 * ux
-            ox = nx + (sw * ux + s * vx)
-            oy = ny + (sw * uy + s * vy)
-            oz = nz + (sw * uz + s * vz)
-            _unit_or_zero(deformed_normals, v, ox, oy, oz)  # a zero normal stays zero
+            _dqs_move(
+                blended, directions[3 * start : 3 * stop], turned[3 * start : 3 * stop], False
+            )
     return n_bad
 
 
@@ -473,7 +568,8 @@ def _kernel_arrays(vertices, weights, normals, n_bones):
     if v is None:
         return None
     n = len(v)
-    nrm = np.zeros((0, 3)) if normals is None else _plain(normals, _FLOATS, 3)
+    # no normals: an empty array of the vertices' dtype (one specialisation with and without)
+    nrm = np.zeros((0, 3), v.dtype) if normals is None else _plain(normals, _FLOATS, 3)
     if nrm is None or (normals is not None and len(nrm) != n):
         return None
     n_bad = 0
