@@ -13,10 +13,10 @@ work for one vertex, or one block of `_BLOCK` vertices, at once (*fused*): gathe
 blend, apply to the point and the normal, write the result (DQS blends a block, then moves it in
 a loop LLVM vectorises over the vertices). Nothing of size ``(n_vertices, k, ...)`` is ever built,
 so a frame moves little more than the input and output arrays through memory
-(``benchmarks/bench_skinning.py`` compares it with that bound). From `PARALLEL_MIN_VERTICES` vertices on, the vertices are spread
-over the cores with ``prange``; below, one thread runs them: the gain would be a millisecond or two
-at most, and on a busy two-core machine (the browser drawing the live view) waiting for the second
-thread can cost more than the frame.
+(``benchmarks/bench_skinning.py`` compares it with that bound). From `PARALLEL_MIN_VERTICES`
+vertices on, the vertices are spread over the cores with ``prange``; below, one thread runs them:
+the gain would be a millisecond or two at most, and on a busy two-core machine (the browser
+drawing the live view) waiting for the second thread can cost more than the frame.
 
 The kernels also *check* their inputs while they read them (finite numbers, weights
 ``>= -neg_tol`` with rows summing to 1 within ``sum_tol``, bone indices in range) and return the
