@@ -7,11 +7,11 @@ Run on demand (not a test; it never gates CI)::
 Options: ``--sizes 100000 1000000``, ``--bones 2 20``, ``--indices int64 int32``, ``--repeats 7``,
 ``--quick`` (10k and 100k vertices, 3 repeats), ``--before REV`` (also time the kernels of
 ``tpskin/_fast/skinning.py`` as of git revision ``REV``, in the same rounds: see below),
-``--blends`` (only the last table: LBS, DQS and ``exponential_map_skinning``, numpy only, on the
-kit's character, 6 326 vertices, then on tubes of ``--sizes`` vertices). See
-``benchmarks/README.md`` for the accounting and the last results. Without ``--before`` the script
-only uses tpskin's public API, so it also times an older checkout (``PYTHONPATH=/path/to/checkout``)
-against the same bound.
+``--no-blends`` (skip the last table), ``--blends`` (only the last table: LBS, DQS and
+``exponential_map_skinning``, numpy only, on the kit's character, 6 326 vertices, then on tubes
+of ``--sizes`` vertices). See ``benchmarks/README.md`` for the accounting and the last results.
+Without ``--before`` the script only uses tpskin's public API, so it also times an older checkout
+(``PYTHONPATH=/path/to/checkout``) against the same bound.
 
 One *frame* is one call that turns bind-pose vertices into deformed ones for a new set of bone
 transforms, with 4 influences per vertex:
@@ -339,7 +339,7 @@ def compare_blends(sizes, repeats):
         blend_rows("tube, 20 bones", vertices, sparse, transforms, repeats)
 
 
-def main():
+def parse_arguments():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[100_000, 1_000_000])
     parser.add_argument("--bones", type=int, nargs="+", default=[2, 20])
@@ -352,6 +352,9 @@ def main():
         help="only the table of LBS, DQS and the exponential map (the character, then --sizes)",
     )
     parser.add_argument(
+        "--no-blends", action="store_true", help="skip the last table (LBS, DQS, exponential map)"
+    )
+    parser.add_argument(
         "--before",
         metavar="REV",
         help="also time tpskin/_fast/skinning.py as of git revision REV, in the same rounds",
@@ -359,18 +362,26 @@ def main():
     args = parser.parse_args()
     if args.quick:
         args.sizes, args.repeats = [10_000, 100_000], 3
+    return args
 
-    before = previous_kernels(args.before) if args.before else None
-    rng = np.random.default_rng(0)
-    # load (and if needed compile) the kernels before any timing, for every index dtype
+
+def warm_up(indices, before, rng):
+    """Load (and if needed compile) the kernels before any timing, for every index dtype."""
     tiny = make_rig(10, 2, rng)
     for module in [tpskin._fast.skinning] + ([before[1]] if before else []):
-        for index_dtype in args.indices:
+        for index_dtype in indices:
             sparse = (tiny[1][0].astype(INDEX_DTYPES[index_dtype]), tiny[1][1])
             for skin in (linear_blend_skinning, dual_quaternion_skinning):
                 with_kernels(module, partial(skin, tiny[0], sparse, tiny[3], kernels="numba"))()
         for skin in (linear_blend_skinning, dual_quaternion_skinning):
             with_kernels(module, partial(skin, tiny[0], tiny[2], tiny[3], kernels="numba"))()
+
+
+def main():
+    args = parse_arguments()
+    before = previous_kernels(args.before) if args.before else None
+    rng = np.random.default_rng(0)
+    warm_up(args.indices, before, rng)
     print(
         f"tpskin from {os.path.dirname(tpskin.__file__)}\n"
         f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__} "
@@ -428,7 +439,8 @@ def main():
                         f"{ms:>10.2f}{best:>9.2f}{ratio:>9.1f}{best_ratio:>8.1f}"
                     )
                 print(f"  ({n_bytes / 1e6:.0f} MB per frame)\n")
-    compare_blends(args.sizes, args.repeats)
+    if not args.no_blends:
+        compare_blends(args.sizes, args.repeats)
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 
