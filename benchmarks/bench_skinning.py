@@ -42,7 +42,8 @@ Every method runs once untimed (JIT loading, page faults), then the methods take
 ``--repeats`` rounds (a fast method is called several times per round, about 50 ms of it), so
 that a busy machine slows them all alike; after each libigl call the run rests 0.3 s, untimed, until
 OpenBLAS's threads stop spinning. The table shows the median and the best frame time, and
-the median's (and the best's) ratio to the memory bound.
+the median's (and the best's) ratio to the memory bound, and the median CPU time of the process
+per call (all threads: the work a frame costs, whatever share of the cores the run gets).
 """
 
 from __future__ import annotations
@@ -261,13 +262,15 @@ def run_case(n_vertices, n_bones, index_dtype, repeats, rng, bandwidth, threads,
             f()
             calls[skin, name] = int(np.clip(0.05 / (time.perf_counter() - t0), 1, 20))
     times = {key: [] for key in calls}
+    cpu = {key: [] for key in calls}  # the process's CPU time, all threads: the work itself
     for _ in range(repeats):
         for skin, group in methods.items():
             for name, f in group.items():
                 for _ in range(calls[skin, name]):
-                    t0 = time.perf_counter()
+                    c0, t0 = time.process_time(), time.perf_counter()
                     f()
                     times[skin, name].append(time.perf_counter() - t0)
+                    cpu[skin, name].append(time.process_time() - c0)
                 if name in USES_BLAS:
                     time.sleep(BLAS_REST)
     bound = n_bytes / bandwidth
@@ -275,8 +278,9 @@ def run_case(n_vertices, n_bones, index_dtype, repeats, rng, bandwidth, threads,
     for skin in ("LBS", "DQS"):
         for group, name in [*((skin, name) for name in methods[skin]), ("copy", "copy, all cores")]:
             median, best = np.median(times[group, name]), np.min(times[group, name])
-            rows.append((skin, name, 1e3 * median, 1e3 * best, median / bound, best / bound))
-        rows.append((skin, "memory bound", 1e3 * bound, 1e3 * bound, 1.0, 1.0))
+            work = 1e3 * np.median(cpu[group, name])
+            rows.append((skin, name, 1e3 * median, 1e3 * best, median / bound, best / bound, work))
+        rows.append((skin, "memory bound", 1e3 * bound, 1e3 * bound, 1.0, 1.0, np.nan))
     return n_bytes, rows
 
 
@@ -416,7 +420,7 @@ def main():
     )
     header = (
         f"{'skin':<5}{'n_vertices':>11}{'bones':>6}{'index':>7}  {'method':<24}{'median ms':>10}"
-        f"{'best ms':>9}{'x bound':>9}{'best x':>8}"
+        f"{'best ms':>9}{'x bound':>9}{'best x':>8}{'CPU ms':>8}"
     )
     print(header)
     print("-" * len(header))
@@ -433,10 +437,10 @@ def main():
                     threads,
                     before,
                 )
-                for skin, name, ms, best, ratio, best_ratio in rows:
+                for skin, name, ms, best, ratio, best_ratio, work in rows:
                     print(
                         f"{skin:<5}{n_vertices:>11}{n_bones:>6}{index_dtype:>7}  {name:<24}"
-                        f"{ms:>10.2f}{best:>9.2f}{ratio:>9.1f}{best_ratio:>8.1f}"
+                        f"{ms:>10.2f}{best:>9.2f}{ratio:>9.1f}{best_ratio:>8.1f}{work:>8.1f}"
                     )
                 print(f"  ({n_bytes / 1e6:.0f} MB per frame)\n")
     if not args.no_blends:

@@ -249,13 +249,16 @@ def test_lbs_compiled_normals_of_affine_and_flattening_maps():
 
 @needs_numba
 def test_compiled_path_converts_other_dtypes_and_layouts_like_numpy():
+    """Lists, dtypes the kernels do not read (float16, int16, uint8: the validators convert them),
+    Fortran order and views go through the numpy path's validators first, and agree."""
     rng = np.random.default_rng(6)
     vertices = rng.normal(size=(40, 3))
     transforms = random_rigid(rng, 4)
     idx, w = sparse_weights(rng, 40, 4, 3)
     variants = [
         (vertices.tolist(), (idx.tolist(), w.tolist()), transforms.tolist()),
-        (vertices.astype(np.float32), (idx.astype(np.int32), w), transforms),
+        (vertices.astype(np.float16), (idx.astype(np.int16), w), transforms),
+        (vertices, (idx.astype(np.uint8), w), transforms),
         (np.asfortranarray(vertices), (idx, np.asfortranarray(w)), transforms),
         (vertices[::-1][::-1], to_dense((idx, w), 4).tolist(), transforms),
     ]
