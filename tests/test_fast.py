@@ -514,20 +514,25 @@ def test_without_numba_everything_runs_on_numpy(monkeypatch):
 @needs_numba
 def test_vec4_intrinsics():
     """The kernels' 4-lane vectors (written against numba's extension API, see _fast/skinning.py):
-    load, fused multiply-add, lanes. If numba or llvmlite change under them, this fails first."""
+    load, fused multiply-add, lanes, store. If numba or llvmlite change under them, this fails
+    first."""
     from numba import njit
 
-    from tpskin._fast.skinning import _v4_fma, _v4_lane, _v4_load, _v4_zero
+    from tpskin._fast.skinning import _v4_fma, _v4_lane, _v4_load, _v4_store, _v4_zero
 
     @njit
-    def blend(table, rows, weights):
+    def blend(table, rows, weights, out):
         acc = _v4_zero()
         for i in range(len(rows)):
             acc = _v4_fma(acc, weights[i], _v4_load(table, 4 * rows[i]))
+        _v4_store(out, 2, acc)  # out[2:6], an offset that is not a multiple of 4
         return _v4_lane(acc, 0), _v4_lane(acc, 1), _v4_lane(acc, 2), _v4_lane(acc, 3)
 
     rng = np.random.default_rng(12)
     table = rng.normal(size=(5, 4))
     rows, weights = np.array([3, 0, 4, 3]), rng.random(4)
     expected = weights @ table[rows]
-    np.testing.assert_allclose(blend(table, rows, weights), expected, rtol=0, atol=1e-15)
+    out = np.full(8, 7.0)
+    np.testing.assert_allclose(blend(table, rows, weights, out), expected, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(out[2:6], expected, rtol=0, atol=1e-15)
+    assert np.all(out[:2] == 7.0) and np.all(out[6:] == 7.0)  # nothing written beside

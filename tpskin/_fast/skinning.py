@@ -83,21 +83,31 @@ class _Vec4Model(models.PrimitiveModel):
         super().__init__(dmm, fe_type, _V4)
 
 
-@intrinsic
-def _v4_load(typingctx, array, offset):
-    """The 4 float64 at ``array.ravel()[offset:offset + 4]`` (C-contiguous; in bounds: checked by
-    the caller)."""
-    if not (
+def _flat_float64(array, offset):
+    """Whether ``array`` is a C-contiguous float64 array and ``offset`` an integer."""
+    return (
         isinstance(array, types.Array)
         and array.dtype == types.float64
         and array.layout == "C"
         and isinstance(offset, types.Integer)
-    ):
+    )
+
+
+def _v4_pointer(context, builder, array_type, array, offset):
+    """A pointer to the 4 float64 at ``array.ravel()[offset:offset + 4]``."""
+    data = context.make_array(array_type)(context, builder, array).data
+    return builder.bitcast(builder.gep(data, [offset]), _V4.as_pointer())
+
+
+@intrinsic
+def _v4_load(typingctx, array, offset):
+    """The 4 float64 at ``array.ravel()[offset:offset + 4]`` (C-contiguous; in bounds: checked by
+    the caller)."""
+    if not _flat_float64(array, offset):
         return None
 
     def codegen(context, builder, signature, args):
-        data = context.make_array(signature.args[0])(context, builder, args[0]).data
-        pointer = builder.bitcast(builder.gep(data, [args[1]]), _V4.as_pointer())
+        pointer = _v4_pointer(context, builder, signature.args[0], args[0], args[1])
         return builder.load(pointer, align=8)
 
     return _vec4(array, offset), codegen
@@ -151,18 +161,11 @@ def _v4_lane(typingctx, x, lane):
 def _v4_store(typingctx, array, offset, x):
     """Store ``x`` at ``array.ravel()[offset:offset + 4]`` (C-contiguous; in bounds: checked by
     the caller)."""
-    if not (
-        isinstance(array, types.Array)
-        and array.dtype == types.float64
-        and array.layout == "C"
-        and isinstance(offset, types.Integer)
-        and x == _vec4
-    ):
+    if not (_flat_float64(array, offset) and x == _vec4):
         return None
 
     def codegen(context, builder, signature, args):
-        data = context.make_array(signature.args[0])(context, builder, args[0]).data
-        pointer = builder.bitcast(builder.gep(data, [args[1]]), _V4.as_pointer())
+        pointer = _v4_pointer(context, builder, signature.args[0], args[0], args[1])
         builder.store(args[2], pointer, align=8)
         return context.get_dummy_value()
 
