@@ -386,7 +386,7 @@ _BLOCK = 256
 
 
 @njit(cache=True, fastmath=_FMA)
-def _dqs_blend(start, stop, arrays, sides, blended, neg_tol, sum_tol):
+def _dqs_blend(start, stop, arrays, sides, blended, neg_tol, sum_tol, pivots):
     """Check and blend the influences of vertices ``start:stop``; the number of bad rows.
 
     ``arrays`` = ``(vertices, bone_indices, bone_weights, dual_quaternions, normals)``, ``sides``
@@ -394,10 +394,11 @@ def _dqs_blend(start, stop, arrays, sides, blended, neg_tol, sum_tol):
     (zero for a bad row, whose result the caller drops). One pass over the influences checks them
     and blends on the reference bone's side; where the vertex's pivot (the first slot with the
     largest weight, np.argmax's choice) is not `consistent` with it, a second pass blends again on
-    the pivot's side.
+    the pivot's side. ``pivots`` (a literal True or False: one compiled version each) is
+    `_one_side`'s ``track``, whether the pivots are needed at all.
     """
     vertices, bone_indices, bone_weights, dual_quaternions, normals = arrays
-    signs, aligned, consistent, track = sides
+    signs, aligned, consistent, _ = sides
     k = bone_indices.shape[1]
     n_bones = aligned.shape[0]
     with_normals = normals.shape[0] > 0
@@ -412,7 +413,7 @@ def _dqs_blend(start, stop, arrays, sides, blended, neg_tol, sum_tol):
                 ok = False
                 continue  # never read outside the bones
             total += w
-            if track:
+            if pivots:
                 better = w > best
                 best = w if better else best
                 p = b if better else p
@@ -425,7 +426,7 @@ def _dqs_blend(start, stop, arrays, sides, blended, neg_tol, sum_tol):
         if not ok:
             n_bad += 1
             real = dual = _v4_zero()
-        elif track and not consistent[p]:  # q and -q are one motion: blend on the pivot's side
+        elif pivots and not consistent[p]:  # q and -q are one motion: blend on the pivot's side
             real = dual = _v4_zero()
             for j in range(k):
                 b = bone_indices[v, j]
@@ -507,7 +508,10 @@ def _dual_quaternion_skinning(
         start = block * _BLOCK
         stop = min(start + _BLOCK, n_vertices)
         blended = np.empty(8 * (stop - start))
-        n_bad += _dqs_blend(start, stop, arrays, sides, blended, neg_tol, sum_tol)
+        if sides[3]:  # a literal: the blend without pivots compiles without their code
+            n_bad += _dqs_blend(start, stop, arrays, sides, blended, neg_tol, sum_tol, True)
+        else:
+            n_bad += _dqs_blend(start, stop, arrays, sides, blended, neg_tol, sum_tol, False)
         _dqs_move(blended, points[3 * start : 3 * stop], moved[3 * start : 3 * stop], True)
         if with_normals:
             _dqs_move(
