@@ -5,10 +5,12 @@ Run on demand (not a test; it never gates CI)::
     env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE .venv/bin/python benchmarks/bench_skinning.py
 
 Options: ``--sizes 100000 1000000``, ``--bones 2 20``, ``--indices int64 int32``, ``--repeats 7``,
-``--quick`` (10k and 100k vertices, 3 repeats), ``--blends`` (only the last table: LBS, DQS and
-``exponential_map_skinning``, numpy only, on the kit's character, 6 326 vertices, then on tubes of
-``--sizes`` vertices). See ``benchmarks/README.md`` for the accounting and
-the last results. The script only uses tpskin's public API, so it also times an older checkout
+``--quick`` (10k and 100k vertices, 3 repeats), ``--before REV`` (also time the kernels of
+``tpskin/_fast/skinning.py`` as of git revision ``REV``, in the same rounds: see below),
+``--no-blends`` (skip the last table), ``--blends`` (only the last table: LBS, DQS and
+``exponential_map_skinning``, numpy only, on the kit's character, 6 326 vertices, then on tubes
+of ``--sizes`` vertices). See ``benchmarks/README.md`` for the accounting and the last results.
+Without ``--before`` the script only uses tpskin's public API, so it also times an older checkout
 (``PYTHONPATH=/path/to/checkout``) against the same bound.
 
 One *frame* is one call that turns bind-pose vertices into deformed ones for a new set of bone
@@ -25,6 +27,9 @@ transforms, with 4 influences per vertex:
 * ``tpskin numpy``: the readable reference, ``kernels="numpy"``, sparse layout;
 * ``libigl``: ``M = igl.lbs_matrix(V, W)`` once (not timed), then per frame only ``M @ T`` with
   ``T`` the stacked transposed 3x4 matrices (LBS only: libigl's Python bindings have no DQS);
+* ``before REV`` (with ``--before REV``): the same call as ``tpskin numba``, with the module
+  ``tpskin/_fast/skinning.py`` of revision ``REV`` (read with ``git show``, imported beside the
+  current one) in place of the current kernels for the call; ``before REV, 1 thread`` likewise;
 * ``copy, all cores``: a parallel copy moving as many bytes as the frame (read + write), timed in
   the same rounds: what a pure memory pass achieves on the machine as busy as it is;
 * ``memory bound``: the bytes a frame must move, counted from the arrays the caller passes (vertices,
@@ -37,24 +42,31 @@ Every method runs once untimed (JIT loading, page faults), then the methods take
 ``--repeats`` rounds (a fast method is called several times per round, about 50 ms of it), so
 that a busy machine slows them all alike; after each libigl call the run rests 0.3 s, untimed, until
 OpenBLAS's threads stop spinning. The table shows the median and the best frame time, and
-the median's (and the best's) ratio to the memory bound.
+the median's (and the best's) ratio to the memory bound, and the median CPU time of the process
+per call (all threads: the work a frame costs, whatever share of the cores the run gets).
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import platform
+import subprocess
+import sys
+import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 from importlib.metadata import version
+from pathlib import Path
 
 import igl
 import numba
 import numpy as np
 
 import tpskin
+import tpskin._fast.skinning
 from tpskin.skinning import (
     dual_quaternion_skinning,
     exponential_map_skinning,
@@ -159,7 +171,50 @@ def one_thread(f):
     return run
 
 
-def run_case(n_vertices, n_bones, index_dtype, repeats, rng, bandwidth, threads):
+def previous_kernels(revision):
+    """``(label, module)``: ``tpskin/_fast/skinning.py`` as of git ``revision``, imported as
+    ``tpskin._fast._skinning_<commit>`` (its relative imports find the current tpskin).
+
+    The source goes to a folder of the temporary directory named after the commit and is rewritten
+    only if it changed, so numba's on-disk cache compiles it once.
+    """
+    root = Path(__file__).resolve().parent.parent
+
+    def git(*args):
+        return subprocess.run(
+            ["git", "-C", str(root), *args], check=True, capture_output=True, text=True
+        ).stdout
+
+    commit = git("rev-parse", "--short", f"{revision}^{{commit}}").strip()
+    source = git("show", f"{commit}:tpskin/_fast/skinning.py")
+    path = Path(tempfile.gettempdir()) / "tpskin-bench-skinning" / commit / "skinning.py"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not path.exists() or path.read_text() != source:
+        path.write_text(source)
+    name = f"tpskin._fast._skinning_{commit}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return f"before {commit}", module
+
+
+def with_kernels(module, f):
+    """``f`` with ``module`` in place of ``tpskin._fast.skinning`` (where the dispatch finds it)."""
+    package = sys.modules["tpskin._fast"]
+
+    def run():
+        current = package.skinning
+        package.skinning = module
+        try:
+            return f()
+        finally:
+            package.skinning = current
+
+    return run
+
+
+def run_case(n_vertices, n_bones, index_dtype, repeats, rng, bandwidth, threads, before=None):
     vertices, (idx, w), dense, transforms = make_rig(n_vertices, n_bones, rng)
     idx = idx.astype(index_dtype)
     sparse = (idx, w)
@@ -175,6 +230,10 @@ def run_case(n_vertices, n_bones, index_dtype, repeats, rng, bandwidth, threads)
             "tpskin numba": compiled,
             "tpskin numba, 1 thread": one_thread(compiled),
         }
+        if before is not None:
+            name, module = before
+            methods[label][name] = with_kernels(module, compiled)
+            methods[label][f"{name}, 1 thread"] = with_kernels(module, one_thread(compiled))
         if full:
             methods[label]["tpskin numba, dense W"] = partial(
                 skin, vertices, dense, transforms, kernels="numba"
@@ -203,13 +262,15 @@ def run_case(n_vertices, n_bones, index_dtype, repeats, rng, bandwidth, threads)
             f()
             calls[skin, name] = int(np.clip(0.05 / (time.perf_counter() - t0), 1, 20))
     times = {key: [] for key in calls}
+    cpu = {key: [] for key in calls}  # the process's CPU time, all threads: the work itself
     for _ in range(repeats):
         for skin, group in methods.items():
             for name, f in group.items():
                 for _ in range(calls[skin, name]):
-                    t0 = time.perf_counter()
+                    c0, t0 = time.process_time(), time.perf_counter()
                     f()
                     times[skin, name].append(time.perf_counter() - t0)
+                    cpu[skin, name].append(time.process_time() - c0)
                 if name in USES_BLAS:
                     time.sleep(BLAS_REST)
     bound = n_bytes / bandwidth
@@ -217,8 +278,9 @@ def run_case(n_vertices, n_bones, index_dtype, repeats, rng, bandwidth, threads)
     for skin in ("LBS", "DQS"):
         for group, name in [*((skin, name) for name in methods[skin]), ("copy", "copy, all cores")]:
             median, best = np.median(times[group, name]), np.min(times[group, name])
-            rows.append((skin, name, 1e3 * median, 1e3 * best, median / bound, best / bound))
-        rows.append((skin, "memory bound", 1e3 * bound, 1e3 * bound, 1.0, 1.0))
+            work = 1e3 * np.median(cpu[group, name])
+            rows.append((skin, name, 1e3 * median, 1e3 * best, median / bound, best / bound, work))
+        rows.append((skin, "memory bound", 1e3 * bound, 1e3 * bound, 1.0, 1.0, np.nan))
     return n_bytes, rows
 
 
@@ -281,7 +343,7 @@ def compare_blends(sizes, repeats):
         blend_rows("tube, 20 bones", vertices, sparse, transforms, repeats)
 
 
-def main():
+def parse_arguments():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[100_000, 1_000_000])
     parser.add_argument("--bones", type=int, nargs="+", default=[2, 20])
@@ -293,19 +355,37 @@ def main():
         action="store_true",
         help="only the table of LBS, DQS and the exponential map (the character, then --sizes)",
     )
+    parser.add_argument(
+        "--no-blends", action="store_true", help="skip the last table (LBS, DQS, exponential map)"
+    )
+    parser.add_argument(
+        "--before",
+        metavar="REV",
+        help="also time tpskin/_fast/skinning.py as of git revision REV, in the same rounds",
+    )
     args = parser.parse_args()
     if args.quick:
         args.sizes, args.repeats = [10_000, 100_000], 3
+    return args
 
-    rng = np.random.default_rng(0)
-    # load (and if needed compile) the kernels before any timing, for every index dtype
+
+def warm_up(indices, before, rng):
+    """Load (and if needed compile) the kernels before any timing, for every index dtype."""
     tiny = make_rig(10, 2, rng)
-    for index_dtype in args.indices:
-        sparse = (tiny[1][0].astype(INDEX_DTYPES[index_dtype]), tiny[1][1])
-        linear_blend_skinning(tiny[0], sparse, tiny[3], kernels="numba")
-        dual_quaternion_skinning(tiny[0], sparse, tiny[3], kernels="numba")
-    dual_quaternion_skinning(tiny[0], tiny[2], tiny[3], kernels="numba")
-    linear_blend_skinning(tiny[0], tiny[2], tiny[3], kernels="numba")
+    for module in [tpskin._fast.skinning] + ([before[1]] if before else []):
+        for index_dtype in indices:
+            sparse = (tiny[1][0].astype(INDEX_DTYPES[index_dtype]), tiny[1][1])
+            for skin in (linear_blend_skinning, dual_quaternion_skinning):
+                with_kernels(module, partial(skin, tiny[0], sparse, tiny[3], kernels="numba"))()
+        for skin in (linear_blend_skinning, dual_quaternion_skinning):
+            with_kernels(module, partial(skin, tiny[0], tiny[2], tiny[3], kernels="numba"))()
+
+
+def main():
+    args = parse_arguments()
+    before = previous_kernels(args.before) if args.before else None
+    rng = np.random.default_rng(0)
+    warm_up(args.indices, before, rng)
     print(
         f"tpskin from {os.path.dirname(tpskin.__file__)}\n"
         f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__} "
@@ -340,7 +420,7 @@ def main():
     )
     header = (
         f"{'skin':<5}{'n_vertices':>11}{'bones':>6}{'index':>7}  {'method':<24}{'median ms':>10}"
-        f"{'best ms':>9}{'x bound':>9}{'best x':>8}"
+        f"{'best ms':>9}{'x bound':>9}{'best x':>8}{'CPU ms':>8}"
     )
     print(header)
     print("-" * len(header))
@@ -355,14 +435,16 @@ def main():
                     rng,
                     bandwidth,
                     threads,
+                    before,
                 )
-                for skin, name, ms, best, ratio, best_ratio in rows:
+                for skin, name, ms, best, ratio, best_ratio, work in rows:
                     print(
                         f"{skin:<5}{n_vertices:>11}{n_bones:>6}{index_dtype:>7}  {name:<24}"
-                        f"{ms:>10.2f}{best:>9.2f}{ratio:>9.1f}{best_ratio:>8.1f}"
+                        f"{ms:>10.2f}{best:>9.2f}{ratio:>9.1f}{best_ratio:>8.1f}{work:>8.1f}"
                     )
                 print(f"  ({n_bytes / 1e6:.0f} MB per frame)\n")
-    compare_blends(args.sizes, args.repeats)
+    if not args.no_blends:
+        compare_blends(args.sizes, args.repeats)
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 

@@ -143,24 +143,58 @@ def test_dqs_compiled_flips_antipodal_quaternions_like_numpy(k):
 
 
 @needs_numba
-def test_dqs_compiled_blends_on_the_first_bones_side_only_where_that_is_the_pivots():
+def test_dqs_compiled_blends_on_the_reference_side_only_where_that_is_the_pivots():
     """Three turns of 0, 120 and 240 degrees about z: bone 0 and bone 2 lie on opposite sides,
-    bone 1 on both's side, so the first slot's side is not the pivot's for every vertex; the
-    kernel's shortcut (`_transitive_signs`) must see it and give the numpy result anyway."""
-    from tpskin._fast.skinning import _pivot_signs, _transitive_signs
+    bone 1 on both's side, so no bone's side is every pivot's; the kernel's shortcut
+    (`_one_side`, from `_transitive_signs`) must see it, blend again on the pivot's side where it
+    must, and give the numpy result anyway."""
+    from tpskin._fast.skinning import _one_side, _pivot_signs, _transitive_signs
     from tpskin.skinning import bone_dual_quaternions
 
     turns = np.tile(np.eye(4), (3, 1, 1))
     for i, degrees in enumerate([0.0, 120.0, 240.0]):
         turns[i, :3, :3] = Rotation.from_rotvec([0.0, 0.0, np.radians(degrees)]).as_matrix()
-    table = _transitive_signs(_pivot_signs(bone_dual_quaternions(turns)))
+    dq = bone_dual_quaternions(turns)
+    table = _transitive_signs(_pivot_signs(dq))
     assert not table.all() and table.any()
+    _, _, consistent, track = _one_side(dq)
+    assert track and consistent.any() and not consistent.all()
     rng = np.random.default_rng(12)
     vertices, normals = rng.normal(size=(300, 3)), unit_rows(rng, 300)
     idx = np.stack([rng.permutation(3) for _ in range(300)])
     w = rng.random((300, 3)) + 0.05
     weights = (idx, w / w.sum(axis=1, keepdims=True))
     assert_same(*both(dual_quaternion_skinning, vertices, weights, turns, normals=normals))
+
+
+@needs_numba
+@pytest.mark.parametrize("first_sign", [1.0, -1.0])
+def test_dqs_compiled_blends_a_one_sided_frame_on_one_bones_side(first_sign):
+    """Turns of at most 0.3 rad (every pair of bones well under 180 degrees apart), some bones'
+    dual quaternions negated: bone 0's side is every pivot's, `_one_side` needs no pivot
+    (``track`` False) and puts every bone on bone 0's side; the results are numpy's."""
+    from tpskin._fast.skinning import _one_side
+
+    rng = np.random.default_rng(13)
+    transforms = random_rigid(rng, N_BONES)
+    transforms[:, :3, :3] = Rotation.from_rotvec(0.3 * unit_rows(rng, N_BONES)).as_matrix()
+    dq = dual_quaternion_from_transform(transforms)
+    assert np.all(dq[:, :4] @ dq[:, :4].T > 0)  # all on one side to begin with
+    flips = np.where(rng.random(N_BONES) < 0.5, -1.0, 1.0)
+    flips[0] = first_sign
+    flipped = dq * flips[:, None]
+    signs, aligned, consistent, track = _one_side(flipped)
+    assert not track and consistent.all()
+    np.testing.assert_array_equal(signs[0], flips * flips[0])
+    np.testing.assert_array_equal(aligned, dq * flips[0])
+    vertices, normals = rng.normal(size=(600, 3)), unit_rows(rng, 600)
+    weights = sparse_weights(rng, 600, N_BONES, 4, n_zero=1)
+    expected = dual_quaternion_skinning(vertices, weights, dq, normals=normals, kernels="numpy")
+    for kernels in ("numpy", "numba"):
+        result = dual_quaternion_skinning(
+            vertices, weights, flipped, normals=normals, kernels=kernels
+        )
+        assert_same(expected, result)
 
 
 @needs_numba
@@ -215,13 +249,16 @@ def test_lbs_compiled_normals_of_affine_and_flattening_maps():
 
 @needs_numba
 def test_compiled_path_converts_other_dtypes_and_layouts_like_numpy():
+    """Lists, dtypes the kernels do not read (float16, int16, uint8: the validators convert them),
+    Fortran order and views go through the numpy path's validators first, and agree."""
     rng = np.random.default_rng(6)
     vertices = rng.normal(size=(40, 3))
     transforms = random_rigid(rng, 4)
     idx, w = sparse_weights(rng, 40, 4, 3)
     variants = [
         (vertices.tolist(), (idx.tolist(), w.tolist()), transforms.tolist()),
-        (vertices.astype(np.float32), (idx.astype(np.int32), w), transforms),
+        (vertices.astype(np.float16), (idx.astype(np.int16), w), transforms),
+        (vertices, (idx.astype(np.uint8), w), transforms),
         (np.asfortranarray(vertices), (idx, np.asfortranarray(w)), transforms),
         (vertices[::-1][::-1], to_dense((idx, w), 4).tolist(), transforms),
     ]
@@ -477,20 +514,25 @@ def test_without_numba_everything_runs_on_numpy(monkeypatch):
 @needs_numba
 def test_vec4_intrinsics():
     """The kernels' 4-lane vectors (written against numba's extension API, see _fast/skinning.py):
-    load, fused multiply-add, lanes. If numba or llvmlite change under them, this fails first."""
+    load, fused multiply-add, lanes, store. If numba or llvmlite change under them, this fails
+    first."""
     from numba import njit
 
-    from tpskin._fast.skinning import _v4_fma, _v4_lane, _v4_load, _v4_zero
+    from tpskin._fast.skinning import _v4_fma, _v4_lane, _v4_load, _v4_store, _v4_zero
 
     @njit
-    def blend(table, rows, weights):
+    def blend(table, rows, weights, out):
         acc = _v4_zero()
         for i in range(len(rows)):
             acc = _v4_fma(acc, weights[i], _v4_load(table, 4 * rows[i]))
+        _v4_store(out, 2, acc)  # out[2:6], an offset that is not a multiple of 4
         return _v4_lane(acc, 0), _v4_lane(acc, 1), _v4_lane(acc, 2), _v4_lane(acc, 3)
 
     rng = np.random.default_rng(12)
     table = rng.normal(size=(5, 4))
     rows, weights = np.array([3, 0, 4, 3]), rng.random(4)
     expected = weights @ table[rows]
-    np.testing.assert_allclose(blend(table, rows, weights), expected, rtol=0, atol=1e-15)
+    out = np.full(8, 7.0)
+    np.testing.assert_allclose(blend(table, rows, weights, out), expected, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(out[2:6], expected, rtol=0, atol=1e-15)
+    assert np.all(out[:2] == 7.0) and np.all(out[6:] == 7.0)  # nothing written beside
