@@ -284,9 +284,82 @@ def _cmd_tidy(args):
     return 0
 
 
-def _cmd_grade(args):
-    from .grading import GradeOptions, grade_folder, sandbox
+def _read_assignment(command, args):
+    """``(assignment or None, roster or None)`` from ``--assignment`` and ``--roster``; exits 2 when wrong."""
+    import nbformat
 
+    from .cells import check_name, is_check_cell
+    from .edition import notebook_paths
+    from .grading.assignment import AssignmentError, read_assignment
+    from .grading.gradebook import read_roster
+
+    if args.roster and not args.assignment:
+        raise SystemExit(f"tpskin {command}: --roster goes with --assignment")
+    if not args.assignment:
+        return None, None
+    sources = notebook_paths(args.source)
+    try:
+        assignment = read_assignment(args.assignment, known_notebooks=[p.name for p in sources])
+        names = [
+            check_name(c)
+            for p in sources
+            if p.name in assignment.notebooks
+            for c in nbformat.read(p, as_version=4).cells
+            if is_check_cell(c)
+        ]
+        assignment.check_exercises([n for n in names if n])
+        roster = read_roster(args.roster) if args.roster else None
+    except (AssignmentError, OSError, ValueError) as exc:
+        raise SystemExit(f"tpskin {command}: {exc}") from None
+    return assignment, roster
+
+
+def _class_files(grades, assignment, roster, csv_path, submissions, source):
+    """With an assignment and a CSV: the gradebook, the platforms' files, similar pairs, class.html."""
+    from .edition import notebook_paths
+    from .grading import submission_folders, write_class_files
+
+    if assignment is None or not csv_path:
+        return {}
+    graded = {g.student for g in grades}
+    folders = (
+        {s: f for s, f in submission_folders(submissions) if s in graded} if submissions else {}
+    )
+    sources = [p for p in notebook_paths(source) if p.name in assignment.notebooks]
+    try:
+        written, pairs, solutions = write_class_files(
+            grades, assignment, folders=folders, sources=sources,
+            out_dir=Path(csv_path).resolve().parent, roster=roster,
+        )  # fmt: skip
+    except ValueError as exc:  # a roster that misses a student, a bad submission-times file
+        raise SystemExit(f"tpskin: {exc}") from None
+    for path in written:
+        print(f"wrote {path}")
+    if pairs:
+        print(f"{len(pairs)} pair(s) of similar solutions: see similar.csv and class.html")
+    return solutions
+
+
+def _cmd_grade(args):
+    from .grading import GradeOptions, grade_folder, sandbox, submission_folders
+
+    if args.assignment and args.notebook:
+        print(
+            "tpskin grade: --notebook and --assignment: the assignment names the notebooks",
+            file=sys.stderr,
+        )
+        return 2
+    assignment, roster = _read_assignment("grade", args)
+    if not Path(args.submissions).is_dir():
+        print(f"tpskin grade: {args.submissions} is not a folder", file=sys.stderr)
+        return 2
+    if not submission_folders(args.submissions):
+        print(
+            f"tpskin grade: nothing to grade: {args.submissions} holds no notebook and no student "
+            "folder (SUBMISSIONS/<student>/NN-topic.ipynb)",
+            file=sys.stderr,
+        )
+        return 1
     shard = None
     if args.shard:
         try:
@@ -343,7 +416,7 @@ def _cmd_grade(args):
     grades = grade_folder(
         args.submissions,
         args.source,
-        notebooks=args.notebook or None,
+        notebooks=list(assignment.notebooks) if assignment else (args.notebook or None),
         progress=progress,
         shard=shard,
         options=options,
@@ -351,12 +424,25 @@ def _cmd_grade(args):
     if on_tty:
         print(file=sys.stderr)
     status = _print_grades(grades, args.csv)
+    solutions = _class_files(grades, assignment, roster, args.csv, args.submissions, args.source)
     if feedback_dir is not None:
-        from .feedback import write_feedback
-
-        written = write_feedback(grades, feedback_dir)
-        print(f"wrote {len(written)} feedback file(s) in {feedback_dir}")
+        _write_feedback(grades, feedback_dir, args.submissions, solutions)
     return status
+
+
+def _write_feedback(grades, feedback_dir, submissions, solutions):
+    """The students' feedback files: their code beside each failing check, the hints they were given."""
+    from .edition import hint_policy
+    from .feedback import write_feedback
+    from .grading import submission_folders
+    from .grading.classfiles import class_solutions
+
+    folders = dict(submission_folders(submissions))
+    if not solutions:
+        solutions = class_solutions(folders, sorted({g.notebook for g in grades}))
+    hints = {student: hint_policy(folder) for student, folder in folders.items()}
+    written = write_feedback(grades, feedback_dir, solutions=solutions, hints=hints)
+    print(f"wrote {len(written)} feedback file(s) in {feedback_dir}")
 
 
 def _print_grades(grades, csv_path):
@@ -365,6 +451,7 @@ def _print_grades(grades, csv_path):
 
     print(format_table(grades))
     if csv_path:
+        Path(csv_path).resolve().parent.mkdir(parents=True, exist_ok=True)
         write_csv(grades, csv_path)
         print(f"wrote {csv_path}")
     return 0
@@ -373,6 +460,7 @@ def _print_grades(grades, csv_path):
 def _cmd_merge(args):
     from .grading import merge_csv
 
+    assignment, roster = _read_assignment("merge", args)
     try:
         grades = merge_csv(args.csvs)
     except (OSError, KeyError, ValueError) as exc:
@@ -386,7 +474,11 @@ def _cmd_merge(args):
             "(tpskin grade --seed gives every shard one)",
             file=sys.stderr,
         )
-    return _print_grades(grades, args.csv)
+    if assignment is not None:
+        grades = [g for g in grades if g.notebook in assignment.notebooks]
+    status = _print_grades(grades, args.csv)
+    _class_files(grades, assignment, roster, args.csv, args.submissions, args.source)
+    return status
 
 
 def _cmd_doctor(args):
@@ -572,6 +664,19 @@ def _add_grade_command(sub):
     )
     p.add_argument("--notebook", action="append", help="grade only this notebook (repeatable)")
     p.add_argument(
+        "--assignment",
+        metavar="FILE",
+        help="an assignment file (TOML: notebooks, points, partial credit, deadline, late policy; "
+        "docs/assignment-tp.toml): grade its notebooks only; with --csv, also write gradebook.csv, "
+        "moodle.csv, canvas.csv, similar.csv and class.html next to the CSV",
+    )
+    p.add_argument(
+        "--roster",
+        metavar="CSV",
+        help="with --assignment: the students' names, e-mails and logins for the Moodle and Canvas "
+        "files (columns student, name, email, login, id, sis_id, section)",
+    )
+    p.add_argument(
         "--csv", help="also write one row per student, notebook and exercise to this CSV file"
     )
     p.add_argument(
@@ -615,6 +720,23 @@ def _add_other_commands(sub):
         "csvs", nargs="+", help="the CSV files written by tpskin grade --shard ... --csv"
     )
     p.add_argument("--csv", help="also write the merged table to this CSV file")
+    p.add_argument(
+        "--assignment",
+        metavar="FILE",
+        help="with --csv: write the assignment's gradebook, Moodle and Canvas files, similar pairs "
+        "and class.html next to the merged CSV (as tpskin grade --assignment does)",
+    )
+    p.add_argument("--roster", metavar="CSV", help="with --assignment: as for tpskin grade")
+    p.add_argument(
+        "--submissions",
+        metavar="DIR",
+        help="with --assignment: the submissions folder (similar solutions; hand-in times)",
+    )
+    p.add_argument(
+        "--source",
+        default=str(kit_root() / "notebooks"),
+        help="source notebooks (default: the kit's)",
+    )
 
     sub.add_parser("doctor", help="check this installation")
 

@@ -620,8 +620,9 @@ def write_feedback(grades, folder, *, solutions=None, hints="all") -> list[Path]
     solutions : mapping, optional
         ``{student: {exercise: source}}``: each student's solution cells
         (`tpskin.grading.similarity.solution_cells`), shown beside their failing checks.
-    hints : {"all", "no-recipe", "none"}
-        The release's hint policy (`tpskin.edition.hint_policy`): which hint steps the file gives.
+    hints : {"all", "no-recipe", "none"} or mapping of str to str
+        The release's hint policy (`tpskin.edition.hint_policy`): which hint steps the file gives;
+        a mapping gives each student's (``"all"`` for a student it does not name).
 
     Returns
     -------
@@ -645,7 +646,8 @@ def write_feedback(grades, folder, *, solutions=None, hints="all") -> list[Path]
     written = []
     for student, theirs in by_student.items():
         path = folder / f"{student}.html"
-        page = _student_html(student, theirs, (solutions or {}).get(student, {}), hints)
+        policy = hints if isinstance(hints, str) else hints.get(student, "all")
+        page = _student_html(student, theirs, (solutions or {}).get(student, {}), policy)
         path.write_text(page, encoding="utf-8")
         written.append(path)
     return written

@@ -66,7 +66,11 @@ The package's files, each holding one part of the way:
 * ``folder`` — a class's folder: the students, their staged copies, shards, jobs, progress
   (`grade_folder`, `stage_submissions`, `shard_students`);
 * ``report`` — the grades (`CheckResult`, `NotebookGrade`), the table, the CSV and its merge;
-  ``hints`` — the hint steps a submission asked for (`hints_used`).
+  ``hints`` — the hint steps a submission asked for (`hints_used`);
+* for an assignment: ``assignment`` (the TOML file: notebooks, points, partial credit, deadline, late
+  policy), ``gradebook`` (one row per student; Moodle's and Canvas's import files), ``similarity``
+  (similar solutions by winnowed fingerprints), ``summary`` (``class.html``) and ``classfiles``
+  (`write_class_files`: all of them next to the CSV, as ``tpskin grade --assignment`` writes them).
 
 The public names are the ones listed here (``tpskin.grading.X``); the submodules' other names are the
 package's own plumbing. A test that patches a name patches it where it is used: the runs call
@@ -74,9 +78,10 @@ package's own plumbing. A test that patches a name patches it where it is used: 
 """
 
 from ..cells import check_name
+from .classfiles import write_class_files
 from .copy import SEAL_CELL as SEAL_CELL  # named here as in the former module, not listed
 from .copy import graded_copy
-from .folder import grade_folder, shard_students, stage_submissions
+from .folder import grade_folder, shard_students, stage_submissions, submission_folders
 from .hints import hints_used
 from .isolation import sandbox
 from .notebook import grade_notebook
@@ -101,4 +106,6 @@ __all__ = [
     "sandbox",
     "shard_students",
     "stage_submissions",
+    "submission_folders",
+    "write_class_files",
 ]

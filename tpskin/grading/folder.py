@@ -23,19 +23,22 @@ from .notebook import grade_together
 from .options import GradeOptions
 from .report import NotebookGrade
 
-__all__ = ["grade_folder", "shard_students", "stage_submissions"]
+__all__ = ["grade_folder", "shard_students", "stage_submissions", "submission_folders"]
 
 
-def _submissions(folder):
+def submission_folders(folder):
     """(student, folder) pairs: one sub-folder per student, or the folder itself for a single student.
 
     nbgrader's layout (``<student>/<assignment>/NN-topic.ipynb``) is read too: a student folder with no
-    notebook but exactly one sub-folder that has some is graded from that sub-folder.
+    notebook but exactly one sub-folder that has some is graded from that sub-folder. A folder with
+    neither notebooks nor sub-folders holds no submission: ``[]``.
     """
     folder = Path(folder)
     subdirs = sorted(p for p in folder.iterdir() if p.is_dir() and not p.name.startswith("."))
-    if notebook_paths(folder) or not subdirs:
+    if notebook_paths(folder):
         return [(folder.name, folder)]
+    if not subdirs:
+        return []
     found = []
     for path in subdirs:
         inner = [p for p in sorted(path.iterdir()) if p.is_dir() and notebook_paths(p)]
@@ -189,7 +192,7 @@ def grade_folder(
     if options.threads is None and jobs > 1:
         # several kernels at once share the cores: each gets its share of threads
         options = options.with_(threads=max(1, (os.cpu_count() or 1) // jobs))
-    pairs = _submissions(submissions)
+    pairs = submission_folders(submissions)
     if shard is not None:
         keep = set(shard_students([s for s, _ in pairs], shard))
         pairs = [(s, f) for s, f in pairs if s in keep]
