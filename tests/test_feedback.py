@@ -310,6 +310,7 @@ def test_the_feedback_file_shows_the_code_and_the_hints_and_no_notebook_instruct
                 "   hint: the angle between them is alpha = arccos(q0 · q1).",
                 '   more: hint("slerp", 2)',
                 "   (the rest of the notebook uses tpskin's reference slerp meanwhile.)",
+                '   stuck? hint("slerp") gives a first step.',
             ],
             "case": None,
             "note": "",
@@ -321,7 +322,11 @@ def test_the_feedback_file_shows_the_code_and_the_hints_and_no_notebook_instruct
     (path,) = feedback.write_feedback([grade], tmp_path / "all", solutions=code)
     text = path.read_text()
     assert "↳ this looks like a linear blend" in text and "3 of 5 checks pass" in text
-    assert "more: hint(" not in text and "the rest of the notebook" not in text
+    assert (
+        "more: hint(" not in text
+        and "the rest of the notebook" not in text
+        and "stuck?" not in text
+    )
     assert "return (1 - t) * q0 + t * q1  # &lt;lerp&gt;" in text
     assert all(html_escape(step) in text for step in steps)
     (path,) = feedback.write_feedback([grade], tmp_path / "no-recipe", hints="no-recipe")

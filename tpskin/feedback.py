@@ -524,7 +524,13 @@ _STYLE = (
 )
 
 
-_NOTEBOOK_ONLY = ("hint:", "more: hint(", "next: hint(", "(the rest of the notebook uses")
+_NOTEBOOK_ONLY = (
+    "hint:",
+    "more: hint(",
+    "next: hint(",
+    "stuck? hint(",
+    "(the rest of the notebook uses",
+)
 
 
 def notebook_only(line: str) -> bool:
@@ -535,6 +541,15 @@ def notebook_only(line: str) -> bool:
     (True, False)
     """
     return line.strip().startswith(_NOTEBOOK_ONLY)
+
+
+def _fallback_note(exercise):
+    from . import exercises
+
+    try:
+        return exercises.get(exercise).fallback_note
+    except KeyError:
+        return None
 
 
 def _given_hints(exercise, policy):
@@ -552,6 +567,8 @@ def _check_html(check, record, code, hints):
     e = html.escape
     parts = [f"<h3>{e(check.exercise)}</h3>", f'<p class="why">{e(check.reason or "failed")}</p>']
     lines = [line for line in (record or {}).get("lines", []) if not notebook_only(line)]
+    note = _fallback_note(check.exercise)  # what the notebook's next cells use: nothing to a report
+    lines = [line for line in lines if not (note and line.strip() == f"({note}.)")]
     if lines:
         parts.append(f"<pre>{e(chr(10).join(lines))}</pre>")
     if code:

@@ -32,7 +32,7 @@ table { border-collapse: collapse; margin: .5em 0; } td, th { padding: .25em .6e
 vertical-align: top; border-bottom: 1px solid #eee; } th { background: #f4f4f4; }
 td:first-child { white-space: nowrap; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
 .bar { display: inline-block; height: .8em; background: #4c78a8; }
-pre { background: #f7f7f7; padding: .5em; overflow-x: auto; font-size: 12px; margin: 0; }
+pre { background: #f7f7f7; padding: .5em; white-space: pre-wrap; font-size: 12px; margin: 0; }
 .pair { display: grid; grid-template-columns: 1fr 1fr; gap: 1em; } .flag { color: #a33; }
 """
 
