@@ -212,3 +212,97 @@ def test_the_live_views_iframe_loads_lazily(live_figure):
     iframes = re.findall(r"<iframe [^>]*>", widget.value)
     assert len(iframes) == 1, widget.value[:300]
     assert 'loading="lazy"' in iframes[0] and f'src="{widget.src}"' in iframes[0], iframes[0]
+
+
+class _FakeSocket:
+    """A websocket client of the trame server: what wslink sends it, decoded (no network)."""
+
+    closed = False
+
+    def __init__(self):
+        from wslink.chunking import UnChunker
+
+        self.messages = []
+        self.bytes = 0
+        self._unchunker = UnChunker()
+        self._unchunker.set_max_message_size(1 << 30)
+
+    async def send_bytes(self, chunk):
+        self.bytes += len(chunk)
+        message = self._unchunker.process_chunk(chunk)
+        if message is not None:
+            self.messages.append(message)
+
+    def pictures(self):
+        return [
+            m["result"]
+            for m in self.messages
+            if str(m.get("id", "")).startswith(f"publish:{IMAGE_TOPIC}")
+        ]
+
+
+def test_each_views_pictures_go_only_to_the_client_that_shows_that_view(monkeypatch):
+    """Two live figures, two browser pages (websocket clients) each asking for one view's pictures.
+
+    Everything is wslink's and trame-vtk's real code but the socket: each client says hello with the
+    server's secret and calls ``viewport.image.push.observer.add`` with its view's id, as trame-vtk's
+    view does; then each figure is updated. A client must receive its own view's pictures and none of
+    the other view's (wslink's ``publish`` without a client id sent every picture to every client).
+    """
+    import asyncio
+
+    from wslink.chunking import UnChunker
+
+    monkeypatch.setenv("TPSKIN_VIEWER", "live")
+    figures = [Figure(window_size=(240, 160)) for _ in range(2)]
+    try:
+        for fig in figures:
+            fig.add_mesh(assets.cube(), name="cube")
+        widgets = [fig.widget() for fig in figures]
+        parts = [
+            _trame_internals.live_view_parts(f.plotter, w)
+            for f, w in zip(figures, widgets, strict=True)
+        ]
+        server = parts[0].server
+        assert parts[1].server is server and parts[0].view_id != parts[1].view_id
+        handler = server.protocol.publish.__self__
+        assert _trame_internals.picture_routes(server) is not None
+
+        async def play():
+            sockets = {}
+            for k, part in enumerate(parts):
+                client = f"tpskin-test-{k}"
+                sockets[client] = _FakeSocket()
+                handler.connections[client] = sockets[client]
+                handler.unchunkers[client] = UnChunker()
+                hello = {"id": "system:c0:0", "method": "wslink.hello"}
+                hello["args"] = [{"secret": server.protocol.secret}]
+                await handler.onCompleteMessage(hello, client)
+                add = {"id": f"rpc:{client}:1", "method": _trame_internals.OBSERVER_ADD}
+                add["args"] = [part.view_id]
+                await handler.onCompleteMessage(add, client)
+            await asyncio.sleep(0.2)
+            first = {c: len(s.pictures()) for c, s in sockets.items()}
+            for fig in figures:
+                fig.update("cube", assets.cube().vertices * [1.0, 1.0, 2.0])
+                fig.update("cube", assets.cube().vertices * [2.0, 1.0, 1.0])
+            await asyncio.sleep(0.2)
+            for fig in figures:
+                fig._live.still()  # no refinement left on a loop about to close
+            return sockets, first
+
+        sockets, first = asyncio.run(play())
+        for k, (client, socket) in enumerate(sockets.items()):
+            ids = [p["id"] for p in socket.pictures()]
+            assert first[client] >= 1, f"client {k} got no first picture when it asked: {ids}"
+            assert ids.count(parts[k].view_id) >= first[client] + 2, (k, ids)
+            assert set(ids) == {parts[k].view_id}, (
+                f"client {k} (view {parts[k].view_id}) received pictures of views {sorted(set(ids))}"
+            )
+    finally:
+        for client in [c for c in handler.connections if str(c).startswith("tpskin-test-")]:
+            handler.connections.pop(client)
+            handler.authentified_client_ids.discard(client)
+            handler.unchunkers.pop(client, None)
+        for fig in figures:
+            fig.close()

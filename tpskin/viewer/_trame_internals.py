@@ -24,6 +24,13 @@ What is used, and from where:
 ``server.protocol.publish("viewport.image.push.subscription", message)``
     The message trame-vtk's ``vtkWebPublishImageDelivery.push_render`` sends with each picture; the
     browser's view shows any message of this layout whose ``id`` is its own (`publish_picture`).
+wslink's ``WslinkHandler`` (``server.protocol.publish.__self__``)
+    Its ``publish(topic, message, client_id=...)`` sends to one websocket client; its ``functionMap``
+    holds the RPCs, among them ``viewport.image.push.observer.add``/``remove``, which a browser's view
+    calls with its view id when it starts/stops showing pictures; its ``web_app.last_active_client_id``
+    is the client whose RPC runs now; ``connections`` the clients connected. `PictureRoutes` uses them
+    so that each view's pictures reach only the clients that asked for that view: wslink's
+    ``publish`` without a client id (what trame-vtk does) sends every picture to every client.
 ``view.update_geometry()``
     trame-vtk's remote/local view: sends the scene for client-side rendering (`send_geometry`).
 ``trame_pyvista.jupyter.Widget(viewer, src, iframe_attrs=...)``
@@ -47,9 +54,11 @@ __all__ = [
     "PICTURE_MESSAGE_KEYS",
     "WRITTEN_AGAINST",
     "LiveViewParts",
+    "PictureRoutes",
     "TrameInternalsWarning",
     "lazy_view_widget",
     "live_view_parts",
+    "picture_routes",
     "prepare_render",
     "publish_picture",
     "send_geometry",
@@ -70,6 +79,8 @@ WRITTEN_AGAINST = {
 }
 
 IMAGE_TOPIC = "viewport.image.push.subscription"
+OBSERVER_ADD = "viewport.image.push.observer.add"
+OBSERVER_REMOVE = "viewport.image.push.observer.remove"
 
 # The keys of trame-vtk's picture message (vtkWebPublishImageDelivery.still_render's reply plus "format"
 # and "id" set in push_render).
@@ -207,6 +218,7 @@ def live_view_parts(plotter, widget) -> LiveViewParts | None:
         )
         return None
     mode_key = getattr(viewer, "SERVER_RENDERING", None)
+    picture_routes(server)  # before the browser's view asks for its pictures
     return LiveViewParts(
         server=server,
         views=views,
@@ -301,7 +313,147 @@ def publish_picture(
         "localTime": 0,
         "workTime": int(work_ms),
     }
-    parts.server.protocol.publish(IMAGE_TOPIC, message)
+    routes = picture_routes(parts.server)
+    if routes is None:
+        parts.server.protocol.publish(IMAGE_TOPIC, message)
+    else:
+        routes.publish(message)
+
+
+class PictureRoutes:
+    """Each view's pictures to the websocket clients showing that view, not to every client of the server.
+
+    A kernel has one trame server, and each live view is a page of it in its own iframe, with its own
+    websocket client; wslink's ``publish`` without a client id (what trame-vtk does) sends every picture
+    to every client, and each page drops the ones whose ``id`` is not its view's. The browser's view asks
+    for its pictures with the ``viewport.image.push.observer.add`` RPC (``remove`` when it stops); the
+    routes record which client made that call for which view id, and send each picture message (tpskin's
+    own, `publish_picture`, and trame-vtk's, through its image delivery protocol's ``publish``) to those
+    clients only. A picture of a view that no connected client asked for goes to every client, as trame
+    would send it (a page that reconnected under a new client id keeps its pictures).
+
+    Parameters
+    ----------
+    handler : wslink.protocol.WslinkHandler
+        The server's websocket handler (`picture_routes` finds it and installs the routes once).
+    """
+
+    def __init__(self, handler):
+        self._handler = handler
+        self._publish = handler.publish
+        self._clients: dict[str, set[str]] = {}  # view id -> the client ids that asked for it
+
+    def watch(self, view_id, client_id) -> None:
+        """Record that the client ``client_id`` shows the view ``view_id``."""
+        if client_id is not None:
+            self._clients.setdefault(str(view_id), set()).add(client_id)
+
+    def unwatch(self, view_id, client_id) -> None:
+        """Record that the client ``client_id`` no longer shows the view ``view_id``."""
+        self._clients.get(str(view_id), set()).discard(client_id)
+
+    def clients(self, view_id) -> list[str] | None:
+        """The connected clients showing ``view_id``, or None when none is known (send to all)."""
+        known = self._clients.get(str(view_id))
+        if not known:
+            return None
+        connected = self._handler.connections
+        known.intersection_update(connected)  # closed pages forgotten
+        return sorted(known) or None
+
+    def publish(self, message) -> None:
+        """Send a picture message to the clients of its view (``message["id"]``)."""
+        clients = self.clients(message.get("id"))
+        if clients is None:
+            self._publish(IMAGE_TOPIC, message)
+            return
+        for client in clients:
+            self._publish(IMAGE_TOPIC, message, client_id=client)
+
+    def publish_topic(self, topic, data, client_id=None, **kwargs) -> None:
+        """A protocol's ``publish``: picture messages routed, anything else as wslink sends it."""
+        if topic == IMAGE_TOPIC and client_id is None and isinstance(data, dict):
+            self.publish(data)
+        else:
+            self._publish(topic, data, client_id=client_id, **kwargs)
+
+    def _wrap_rpc(self, name, record):
+        obj, func = self._handler.functionMap[name]
+        handler = self._handler
+
+        def rpc(protocol, view_id, *args, **kwargs):
+            client = getattr(handler.web_app, "last_active_client_id", None)
+            record(_real_view_id(protocol, view_id), client)  # before: its first picture is routed
+            result = func(protocol, view_id, *args, **kwargs)
+            if isinstance(result, dict) and "viewId" in result:
+                record(result["viewId"], client)
+            return result
+
+        rpc.__wrapped__ = func
+        self._handler.functionMap[name] = (obj, rpc)
+
+
+def _real_view_id(protocol, view_id):
+    try:
+        return str(protocol.get_global_id(protocol.get_view(view_id)))
+    except Exception:  # noqa: BLE001 - a view trame cannot find: keep the id the browser gave
+        return str(view_id)
+
+
+def picture_routes(server) -> PictureRoutes | None:
+    """The `PictureRoutes` of a running trame server, installed on its websocket handler the first time.
+
+    Parameters
+    ----------
+    server : trame_server.core.Server
+        The trame server of the live views.
+
+    Returns
+    -------
+    PictureRoutes or None
+        None (with a `TrameInternalsWarning`, once) when wslink's handler or trame-vtk's image delivery
+        protocol is not as expected, or the server has not started: pictures then go to every client.
+    """
+    protocol = getattr(server, "protocol", None)
+    handler = getattr(getattr(protocol, "publish", None), "__self__", None)
+    if handler is None:
+        return None
+    routes = getattr(handler, "_tpskin_picture_routes", False)
+    if routes is not False:  # installed (or found wanting) already
+        return routes
+    try:
+        from trame_vtk.modules.vtk.protocols import vtkWebPublishImageDelivery
+
+        function_map = handler.functionMap
+        deliveries = [
+            link
+            for link in protocol.getLinkProtocols()
+            if isinstance(link, vtkWebPublishImageDelivery)
+        ]
+        ok = (
+            OBSERVER_ADD in function_map
+            and OBSERVER_REMOVE in function_map
+            and hasattr(handler, "connections")
+            and hasattr(handler, "web_app")
+            and deliveries
+        )
+    except Exception as exc:  # noqa: BLE001 - another wslink or trame-vtk: say so, keep sending to all
+        ok, reason = False, f"{type(exc).__name__}: {exc}"
+    else:
+        reason = "no observer RPCs, connections, web_app or image delivery protocol"
+    if not ok:
+        warn_once(
+            f"wslink's handler is not as expected ({reason}); every picture goes to every live view"
+        )
+        handler._tpskin_picture_routes = None
+        return None
+    routes = PictureRoutes(handler)
+    routes._wrap_rpc(OBSERVER_ADD, routes.watch)
+    routes._wrap_rpc(OBSERVER_REMOVE, routes.unwatch)
+    for delivery in deliveries:
+        delivery.publish = routes.publish_topic
+    handler._tpskin_picture_routes = routes
+    return routes
 
 
 def send_geometry(parts: LiveViewParts) -> None:

@@ -25,7 +25,9 @@ class LiveImages:
     geometry on every update, for client-side rendering it does not show. `push` instead:
 
     * renders once, reads the pixels back, encodes a JPEG here and publishes it on the view's image topic
-      right away (a small cost next to the render: ``benchmarks/README.md``, live view latency);
+      right away (a small cost next to the render: ``benchmarks/README.md``, live view latency), to the
+      browser pages showing this view only (`_trame_internals.PictureRoutes`), not to every live view
+      of the kernel;
     * draws without multisampling while updates keep coming (with software OpenGL, multisampling costs
       more than the rest of the render together) and, ``refine_after`` seconds after the last one, once
       more with the figure's own setting, this time through trame-vtk's image cache
