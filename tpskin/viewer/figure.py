@@ -285,37 +285,14 @@ class Figure:
         name = self._new_name(name, "mesh")
         self._select_view(at)
         poly = pv.PolyData.from_regular_faces(vertices.copy(), faces)
-        kwargs = {}
-        if scalars is not None:
-            values = np.asarray(scalars, dtype=np.float64)
-            if values.shape[0] != len(vertices):
-                raise ValueError(
-                    f"scalars must have n_vertices = {len(vertices)} rows, got shape {values.shape}"
-                )
-            if values.ndim == 2 and values.shape[1] == 3:
-                poly.point_data["colors"] = np.clip(values * 255, 0, 255).astype(np.uint8)
-                kwargs.update(scalars="colors", rgb=True)
-            else:
-                poly.point_data["values"] = values
-                kwargs.update(
-                    scalars="values", cmap=cmap, clim=clim, show_scalar_bar=show_scalar_bar
-                )
-                if show_scalar_bar:
-                    kwargs["scalar_bar_args"] = {
-                        "title": scalar_bar_title or name,
-                        "vertical": True,
-                        "position_x": 0.86,
-                        "position_y": 0.12,
-                        "width": 0.05,
-                        "height": 0.55,
-                        "n_labels": 3,
-                        "fmt": "%.2g",
-                        "title_font_size": 14,
-                        "label_font_size": 12,
-                        "color": "black",
-                    }
-        else:
-            kwargs["color"] = color
+        kwargs = _colour_kwargs(
+            poly,
+            scalars,
+            color=color,
+            cmap=cmap,
+            clim=clim,
+            scalar_bar_title=(scalar_bar_title or name) if show_scalar_bar else None,
+        )
         smooth = shading == "smooth"
         if smooth:
             self._set_point_normals(poly, vertices, faces)
@@ -1008,6 +985,46 @@ class Figure:
 
     def __repr__(self):
         return f"<tpskin Figure ({self.mode}) with layers {sorted(self._layers)}>"
+
+
+def _colour_kwargs(poly, scalars, *, color, cmap, clim, scalar_bar_title):
+    """``plotter.add_mesh``'s colour arguments for `Figure.add_mesh`, its scalars stored on ``poly``.
+
+    No ``scalars``: the plain ``color``; one value per vertex: ``cmap`` over ``clim``, with an upright
+    colour bar at the view's right edge when ``scalar_bar_title`` is given; three values per vertex:
+    RGB colours in [0, 1].
+    """
+    if scalars is None:
+        return {"color": color}
+    values = np.asarray(scalars, dtype=np.float64)
+    if values.shape[0] != poly.n_points:
+        raise ValueError(
+            f"scalars must have n_vertices = {poly.n_points} rows, got shape {values.shape}"
+        )
+    if values.ndim == 2 and values.shape[1] == 3:
+        poly.point_data["colors"] = np.clip(values * 255, 0, 255).astype(np.uint8)
+        return {"scalars": "colors", "rgb": True}
+    poly.point_data["values"] = values
+    kwargs = {"scalars": "values", "cmap": cmap, "clim": clim}
+    kwargs["show_scalar_bar"] = scalar_bar_title is not None
+    if scalar_bar_title is not None:
+        kwargs["scalar_bar_args"] = {**_SCALAR_BAR, "title": scalar_bar_title}
+    return kwargs
+
+
+# The colour bar of a mesh's values: upright at the right edge of its view, three ticks.
+_SCALAR_BAR = {
+    "vertical": True,
+    "position_x": 0.86,
+    "position_y": 0.12,
+    "width": 0.05,
+    "height": 0.55,
+    "n_labels": 3,
+    "fmt": "%.2g",
+    "title_font_size": 14,
+    "label_font_size": 12,
+    "color": "black",
+}
 
 
 def _merge_bounds(boxes):
