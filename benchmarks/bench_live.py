@@ -1160,8 +1160,18 @@ def main(argv=None):
         "--parts",
         nargs="+",
         default=["drag", "flow", "playback"],
-        choices=["drag", "flow", "playback"],
-        help="drag: the 50k-vertex arm; flow: Run All on --notebook, then drag; playback: the character",
+        choices=["drag", "flow", "playback", "notebooks"],
+        help="drag: the 50k-vertex arm; flow: Run All on --notebook, then drag; playback: the "
+        "character; notebooks: Play and a drag in the real notebooks after Run All (--play-notebooks)",
+    )
+    parser.add_argument(
+        "--play-notebooks",
+        nargs="+",
+        default=None,
+        help="for --parts notebooks (default: 06, 07, 08 and the TP notebook)",
+    )
+    parser.add_argument(
+        "--runs", type=int, default=5, help="plays per notebook (--parts notebooks)"
     )
     parser.add_argument("--notebook", default="07-collapsing-elbow.ipynb")
     parser.add_argument("--flow-drag-seconds", type=float, default=3.0)
@@ -1182,9 +1192,21 @@ def main(argv=None):
         if args.workdir
         else tempfile.TemporaryDirectory(prefix="bench-live-")
     )
-    results, playbacks, flow = [], [], None
+    results, playbacks, flow, notebooks = [], [], None, []
     with workdir_cm as workdir, chromium() as browser:
         Path(workdir).mkdir(parents=True, exist_ok=True)
+        if "notebooks" in args.parts:
+            import _live_notebooks
+
+            for notebook in args.play_notebooks or _live_notebooks.NOTEBOOKS:
+                print(
+                    f"--- {notebook}: Run All, every view, Play x{args.runs}, drag ...", flush=True
+                )
+                try:
+                    notebooks.append(_live_notebooks.run_notebook(browser, workdir, notebook, args))
+                except Exception as exc:  # noqa: BLE001 - the other notebooks still run
+                    print(f"{notebook} failed: {type(exc).__name__}: {exc}", flush=True)
+                    notebooks.append({"notebook": notebook, "error": f"{type(exc).__name__}"})
         if "flow" in args.parts:
             print(f"--- student's flow on {args.notebook} ...", flush=True)
             try:
@@ -1209,8 +1231,21 @@ def main(argv=None):
                 continue
             print(f"    done in {time.monotonic() - t:.0f} s", flush=True)
     print("\n" + report_flow(flow, playbacks, args))
+    if notebooks:
+        import _live_notebooks
+
+        one_view = None
+        for r in playbacks:
+            if r["variant"] == "tpskin" and r["runs"]:
+                one_view = _med_range_1([x["pictures_per_s"] for x in r["runs"]]) + " pictures/s"
+        print(
+            f"\nThe real notebooks after Run All, {args.runs} plays each, "
+            f"{os.cpu_count()} CPUs:\n\n" + _live_notebooks.report_notebooks(notebooks, one_view)
+        )
+        if args.json:
+            args.json.with_suffix(".notebooks.json").write_text(json.dumps(notebooks, indent=1))
     if not results:
-        return 0 if (flow or playbacks) else 1
+        return 0 if (flow or playbacks or notebooks) else 1
     print(
         f"\n{N_AROUND * N_RINGS + 2} vertices, {WINDOW[0]}x{WINDOW[1]} view, "
         f"skinning {args.skinning}, {os.cpu_count()} CPUs\n"

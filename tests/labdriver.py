@@ -279,3 +279,75 @@ def errors_in_outputs(page) -> list[str]:
     return page.locator(
         ".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']"
     ).all_inner_texts()
+
+
+class ScreenChanges:
+    """Changes on screen over one element, as Chromium's compositor shows them (a CDP screencast).
+
+    `start` records every frame the compositor sends for the page; `stop` crops each to the element's
+    box and returns the times (epoch ms) of the frames whose crop differs from the previous one. This
+    counts what the student sees, whichever way the element was drawn (an ``<img>`` load, a canvas).
+    JPEG frames of identical content decode identically (the page does not scroll meanwhile), so any
+    pixel that moves by more than ``threshold`` is a change.
+    """
+
+    def __init__(self, page, locator, *, threshold=16, min_pixels=20):
+        self._page = page
+        self._locator = locator
+        self._threshold = threshold
+        self._min_pixels = min_pixels
+        self._cdp = page.context.new_cdp_session(page)
+        self._frames = []
+        self._recording = False
+        self._cdp.on("Page.screencastFrame", self._on_frame)
+
+    def _on_frame(self, params):
+        if self._recording:
+            meta = params["metadata"]
+            self._frames.append((1e3 * meta["timestamp"], meta, params["data"]))
+        with contextlib.suppress(Exception):
+            self._cdp.send("Page.screencastFrameAck", {"sessionId": params["sessionId"]})
+
+    def start(self):
+        self._box = self._locator.bounding_box()
+        self._frames = []
+        self._recording = True
+        self._cdp.send(
+            "Page.startScreencast", {"format": "jpeg", "quality": 70, "everyNthFrame": 1}
+        )
+
+    def stop(self) -> list[float]:
+        import base64
+        import io
+
+        from PIL import Image
+
+        self._cdp.send("Page.stopScreencast")
+        self._recording = False
+        box, changes, previous = self._box, [], None
+        for t, meta, data in self._frames:
+            image = Image.open(io.BytesIO(base64.b64decode(data)))
+            scale = image.width / meta["deviceWidth"]
+            top = meta.get("offsetTop", 0.0)
+            crop = image.crop(
+                tuple(
+                    int(round(scale * v))
+                    for v in (
+                        box["x"],
+                        box["y"] + top,
+                        box["x"] + box["width"],
+                        box["y"] + top + box["height"],
+                    )
+                )
+            )
+            pixels = np.asarray(crop.convert("L"), dtype=np.int16)
+            if previous is not None and previous.shape == pixels.shape:
+                moved = int((np.abs(pixels - previous) > self._threshold).sum())
+                if moved >= self._min_pixels:
+                    changes.append(t)
+            previous = pixels
+        return changes
+
+    def close(self):
+        with contextlib.suppress(Exception):
+            self._cdp.detach()

@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 from labdriver import (
     JupyterLab,
+    ScreenChanges,
     cell_texts,
     chromium,
     element_pixels,
@@ -319,10 +320,15 @@ def _play_then_pause(page, output, what):
     n_before = frame.evaluate("() => window.__tpskinPictures.length")
     first = readout.inner_text()
     play = clock + "; c.play.playing = {}"
+    screen = ScreenChanges(page, output.locator("iframe").first)
+    screen.start()
     kernel_output(page, play.format(True))  # as its button does
     time.sleep(seconds)
     paused = time.time() * 1e3
     kernel_output(page, play.format(False))
+    time.sleep(0.3)  # the picture of the pause
+    changes = len(screen.stop())
+    screen.close()
 
     seen = [None]
 
@@ -336,7 +342,8 @@ def _play_then_pause(page, output, what):
     n_pictures = frame.evaluate("() => window.__tpskinPictures.length") - n_before
     shown, sent, drawn = _final_picture(page, output, final, paused, what)
     return (
-        f"Play: {n_pictures / seconds:.1f} pictures/s, pause -> final picture "
+        f"Play: {n_pictures / seconds:.1f} pictures/s loaded into the view, "
+        f"{changes / seconds:.1f} changes/s on screen, pause -> final picture "
         f"{_timing([(shown, sent, drawn)])} ms"
     )
 
@@ -493,6 +500,8 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
             "_starts = {id(i): i.clock.starts for i in _s._INTERACTIVES if i.play is not None}",
         )
         pictures_before = frame.evaluate("() => window.__tpskinPictures.length")
+        screen = ScreenChanges(page, view)
+        screen.start()
         pressed = time.time() * 1e3
         output.locator(".widget-play button").first.click()  # play
         started = (
@@ -517,6 +526,9 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
             what=f"{notebook}'s Play to reach its end",
         )
         ended = time.time() * 1e3
+        time.sleep(0.3)  # the end's picture
+        changes = screen.stop()
+        screen.close()
         report = json.loads(kernel_output(page, "import json; print(json.dumps(_s.draw_report()))"))
         n_frames = json.loads(kernel_output(page, "print(_c.frames)")) - frames_before
         end = json.loads(kernel_output(page, "print(json.dumps(_c.slider.max))"))
@@ -531,6 +543,8 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
         first = min(times)
         playing = [t for t in times if t <= drawn_at + shown]
         rate = (len(playing) - 1) / ((max(playing) - first) / 1e3) if len(playing) > 1 else 0.0
+        seen = [t for t in changes if first - 50 <= t <= max(playing) + 50]
+        seen_rate = (len(seen) - 1) / ((max(playing) - first) / 1e3) if len(seen) > 1 else 0.0
         assert len(playing) >= 5, f"{notebook}: only {len(playing)} pictures while playing"
         time.sleep(1.0)  # the anti-aliased picture of the end
         output.screenshot(path=str(ARTIFACTS / f"{stem}-played.png"))
@@ -543,8 +557,9 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
             f"{d_before:.2f} to 0.25 before it)"
         )
         line = (
-            f"{stem}: Play at {fps:.0f} frames/s: {rate:.1f} new pictures/s in the browser "
-            f"({len(playing)} pictures, the kernel drew {n_frames} frames in {(ended - pressed) / 1e3:.1f} s "
+            f"{stem}: Play at {fps:.0f} frames/s: {rate:.1f} pictures/s loaded into the view "
+            f"({len(playing)} pictures), {seen_rate:.1f} changes/s on screen ({len(seen)}; "
+            f"the kernel drew {n_frames} frames in {(ended - pressed) / 1e3:.1f} s "
             f"from the click), the end drawn -> on screen {shown:.0f} ms; "
             f"load average {os.getloadavg()[0]:.1f}"
         )

@@ -22,8 +22,9 @@ while an update is pending are merged into it, so a fast drag never piles up ren
 is always the one shown.
 
 In live mode with server-side rendering a figure sends its new picture itself (`live.LiveImages`): one render,
-encoded and published to the view at once, instead of pyvista's ``plotter.render()`` (which renders twice,
-and whose trame view publishes the *previous* picture, the new one following only when trame-vtk's
+encoded and sent at once, to the browser pages showing that view only (a kernel's live views share one trame
+server, which sends every picture to every view), instead of pyvista's ``plotter.render()`` (which renders
+twice, and whose trame view publishes the *previous* picture, the new one following only when trame-vtk's
 stale-image timer fires half a second later). While updates keep coming the picture is drawn without
 multisampling (much cheaper with software OpenGL; ``benchmarks/README.md`` has the figures) and, once they
 stop, drawn again with it.
@@ -44,7 +45,8 @@ The package, one part per file:
 ``sliders``
     `interact`, `Interactive`, the Play control and its clock (``PlayClock``), and `thread_report`.
 ``_trame_internals``
-    Everything taken from pyvista's, trame-pyvista's and trame-vtk's private internals, with the versions
+    Everything taken from pyvista's, trame-pyvista's, trame-vtk's and wslink's private internals (among
+    them ``PictureRoutes``: each view's pictures to its own page), with the versions
     it was written against (``tests/test_viewer_internals.py`` fails when they change).
 """
 

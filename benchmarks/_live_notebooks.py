@@ -1,0 +1,332 @@
+"""bench_live.py's ``notebooks`` part: Play and a drag in the real notebooks, after Run All, as a student meets them.
+
+For each notebook: Run All; scroll to every live view in turn (each loads its page and asks for its first
+picture, as when a student reads down the notebook); then, on the notebook's first Play control (the
+character), ``--runs`` plays from the start, and a drag of its time slider. For each play:
+
+* pictures loaded into the played view (``<img>`` loads of a new picture in its iframe, the init script
+  of bench_live.py) and changes on screen over it (Chromium's compositor, `labdriver.ScreenChanges`),
+  both per second from the first new picture to the end's;
+* frames drawn by the kernel's Play clock, and whether the last one is the clip's end;
+* on the wire, counted in the kernel at wslink's handler (every picture message it sends, to which
+  websocket client, for which view, when published and when sent): bytes per drawn frame to the played
+  view's client and to all the other clients, and the worst delay between a picture's publication and
+  the end of its sending (a backlog in the websocket shows there);
+* CPU cores used by the benchmark's processes (kernel, JupyterLab, Chromium) and by the rest of the
+  machine.
+
+A notebook without a Play control (07) gets the drag only, on its first slider.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import statistics
+import time
+from pathlib import Path
+
+from bench_live import (
+    INIT_SCRIPT,
+    ROOT,
+    _now_ms,
+    cpu_snapshot,
+    distinct_pictures,
+    wait_quiet,
+)
+from labdriver import (
+    JupyterLab,
+    ScreenChanges,
+    kernel_output,
+    open_notebook,
+    run_all_cells,
+    wait_until,
+)
+
+NOTEBOOKS = [
+    "06-smooth-skinning.ipynb",
+    "07-collapsing-elbow.ipynb",
+    "08-fixing-the-elbow.ipynb",
+    "11-tp-animate-the-character.ipynb",
+]
+
+# Run in the kernel once: every picture message wslink's handler sends is recorded (client, view id,
+# bytes, published at, sent at). Works with any tpskin (it wraps wslink, not tpskin).
+WIRE = r"""
+import time as _bt
+import pyvista as _bpv
+from trame_pyvista.widgets import get_server as _bgs
+_bh = _bgs(_bpv.global_theme.trame.jupyter_server_name).protocol.publish.__self__
+if not hasattr(_bh, "_bench_wire"):
+    _bh._bench_wire, _bh._bench_pub = [], {}
+    _bsend, _bpublish = _bh.sendWrappedMessage, _bh.pub_manager.publish
+    def _bench_publish(topic, data, *a, **k):
+        if topic == "viewport.image.push.subscription":
+            _bh._bench_pub[id(data)] = _bt.time()
+        return _bpublish(topic, data, *a, **k)
+    async def _bench_send(rpcid, content, method="", client_id=None, skip_last_active_client=False):
+        await _bsend(rpcid, content, method=method, client_id=client_id,
+                     skip_last_active_client=skip_last_active_client)
+        if str(rpcid).startswith("publish:viewport.image.push.subscription"):
+            _bh._bench_wire.append((str(client_id), str(content.get("id")), len(content.get("image") or b""),
+                                    _bh._bench_pub.get(id(content), 0.0), _bt.time()))
+    _bh.pub_manager.publish, _bh.sendWrappedMessage = _bench_publish, _bench_send
+    _bh._bench_adds = []  # when a browser's view asked for its pictures (it has just loaded)
+    _bobj, _badd = _bh.functionMap["viewport.image.push.observer.add"]
+    def _bench_add(protocol, *a, **k):
+        _bh._bench_adds.append(_bt.time())
+        return _badd(protocol, *a, **k)
+    _bh.functionMap["viewport.image.push.observer.add"] = (_bobj, _bench_add)
+print(len(_bh._bench_wire))
+"""
+
+PLAYERS = "import tpskin.viewer.sliders as _bs\n_bp = [i for i in _bs._INTERACTIVES if i.play is not None]\n"
+
+
+def _wire(page, since):
+    return json.loads(
+        kernel_output(page, f"import json; print(json.dumps(_bh._bench_wire[{since}:]))")
+    )
+
+
+def _wire_figures(records, frames):
+    """Bytes per drawn frame to the played view's client(s) and to the others; the worst send delay."""
+    if not records:
+        return {"played_kb": 0.0, "others_kb": 0.0, "clients": 0, "worst_delay_ms": None}
+    by_view = {}
+    for _, view, size, _, _ in records:
+        by_view[view] = by_view.get(view, 0) + size
+    played = max(by_view, key=by_view.get)
+    # the played view's client: the one that received most of its bytes
+    received = {}
+    for client, view, size, _, _ in records:
+        if view == played:
+            received[client] = received.get(client, 0) + size
+    mine = max(received, key=received.get)
+    to_mine = sum(size for client, _, size, _, _ in records if client == mine)
+    to_others = sum(size for client, _, size, _, _ in records if client != mine)
+    delays = [1e3 * (sent - pub) for _, _, _, pub, sent in records if pub]
+    return {
+        "played_kb": to_mine / 1e3 / max(frames, 1),
+        "others_kb": to_others / 1e3 / max(frames, 1),
+        "clients": len({client for client, *_ in records}),
+        "worst_delay_ms": max(delays) if delays else None,
+    }
+
+
+def _visit_every_view(page):
+    """Scroll to each live view in turn and wait for its first picture (as a student reading down).
+
+    Returns the milliseconds from the scroll to each view's first picture (None: none within 30 s).
+    """
+    views = page.locator(".jp-OutputArea-output iframe")
+    firsts = []
+    for k in range(views.count()):
+        view = views.nth(k)
+        t_scroll = _now_ms()
+        view.scroll_into_view_if_needed()
+
+        def first_picture(view=view):
+            try:
+                frame = view.element_handle().content_frame()
+                pics = frame.evaluate("() => window.__benchPics || []")
+            except Exception:  # noqa: BLE001 - the iframe's page is still loading
+                return None
+            return pics[0]["t"] if pics else None
+
+        try:
+            firsts.append(wait_until(first_picture, 30, interval=0.1) - t_scroll)
+        except TimeoutError:
+            firsts.append(None)
+        print(f"      view {k}: first picture {firsts[-1]}", flush=True)
+    return firsts
+
+
+def _has_picture(frame):
+    try:
+        return bool(frame.evaluate("() => (window.__benchPics || []).length"))
+    except Exception:  # noqa: BLE001 - the iframe's page is still loading
+        return False
+
+
+def _drag(page, output, frame, seconds, interval):
+    """Arrow keys on the output's first slider for ``seconds``: new pictures per second while they go."""
+    slider = output.locator(".widget-slider [role=slider]").first
+    slider.focus()
+    low, now, high = (
+        float(slider.get_attribute(f"aria-value{key}")) for key in ("min", "now", "max")
+    )
+    key = "ArrowRight" if high - now >= now - low else "ArrowLeft"
+    t_start = _now_ms()
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        page.keyboard.press(key)
+        time.sleep(interval)
+    t_last = _now_ms()
+    pics = wait_quiet(frame, 1.5, 30)
+    return len(distinct_pictures(pics, t_start, t_last)) / ((t_last - t_start) / 1e3)
+
+
+def _one_play(page, output, frame, screen):
+    """Press Play from the start, wait for the clock's end; the run's figures."""
+    buttons = output.locator(".widget-play button")
+    buttons.nth(1).click()  # stop: back to the start
+    wait_quiet(frame, 1.0, 10)
+    state = json.loads(
+        kernel_output(
+            page,
+            PLAYERS
+            + "import json; print(json.dumps([[i.clock.starts, i.clock.frames] for i in _bp]"
+            " + [len(_bh._bench_wire)]))",
+        )
+    )
+    *clocks, n_wire = state
+    n_adds = int(kernel_output(page, "print(len(_bh._bench_adds))"))
+    cpu_before, t_cpu = cpu_snapshot(), time.monotonic()
+    screen.start()
+    t_click = _now_ms()
+    buttons.first.click()
+    started = (
+        PLAYERS + f"_bc = [i.clock for i, (s, f) in zip(_bp, {clocks!r}) if i.clock.starts > s]\n"
+        "print(bool(_bc) and not _bc[0].running)"
+    )
+    wait_until(lambda: kernel_output(page, started).strip() == "True", 120, interval=0.1)
+    changes = screen.stop()
+    cpu_after, t_cpu = cpu_snapshot(), time.monotonic() - t_cpu
+    pics = wait_quiet(frame, 1.5, 30)
+    info = json.loads(
+        kernel_output(
+            page,
+            PLAYERS + f"_bk = next(k for k, (i, (s, f)) in enumerate(zip(_bp, {clocks!r}))"
+            " if i.clock.starts > s)\n"
+            "_bi = _bp[_bk]\n"
+            "_bd = _bs.draw_report()\n"
+            "import json; print(json.dumps({'k': _bk, 'frames': _bi.clock.frames,"
+            " 'end': _bi.clock.slider.max, 'last': _bd[0]['values'] if _bd else None}))",
+        )
+    )
+    frames = info["frames"] - clocks[info["k"]][1]
+    wire = _wire(page, n_wire)
+    first = next((p for p in pics if p["t"] > t_click), None)
+    t_first = first["t"] if first else t_click
+    # the played view's pictures end with the clip's end, then (half a second later) its anti-aliased
+    # copy: the run ends before that copy arrives
+    published = sorted({1e3 * r[3] for r in wire if r[3]})
+    t_refine = published[-1] if len(published) > 1 and published[-1] - published[-2] > 400 else None
+    shown = [p for p in pics if p["t"] >= t_first and (t_refine is None or p["t"] < t_refine)]
+    t_end = shown[-1]["t"] if shown else t_first
+    loads = distinct_pictures(pics, t_first - 1, t_end)
+    span = max((t_end - t_first) / 1e3, 1e-3)
+    on_screen = [t for t in changes if t_first - 50 <= t <= t_end + 50]
+    adds = json.loads(
+        kernel_output(page, f"import json; print(json.dumps(_bh._bench_adds[{n_adds}:]))")
+    )
+    return {
+        "views_loading": sum(t_click <= 1e3 * t <= t_end for t in adds),
+        "loads_per_s": (len(loads) - 1) / span if len(loads) > 1 else 0.0,
+        "changes_per_s": (len(on_screen) - 1) / span if len(on_screen) > 1 else 0.0,
+        "frames": frames,
+        "seconds": span,
+        "ends_at_end": bool(info["last"]) and info["end"] in info["last"].values(),
+        "cpu_benchmark": (cpu_after[1] - cpu_before[1]) / t_cpu,
+        "cpu_others": (cpu_after[0] - cpu_before[0] - cpu_after[1] + cpu_before[1]) / t_cpu,
+        **_wire_figures(wire, frames),
+    }
+
+
+def run_notebook(browser, workdir, notebook, args):
+    """Run All on one real notebook, visit its views, then play and drag (see the module's notes)."""
+    root = Path(workdir) / notebook.removesuffix(".ipynb")
+    root.mkdir(parents=True)
+    shutil.copy(ROOT / "notebooks" / notebook, root / notebook)
+    result = {"notebook": notebook, "load_before": os.getloadavg(), "plays": []}
+    with JupyterLab(root) as lab:
+        page = browser.new_page(viewport={"width": 1280, "height": 1000})
+        page.add_init_script(INIT_SCRIPT)
+        try:
+            open_notebook(page, lab, notebook)
+            t0 = time.monotonic()
+            run_all_cells(page, timeout=900)
+            result["run_all_s"] = time.monotonic() - t0
+            kernel_output(page, WIRE)
+            if not args.play_at_once:
+                result["first_picture_ms"] = _visit_every_view(page)
+            players = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-play)")
+            if players.count():
+                output = players.first
+            else:
+                output = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-slider)").first
+            output.scroll_into_view_if_needed()
+            view = output.locator("iframe").first
+            frame = wait_until(lambda: view.element_handle().content_frame(), 60)
+            wait_until(lambda: _has_picture(frame), 60, interval=0.1, what="the played view")
+            if not args.play_at_once:
+                wait_quiet(frame, 1.5, 30)
+            if players.count():
+                screen = ScreenChanges(page, view)
+                try:
+                    for _ in range(args.runs):
+                        result["plays"].append(_one_play(page, output, frame, screen))
+                        print(f"    {notebook}: {result['plays'][-1]}", flush=True)
+                finally:
+                    screen.close()
+            n_wire = int(kernel_output(page, "print(len(_bh._bench_wire))"))
+            result["drag_per_s"] = _drag(
+                page, output, frame, args.flow_drag_seconds, args.drag_interval
+            )
+            wire = _wire(page, n_wire)
+            result["drag_wire"] = _wire_figures(wire, len({(r[1], r[3]) for r in wire}))
+        finally:
+            page.close()
+    result["load_after"] = os.getloadavg()
+    return result
+
+
+def report_notebooks(results, one_view=None):
+    """A markdown table: one row per notebook, worst and median over its plays."""
+
+    def worst_median(values, fmt="{:.1f}"):
+        values = [v for v in values if v is not None]
+        if not values:
+            return "n/a"
+        return f"{fmt.format(min(values))} / {fmt.format(statistics.median(values))}"
+
+    def median(values, fmt):
+        values = [v for v in values if v is not None]
+        return fmt.format(statistics.median(values)) if values else "n/a"
+
+    lines = [
+        "| notebook (views shown / live views) | plays | pictures loaded / s, worst / median | "
+        "changes on screen / s, worst / median | frames drawn, median | last = clip's end | "
+        "kB per frame to the played view / to the other views, median | worst publish -> sent (ms) | "
+        "drag: new pictures / s | CPU cores, benchmark / others, median | load before / after |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in results:
+        plays = r.get("plays", [])
+        if "error" in r:
+            lines.append(f"| {r['notebook']} | error: {r['error']} |" + " |" * 9)
+            continue
+        firsts = r.get("first_picture_ms", [])
+        shown = sum(t is not None for t in firsts)
+        lines.append(
+            f"| {r['notebook'].removesuffix('.ipynb')} ({shown}/{len(firsts)}) "
+            f"| {len(plays)}, views loading during each: "
+            f"{','.join(str(p['views_loading']) for p in plays)} "
+            f"| {worst_median([p['loads_per_s'] for p in plays])} "
+            f"| {worst_median([p['changes_per_s'] for p in plays])} "
+            f"| {statistics.median([p['frames'] for p in plays]) if plays else 'n/a'} "
+            f"| {'yes' if plays and all(p['ends_at_end'] for p in plays) else ('n/a' if not plays else 'no')} "
+            f"| {median([p['played_kb'] for p in plays], '{:.0f}')} / "
+            f"{median([p['others_kb'] for p in plays], '{:.0f}')} "
+            f"| {max((p['worst_delay_ms'] or 0 for p in plays), default=0):.0f} "
+            f"| {r['drag_per_s']:.1f} "
+            f"| {median([p['cpu_benchmark'] for p in plays], '{:.2f}')} / "
+            f"{median([p['cpu_others'] for p in plays], '{:.2f}')} "
+            f"| {r['load_before'][0]:.1f} / {r['load_after'][0]:.1f} |"
+        )
+    if one_view is not None:
+        lines.append("")
+        lines.append(f"One view in a notebook of its own (--parts playback): {one_view}")
+    return "\n".join(lines)
