@@ -1173,6 +1173,12 @@ def main(argv=None):
     parser.add_argument(
         "--runs", type=int, default=5, help="plays per notebook (--parts notebooks)"
     )
+    parser.add_argument(
+        "--play-at-once",
+        action="store_true",
+        help="--parts notebooks: press Play as soon as its view shows a picture after Run All, "
+        "without visiting the other views first (they load while it plays)",
+    )
     parser.add_argument("--notebook", default="07-collapsing-elbow.ipynb")
     parser.add_argument("--flow-drag-seconds", type=float, default=3.0)
     parser.add_argument("--clip", default="wave", help="the character's clip to play")
