@@ -192,9 +192,10 @@ def _one_play(page, output, frame, screen):
         "print(bool(_bc) and not _bc[0].running)"
     )
     wait_until(lambda: kernel_output(page, started).strip() == "True", 120, interval=0.1)
-    changes = screen.stop()
     cpu_after, t_cpu = cpu_snapshot(), time.monotonic() - t_cpu
-    pics = wait_quiet(frame, 1.5, 30)
+    # a backlog in the websocket still arrives after the clock's end: watch until the view is quiet
+    pics = wait_quiet(frame, 3.0, 60)
+    changes = screen.stop()
     info = json.loads(
         kernel_output(
             page,
@@ -211,10 +212,13 @@ def _one_play(page, output, frame, screen):
     first = next((p for p in pics if p["t"] > t_click), None)
     t_first = first["t"] if first else t_click
     # the played view's pictures end with the clip's end, then (half a second later) its anti-aliased
-    # copy: the run ends before that copy arrives
+    # copy, the last message its client receives (a client's messages keep their order): the run ends
+    # with the picture before that copy
     published = sorted({1e3 * r[3] for r in wire if r[3]})
-    t_refine = published[-1] if len(published) > 1 and published[-1] - published[-2] > 400 else None
-    shown = [p for p in pics if p["t"] >= t_first and (t_refine is None or p["t"] < t_refine)]
+    refined = len(published) > 1 and published[-1] - published[-2] > 400
+    shown = distinct_pictures(pics, t_first - 1, float("inf"))
+    if refined and len(shown) > 1:
+        shown = shown[:-1]
     t_end = shown[-1]["t"] if shown else t_first
     loads = distinct_pictures(pics, t_first - 1, t_end)
     span = max((t_end - t_first) / 1e3, 1e-3)

@@ -306,3 +306,68 @@ def test_each_views_pictures_go_only_to_the_client_that_shows_that_view(monkeypa
             handler.unchunkers.pop(client, None)
         for fig in figures:
             fig.close()
+
+
+def test_a_slow_client_gets_the_newest_picture_not_a_queue_of_old_ones(live_figure, monkeypatch):
+    """While a picture is on its way to a page, newer ones replace each other; the last always goes.
+
+    The page's socket holds its first picture (a browser that reads slowly); meanwhile the figure draws
+    five frames. Once the socket takes it, the page must receive one more picture, the fifth frame's
+    (wslink alone would queue all five behind the first).
+    """
+    import asyncio
+
+    from wslink.chunking import UnChunker
+
+    fig, widget = live_figure
+    parts = _trame_internals.live_view_parts(fig.plotter, widget)
+    server = parts.server
+    handler = server.protocol.publish.__self__
+    routes = _trame_internals.picture_routes(server)
+    published = []
+    real_publish = routes.publish
+    monkeypatch.setattr(routes, "publish", lambda m: (published.append(m), real_publish(m)))
+
+    class SlowSocket(_FakeSocket):
+        async def send_bytes(self, chunk):
+            if self.hold is not None and b"viewport.image.push.subscription" in chunk[:200]:
+                await self.hold.wait()
+            await super().send_bytes(chunk)
+
+    socket = SlowSocket()
+    client = "tpskin-test-slow"
+
+    async def play():
+        socket.hold = asyncio.Event()
+        handler.connections[client] = socket
+        handler.unchunkers[client] = UnChunker()
+        hello = {"id": "system:c0:0", "method": "wslink.hello"}
+        hello["args"] = [{"secret": server.protocol.secret}]
+        await handler.onCompleteMessage(hello, client)
+        add = {"id": f"rpc:{client}:1", "method": _trame_internals.OBSERVER_ADD}
+        add["args"] = [parts.view_id]
+        task = asyncio.ensure_future(handler.onCompleteMessage(add, client))
+        await asyncio.sleep(0.1)  # the first picture is on its way, held by the socket
+        for k in range(5):
+            fig.update("cube", assets.cube().vertices * [1.0, 1.0, 1.0 + 0.2 * (k + 1)])
+            await asyncio.sleep(0.01)
+        socket.hold.set()
+        await task
+        await asyncio.sleep(0.2)
+        fig._live.still()
+
+    try:
+        asyncio.run(play())
+    finally:
+        handler.connections.pop(client, None)
+        handler.authentified_client_ids.discard(client)
+        handler.unchunkers.pop(client, None)
+    received = socket.pictures()
+    assert len(published) == 6, len(published)  # the first picture, then five frames
+    assert len(received) == 2, (
+        f"the page received {len(received)} pictures, not the first and the newest"
+    )
+    assert received[0]["image"] == published[0]["image"]
+    assert received[-1]["image"] == published[-1]["image"], (
+        "the last picture sent is not the newest"
+    )

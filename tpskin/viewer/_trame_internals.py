@@ -28,9 +28,11 @@ wslink's ``WslinkHandler`` (``server.protocol.publish.__self__``)
     Its ``publish(topic, message, client_id=...)`` sends to one websocket client; its ``functionMap``
     holds the RPCs, among them ``viewport.image.push.observer.add``/``remove``, which a browser's view
     calls with its view id when it starts/stops showing pictures; its ``web_app.last_active_client_id``
-    is the client whose RPC runs now; ``connections`` the clients connected. `PictureRoutes` uses them
-    so that each view's pictures reach only the clients that asked for that view: wslink's
-    ``publish`` without a client id (what trame-vtk does) sends every picture to every client.
+    is the client whose RPC runs now; ``connections`` the clients connected; ``sendWrappedMessage``
+    (with ``network_monitor`` around it, as wslink's ``PublishManager`` does) sends one message to one
+    client and returns when it is written. `PictureRoutes` uses them so that each view's pictures reach
+    only the clients that asked for that view, newest first: wslink's ``publish`` without a client id
+    (what trame-vtk does) sends every picture to every client, and queues them all.
 ``view.update_geometry()``
     trame-vtk's remote/local view: sends the scene for client-side rendering (`send_geometry`).
 ``trame_pyvista.jupyter.Widget(viewer, src, iframe_attrs=...)``
@@ -45,6 +47,7 @@ returns None and the figure keeps using ``plotter.render()``; this and every oth
 
 from __future__ import annotations
 
+import asyncio
 import threading
 import warnings
 from dataclasses import dataclass
@@ -332,6 +335,12 @@ class PictureRoutes:
     clients only. A picture of a view that no connected client asked for goes to every client, as trame
     would send it (a page that reconnected under a new client id keeps its pictures).
 
+    The newest picture wins: while a picture of a view is still being sent to a client (a browser that
+    reads slowly, a busy proxy), the next one waits, and a newer one replaces it; when the send ends,
+    the one waiting goes. A client therefore never has more than one picture of a view queued behind
+    another, and always receives the last (wslink queues every message: a slow page fell seconds behind
+    and kept showing old pictures after the kernel had stopped).
+
     Parameters
     ----------
     handler : wslink.protocol.WslinkHandler
@@ -342,6 +351,10 @@ class PictureRoutes:
         self._handler = handler
         self._publish = handler.publish
         self._clients: dict[str, set[str]] = {}  # view id -> the client ids that asked for it
+        self._waiting: dict[
+            tuple, dict
+        ] = {}  # (client, view id) -> the newest picture not yet sent
+        self._sending: set[tuple] = set()  # (client, view id) with a picture on its way
 
     def watch(self, view_id, client_id) -> None:
         """Record that the client ``client_id`` shows the view ``view_id``."""
@@ -368,7 +381,42 @@ class PictureRoutes:
             self._publish(IMAGE_TOPIC, message)
             return
         for client in clients:
+            self._send_newest(client, message)
+
+    def _send_newest(self, client, message):
+        key = (client, str(message.get("id")))
+        if key in self._sending:
+            self._waiting[key] = message  # replaces an older one still waiting
+            return
+        try:
+            asyncio.get_running_loop()
+        except RuntimeError:  # no loop to send on (not the server's thread): as wslink would
             self._publish(IMAGE_TOPIC, message, client_id=client)
+            return
+        self._sending.add(key)
+        asyncio.ensure_future(self._send_until_none_waits(key, message))
+
+    async def _send_until_none_waits(self, key, message):
+        handler = self._handler
+        try:
+            while message is not None:
+                if not handler.isClientAuthenticated(key[0]):
+                    break
+                handler.network_monitor.on_enter()
+                try:
+                    await handler.sendWrappedMessage(
+                        f"publish:{IMAGE_TOPIC}:0", message, client_id=key[0]
+                    )
+                finally:
+                    handler.network_monitor.on_exit()
+                message = self._waiting.pop(key, None)
+        except ConnectionError:  # the page closed while its picture was on the way
+            pass
+        except Exception as exc:  # noqa: BLE001 - wslink changed: say so once, the next picture tries again
+            warn_once(f"sending a live picture failed ({type(exc).__name__}: {exc})")
+        finally:
+            self._sending.discard(key)
+            self._waiting.pop(key, None)
 
     def publish_topic(self, topic, data, client_id=None, **kwargs) -> None:
         """A protocol's ``publish``: picture messages routed, anything else as wslink sends it."""
@@ -433,14 +481,22 @@ def picture_routes(server) -> PictureRoutes | None:
         ok = (
             OBSERVER_ADD in function_map
             and OBSERVER_REMOVE in function_map
-            and hasattr(handler, "connections")
-            and hasattr(handler, "web_app")
+            and all(
+                hasattr(handler, name)
+                for name in (
+                    "connections",
+                    "web_app",
+                    "network_monitor",
+                    "sendWrappedMessage",
+                    "isClientAuthenticated",
+                )
+            )
             and deliveries
         )
     except Exception as exc:  # noqa: BLE001 - another wslink or trame-vtk: say so, keep sending to all
         ok, reason = False, f"{type(exc).__name__}: {exc}"
     else:
-        reason = "no observer RPCs, connections, web_app or image delivery protocol"
+        reason = "no observer RPCs, connections, web_app, sendWrappedMessage or image delivery"
     if not ok:
         warn_once(
             f"wslink's handler is not as expected ({reason}); every picture goes to every live view"
