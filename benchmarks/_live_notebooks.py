@@ -52,7 +52,9 @@ NOTEBOOKS = [
 ]
 
 # Run in the kernel once: every picture message wslink's handler sends is recorded (client, view id,
-# bytes, published at, sent at). Works with any tpskin (it wraps wslink, not tpskin).
+# bytes, published at, sent at). Works with any tpskin (it wraps wslink, not tpskin). "Published at" is
+# when it went to wslink's publish (every picture before tpskin's PictureRoutes), else when its send
+# started (PictureRoutes sends newest first: a picture that waited behind another was replaced).
 WIRE = r"""
 import time as _bt
 import pyvista as _bpv
@@ -66,11 +68,12 @@ if not hasattr(_bh, "_bench_wire"):
             _bh._bench_pub[id(data)] = _bt.time()
         return _bpublish(topic, data, *a, **k)
     async def _bench_send(rpcid, content, method="", client_id=None, skip_last_active_client=False):
+        _bin = _bt.time()
         await _bsend(rpcid, content, method=method, client_id=client_id,
                      skip_last_active_client=skip_last_active_client)
         if str(rpcid).startswith("publish:viewport.image.push.subscription"):
             _bh._bench_wire.append((str(client_id), str(content.get("id")), len(content.get("image") or b""),
-                                    _bh._bench_pub.get(id(content), 0.0), _bt.time()))
+                                    _bh._bench_pub.get(id(content), _bin), _bt.time()))
     _bh.pub_manager.publish, _bh.sendWrappedMessage = _bench_publish, _bench_send
     _bh._bench_adds = []  # when a browser's view asked for its pictures (it has just loaded)
     _bobj, _badd = _bh.functionMap["viewport.image.push.observer.add"]
@@ -84,10 +87,17 @@ print(len(_bh._bench_wire))
 PLAYERS = "import tpskin.viewer.sliders as _bs\n_bp = [i for i in _bs._INTERACTIVES if i.play is not None]\n"
 
 
+def _kernel_json(page, code):
+    """What ``code`` printed in the kernel, read as JSON (the kernel's answer in the error if not)."""
+    text = kernel_output(page, code, timeout_ms=120000)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        raise RuntimeError(f"the kernel answered {text[-500:]!r} to {code[-200:]!r}") from None
+
+
 def _wire(page, since):
-    return json.loads(
-        kernel_output(page, f"import json; print(json.dumps(_bh._bench_wire[{since}:]))")
-    )
+    return _kernel_json(page, f"import json; print(json.dumps(_bh._bench_wire[{since}:]))")
 
 
 def _wire_figures(records, frames):
@@ -173,13 +183,10 @@ def _one_play(page, output, frame, screen):
     buttons = output.locator(".widget-play button")
     buttons.nth(1).click()  # stop: back to the start
     wait_quiet(frame, 1.0, 10)
-    state = json.loads(
-        kernel_output(
-            page,
-            PLAYERS
-            + "import json; print(json.dumps([[i.clock.starts, i.clock.frames] for i in _bp]"
-            " + [len(_bh._bench_wire)]))",
-        )
+    state = _kernel_json(
+        page,
+        PLAYERS + "import json; print(json.dumps([[i.clock.starts, i.clock.frames] for i in _bp]"
+        " + [len(_bh._bench_wire)]))",
     )
     *clocks, n_wire = state
     n_adds = int(kernel_output(page, "print(len(_bh._bench_adds))"))
@@ -196,16 +203,14 @@ def _one_play(page, output, frame, screen):
     # a backlog in the websocket still arrives after the clock's end: watch until the view is quiet
     pics = wait_quiet(frame, 3.0, 60)
     changes = screen.stop()
-    info = json.loads(
-        kernel_output(
-            page,
-            PLAYERS + f"_bk = next(k for k, (i, (s, f)) in enumerate(zip(_bp, {clocks!r}))"
-            " if i.clock.starts > s)\n"
-            "_bi = _bp[_bk]\n"
-            "_bd = _bs.draw_report()\n"
-            "import json; print(json.dumps({'k': _bk, 'frames': _bi.clock.frames,"
-            " 'end': _bi.clock.slider.max, 'last': _bd[0]['values'] if _bd else None}))",
-        )
+    info = _kernel_json(
+        page,
+        PLAYERS + f"_bk = next(k for k, (i, (s, f)) in enumerate(zip(_bp, {clocks!r}))"
+        " if i.clock.starts > s)\n"
+        "_bi = _bp[_bk]\n"
+        "_bd = _bs.draw_report()\n"
+        "import json; print(json.dumps({'k': _bk, 'frames': _bi.clock.frames,"
+        " 'end': _bi.clock.slider.max, 'last': _bd[0]['values'] if _bd else None}))",
     )
     frames = info["frames"] - clocks[info["k"]][1]
     wire = _wire(page, n_wire)
@@ -223,9 +228,7 @@ def _one_play(page, output, frame, screen):
     loads = distinct_pictures(pics, t_first - 1, t_end)
     span = max((t_end - t_first) / 1e3, 1e-3)
     on_screen = [t for t in changes if t_first - 50 <= t <= t_end + 50]
-    adds = json.loads(
-        kernel_output(page, f"import json; print(json.dumps(_bh._bench_adds[{n_adds}:]))")
-    )
+    adds = _kernel_json(page, f"import json; print(json.dumps(_bh._bench_adds[{n_adds}:]))")
     return {
         "views_loading": sum(t_click <= 1e3 * t <= t_end for t in adds),
         "loads_per_s": (len(loads) - 1) / span if len(loads) > 1 else 0.0,
