@@ -59,7 +59,11 @@ WIRE = r"""
 import time as _bt
 import pyvista as _bpv
 from trame_pyvista.widgets import get_server as _bgs
-_bh = _bgs(_bpv.global_theme.trame.jupyter_server_name).protocol.publish.__self__
+try:  # tpskin's own view server (with its secret), else pyvista's
+    from tpskin.viewer._server import SERVER_NAME as _bname
+except ImportError:
+    _bname = _bpv.global_theme.trame.jupyter_server_name
+_bh = _bgs(_bname).protocol.publish.__self__
 if not hasattr(_bh, "_bench_wire"):
     _bh._bench_wire, _bh._bench_pub = [], {}
     _bsend, _bpublish = _bh.sendWrappedMessage, _bh.pub_manager.publish
@@ -256,7 +260,7 @@ def run_notebook(browser, workdir, notebook, args):
             t0 = time.monotonic()
             run_all_cells(page, timeout=900)
             result["run_all_s"] = time.monotonic() - t0
-            kernel_output(page, WIRE)
+            _kernel_json(page, WIRE)  # the count of pictures recorded so far
             if not args.play_at_once:
                 result["first_picture_ms"] = _visit_every_view(page)
             players = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-play)")

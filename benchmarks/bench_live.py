@@ -1,6 +1,6 @@
 """Live 3D view latency in real JupyterLab, in headless Chromium: slider key press -> new picture.
 
-Three parts (``--parts``, all by default):
+Four parts (``--parts``; the first three by default):
 
 ``flow``
     A student's flow on a real notebook (``--notebook``, 07 by default; tpskin only): Run All, scroll
@@ -14,6 +14,11 @@ Three parts (``--parts``, all by default):
     from the first picture to the end's, frames drawn, whether the last one is the clip's end.
 ``drag``
     The 50k-vertex arm below, key presses and a continuous drag, plain against tpskin.
+``notebooks``
+    The real notebooks (``--play-notebooks``; 06, 07, 08 and the TP notebook) after Run All, every
+    live view visited, then ``--runs`` plays of the character and a drag: pictures loaded into the
+    played view and changes on screen, worst and median, and the bytes each view's page received
+    (``benchmarks/_live_notebooks.py``). Before / after a change, as below, with ``--parts notebooks``.
 
 Run on demand (not a test; it never gates CI)::
 
