@@ -204,7 +204,9 @@ def _one_play(page, output, frame, screen):
     )
     wait_until(lambda: kernel_output(page, started).strip() == "True", 120, interval=0.1)
     cpu_after, t_cpu = cpu_snapshot(), time.monotonic() - t_cpu
-    # a backlog in the websocket still arrives after the clock's end: watch until the view is quiet
+    # a backlog in the websocket still arrives after the clock's end: watch 3 s more, then until the
+    # view has been quiet for 3 s
+    time.sleep(3.0)
     pics = wait_quiet(frame, 3.0, 60)
     changes = screen.stop()
     info = _kernel_json(
@@ -239,6 +241,7 @@ def _one_play(page, output, frame, screen):
         "changes_per_s": (len(on_screen) - 1) / span if len(on_screen) > 1 else 0.0,
         "frames": frames,
         "seconds": span,
+        "end_on_screen_s": (t_end - t_click) / 1e3,  # click -> the clip's end shown
         "ends_at_end": bool(info["last"]) and info["end"] in info["last"].values(),
         "cpu_benchmark": (cpu_after[1] - cpu_before[1]) / t_cpu,
         "cpu_others": (cpu_after[0] - cpu_before[0] - cpu_after[1] + cpu_before[1]) / t_cpu,
@@ -309,15 +312,16 @@ def report_notebooks(results, one_view=None):
 
     lines = [
         "| notebook (views shown / live views) | plays | pictures loaded / s, worst / median | "
-        "changes on screen / s, worst / median | frames drawn, median | last = clip's end | "
+        "changes on screen / s, worst / median | frames drawn, median | click -> end on screen (s), median "
+        "| last = clip's end | "
         "kB per frame to the played view / to the other views, median | worst publish -> sent (ms) | "
         "drag: new pictures / s | CPU cores, benchmark / others, median | load before / after |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
         plays = r.get("plays", [])
         if "error" in r:
-            lines.append(f"| {r['notebook']} | error: {r['error']} |" + " |" * 9)
+            lines.append(f"| {r['notebook']} | error: {r['error']} |" + " |" * 10)
             continue
         firsts = r.get("first_picture_ms", [])
         shown = sum(t is not None for t in firsts)
@@ -328,6 +332,7 @@ def report_notebooks(results, one_view=None):
             f"| {worst_median([p['loads_per_s'] for p in plays])} "
             f"| {worst_median([p['changes_per_s'] for p in plays])} "
             f"| {statistics.median([p['frames'] for p in plays]) if plays else 'n/a'} "
+            f"| {median([p.get('end_on_screen_s') for p in plays], '{:.1f}')} "
             f"| {'yes' if plays and all(p['ends_at_end'] for p in plays) else ('n/a' if not plays else 'no')} "
             f"| {median([p['played_kb'] for p in plays], '{:.0f}')} / "
             f"{median([p['others_kb'] for p in plays], '{:.0f}')} "
