@@ -406,8 +406,9 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
             f"{stem}: release -> final picture (ms, median of {RELEASES}), per live view with "
             "sliders: " + ", ".join(_timing(samples) for samples in timings)
         )
-        if output.locator(".widget-play").count():  # Play for 1 s, pause: no backlog after it
-            line += "; " + _play_then_pause(page, output, f"{notebook}, Play")
+        players = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-play)")
+        if players.count():  # its first Play for half its length, pause: no backlog after it
+            line += "; " + _play_then_pause(page, players.first, f"{notebook}, Play")
         line += f"; load average {os.getloadavg()[0]:.1f}"
         _report(line)
         assert not errors_in_outputs(page), errors_in_outputs(page)
