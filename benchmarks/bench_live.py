@@ -1,6 +1,6 @@
 """Live 3D view latency in real JupyterLab, in headless Chromium: slider key press -> new picture.
 
-Three parts (``--parts``, all by default):
+Four parts (``--parts``; the first three by default):
 
 ``flow``
     A student's flow on a real notebook (``--notebook``, 07 by default; tpskin only): Run All, scroll
@@ -14,6 +14,11 @@ Three parts (``--parts``, all by default):
     from the first picture to the end's, frames drawn, whether the last one is the clip's end.
 ``drag``
     The 50k-vertex arm below, key presses and a continuous drag, plain against tpskin.
+``notebooks``
+    The real notebooks (``--play-notebooks``; 06, 07, 08 and the TP notebook) after Run All, every
+    live view visited, then ``--runs`` plays of the character and a drag: pictures loaded into the
+    played view and changes on screen, worst and median, and the bytes each view's page received
+    (``benchmarks/_live_notebooks.py``). Before / after a change, as below, with ``--parts notebooks``.
 
 Run on demand (not a test; it never gates CI)::
 
@@ -1160,8 +1165,24 @@ def main(argv=None):
         "--parts",
         nargs="+",
         default=["drag", "flow", "playback"],
-        choices=["drag", "flow", "playback"],
-        help="drag: the 50k-vertex arm; flow: Run All on --notebook, then drag; playback: the character",
+        choices=["drag", "flow", "playback", "notebooks"],
+        help="drag: the 50k-vertex arm; flow: Run All on --notebook, then drag; playback: the "
+        "character; notebooks: Play and a drag in the real notebooks after Run All (--play-notebooks)",
+    )
+    parser.add_argument(
+        "--play-notebooks",
+        nargs="+",
+        default=None,
+        help="for --parts notebooks (default: 06, 07, 08 and the TP notebook)",
+    )
+    parser.add_argument(
+        "--runs", type=int, default=5, help="plays per notebook (--parts notebooks)"
+    )
+    parser.add_argument(
+        "--play-at-once",
+        action="store_true",
+        help="--parts notebooks: press Play as soon as its view shows a picture after Run All, "
+        "without visiting the other views first (they load while it plays)",
     )
     parser.add_argument("--notebook", default="07-collapsing-elbow.ipynb")
     parser.add_argument("--flow-drag-seconds", type=float, default=3.0)
@@ -1182,9 +1203,21 @@ def main(argv=None):
         if args.workdir
         else tempfile.TemporaryDirectory(prefix="bench-live-")
     )
-    results, playbacks, flow = [], [], None
+    results, playbacks, flow, notebooks = [], [], None, []
     with workdir_cm as workdir, chromium() as browser:
         Path(workdir).mkdir(parents=True, exist_ok=True)
+        if "notebooks" in args.parts:
+            import _live_notebooks
+
+            for notebook in args.play_notebooks or _live_notebooks.NOTEBOOKS:
+                print(
+                    f"--- {notebook}: Run All, every view, Play x{args.runs}, drag ...", flush=True
+                )
+                try:
+                    notebooks.append(_live_notebooks.run_notebook(browser, workdir, notebook, args))
+                except Exception as exc:  # noqa: BLE001 - the other notebooks still run
+                    print(f"{notebook} failed: {type(exc).__name__}: {exc}", flush=True)
+                    notebooks.append({"notebook": notebook, "error": f"{type(exc).__name__}"})
         if "flow" in args.parts:
             print(f"--- student's flow on {args.notebook} ...", flush=True)
             try:
@@ -1209,8 +1242,21 @@ def main(argv=None):
                 continue
             print(f"    done in {time.monotonic() - t:.0f} s", flush=True)
     print("\n" + report_flow(flow, playbacks, args))
+    if notebooks:
+        import _live_notebooks
+
+        one_view = None
+        for r in playbacks:
+            if r["variant"] == "tpskin" and r["runs"]:
+                one_view = _med_range_1([x["pictures_per_s"] for x in r["runs"]]) + " pictures/s"
+        print(
+            f"\nThe real notebooks after Run All, {args.runs} plays each, "
+            f"{os.cpu_count()} CPUs:\n\n" + _live_notebooks.report_notebooks(notebooks, one_view)
+        )
+        if args.json:
+            args.json.with_suffix(".notebooks.json").write_text(json.dumps(notebooks, indent=1))
     if not results:
-        return 0 if (flow or playbacks) else 1
+        return 0 if (flow or playbacks or notebooks) else 1
     print(
         f"\n{N_AROUND * N_RINGS + 2} vertices, {WINDOW[0]}x{WINDOW[1]} view, "
         f"skinning {args.skinning}, {os.cpu_count()} CPUs\n"
