@@ -156,6 +156,7 @@ def test_nothing_to_grade_exits_1_and_a_wrong_assignment_exits_2(tmp_path, capsy
     assert main(["grade", str(tmp_path / "empty")]) == 1
     assert "nothing to grade" in capsys.readouterr().err
     (tmp_path / "a.toml").write_text('notebooks = ["99-nope.ipynb"]\n', encoding="utf-8")
-    with pytest.raises(SystemExit, match="the kit has no notebook '99-nope.ipynb'"):
-        main(["grade", str(tmp_path / "empty"), "--assignment", str(tmp_path / "a.toml")])
+    assert main(["grade", str(tmp_path / "empty"), "--assignment", str(tmp_path / "a.toml")]) == 2
+    assert "the kit has no notebook '99-nope.ipynb'" in capsys.readouterr().err
     assert main(["grade", str(tmp_path), "--assignment", "x", "--notebook", "y"]) == 2
+    assert "the assignment names the notebooks" in capsys.readouterr().err

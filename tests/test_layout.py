@@ -257,3 +257,40 @@ def test_no_import_circle_and_every_import_goes_down_the_floors():
         if a in floors and b in floors and floors[b] > floors[a]
     ]
     assert not climbing, "imports that climb back up:\n" + "\n".join(climbing)
+
+
+# ------------------------------------------------------------------ function length (issue 18)
+MAX_FUNCTION_LINES = 80
+
+
+def _long_functions(code, path):
+    """``(name, line, length)`` of each function of ``code`` longer than the limit, its docstring
+    not counted (nested functions are measured on their own and inside their parent)."""
+    found = []
+    for node in ast.walk(ast.parse(code)):
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        length = node.end_lineno - node.lineno + 1
+        first = node.body[0]
+        if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant):
+            if isinstance(first.value.value, str):
+                length -= first.end_lineno - first.lineno + 1
+        if length > MAX_FUNCTION_LINES:
+            found.append((f"{path}:{node.lineno}", node.name, length))
+    return found
+
+
+def test_the_length_count_leaves_the_docstring_out():
+    body = "".join(f"    x{i} = {i}\n" for i in range(MAX_FUNCTION_LINES - 1))
+    doc = '    """' + "\n" * 30 + '    """\n'
+    assert _long_functions(f"def f():\n{doc}{body}", "m.py") == []
+    assert _long_functions(f"def f():\n{doc}{body}    y = 0\n", "m.py") == [
+        ("m.py:1", "f", MAX_FUNCTION_LINES + 1)
+    ]
+
+
+def test_no_function_of_tpskin_is_over_80_lines():
+    found = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        found += _long_functions(path.read_text(encoding="utf-8"), path.relative_to(ROOT))
+    assert not found, f"functions over {MAX_FUNCTION_LINES} lines (docstring not counted): {found}"

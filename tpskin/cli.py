@@ -284,8 +284,8 @@ def _cmd_tidy(args):
     return 0
 
 
-def _read_assignment(command, args):
-    """``(assignment or None, roster or None)`` from ``--assignment`` and ``--roster``; exits 2 when wrong."""
+def _read_assignment(args):
+    """``(assignment or None, roster or None)`` from ``--assignment`` and ``--roster`` (`_UsageError`)."""
     import nbformat
 
     from .cells import check_name, is_check_cell
@@ -294,7 +294,7 @@ def _read_assignment(command, args):
     from .grading.gradebook import read_roster
 
     if args.roster and not args.assignment:
-        raise SystemExit(f"tpskin {command}: --roster goes with --assignment")
+        raise _UsageError("--roster goes with --assignment")
     if not args.assignment:
         return None, None
     sources = notebook_paths(args.source)
@@ -310,7 +310,7 @@ def _read_assignment(command, args):
         assignment.check_exercises([n for n in names if n])
         roster = read_roster(args.roster) if args.roster else None
     except (AssignmentError, OSError, ValueError) as exc:
-        raise SystemExit(f"tpskin {command}: {exc}") from None
+        raise _UsageError(str(exc)) from None
     return assignment, roster
 
 
@@ -340,18 +340,57 @@ def _class_files(grades, assignment, roster, csv_path, submissions, source):
     return solutions
 
 
-def _cmd_grade(args):
-    from .grading import GradeOptions, grade_folder, sandbox, submission_folders
+class _UsageError(Exception):
+    """A command line that cannot be run as given (the command prints it and exits 2)."""
+
+
+def _grade_settings(args):
+    """``(shard, options, feedback folder)`` from ``tpskin grade``'s arguments (`_UsageError` if wrong)."""
+    from ._protocol import resolve_seed
+    from .grading import GradeOptions
 
     if args.assignment and args.notebook:
-        print(
-            "tpskin grade: --notebook and --assignment: the assignment names the notebooks",
-            file=sys.stderr,
-        )
-        return 2
-    assignment, roster = _read_assignment("grade", args)
+        raise _UsageError("--notebook and --assignment: the assignment names the notebooks")
     if not Path(args.submissions).is_dir():
-        print(f"tpskin grade: {args.submissions} is not a folder", file=sys.stderr)
+        raise _UsageError(f"{args.submissions} is not a folder")
+    shard = None
+    if args.shard:
+        try:
+            k, n = (int(part) for part in args.shard.split("/"))
+        except ValueError:
+            raise _UsageError(f"--shard wants K/N (say 2/8), got {args.shard!r}") from None
+        if not 1 <= k <= n:
+            raise _UsageError(f"--shard K/N needs 1 <= K <= N, got {args.shard}")
+        shard = (k, n)
+    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
+    if jobs < 1:
+        raise _UsageError(f"--jobs must be at least 1, got {jobs}")
+    feedback_dir = args.feedback
+    if feedback_dir is None and args.csv:
+        feedback_dir = str(Path(args.csv).resolve().parent / "feedback")
+    if args.no_feedback:
+        feedback_dir = None
+    try:  # --seed, else TPSKIN_GRADING_SEED, else a random one: printed, so a run can be repeated
+        options = GradeOptions(
+            cell_timeout=args.cell_timeout,
+            notebook_timeout=args.notebook_timeout,
+            jobs=jobs,
+            seed=resolve_seed(args.seed),
+            feedback=feedback_dir is not None,
+        )
+    except ValueError as exc:
+        raise _UsageError(str(exc)) from None
+    return shard, options, feedback_dir
+
+
+def _cmd_grade(args):
+    from .grading import grade_folder, sandbox, submission_folders
+
+    try:
+        shard, options, feedback_dir = _grade_settings(args)
+        assignment, roster = _read_assignment(args)
+    except _UsageError as exc:
+        print(f"tpskin grade: {exc}", file=sys.stderr)
         return 2
     if not submission_folders(args.submissions):
         print(
@@ -360,46 +399,12 @@ def _cmd_grade(args):
             file=sys.stderr,
         )
         return 1
-    shard = None
-    if args.shard:
-        try:
-            k, n = (int(part) for part in args.shard.split("/"))
-        except ValueError:
-            print(f"tpskin grade: --shard wants K/N (say 2/8), got {args.shard!r}", file=sys.stderr)
-            return 2
-        if not 1 <= k <= n:
-            print(f"tpskin grade: --shard K/N needs 1 <= K <= N, got {args.shard}", file=sys.stderr)
-            return 2
-        shard = (k, n)
-    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
-    if jobs < 1:
-        print(f"tpskin grade: --jobs must be at least 1, got {jobs}", file=sys.stderr)
-        return 2
     where = {
         "bwrap": "each student's run in a bubblewrap sandbox",
         "tempdir": "no sandbox (bwrap missing or not allowed): each notebook in a private copy only",
     }[sandbox()]
-    from ._protocol import resolve_seed
-
-    feedback_dir = args.feedback
-    if feedback_dir is None and args.csv:
-        feedback_dir = str(Path(args.csv).resolve().parent / "feedback")
-    if args.no_feedback:
-        feedback_dir = None
-    try:  # --seed, else TPSKIN_GRADING_SEED, else a random one: printed, so a run can be repeated
-        seed = resolve_seed(args.seed)
-        options = GradeOptions(
-            cell_timeout=args.cell_timeout,
-            notebook_timeout=args.notebook_timeout,
-            jobs=jobs,
-            seed=seed,
-            feedback=feedback_dir is not None,
-        )
-    except ValueError as exc:
-        print(f"tpskin grade: {exc}", file=sys.stderr)
-        return 2
     print(
-        f"tpskin grade: {jobs} at a time, {where}; unseen cases from seed {seed}",
+        f"tpskin grade: {options.jobs} at a time, {where}; unseen cases from seed {options.seed}",
         file=sys.stderr,
         flush=True,
     )
@@ -460,7 +465,11 @@ def _print_grades(grades, csv_path):
 def _cmd_merge(args):
     from .grading import merge_csv
 
-    assignment, roster = _read_assignment("merge", args)
+    try:
+        assignment, roster = _read_assignment(args)
+    except _UsageError as exc:
+        print(f"tpskin merge: {exc}", file=sys.stderr)
+        return 2
     try:
         grades = merge_csv(args.csvs)
     except (OSError, KeyError, ValueError) as exc:
