@@ -15,6 +15,13 @@ the same table (the script says so, or stops).
 temporary folder put first on ``PYTHONPATH``), with the same ``--jobs`` when it has the option (older
 graders run serially), and says whether its table is the one graded now.
 The machine is shared: compare the figures of one run, not across runs.
+
+``--measure-costs`` writes ``tpskin/grading/_measured_costs.py``, the table `tpskin.grading.costs`
+balances shards with: one student (the solutions) graded on each kit notebook alone, then on all of
+them in one run; the start of a run is what the runs alone cost beyond the run of all.
+``--shards N`` grades the class in N shards split by name order and split by cost (`--shard K/N`'s
+way), and prints each shard's estimated and measured seconds. Its class is uneven: student k hands
+in the first ``4 + 8 * (k % 3 == 0)`` notebooks (with ``--uneven``, also without ``--shards``).
 """
 
 from __future__ import annotations
@@ -35,13 +42,16 @@ sys.path.insert(0, str(ROOT))
 from tpskin.edition import notebook_paths, student_notebook  # noqa: E402
 
 
-def make_class(folder, n_students):
-    """``folder/student_NN/NN-topic.ipynb`` for ``n_students`` students; returns the folder."""
+def make_class(folder, n_students, *, uneven=False):
+    """``folder/student_NN/NN-topic.ipynb`` for ``n_students`` students; returns the folder.
+
+    ``uneven``: student k hands in the first 12 notebooks when k is a multiple of 3, else the first 4.
+    """
     sources = notebook_paths(ROOT / "notebooks")
     for k in range(n_students):
         student = Path(folder) / f"student_{k:02d}"
         student.mkdir(parents=True)
-        for path in sources:
+        for path in sources[: 12 if not uneven or k % 3 == 0 else 4]:
             nb = nbformat.read(path, as_version=4)
             if k == 1:
                 nb = student_notebook(nb)
@@ -65,7 +75,7 @@ def make_class(folder, n_students):
     return Path(folder)
 
 
-def grade(folder, *, jobs, pythonpath):
+def grade(folder, *, jobs, pythonpath, shard=None):
     cmd = [
         sys.executable,
         "-m",
@@ -77,6 +87,8 @@ def grade(folder, *, jobs, pythonpath):
     ]
     if jobs is not None:
         cmd += ["--jobs", str(jobs)]
+    if shard is not None:
+        cmd += ["--shard", shard]
     # one seed for every run: the same unseen cases, so the tables can be compared
     env = {**os.environ, "PYTHONPATH": str(pythonpath), "TPSKIN_GRADING_SEED": "2026"}
     start = time.perf_counter()
@@ -89,14 +101,96 @@ def table_of(stdout):
     return [line.split()[:3] for line in stdout.splitlines() if line.startswith("student_")]
 
 
+COSTS = ROOT / "tpskin" / "grading" / "_measured_costs.py"
+
+
+def measure_costs(tmp):
+    """Time one student's grading of each kit notebook alone and of all together; write `COSTS`."""
+    from tpskin.grading import grade_folder
+
+    folder = make_class(Path(tmp) / "one", 1)
+    sources = notebook_paths(ROOT / "notebooks")
+
+    def seconds(names):
+        start = time.perf_counter()
+        grade_folder(folder, ROOT / "notebooks", notebooks=names, seed=2026)
+        return time.perf_counter() - start
+
+    alone = {}
+    for path in sources:
+        alone[path.name] = seconds([path.name])
+        print(f"{path.name:<40} {alone[path.name]:6.1f} s alone", flush=True)
+    together = seconds([p.name for p in sources])
+    start = max(0.0, (sum(alone.values()) - together) / (len(alone) - 1))
+    print(f"all together {together:.1f} s: the start of a run {start:.1f} s")
+    measured = {name: round(max(s - start, 0.1 * s), 1) for name, s in alone.items()}
+    cells = sum(
+        sum(c.cell_type == "code" for c in nbformat.read(p, as_version=4).cells) for p in sources
+    )
+    lines = [
+        '"""Grading seconds of the kit\'s notebooks (`tpskin.grading.costs`), written by',
+        "``benchmarks/bench_grading.py --measure-costs`` (one student, the solutions): do not edit.",
+        '"""',
+        "",
+        "#: {notebook: seconds of its grading in a student's run, beyond the run's start}",
+        "MEASURED = {",
+        *(f"    {name!r}: {s},".replace("'", '"') for name, s in measured.items()),
+        "}",
+        "#: seconds of a student's run before its first notebook (pytest's start, the staging)",
+        f"START = {round(start, 1)}",
+        "#: the estimate of a notebook not measured: seconds per code cell (the measured ones' mean)",
+        f"SECONDS_PER_CODE_CELL = {round(sum(measured.values()) / cells, 3)}",
+        "",
+    ]
+    COSTS.write_text("\n".join(lines))
+    print(f"wrote {COSTS.relative_to(ROOT)}")
+
+
+def compare_shards(folder, n, tmp):
+    """Grade ``folder`` in ``n`` shards split by name order, then by cost; print each shard's seconds."""
+    import shutil
+
+    from tpskin.grading import shard_students
+    from tpskin.grading.costs import student_costs
+
+    pairs = [(p.name, p) for p in sorted(Path(folder).iterdir()) if p.is_dir()]
+    costs = student_costs(pairs, notebook_paths(ROOT / "notebooks"))
+    for how, given in (("name order", None), ("by cost", costs)):
+        for k in range(1, n + 1):
+            students = shard_students(costs, (k, n), given)
+            if given is None:  # the old way: a folder of this shard's students, graded whole
+                part = Path(tmp) / f"names-{k}"
+                for s in students:
+                    shutil.copytree(Path(folder) / s, part / s)
+                seconds, _ = grade(part, jobs=1, pythonpath=ROOT)
+            else:
+                seconds, _ = grade(folder, jobs=1, pythonpath=ROOT, shard=f"{k}/{n}")
+            estimate = sum(costs[s] for s in students)
+            print(
+                f"shards {how:<10} {k}/{n}: {len(students):3d} students, "
+                f"estimated {estimate:6.1f} s, measured {seconds:6.1f} s",
+                flush=True,
+            )
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--students", type=int, default=20)
     parser.add_argument("--jobs", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--before", help="also time this commit's grader (serial)")
+    parser.add_argument("--measure-costs", action="store_true", help=f"write {COSTS.name}, only")
+    parser.add_argument("--shards", type=int, help="compare shards by name and by cost, only")
+    parser.add_argument("--uneven", action="store_true", help="students hand in 4 or 12 notebooks")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="bench-grading-") as tmp:
-        folder = make_class(Path(tmp) / "class", args.students)
+        if args.measure_costs:
+            measure_costs(tmp)
+            return 0
+        uneven = args.uneven or args.shards is not None
+        folder = make_class(Path(tmp) / "class", args.students, uneven=uneven)
+        if args.shards:
+            compare_shards(folder, args.shards, tmp)
+            return 0
         runs = []
         if args.before:
             old = Path(tmp) / "before"

@@ -2,8 +2,8 @@
 
 `grade_folder` finds the students (one sub-folder each, nbgrader's layout too), copies every
 submission into a private area before any student code runs (`stage_submissions`), keeps the shard
-asked for (`shard_students`) and grades the students' runs ``jobs`` at a time, each in a fixed place
-of the result, with a progress line after each.
+asked for (`shard_students`, balanced by the students' grading costs) and grades the students' runs
+``jobs`` at a time, each in a fixed place of the result, with a progress line after each.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from pathlib import Path
 from .. import _protocol
 from ..cells import is_check_cell
 from ..edition import notebook_paths, submitted_notebook
+from .costs import split_by_cost, student_costs
 from .notebook import grade_together
 from .options import GradeOptions
 from .report import NotebookGrade
@@ -45,16 +46,40 @@ def _submissions(folder):
     return found
 
 
-def shard_students(students, shard):
-    """The students of ``shard = (k, n)``: every n-th of the sorted names, from the k-th (1 <= k <= n).
+def shard_students(students, shard, costs=None):
+    """The students of ``shard = (k, n)``, sorted: the k-th of n shares of the work (1 <= k <= n).
 
-    Deterministic (it depends on the names only), and the n shards together are every student once.
+    ``costs`` gives each student's grading seconds (`tpskin.grading.costs.student_costs`: the start
+    of their run plus the measured, else estimated, cost of each notebook they handed in; a student's
+    notebooks stay in one shard). The students are shared out longest first, each to the least
+    loaded shard, ties by name (`tpskin.grading.costs.split_by_cost`): the busiest shard is within
+    4/3 of the best split. Without ``costs`` every student counts the same: every n-th of the sorted
+    names, from the k-th. Deterministic (the costs depend on the files only), so every shard of a
+    job array computes the same split on its own, and the n shards together are every student once.
+
+    Raises
+    ------
+    ValueError
+        If ``shard`` is not ``(k, n)`` with 1 <= k <= n, or ``costs`` lacks a student.
+
+    Examples
+    --------
+    >>> costs = {"ann": 60, "bob": 20, "cy": 30, "dan": 20, "eve": 40, "fay": 20}
+    >>> shard_students(costs, (1, 2)), shard_students(costs, (1, 2), costs)
+    (['ann', 'cy', 'eve'], ['ann', 'bob', 'fay'])
     """
     k, n = shard
     if not (isinstance(k, int) and isinstance(n, int) and 1 <= k <= n):
         raise ValueError(f"shard must be (k, n) with 1 <= k <= n, got {shard!r}")
-    ordered = sorted(students)
-    return [s for i, s in enumerate(ordered) if i % n == k - 1]
+    students = list(students)
+    if costs is None:
+        costs = dict.fromkeys(students, 1.0)
+    else:
+        lacking = sorted(set(students) - set(costs))
+        if lacking:
+            raise ValueError(f"no cost for the students {lacking}")
+        costs = {s: costs[s] for s in students}
+    return split_by_cost(costs, n)[k - 1]
 
 
 def stage_submissions(pairs, sources, area):
@@ -151,7 +176,8 @@ def grade_folder(
         kernel's numerical libraries get ``cores // jobs`` threads (``OMP_NUM_THREADS`` and the like,
         unless already set).
     shard : (int, int), optional
-        ``(k, n)``: grade only the k-th of n shares of the students (`shard_students`).
+        ``(k, n)``: grade only the k-th of n shares of the work (`shard_students`: the students
+        shared out by their cost, `tpskin.grading.costs`).
     progress : callable, optional
         Called with one line of text (a bar, the count of notebooks and an estimated time left) after
         each run.
@@ -191,7 +217,7 @@ def grade_folder(
         options = options.with_(threads=max(1, (os.cpu_count() or 1) // jobs))
     pairs = _submissions(submissions)
     if shard is not None:
-        keep = set(shard_students([s for s, _ in pairs], shard))
+        keep = set(shard_students([s for s, _ in pairs], shard, student_costs(pairs, sources)))
         pairs = [(s, f) for s, f in pairs if s in keep]
     with tempfile.TemporaryDirectory(prefix="tpskin-grade-") as area:
         os.chmod(area, 0o700)
