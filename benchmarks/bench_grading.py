@@ -21,7 +21,7 @@ balances shards with: one student (the solutions) graded on each kit notebook al
 them in one run; the start of a run is what the runs alone cost beyond the run of all.
 ``--shards N`` grades the class in N shards split by name order and split by cost (`--shard K/N`'s
 way), and prints each shard's estimated and measured seconds. Its class is uneven: student k hands
-in the first ``4 + 8 * (k % 3 == 0)`` notebooks (with ``--uneven``, also without ``--shards``).
+in every notebook when k is even, the first 4 when odd (with ``--uneven``, also without ``--shards``).
 """
 
 from __future__ import annotations
@@ -45,13 +45,14 @@ from tpskin.edition import notebook_paths, student_notebook  # noqa: E402
 def make_class(folder, n_students, *, uneven=False):
     """``folder/student_NN/NN-topic.ipynb`` for ``n_students`` students; returns the folder.
 
-    ``uneven``: student k hands in the first 12 notebooks when k is a multiple of 3, else the first 4.
+    ``uneven``: student k hands in every notebook when k is even, else the first 4 (dealt by
+    name into two shards, the even ones are all in the first).
     """
     sources = notebook_paths(ROOT / "notebooks")
     for k in range(n_students):
         student = Path(folder) / f"student_{k:02d}"
         student.mkdir(parents=True)
-        for path in sources[: 12 if not uneven or k % 3 == 0 else 4]:
+        for path in sources if not uneven or k % 2 == 0 else sources[:4]:
             nb = nbformat.read(path, as_version=4)
             if k == 1:
                 nb = student_notebook(nb)
