@@ -67,6 +67,9 @@ The package's files, each holding one part of the way:
   (`grade_folder`, `stage_submissions`, `shard_students`);
 * ``report`` — the grades (`CheckResult`, `NotebookGrade`), the table, the CSV and its merge;
   ``hints`` — the hint steps a submission asked for (`hints_used`);
+* ``costs`` — what grading a student costs (the measured table ``_measured_costs``, else an
+  estimate from the code cells): `--shard K/N` deals students costliest first to the least loaded
+  shard;
 * for an assignment: ``assignment`` (the TOML file: notebooks, points, partial credit, deadline, late
   policy), ``gradebook`` (one row per student; Moodle's and Canvas's import files), ``similarity``
   (similar solutions by winnowed fingerprints), ``summary`` (``class.html``) and ``classfiles``
