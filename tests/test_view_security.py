@@ -283,7 +283,8 @@ def test_no_fixed_name_in_the_shared_tmp_is_left_in_the_package():
             where = f"{path.relative_to(ROOT)}:{n}"
             if "gettempdir" in line and path.name != "_kit.py":
                 found.append(where)
-            inside = path.name == "isolation.py" and line.startswith("INSIDE = ")  # the sandbox's own
+            # the sandbox's own folder, inside its private /tmp
+            inside = path.name == "isolation.py" and line.startswith("INSIDE = ")
             if ('"/tmp/' in line or "'/tmp/" in line) and not inside:
                 found.append(where)
     assert not found, f"a fixed name in the shared temporary folder: {found}"
