@@ -31,43 +31,82 @@ class _Graded:
     renamed: dict[str, str] = field(default_factory=dict)
     results: dict[str, CheckResult] = field(default_factory=dict)
     attempts: int = 0
+    culprit: str = ""  # what the cell to neutralise did: the reason KERNEL_DIED or TIMEOUT
 
     def take_notes(self, notes):
         """Keep what this notebook's failing checks wrote (records of a later run replace earlier ones)."""
         self.grade.feedback.update({n: r for n, r in notes.items() if n in self.names})
 
     def absorb(self, cells):
-        """Take the checks of one run's ``cells``; the index of a cell that killed the kernel, or None."""
-        killer = next((i for i in sorted(cells) if reasons.kills_kernel(*cells[i])), None)
+        """Take the checks of one run's ``cells``; the index of the cell to remove before the next
+        attempt (`neutralise`), or None.
+
+        That cell killed the kernel (nbval cannot run the cells after it), or ran too long: nbval
+        interrupts it and then runs the cells after it expecting them to fail, and reports a check that
+        fails there without its output; such checks are graded on the next attempt, without that cell.
+        A cell that is not a check and runs too long is reported in the warnings.
+        """
+        order = sorted(cells)
+        killer = next((i for i in order if reasons.kills_kernel(*cells[i])), None)
+        slow = next((i for i in order if reasons.timed_out(*cells[i][:2])), None)
+        if slow is not None and killer is not None and killer < slow:
+            slow = None
+        if slow is not None and slow not in self.by_cell:
+            self._warn(slow, "ran too long (interrupted at the cell limit)")
+        ungraded = False
         for index, name in self.by_cell.items():
             if name in self.results or index not in cells:
                 continue
             if killer is not None and index > killer:
                 continue  # not really run: graded on the next attempt
-            status, message = cells[index]
+            status, message, output = cells[index]
+            if slow is not None and index > slow and status != "passed":
+                ungraded = (
+                    True  # failed after the cell that ran too long: graded on the next attempt
+                )
+                continue
+            passed = status == "passed"
+            counts = (None, None) if passed else reasons.case_counts(output)
             self.results[name] = CheckResult(
-                name, status == "passed", reasons.cell_reason(status, message)
+                name,
+                passed,
+                reasons.cell_reason(status, message, output, index),
+                "" if passed else reasons.diagnosis(output),
+                *counts,
             )
         self.attempts += 1
-        return killer
+        if killer is not None:
+            self.culprit = reasons.KERNEL_DIED
+            return killer
+        self.culprit = reasons.TIMEOUT
+        return slow if ungraded else None
 
-    def neutralise(self, killer):
-        """Replace the cell that killed the kernel, for the next attempt."""
-        culprit = code_cells(self.nb)[killer]
-        if killer in self.by_cell:
-            name = self.by_cell[killer]
-            self.results[name] = CheckResult(name, False, reasons.KERNEL_DIED)
-            culprit.source = (
+    def _warn(self, index, what):
+        """A warning naming the copy's code cell ``index`` and its first line."""
+        source = code_cells(self.nb)[index].source
+        source = source if isinstance(source, str) else "".join(source)
+        first = next((line.strip() for line in source.splitlines() if line.strip()), "")
+        first = first if len(first) <= 60 else first[:57] + "..."
+        self.grade.warnings.append(f"code cell {index} ({first}) {what}")
+
+    def neutralise(self, culprit):
+        """Replace the cell ``culprit`` (it killed the kernel, or ran too long), for the next attempt."""
+        if culprit in self.by_cell:
+            name = self.by_cell[culprit]
+            self.results.setdefault(name, CheckResult(name, False, reasons.KERNEL_DIED))
+        if self.culprit == reasons.KERNEL_DIED:
+            self._warn(culprit, "crashed the kernel")
+        cell = code_cells(self.nb)[culprit]
+        if culprit in self.by_cell:
+            name = self.by_cell[culprit]
+            cell.source = (
                 f"import tpskin.exercises\n{name} = "
                 f"tpskin.exercises.get({name!r}).reference"
-                "  # the grader: this check killed the kernel"
+                f"  # the grader: this check {self.culprit}"
             )
-            culprit.outputs = []
         else:
-            culprit.source = (
-                "# the grader removed this cell: it killed the kernel (or hung beyond an interrupt)"
-            )
-        self.grade.warnings.append(f"code cell {killer} killed the kernel")
+            cell.source = f"# the grader removed this cell: it {self.culprit}"
+        cell.outputs = []
 
     def finish(self):
         grade = self.grade
@@ -131,8 +170,8 @@ def grade_together(sources, submissions, student, options, formers=()):
     ``sources`` and ``submissions`` are paths, one of each per notebook; ``options`` a `GradeOptions`;
     ``formers`` the old file name each submission was handed in as (None: the current one).
 
-    A notebook whose kernel died is run again alone (its culprit cell neutralised, at most
-    ``options.max_reruns`` times); when the run had to be stopped, the late notebook is "stopped" and
+    A notebook whose kernel died, or whose checks nbval did not grade after a cell that ran too long,
+    is run again alone (that cell neutralised, at most ``options.max_reruns`` times); when the run had to be stopped, the late notebook is "stopped" and
     the others are run again alone, as they are when the run left no report to trust.
 
     Returns

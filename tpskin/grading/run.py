@@ -23,7 +23,7 @@ from .. import _protocol
 from .. import feedback as _feedback
 from .copy import code_cells
 from .isolation import INSIDE, sandbox, sandboxed
-from .reasons import detected_lines
+from .reasons import detected_lines, new_output
 
 __all__ = ["nbval_command", "kernel_env", "run_nbval", "parse_junit"]
 
@@ -61,6 +61,11 @@ def nbval_command(notebook, *, rootdir, cell_timeout, junitxml=None, progress=Fa
         "addopts=",
         "-o",
         "filterwarnings=",
+        # the whole diff of a check cell's outputs in the report: the grader reads the new lines there
+        "-o",
+        "truncation_limit_lines=0",
+        "-o",
+        "truncation_limit_chars=0",
         "--rootdir",
         str(rootdir),
     ]
@@ -116,9 +121,10 @@ def run_nbval(notebooks, options):
     Returns
     -------
     (dict, str or None, dict)
-        ``{file name: {code cell index: (status, message)}}`` (empty when the run could not be trusted),
-        the name of the notebook that ran over its time (the run was then stopped), or None, and
-        with ``options.feedback``, what the failing checks wrote (`tpskin.feedback.collect`), by exercise.
+        ``{file name: {code cell index: (status, message, output)}}`` (`parse_junit`; empty when
+        the run could not be trusted), the name of the notebook that ran over its time (the run was
+        then stopped), or None, and with ``options.feedback``, what the failing checks wrote
+        (`tpskin.feedback.collect`), by exercise.
     """
     import nbformat
 
@@ -236,8 +242,9 @@ def _stop_group(process):
 
 
 def parse_junit(path, names):
-    """{notebook: {code cell index: (status, message)}} with status "passed", "failed" or "skipped",
-    for the notebooks ``names`` (file names) of the run."""
+    """{notebook: {code cell index: (status, message, output)}} with status "passed", "failed" or
+    "skipped", for the notebooks ``names`` (file names) of the run; ``output`` is what a failing check
+    cell printed (`tpskin.grading.reasons.new_output`, "" for other cells)."""
     found = {}
     for case in ET.parse(path).iter("testcase"):
         match = re.search(r"Cell (\d+)$", case.get("name", ""))
@@ -245,17 +252,18 @@ def parse_junit(path, names):
         if not match or name is None:
             continue
         cells = found.setdefault(name, {})
-        status, message = "passed", ""
+        status, message, output = "passed", "", ""
         for tag in ("failure", "error", "skipped"):
             node = case.find(tag)
             if node is not None:
                 status = "skipped" if tag == "skipped" else "failed"
                 message = " ".join((node.get("message") or "").split())
+                output = new_output(node.text or node.get("message") or "")
                 detected = detected_lines(node.text or "")
                 if detected:
                     message = "detected: " + " | ".join(detected)
                 break
-        cells[int(match.group(1))] = (status, message)
+        cells[int(match.group(1))] = (status, message, output)
     return found
 
 
