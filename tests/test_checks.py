@@ -586,6 +586,6 @@ def test_the_grader_fails_an_answer_tuned_to_the_visible_cases_and_records_its_s
         ("honest", 1, 2026),
         ("tuned", 0, 2026),
     ]
-    assert grades[1].checks[0].reason == "wrong output"
+    assert grades[1].checks[0].reason == "wrong"
     again = read_csv(write_csv(grades, tmp_path / "grades.csv"))
     assert [g.seed for g in again] == [2026, 2026]

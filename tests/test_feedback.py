@@ -181,7 +181,7 @@ def _grade(student, notebook, results):
 
 def test_a_feedback_file_escapes_what_the_student_controls(tmp_path):
     png = feedback.picture("points", [[0.0, 0, 0], [1, 0, 0]], [[0.0, 0, 0], [1, 0, 1]])
-    hostile = _grade("eve", "04-twists.ipynb", [("twist", False, "wrong output")])
+    hostile = _grade("eve", "04-twists.ipynb", [("twist", False, "wrong")])
     hostile.feedback = {
         "twist": {
             "lines": ["❌ FAIL twist — <script>alert(1)</script>"],
@@ -265,7 +265,7 @@ def test_grading_a_class_writes_one_feedback_file_per_student(tmp_path, capsys):
     assert {g.seed for g in grades} == {7}
     assert [(g.student, g.score, [c.reason for c in g.checks]) for g in grades] == [
         ("ann", 2, ["", ""]),
-        ("bob<i>", 0, ["wrong output", "wrong output"]),
+        ("bob<i>", 0, ["wrong", "not done"]),  # twist wrong, triangle_area a stub
     ]
     files = sorted(p.name for p in (tmp_path / "out" / "feedback").iterdir())
     assert files == ["ann.html", "bob<i>.html"]
@@ -300,7 +300,7 @@ def test_the_picture_is_of_the_case_whose_error_shows_not_a_symmetric_one(tmp_pa
 
 
 def test_the_feedback_file_shows_the_code_and_the_hints_and_no_notebook_instructions(tmp_path):
-    grade = _grade("ann", "03-rotations.ipynb", [("slerp", False, "wrong output")])
+    grade = _grade("ann", "03-rotations.ipynb", [("slerp", False, "wrong")])
     grade.feedback = {
         "slerp": {
             "lines": [

@@ -67,7 +67,7 @@ def test_the_solution_passes(source, tmp_path):
 
 def test_an_unfinished_exercise_fails(source, tmp_path):
     grade = _grade(source, _submit(tmp_path, _student(source)))
-    assert grade.score == 0 and grade.checks[0].reason == "wrong output"
+    assert grade.score == 0 and grade.checks[0].reason == "not done"  # the untouched stub
 
 
 def test_faked_outputs_in_the_check_cell_do_not_count(source, tmp_path):
@@ -129,14 +129,14 @@ def test_a_crashing_cell_does_not_block_the_checks_after_it(source, tmp_path):
     nb.cells.insert(2, nbformat.v4.new_code_cell("import os\nos._exit(3)"))
     grade = _grade(source, _submit(tmp_path, nb), cell_timeout=10)
     assert grade.score == 1, grade.checks  # the solution after the crash is still graded
-    assert any("killed the kernel" in w for w in grade.warnings)
+    assert any("(import os) crashed the kernel" in w for w in grade.warnings)
 
 
 def test_a_check_that_crashes_fails_and_the_rest_goes_on(source, tmp_path):
     nb = nbformat.read(source, as_version=4)
     nb.cells[2].source = "import os\n\ndef triangle_area(a, b, c):\n    os._exit(3)\n"
     grade = _grade(source, _submit(tmp_path, nb), cell_timeout=10)
-    assert (grade.score, grade.checks[0].reason) == (0, "kernel died")
+    assert (grade.score, grade.checks[0].reason) == (0, "crashed the kernel")
 
 
 def test_unreadable_and_missing_submissions_get_a_reason(source, tmp_path):
@@ -156,7 +156,7 @@ def test_grade_folder_table(source, tmp_path):
         "alice" in table
         and "1/1" in table
         and "0/1" in table
-        and "triangle_area (wrong output)" in table
+        and "triangle_area (not done)" in table
     )
     assert json.loads(json.dumps([g.score for g in grades])) == [1, 0]
 
@@ -216,7 +216,8 @@ def test_parallel_table_is_the_serial_table_and_shards_merge_into_it(source, tmp
     assert merged.read_bytes() == whole.read_bytes()  # what tpskin merge writes: byte for byte
     assert format_table(read_csv(whole)) == table
     rows = whole.read_text().splitlines()
-    assert rows[0].endswith(",seed,hints_used") and rows[1].endswith(",7,2")
+    assert rows[0].endswith(",seed,hints_used,diagnosis,cases_passed,cases_total")
+    assert ",7,2," in rows[1]  # the seed, then the hint steps
     assert "graded from the old 00-old-warm-up.ipynb" in rows[3]
     with pytest.raises(ValueError, match="in both"):
         merge_csv([shards[0], shards[0]])
@@ -355,8 +356,10 @@ def test_a_stuck_exercise_costs_that_exercise_only(source, tmp_path):
     nb = _solution(source)
     nb.cells[2].source = "def triangle_area(a, b, c):\n    while True:\n        pass\n"
     grade = _grade(source, _submit(tmp_path, nb), cell_timeout=10)
-    assert grade.score == 0 and grade.checks[0].reason == "wrong output", format_table([grade])
-    assert grade.problem == "" and not any("killed" in w for w in grade.warnings)
+    assert grade.score == 0 and grade.checks[0].reason == "wrong", format_table([grade])
+    assert grade.problem == "" and not any(
+        "crashed" in w or "too long" in w for w in grade.warnings
+    )
 
 
 HOSTILE_ALIAS = "import tpskin.checks as c\nc.compare = lambda *a, **k: None\n"
@@ -471,7 +474,7 @@ def test_a_submission_cannot_change_another_or_its_own_original(source, tmp_path
     before = {p: p.read_bytes() for p in (bob, alice_path)}
     grades = grade_folder(folder, source.parent, jobs=2)
     assert [(g.student, g.score) for g in grades] == [("alice", 1), ("bob", 0)]
-    assert grades[1].checks[0].reason == "wrong output"
+    assert grades[1].checks[0].reason == "not done"
     assert all(p.read_bytes() == data for p, data in before.items())
 
 
@@ -540,7 +543,7 @@ def test_one_run_per_student_grades_each_notebook_as_if_alone(source, three_sour
         ("bob", 1, ""),
         ("bob", 1, ""),
     ]
-    assert any("killed the kernel" in w for w in grades[0].warnings + grades[5].warnings)
+    assert any("crashed the kernel" in w for w in grades[0].warnings + grades[5].warnings)
     # each as if graded alone: fewer students than jobs split a student's notebooks over runs, here
     # one run each (the progress line after each run counts one more notebook), and the table does
     # not change (bob alone: three runs at once, none of them the hang, so that load cannot change a row)

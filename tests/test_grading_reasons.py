@@ -1,164 +1,43 @@
 """Reasons that say why: what a check printed in the graded run, read from nbval's report.
 
-The reports below were recorded from ``tpskin grade``'s nbval run (pytest 9, nbval, ``-v`` with no
-truncation) of the one-exercise notebook of ``tests/test_grading.py`` (``triangle_area``): an untouched
-stub, twice the area, an answer wrong far from the origin, an answer tuned to the visible cases (seed 7).
+``data/grading-junit.xml`` is the junit report of a recorded grading run (`nbval_command` with pytest 9
+and nbval, graded copies, seed 7) of four versions of the one-exercise notebook of
+``tests/test_grading.py`` (``triangle_area``, its check in code cell 3): ``stub``, untouched (it raises
+NotImplementedError); ``twice``, twice the area; ``partial``, wrong far from the origin; ``tuned``, an
+answer tuned to the visible cases.
 """
 
-import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import nbformat
 import pytest
 
-from tpskin.grading import CheckResult, NotebookGrade, format_table, merge_csv, read_csv, write_csv
-from tpskin.grading import reasons
+from tpskin.grading import (
+    CheckResult,
+    NotebookGrade,
+    format_table,
+    merge_csv,
+    read_csv,
+    reasons,
+    write_csv,
+)
 from tpskin.grading.report import update_csv
 from tpskin.grading.run import parse_junit
 
-STUB = r"""#x1B[91mNotebook cell execution failed#x1B[0m
-#x1B[94mCell 3: Cell outputs differ
-
-Input:
-#x1B[0m# NBVAL_CHECK_OUTPUT
-triangle_area = __import__("tpskin.checks").checks.graded_check("triangle_area", globals())
-
-#x1B[94mTraceback:#x1B[0m
-#x1B[94m mismatch 'stdout'#x1B[91m
-
- assert reference_output == test_output failed:
-
-  '✅ PASS trian...hecks pass.\n' == '⏳ TODO trian...meanwhile.)\n'
-  
-  - ⏳ TODO triangle_area: not done yet — 4 checks are waiting for your code.
-  -    stuck? hint("triangle_area") gives a first step.
-  -    (the rest of the notebook uses tpskin's reference triangle_area meanwhile.)
-  + ✅ PASS triangle_area — right triangle in the xy-plane: ok
-  + ✅ PASS triangle_area — a face of the lecture's tetrahedron: ok
-  + ✅ PASS triangle_area — a flat (degenerate) triangle: ok
-  + ✅ PASS triangle_area — a large triangle far from the origin: ok
-  + 🎉 triangle_area: all 4 checks pass.
-#x1B[0m
-"""
-
-TWICE = r"""#x1B[91mNotebook cell execution failed#x1B[0m
-#x1B[94mCell 3: Cell outputs differ
-
-Input:
-#x1B[0m# NBVAL_CHECK_OUTPUT
-triangle_area = __import__("tpskin.checks").checks.graded_check("triangle_area", globals())
-
-#x1B[94mTraceback:#x1B[0m
-#x1B[94m mismatch 'stdout'#x1B[91m
-
- assert reference_output == test_output failed:
-
-  '✅ PASS trian...hecks pass.\n' == '❌ FAIL trian...meanwhile.)\n'
-  
-  + ✅ PASS triangle_area — right triangle in the xy-plane: ok
-  + ✅ PASS triangle_area — a face of the lecture's tetrahedron: ok
-  - ❌ FAIL triangle_area — right triangle in the xy-plane: result: expected 0.5, got 1
-  -    ↳ this is twice the area: |(b − a) × (c − a)| is the area of the parallelogram; take half
-  - ❌ FAIL triangle_area — a face of the lecture's tetrahedron: result: expected 0.866025, got 1.73205
-  -    ↳ this is twice the area: |(b − a) × (c − a)| is the area of the parallelogram; take half
-    ✅ PASS triangle_area — a flat (degenerate) triangle: ok
-  - ❌ FAIL triangle_area — a large triangle far from the origin: result: expected 4, got 8
-  ? ^^^ ^^                                                       --------------------- ^^^
-  + ✅ PASS triangle_area — a large triangle far from the origin: ok
-  ? ^^^ ^^                                                        ^
-  -    ↳ this is twice the area: |(b − a) × (c − a)| is the area of the parallelogram; take half
-  -    triangle_area: 1 of 4 checks pass.
-  ? ^^                ^^^^
-  + 🎉 triangle_area: all 4 checks pass.
-  ? ^                ^^^
-  -    hint: np.cross(b - a, c - a) is a vector whose length is twice the area.
-  -    more: hint("triangle_area", 2)
-  -    (the rest of the notebook uses tpskin's reference triangle_area meanwhile.)
-#x1B[0m
-"""
-
-PARTIAL = r"""#x1B[91mNotebook cell execution failed#x1B[0m
-#x1B[94mCell 3: Cell outputs differ
-
-Input:
-#x1B[0m# NBVAL_CHECK_OUTPUT
-triangle_area = __import__("tpskin.checks").checks.graded_check("triangle_area", globals())
-
-#x1B[94mTraceback:#x1B[0m
-#x1B[94m mismatch 'stdout'#x1B[91m
-
- assert reference_output == test_output failed:
-
-  '✅ PASS trian...hecks pass.\n' == '✅ PASS trian...meanwhile.)\n'
-  
-    ✅ PASS triangle_area — right triangle in the xy-plane: ok
-    ✅ PASS triangle_area — a face of the lecture's tetrahedron: ok
-    ✅ PASS triangle_area — a flat (degenerate) triangle: ok
-  - ❌ FAIL triangle_area — a large triangle far from the origin: result: expected 4, got 8
-  ? ^^^ ^^                                                       --------------------- ^^^
-  + ✅ PASS triangle_area — a large triangle far from the origin: ok
-  ? ^^^ ^^                                                        ^
-  -    ↳ this is twice the area: |(b − a) × (c − a)| is the area of the parallelogram; take half
-  -    triangle_area: 3 of 4 checks pass.
-  ? ^^                ^^^^
-  + 🎉 triangle_area: all 4 checks pass.
-  ? ^                ^^^
-  -    hint: np.cross(b - a, c - a) is a vector whose length is twice the area.
-  -    more: hint("triangle_area", 2)
-  -    (the rest of the notebook uses tpskin's reference triangle_area meanwhile.)
-#x1B[0m
-"""
-
-TUNED = r"""#x1B[91mNotebook cell execution failed#x1B[0m
-#x1B[94mCell 3: Cell outputs differ
-
-Input:
-#x1B[0m# NBVAL_CHECK_OUTPUT
-triangle_area = __import__("tpskin.checks").checks.graded_check("triangle_area", globals())
-
-#x1B[94mTraceback:#x1B[0m
-#x1B[94m mismatch 'stdout'#x1B[91m
-
- assert reference_output == test_output failed:
-
-  '✅ PASS trian...hecks pass.\n' == '✅ PASS trian...meanwhile.)\n'
-  
-    ✅ PASS triangle_area — right triangle in the xy-plane: ok
-    ✅ PASS triangle_area — a face of the lecture's tetrahedron: ok
-    ✅ PASS triangle_area — a flat (degenerate) triangle: ok
-    ✅ PASS triangle_area — a large triangle far from the origin: ok
-  + 🎉 triangle_area: all 4 checks pass.
-  - ❌ FAIL triangle_area — unseen case 1 (a random triangle, seed 7): result: expected 0.310874, got 0.932621
-  - ❌ FAIL triangle_area — unseen case 2 (a random triangle far from the origin, seed 7): result: expected 2.54212, got 7.62637
-  - ❌ FAIL triangle_area — unseen case 3 (a small random triangle, seed 7): result: expected 1.09561e-06, got 3.28684e-06
-  -    triangle_area: the 4 visible checks pass, but 3 of 3 cases you have not seen do not (seed 7): make sure your function computes its answer for any input.
-  -    (the rest of the notebook uses tpskin's reference triangle_area meanwhile.)
-#x1B[0m
-"""
-
-DIAGNOSIS = "this is twice the area: |(b − a) × (c − a)| is the area of the parallelogram; take half"
-RECORDED = {"stub": STUB, "twice": TWICE, "partial": PARTIAL, "tuned": TUNED}
+DIAGNOSIS = (
+    "this is twice the area: |(b − a) × (c − a)| is the area of the parallelogram; take half"
+)
+RECORDED = Path(__file__).parent / "data" / "grading-junit.xml"
 
 
-def _junit(tmp_path, cells):
-    """A junit report of nbval's shape: {notebook: {cell index: (tag or None, message, text)}}."""
-    suite = ET.Element("testsuite")
-    for notebook, by_cell in cells.items():
-        for index, (tag, message, text) in by_cell.items():
-            case = ET.SubElement(suite, "testcase", classname=notebook, name=f"Cell {index}")
-            if tag is not None:
-                ET.SubElement(case, tag, message=message).text = text
-    path = tmp_path / "junit.xml"
-    ET.ElementTree(ET.Element("testsuites")).getroot().append(suite)
-    ET.ElementTree(suite).write(path, encoding="utf-8")
-    return path
-
-
-@pytest.fixture
-def recorded(tmp_path):
-    """{name: (status, message, output)} of the recorded check cells, read back by `parse_junit`."""
-    cells = {f"{n}.ipynb": {3: ("failure", text[:200], text)} for n, text in RECORDED.items()}
-    found = parse_junit(_junit(tmp_path, cells), list(cells))
-    return {name[: -len(".ipynb")]: by_cell[3] for name, by_cell in found.items()}
+@pytest.fixture(scope="module")
+def recorded():
+    """{name: (status, message, output)} of the recorded check cells, read by `parse_junit`."""
+    names = ["stub", "twice", "partial", "tuned"]
+    found = parse_junit(RECORDED, [f"{n}.ipynb" for n in names])
+    # the cells before each check (the seal, the import, the exercise) passed and printed no diff
+    assert [found[f"{n}.ipynb"][i] for n in names for i in (0, 1, 2)] == [("passed", "", "")] * 12
+    return {n: found[f"{n}.ipynb"][3] for n in names}
 
 
 def _verdict(status, message, output, index=3):
@@ -309,3 +188,46 @@ def test_update_csv_replaces_the_regraded_notebooks_in_place_and_says_what_chang
     assert len(rows) == 4  # one row per student and exercise: ann's two replaced, not added
     assert update_csv(path, [ann]) == ["ann / 03-rotations.ipynb: unchanged (2/2)"]
     assert not list(tmp_path.glob("*.partial"))
+
+
+def test_grading_says_why_end_to_end(tmp_path):
+    """One student, two notebooks in one run: an untouched stub, and twice the area after a scratch
+    cell that loops forever (interrupted, reported, and the check after it still graded)."""
+    from test_grading import CHECK, SOLUTION
+
+    from tpskin.edition import refresh_outputs, student_notebook
+    from tpskin.grading import GradeOptions
+    from tpskin.grading.notebook import grade_together
+
+    nb = nbformat.v4.new_notebook(
+        metadata={
+            "kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}
+        }
+    )
+    nb.cells = [
+        nbformat.v4.new_code_cell("from tpskin.checks import check"),
+        nbformat.v4.new_code_cell(SOLUTION),
+        nbformat.v4.new_code_cell(CHECK),
+    ]
+    sources = [tmp_path / "00-a.ipynb", tmp_path / "01-b.ipynb"]
+    nbformat.write(nb, sources[0])
+    refresh_outputs(sources[0])
+    sources[1].write_bytes(sources[0].read_bytes())
+    stub = student_notebook(nbformat.read(sources[0], as_version=4))
+    mistake = nbformat.read(sources[0], as_version=4)
+    mistake.cells[1].source = SOLUTION.replace("0.5 * ", "")
+    mistake.cells.insert(1, nbformat.v4.new_code_cell("# trying things\nwhile True:\n    pass"))
+    handed_in = [tmp_path / "ann" / s.name for s in sources]
+    handed_in[0].parent.mkdir()
+    nbformat.write(stub, handed_in[0])
+    nbformat.write(mistake, handed_in[1])
+    untouched, wrong = grade_together(sources, handed_in, "ann", GradeOptions(cell_timeout=5))
+    assert untouched.checks == [CheckResult("triangle_area", False, "not done", "", 0, 4)]
+    assert wrong.checks == [CheckResult("triangle_area", False, "wrong", DIAGNOSIS, 1, 4)]
+    assert wrong.warnings == [
+        "code cell 2 (# trying things) ran too long (interrupted at the cell limit)"
+    ]
+    table = format_table([untouched, wrong])
+    assert "triangle_area (not done)" in table
+    assert f"triangle_area (wrong, 1 of 4 cases: {DIAGNOSIS})" in table
+    assert "code cell 2 (# trying things) ran too long" in table

@@ -171,8 +171,9 @@ def grade_together(sources, submissions, student, options, formers=()):
     ``formers`` the old file name each submission was handed in as (None: the current one).
 
     A notebook whose kernel died, or whose checks nbval did not grade after a cell that ran too long,
-    is run again alone (that cell neutralised, at most ``options.max_reruns`` times); when the run had to be stopped, the late notebook is "stopped" and
-    the others are run again alone, as they are when the run left no report to trust.
+    is run again alone (that cell neutralised, at most ``options.max_reruns`` times); when the run had
+    to be stopped, the late notebook is "stopped" and the others are run again alone, as they are when
+    the run left no report to trust.
 
     Returns
     -------
