@@ -231,3 +231,25 @@ def test_grading_says_why_end_to_end(tmp_path):
     assert "triangle_area (not done)" in table
     assert f"triangle_area (wrong, 1 of 4 cases: {DIAGNOSIS})" in table
     assert "code cell 2 (# trying things) ran too long" in table
+
+
+def test_a_graded_copy_knows_which_submitted_cell_each_cell_stands_for():
+    from tpskin.grading import graded_copy
+    from tpskin.grading.copy import code_cells, submitted_number
+
+    def notebook(*sources):
+        nb = nbformat.v4.new_notebook()
+        nb.cells = [nbformat.v4.new_markdown_cell("# A")]
+        nb.cells += [nbformat.v4.new_code_cell(s) for s in sources]
+        return nb
+
+    check = '# NBVAL_CHECK_OUTPUT\ntriangle_area = check("triangle_area")'
+    source = notebook("def triangle_area(a, b, c):\n    return 0", check)
+    # the student's check cell deleted, a scratch cell added: the check is put back after the function
+    submission = notebook(
+        "x = 1", "def triangle_area(a, b, c):\n    return 0", "while True:\n    pass"
+    )
+    copy, exercises = graded_copy(source, submission)
+    numbers = [submitted_number(c) for c in code_cells(copy)]
+    assert numbers == [None, 1, 2, None, 3]  # the seal, x = 1, the function, the check, the loop
+    assert exercises == {"triangle_area": 3}

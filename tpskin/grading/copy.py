@@ -14,7 +14,18 @@ import re
 
 from ..cells import check_name, is_check_cell, source_of
 
-__all__ = ["SEAL_CELL", "graded_copy", "code_cells", "suspicious", "retired_calls"]
+__all__ = [
+    "SEAL_CELL",
+    "SUBMITTED_CELL",
+    "graded_copy",
+    "code_cells",
+    "submitted_number",
+    "suspicious",
+    "retired_calls",
+]
+
+#: The metadata key of a graded copy's cell: the number of the submission's code cell it stands for.
+SUBMITTED_CELL = "tpskin_submitted_cell"
 
 #: The first cell of every graded copy: record tpskin's checker before any student code runs.
 SEAL_CELL = (
@@ -69,20 +80,24 @@ def graded_copy(source_nb, submission_nb):
     """The notebook to run: the submission with the source's check cells (and outputs) restored.
 
     Returns ``(notebook, exercises)`` where ``exercises`` maps each check's exercise name to the index of its
-    cell among the copy's code cells (what nbval calls "Cell N"). A deleted check cell is put back, but
+    cell among the copy's code cells (what nbval calls "Cell N"). Each code cell that comes from the submission
+    records which of its code cells it stands for (`submitted_number`). A deleted check cell is put back, but
     not the check of an exercise that no code cell of the submission mentions (newer than the
     student's notebook, say): that exercise is missing from ``exercises`` and is not run.
     """
     reference = {check_name(c): c for c in source_nb.cells if is_check_cell(c) and check_name(c)}
     nb = copy.deepcopy(submission_nb)
-    cells, seen = [], set()
+    cells, seen, number = [], set(), 0
     for cell in nb.cells:
         name = check_name(cell) if cell.cell_type == "code" else None
+        number += cell.cell_type == "code"
         if name in reference and name not in seen:
             cells.append(copy.deepcopy(reference[name]))
+            cells[-1].metadata[SUBMITTED_CELL] = number
             seen.add(name)
             continue
         if cell.cell_type == "code":
+            cell.metadata[SUBMITTED_CELL] = number
             source = source_of(cell)
             if "NBVAL_" in source:  # no student cell may steer nbval (skip, ignore, check)
                 cell.source = re.sub(
@@ -147,6 +162,12 @@ def retired_calls(nb):
         if name and name not in exercises.names() and exercises.retired(name):
             found[exercises.retired(name)[0]] = name
     return found
+
+
+def submitted_number(cell):
+    """The number (from 1, in order) of the submission's code cell that a graded copy's ``cell`` stands
+    for; None for the cells the grader added (its seal, a deleted check cell put back)."""
+    return cell.get("metadata", {}).get(SUBMITTED_CELL)
 
 
 def code_cells(nb):

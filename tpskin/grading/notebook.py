@@ -11,7 +11,7 @@ from pathlib import Path
 
 from ..cells import check_name, is_check_cell
 from . import reasons
-from .copy import code_cells, graded_copy, retired_calls, suspicious
+from .copy import code_cells, graded_copy, retired_calls, submitted_number, suspicious
 from .hints import hints_used
 from .options import GradeOptions
 from .report import CheckResult, NotebookGrade
@@ -61,16 +61,15 @@ class _Graded:
                 continue  # not really run: graded on the next attempt
             status, message, output = cells[index]
             if slow is not None and index > slow and status != "passed":
-                ungraded = (
-                    True  # failed after the cell that ran too long: graded on the next attempt
-                )
+                # failed after the cell that ran too long (nbval expected it): graded next attempt
+                ungraded = True
                 continue
             passed = status == "passed"
             counts = (None, None) if passed else reasons.case_counts(output)
             self.results[name] = CheckResult(
                 name,
                 passed,
-                reasons.cell_reason(status, message, output, index),
+                reasons.cell_reason(status, message, output, self.number(index)),
                 "" if passed else reasons.diagnosis(output),
                 *counts,
             )
@@ -81,13 +80,20 @@ class _Graded:
         self.culprit = reasons.TIMEOUT
         return slow if ungraded else None
 
+    def number(self, index):
+        """The number of the submission's code cell (from 1) of the copy's code cell ``index``, or None."""
+        return submitted_number(code_cells(self.nb)[index])
+
     def _warn(self, index, what):
-        """A warning naming the copy's code cell ``index`` and its first line."""
-        source = code_cells(self.nb)[index].source
-        source = source if isinstance(source, str) else "".join(source)
+        """A warning naming the copy's code cell ``index`` as the student sees it: its number among the
+        submission's code cells (from 1) and its first line."""
+        cell = code_cells(self.nb)[index]
+        source = cell.source if isinstance(cell.source, str) else "".join(cell.source)
         first = next((line.strip() for line in source.splitlines() if line.strip()), "")
         first = first if len(first) <= 60 else first[:57] + "..."
-        self.grade.warnings.append(f"code cell {index} ({first}) {what}")
+        number = submitted_number(cell)
+        where = "a check cell the grader put back" if number is None else f"code cell {number}"
+        self.grade.warnings.append(f"{where} ({first}) {what}")
 
     def neutralise(self, culprit):
         """Replace the cell ``culprit`` (it killed the kernel, or ran too long), for the next attempt."""

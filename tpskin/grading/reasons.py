@@ -49,7 +49,7 @@ NOT_RUN_STOPPED = "not run (notebook stopped)"  # ... because the notebook ran p
 
 
 def ran_too_long(index=None):
-    """The reason of a cell interrupted at the cell limit, naming its code cell when ``index`` is given.
+    """The reason of a cell interrupted at the cell limit, naming its code cell when ``index`` is known.
 
     >>> ran_too_long(4)
     'ran too long (cell 4)'
@@ -59,7 +59,8 @@ def ran_too_long(index=None):
 
 def cell_reason(status, message, output="", index=None):
     """The reason of one check cell from nbval's ``status`` ("passed", "failed", "skipped"), its message
-    and what the check printed (``output``, `new_output`); ``index``: the cell's code cell index.
+    and what the check printed (``output``, `new_output`); ``index``: the cell's number among the
+    submission's code cells (`tpskin.grading.copy.submitted_number`), named when it ran too long.
 
     >>> cell_reason("failed", "Cell outputs differ", "❌ FAIL f — a case: expected 1, got 2")
     'wrong'
