@@ -11,7 +11,7 @@ from pathlib import Path
 
 from ..cells import check_name, is_check_cell
 from . import reasons
-from .copy import code_cells, graded_copy, retired_calls, suspicious
+from .copy import code_cells, graded_copy, retired_calls, submitted_number, suspicious
 from .hints import hints_used
 from .options import GradeOptions
 from .report import CheckResult, NotebookGrade
@@ -31,43 +31,88 @@ class _Graded:
     renamed: dict[str, str] = field(default_factory=dict)
     results: dict[str, CheckResult] = field(default_factory=dict)
     attempts: int = 0
+    culprit: str = ""  # what the cell to neutralise did: the reason KERNEL_DIED or TIMEOUT
 
     def take_notes(self, notes):
         """Keep what this notebook's failing checks wrote (records of a later run replace earlier ones)."""
         self.grade.feedback.update({n: r for n, r in notes.items() if n in self.names})
 
     def absorb(self, cells):
-        """Take the checks of one run's ``cells``; the index of a cell that killed the kernel, or None."""
-        killer = next((i for i in sorted(cells) if reasons.kills_kernel(*cells[i])), None)
+        """Take the checks of one run's ``cells``; the index of the cell to remove before the next
+        attempt (`neutralise`), or None.
+
+        That cell killed the kernel (nbval cannot run the cells after it), or ran too long: nbval
+        interrupts it and then runs the cells after it expecting them to fail, and reports a check that
+        fails there without its output; such checks are graded on the next attempt, without that cell.
+        A cell that is not a check and runs too long is reported in the warnings.
+        """
+        order = sorted(cells)
+        killer = next((i for i in order if reasons.kills_kernel(*cells[i])), None)
+        slow = next((i for i in order if reasons.timed_out(*cells[i][:2])), None)
+        if slow is not None and killer is not None and killer < slow:
+            slow = None
+        if slow is not None and slow not in self.by_cell:
+            self._warn(slow, "ran too long (interrupted at the cell limit)")
+        ungraded = False
         for index, name in self.by_cell.items():
             if name in self.results or index not in cells:
                 continue
             if killer is not None and index > killer:
                 continue  # not really run: graded on the next attempt
-            status, message = cells[index]
+            status, message, output = cells[index]
+            if slow is not None and index > slow and status != "passed":
+                # failed after the cell that ran too long (nbval expected it): graded next attempt
+                ungraded = True
+                continue
+            passed = status == "passed"
+            counts = (None, None) if passed else reasons.case_counts(output)
             self.results[name] = CheckResult(
-                name, status == "passed", reasons.cell_reason(status, message)
+                name,
+                passed,
+                reasons.cell_reason(status, message, output, self.number(index)),
+                "" if passed else reasons.diagnosis(output),
+                *counts,
             )
         self.attempts += 1
-        return killer
+        if killer is not None:
+            self.culprit = reasons.KERNEL_DIED
+            return killer
+        self.culprit = reasons.TIMEOUT
+        return slow if ungraded else None
 
-    def neutralise(self, killer):
-        """Replace the cell that killed the kernel, for the next attempt."""
-        culprit = code_cells(self.nb)[killer]
-        if killer in self.by_cell:
-            name = self.by_cell[killer]
-            self.results[name] = CheckResult(name, False, reasons.KERNEL_DIED)
-            culprit.source = (
+    def number(self, index):
+        """The number of the submission's code cell (from 1) of the copy's code cell ``index``, or None."""
+        return submitted_number(code_cells(self.nb)[index])
+
+    def _warn(self, index, what):
+        """A warning naming the copy's code cell ``index`` as the student sees it: its number among the
+        submission's code cells (from 1) and its first line."""
+        cell = code_cells(self.nb)[index]
+        source = cell.source if isinstance(cell.source, str) else "".join(cell.source)
+        first = next((line.strip() for line in source.splitlines() if line.strip()), "")
+        first = first if len(first) <= 60 else first[:57] + "..."
+        number = submitted_number(cell)
+        where = "a check cell the grader put back" if number is None else f"code cell {number}"
+        self.grade.warnings.append(f"{where} ({first}) {what}")
+
+    def neutralise(self, culprit):
+        """Replace the cell ``culprit`` (it killed the kernel, or ran too long), for the next attempt."""
+        if culprit in self.by_cell:
+            name = self.by_cell[culprit]
+            self.results.setdefault(name, CheckResult(name, False, reasons.KERNEL_DIED))
+        if self.culprit == reasons.KERNEL_DIED:
+            self._warn(culprit, "crashed the kernel")
+        cell = code_cells(self.nb)[culprit]
+        if culprit in self.by_cell:
+            name = self.by_cell[culprit]
+            cell.source = (
                 f"import tpskin.exercises\n{name} = "
                 f"tpskin.exercises.get({name!r}).reference"
-                "  # the grader: this check killed the kernel"
+                f"  # the grader: this check {self.culprit}"
             )
-            culprit.outputs = []
         else:
-            culprit.source = (
-                "# the grader removed this cell: it killed the kernel (or hung beyond an interrupt)"
-            )
-        self.grade.warnings.append(f"code cell {killer} killed the kernel")
+            cell.source = f"# the grader removed this cell: it {self.culprit}"
+        cell.outputs = []
 
     def finish(self):
         grade = self.grade
@@ -131,9 +176,10 @@ def grade_together(sources, submissions, student, options, formers=()):
     ``sources`` and ``submissions`` are paths, one of each per notebook; ``options`` a `GradeOptions`;
     ``formers`` the old file name each submission was handed in as (None: the current one).
 
-    A notebook whose kernel died is run again alone (its culprit cell neutralised, at most
-    ``options.max_reruns`` times); when the run had to be stopped, the late notebook is "stopped" and
-    the others are run again alone, as they are when the run left no report to trust.
+    A notebook whose kernel died, or whose checks nbval did not grade after a cell that ran too long,
+    is run again alone (that cell neutralised, at most ``options.max_reruns`` times); when the run had
+    to be stopped, the late notebook is "stopped" and the others are run again alone, as they are when
+    the run left no report to trust.
 
     Returns
     -------
