@@ -318,7 +318,7 @@ def test_patching_a_module_of_the_checker_package_reaches_the_check_and_the_seal
     """The checker is a package: a patch of ``tpskin.checks.judging.compare`` (what a case's
     result is compared with) or of ``tpskin.checks.runner.run_case`` changes what `check` prints,
     and `graded_check` reports it like a patch of ``tpskin.checks.compare``."""
-    monkeypatch.setattr(checks.graded_check, "sealed", None)  # a fresh kernel: seal anew
+    monkeypatch.setattr(checks.graded_check, "sealed", None, raising=False)  # a fresh kernel
     checks.seal()
 
     def wrong(a, b, c):
@@ -350,7 +350,7 @@ def test_every_module_of_the_checker_package_is_sealed(capsys, monkeypatch):
     import inspect
     import pkgutil
 
-    monkeypatch.setattr(checks.graded_check, "sealed", None)  # a fresh kernel: seal anew
+    monkeypatch.setattr(checks.graded_check, "sealed", None, raising=False)  # a fresh kernel
     checks.seal()
     found = [checks] + [getattr(checks, m.name) for m in pkgutil.iter_modules(checks.__path__)]
     assert {m.__name__ for m in found} >= {"tpskin.checks.runner", "tpskin.checks.sealing"}
@@ -524,7 +524,7 @@ def test_the_grading_seed_comes_from_the_environment(monkeypatch):
 
 def test_changing_the_seed_after_the_seal_is_reported(capsys, monkeypatch):
     monkeypatch.delenv(checks.SEED_ENV, raising=False)
-    monkeypatch.setattr(checks.graded_check, "sealed", None)  # a fresh kernel: seal anew
+    monkeypatch.setattr(checks.graded_check, "sealed", None, raising=False)  # a fresh kernel
     checks.seal()
     ns = {"triangle_area": tuned_to_the_visible_cases("triangle_area")}
     checks.graded_check("triangle_area", ns)

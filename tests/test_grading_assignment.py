@@ -160,3 +160,25 @@ def test_nothing_to_grade_exits_1_and_a_wrong_assignment_exits_2(tmp_path, capsy
     assert "the kit has no notebook '99-nope.ipynb'" in capsys.readouterr().err
     assert main(["grade", str(tmp_path), "--assignment", "x", "--notebook", "y"]) == 2
     assert "the assignment names the notebooks" in capsys.readouterr().err
+
+
+def test_a_regrade_updates_the_class_csv_in_place_and_says_what_changed(graded, tmp_path, capsys):
+    _, out = graded
+    course = out.parent
+    redo = tmp_path / "cy"
+    redo.mkdir()
+    nbformat.write(_notebook(OWN), redo / "00-warm-up.ipynb")  # cy finished the exercise since
+    before = {(r["student"], r["exercise"]): r for r in _rows(out / "grades.csv")}
+    assert before["cy", "triangle_area"]["passed"] == "0"
+    code = main(
+        ["grade", str(redo), "--source", str(course / "source"), "--notebook", "00-warm-up.ipynb",
+         "--update", str(out / "grades.csv"), "--seed", "1", "--jobs", "1", "--no-feedback"]
+    )  # fmt: skip
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert re.search(r"cy / 00-warm-up.ipynb: triangle_area .* → passed", printed), printed
+    after = {(r["student"], r["exercise"]): r for r in _rows(out / "grades.csv")}
+    assert after["cy", "triangle_area"]["passed"] == "1"
+    assert {k: v for k, v in after.items() if k[0] != "cy"} == {
+        k: v for k, v in before.items() if k[0] != "cy"
+    }

@@ -429,10 +429,25 @@ def _cmd_grade(args):
     if on_tty:
         print(file=sys.stderr)
     status = _print_grades(grades, args.csv)
+    if args.update:
+        _update(args.update, grades)
     solutions = _class_files(grades, assignment, roster, args.csv, args.submissions, args.source)
     if feedback_dir is not None:
         _write_feedback(grades, feedback_dir, args.submissions, solutions)
     return status
+
+
+def _update(csv_path, grades):
+    """Re-graded students into an existing class CSV (`tpskin.grading.update_csv`)."""
+    from .grading import update_csv, write_csv
+
+    if not Path(csv_path).is_file():
+        write_csv(grades, csv_path)
+        print(f"wrote {csv_path} (there was none to update)")
+        return
+    for line in update_csv(csv_path, grades):
+        print(line)
+    print(f"updated {csv_path}")
 
 
 def _write_feedback(grades, feedback_dir, submissions, solutions):
@@ -471,7 +486,7 @@ def _cmd_merge(args):
         print(f"tpskin merge: {exc}", file=sys.stderr)
         return 2
     try:
-        grades = merge_csv(args.csvs)
+        grades = merge_csv(args.csvs, replace=args.replace)
     except (OSError, KeyError, ValueError) as exc:
         print(f"tpskin merge: {exc}", file=sys.stderr)
         return 2
@@ -689,6 +704,12 @@ def _add_grade_command(sub):
         "--csv", help="also write one row per student, notebook and exercise to this CSV file"
     )
     p.add_argument(
+        "--update",
+        metavar="CSV",
+        help="put the students graded now into this class CSV, in place (a re-grade: their rows "
+        "replace the old ones; the others stay), and say what changed",
+    )
+    p.add_argument(
         "--cell-timeout", type=int, default=60, help="seconds a cell may run (default 60)"
     )
     p.add_argument(
@@ -729,6 +750,11 @@ def _add_other_commands(sub):
         "csvs", nargs="+", help="the CSV files written by tpskin grade --shard ... --csv"
     )
     p.add_argument("--csv", help="also write the merged table to this CSV file")
+    p.add_argument(
+        "--replace",
+        action="store_true",
+        help="a student's notebook in two files: keep the later file's (a re-grade), not an error",
+    )
     p.add_argument(
         "--assignment",
         metavar="FILE",

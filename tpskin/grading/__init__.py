@@ -89,7 +89,16 @@ from .hints import hints_used
 from .isolation import sandbox
 from .notebook import grade_notebook
 from .options import GradeOptions
-from .report import CheckResult, NotebookGrade, format_table, merge_csv, read_csv, write_csv
+from .report import (
+    CheckResult,
+    NotebookGrade,
+    format_table,
+    grade_changes,
+    merge_csv,
+    read_csv,
+    update_csv,
+    write_csv,
+)
 from .run import nbval_command
 
 __all__ = [
@@ -106,6 +115,8 @@ __all__ = [
     "write_csv",
     "read_csv",
     "merge_csv",
+    "update_csv",
+    "grade_changes",
     "sandbox",
     "shard_students",
     "stage_submissions",
