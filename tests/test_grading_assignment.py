@@ -40,6 +40,11 @@ def triangle_area(a, b, c):
     """Area."""
     return 0.5 * float(np.linalg.norm(np.cross(np.subtract(b, a), np.subtract(c, a))))
 '''
+# eve's answer is right for one visible case of four (the collinear points): partial credit
+ZERO = '''def triangle_area(a, b, c):
+    """Area."""
+    return 0.0
+'''
 CHECK = '# NBVAL_CHECK_OUTPUT\ntriangle_area = check("triangle_area")'
 
 
@@ -74,23 +79,25 @@ def graded(tmp_path_factory):
         "bob": _notebook(COPY),
         "cy": edition,
         "dan": _notebook(OWN),
+        "eve": _notebook(ZERO),
     }.items():
         (sub / student).mkdir(parents=True)
         nbformat.write(nb, sub / student / "00-warm-up.ipynb")
         nbformat.write(edition, sub / student / "01-other.ipynb")  # outside the assignment
     (root / "times.csv").write_text(
         "student,submitted_at\nann,2027-01-15T10:00:00+00:00\nbob,2027-01-15T11:00:00+00:00\n"
-        "cy,2027-01-14T09:00:00+00:00\ndan,2027-01-17T09:00:00+00:00\n",
+        "cy,2027-01-14T09:00:00+00:00\ndan,2027-01-17T09:00:00+00:00\neve,2027-01-15T09:00:00+00:00\n",
         encoding="utf-8",
     )
     (root / "a.toml").write_text(
-        'name = "Warm-up"\nnotebooks = ["00-warm-up.ipynb"]\ndeadline = 2027-01-15T12:00:00Z\n'
+        'name = "Warm-up"\nnotebooks = ["00-warm-up.ipynb"]\npartial_credit = true\n'
+        "deadline = 2027-01-15T12:00:00Z\n"
         '[points]\ntriangle_area = 3\n[late]\npenalty_per_day = 0.25\nsubmission_times = "times.csv"\n',
         encoding="utf-8",
     )
     (root / "roster.csv").write_text(
         "student,name,email,login\nann,Ann A,ann@uni.fr,aa\nbob,Bob B,bob@uni.fr,bb\n"
-        "cy,Cy C,cy@uni.fr,cc\ndan,Dan D,dan@uni.fr,dd\n",
+        "cy,Cy C,cy@uni.fr,cc\ndan,Dan D,dan@uni.fr,dd\neve,Eve E,eve@uni.fr,ee\n",
         encoding="utf-8",
     )
     out = root / "out"
@@ -111,7 +118,8 @@ def test_the_gradebook_has_each_students_points_and_the_late_penalty(graded):
     code, out = graded
     assert code == 0
     rows = {r["student"]: r for r in _rows(out / "gradebook.csv")}
-    assert sorted(rows) == ["ann", "bob", "cy", "dan"]
+    assert sorted(rows) == ["ann", "bob", "cy", "dan", "eve"]
+    assert rows["eve"]["points"] == "0.75"  # partial credit: 1 of the 4 visible cases, of 3 points
     assert rows["ann"]["points"] == "3" and rows["ann"]["final"] == "3"
     assert rows["cy"]["points"] == "0" and rows["cy"]["max_points"] == "3"
     assert rows["dan"]["days_late"] == "2" and rows["dan"]["final"] == "1.5"  # 3 x (1 - 2 x 0.25)
@@ -119,8 +127,12 @@ def test_the_gradebook_has_each_students_points_and_the_late_penalty(graded):
     assert not any("01-other" in key for key in rows["ann"]), (
         "outside the assignment: not mentioned"
     )
-    grades = _rows(out / "grades.csv")
-    assert {g["notebook"] for g in grades} == {"00-warm-up.ipynb"}
+    grades = {g["student"]: g for g in _rows(out / "grades.csv")}
+    assert {g["notebook"] for g in grades.values()} == {"00-warm-up.ipynb"}
+    assert (grades["eve"]["reason"], grades["eve"]["cases_passed"], grades["eve"]["cases_total"]) == (
+        "wrong", "1", "4",
+    )  # fmt: skip
+    assert grades["cy"]["reason"] == "not done"
 
 
 def test_the_platforms_files_and_the_similar_pairs(graded):
@@ -144,7 +156,8 @@ def test_the_class_summary_and_the_feedback(graded):
     _, out = graded
     page = (out / "class.html").read_text(encoding="utf-8")
     assert "Warm-up: class summary" in page and "<svg" in page
-    assert re.search(r"triangle_area</td><td class=num>3/4", page)
+    assert re.search(r"triangle_area</td><td class=num>3/5", page)
+    assert "not done <b>×1</b>" in page
     assert "ann</b> and <b>bob" in page and "e1 = p1 - p0" in page
     assert "01-other" not in page
     cy = (out / "feedback" / "cy.html").read_text(encoding="utf-8")
