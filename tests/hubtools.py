@@ -95,10 +95,15 @@ def listening_ports(ports) -> list[int]:
 
 
 def processes_of(uid) -> list:
+    """The live processes of the user ``uid`` (a zombie has ended: its parent has not reaped it yet)."""
     import psutil
 
     return [
-        p for p in psutil.process_iter(["uids"]) if p.info["uids"] and p.info["uids"].real == uid
+        p
+        for p in psutil.process_iter(["uids", "status"])
+        if p.info["uids"]
+        and p.info["uids"].real == uid
+        and p.info["status"] != psutil.STATUS_ZOMBIE
     ]
 
 
@@ -145,11 +150,16 @@ class Students:
 
     def leftovers(self) -> dict:
         """Each student's processes still running: {name: [command lines]}."""
+        import psutil
+
         found = {}
         for name in self.made:
-            procs = processes_of(self.uid(name))
-            if procs:
-                found[name] = [" ".join(p.cmdline()[:3]) for p in procs]
+            commands = []
+            for proc in processes_of(self.uid(name)):
+                with contextlib.suppress(psutil.NoSuchProcess):  # ended (or became a zombie) since
+                    commands.append(" ".join(proc.cmdline()[:3]))
+            if commands:
+                found[name] = commands
         return found
 
     def __exit__(self, *exc):
