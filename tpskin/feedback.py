@@ -553,14 +553,16 @@ def _fallback_note(exercise):
 
 
 def _given_hints(exercise, policy):
-    """The hint steps of ``exercise`` that the release's hint policy gives (`tpskin.edition`)."""
+    """The hint steps of ``exercise`` that the release's hint policy gives (`tpskin.checks.hints`)."""
     from . import exercises
+    from .checks.hints import given_steps
+    from .edition import HINT_POLICIES
 
     try:
-        steps = tuple(exercises.get(exercise).hint_steps)
+        ex = exercises.get(exercise)
     except KeyError:
         return ()
-    return {"all": steps, "no-recipe": steps[:-1], "none": ()}.get(policy, steps)
+    return tuple(given_steps(ex, policy if policy in HINT_POLICIES else "all"))
 
 
 def _check_html(check, record, code, hints):

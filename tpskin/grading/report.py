@@ -113,6 +113,23 @@ def format_table(grades) -> str:
     return "\n".join(lines)
 
 
+#: The class CSV's columns, one row per student, notebook and exercise; only ever added to at the end.
+CSV_COLUMNS = (
+    "student",
+    "notebook",
+    "exercise",
+    "passed",
+    "reason",
+    "notebook_problem",
+    "warnings",
+    "seed",
+    "hints_used",
+    "diagnosis",
+    "cases_passed",
+    "cases_total",
+)
+
+
 def write_csv(grades, path):
     """A CSV with one row per student, notebook and exercise (and the seed of the unseen cases).
 
@@ -122,22 +139,7 @@ def write_csv(grades, path):
     """
     with open(path, "w", newline="", encoding="utf-8") as f:
         writer = csv.writer(f)
-        writer.writerow(
-            [
-                "student",
-                "notebook",
-                "exercise",
-                "passed",
-                "reason",
-                "notebook_problem",
-                "warnings",
-                "seed",
-                "hints_used",
-                "diagnosis",
-                "cases_passed",
-                "cases_total",
-            ]
-        )
+        writer.writerow(CSV_COLUMNS)
         for g in grades:
             for c in g.checks:
                 writer.writerow(
