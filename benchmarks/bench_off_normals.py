@@ -4,6 +4,7 @@ Run on demand (it is not a test and never gates CI)::
 
     .venv/bin/python benchmarks/bench_off_normals.py            # 5 rounds
     .venv/bin/python benchmarks/bench_off_normals.py --repeat 9 --size 0.25
+    .venv/bin/python benchmarks/bench_off_normals.py --before f9f5cc4   # and that commit's tpskin
 
 It writes a finely divided torus (about 500 000 vertices and 1 000 000 triangles) into
 ``benchmarks/_data/`` (git-ignored) twice: once as `tpskin.write_off` writes it (every float in its
@@ -21,13 +22,25 @@ write. It then times, round by round so that a busy machine slows every contende
 and prints the median and the best times with their ratios to libigl (on a shared machine the
 best time is the steadier of the two). A missing library gives a row saying
 "not available". Every reader's arrays are compared with tpskin's before anything is timed.
+
+``--before REV`` adds the rows ``tpskin.read_off, before REV`` and ``tpskin.vertex_normals, before
+REV``: that commit's ``tpskin/`` (``git archive``) runs in a worker process of its own, in the same
+rounds as the others (the parent asks, the worker times its own call and sends the seconds back, so
+the pipe is not timed), and its arrays are compared with the current tpskin's first.
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
+import hashlib
+import io
+import pickle
 import statistics
+import subprocess
+import sys
+import tarfile
+import tempfile
 import time
 from pathlib import Path
 
@@ -96,6 +109,84 @@ def normal_functions(igl, trimesh):
     }
 
 
+def _digest(*arrays):
+    """A hash of the arrays' dtypes, shapes and bytes: equal arrays, equal digests."""
+    h = hashlib.sha256()
+    for a in arrays:
+        a = np.ascontiguousarray(a)
+        h.update(f"{a.dtype}{a.shape}".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _serve():
+    """The worker of ``--before``: read pickled requests on stdin, answer on stdout.
+
+    ``("read", path)`` -> ``(seconds, digest of the mesh's arrays)``; ``("load", path)`` keeps that
+    mesh for ``("normals",)`` -> ``(seconds, normals)``. Each call is timed here, alone.
+    """
+    import tpskin as before
+
+    requests, answers = sys.stdin.buffer, sys.stdout.buffer
+    mesh = None
+    while True:
+        try:
+            request = pickle.load(requests)
+        except EOFError:
+            return
+        gc.collect()
+        start = time.perf_counter()
+        if request[0] == "read":
+            result = before.read_off(request[1])
+            answer = (time.perf_counter() - start, _digest(result.vertices, result.faces))
+        elif request[0] == "load":
+            mesh = before.read_off(request[1])
+            answer = (0.0, None)
+        else:
+            normals = before.vertex_normals(mesh.vertices, mesh.faces, weighting="area")
+            answer = (time.perf_counter() - start, normals)
+        pickle.dump(answer, answers)
+        answers.flush()
+
+
+class Before:
+    """That revision's tpskin in a worker process (``git archive`` of its ``tpskin/``)."""
+
+    def __init__(self, revision):
+        root = Path(__file__).resolve().parent.parent
+        commit = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "--short", f"{revision}^{{commit}}"],
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
+        archive = subprocess.run(
+            ["git", "-C", str(root), "archive", commit, "tpskin"], check=True, capture_output=True
+        ).stdout
+        self.commit = commit
+        self._folder = tempfile.TemporaryDirectory(prefix=f"tpskin-before-{commit}-")
+        with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+            tar.extractall(self._folder.name, filter="data")
+        code = f"import sys; sys.path.insert(0, {self._folder.name!r}); "
+        code += f"sys.path.insert(1, {str(Path(__file__).parent)!r}); "
+        code += "import bench_off_normals as b; b._serve()"
+        self._worker = subprocess.Popen(
+            [sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE
+        )
+        self.seconds = 0.0
+
+    def ask(self, *request):
+        pickle.dump(request, self._worker.stdin)
+        self._worker.stdin.flush()
+        self.seconds, result = pickle.load(self._worker.stdout)
+        return result
+
+    def close(self):
+        self._worker.stdin.close()
+        self._worker.wait()
+        self._folder.cleanup()
+
+
 def time_rounds(functions, arguments, repeat):
     """Median wall-clock seconds of each available function after one warm-up call.
 
@@ -111,7 +202,10 @@ def time_rounds(functions, arguments, repeat):
             gc.collect()
             start = time.perf_counter()
             functions[name](*arguments)
-            times[name].append(time.perf_counter() - start)
+            seconds = time.perf_counter() - start
+            # a worker's call is timed where it runs, without the pipe
+            worker = getattr(functions[name], "worker", None)
+            times[name].append(worker.seconds if worker else seconds)
     return {name: (statistics.median(t), min(t)) for name, t in times.items()}
 
 
@@ -136,17 +230,44 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=5, help="timed rounds (default 5)")
     parser.add_argument("--size", type=float, default=1.0, help="millions of triangles (1.0)")
+    parser.add_argument("--before", metavar="REV", help="also time that commit's tpskin")
     args = parser.parse_args(argv)
     igl, meshio, trimesh = optional("igl"), optional("meshio"), optional("trimesh")
+    before = Before(args.before) if args.before else None
+    try:
+        run(args, igl, meshio, trimesh, before)
+    finally:
+        if before:
+            before.close()
 
+
+def _asking(before, *request):
+    """A function that asks the worker; the worker's own timing is read from it."""
+
+    def ask(*_):
+        return before.ask(*request)
+
+    ask.worker = before
+    return ask
+
+
+def run(args, igl, meshio, trimesh, before):
+    """Time the readers on each file, then the normals."""
+    print(f"tpskin from {Path(tpskin.__file__).parent}", end="")
+    print(f"; before: {before.commit} in a worker process" if before else "")
     files = make_files(args.size)
     read = readers(igl, meshio, trimesh)
     mesh = None
     for label, path in files.items():
         mesh = tpskin.read_off(path)
+        if before:
+            read[f"tpskin.read_off, before {before.commit}"] = _asking(before, "read", str(path))
         notes = {}
         for name, fn in read.items():  # check before timing: every reader gives tpskin's arrays
-            if fn is not None and name != "tpskin.read_off":
+            if fn is not None and name.startswith("tpskin.read_off, before"):
+                same = fn() == _digest(mesh.vertices, mesh.faces)
+                notes[name] = "" if same else "(arrays differ from tpskin's!)"
+            elif fn is not None and name != "tpskin.read_off":
                 vertices, faces = fn(path)
                 same = np.array_equal(vertices, mesh.vertices) and np.array_equal(faces, mesh.faces)
                 notes[name] = "" if same else "(arrays differ from tpskin's!)"
@@ -160,6 +281,9 @@ def main(argv=None):
 
     v, f = mesh.vertices, mesh.faces
     normals = normal_functions(igl, trimesh)
+    if before:
+        before.ask("load", str(path))
+        normals[f"tpskin.vertex_normals, before {before.commit}"] = _asking(before, "normals")
     notes = {}
     reference = normals["igl.per_vertex_normals(AREA)"]
     expected = reference(v, f) if reference else None
