@@ -3,7 +3,7 @@
 import nbformat
 
 from tpskin._kit import folder
-from tpskin.cells import CHECK_CALL, check_name, is_check_cell, solution_name
+from tpskin.cells import CHECK_CALL, check_name, is_check_cell, solution_cells, solution_name
 from tpskin.edition import notebook_paths
 
 
@@ -38,3 +38,30 @@ def test_the_graders_call_names_the_same_exercise_and_other_cells_none():
         solution_name({"cell_type": "markdown", "metadata": {"nbgrader": {"grade_id": "answer-x"}}})
         is None
     )
+
+
+def _code(source, grade_id=None):
+    metadata = {"nbgrader": {"grade_id": grade_id, "solution": True}} if grade_id else {}
+    return {"cell_type": "code", "metadata": metadata, "source": source}
+
+
+def test_solution_cells_come_in_order_and_a_lost_cell_only_by_its_checked_function():
+    nb = {
+        "cells": [
+            _code("def slerp(a, b, t):\n    return a", "answer-slerp"),
+            "not a cell",
+            _code("def helper():\n    pass\ndef twist(p):\n    return p"),  # lost its metadata
+            _code("def unrelated():\n    pass"),
+            _code("    def slerp(a):  # not at the top level\n        pass"),
+            _code("x = 1", "answer-slerp-1"),
+            _code('# NBVAL_CHECK_OUTPUT\nslerp = check("slerp")'),
+            _code('# NBVAL_CHECK_OUTPUT\ntwist = check("twist")'),
+        ]
+    }
+    assert [name for name, _ in solution_cells(nb)] == ["slerp", "slerp"]
+    found = solution_cells(nb, by_definition=True)
+    assert [name for name, _ in found] == ["slerp", "twist", "slerp"]
+    assert found[1][1].startswith("def helper()")
+    # a check cell defining the function is never a solution
+    nb["cells"].append(_code('# NBVAL_CHECK_OUTPUT\ndef twist(p):\n    pass\ncheck("twist")'))
+    assert len(solution_cells(nb, by_definition=True)) == 3

@@ -78,3 +78,38 @@ def solution_name(cell) -> str | None:
     if not grade_id.startswith("answer-"):
         return None
     return re.sub(r"-\d+$", "", grade_id.removeprefix("answer-")) or None
+
+
+#: A function defined at a cell's top level: group 1 is its name.
+TOP_LEVEL_DEF = re.compile(r"(?m)^def\s+([A-Za-z_]\w*)\s*\(")
+
+
+def solution_cells(notebook, *, by_definition=False) -> list[tuple[str, str]]:
+    """``(function, source)`` of each solution cell of a notebook (its JSON as a dict), in order.
+
+    A solution cell is known by nbgrader's metadata (`solution_name`). With ``by_definition``, a
+    code cell that lost it (a student's copy-paste into a new cell) counts too when it defines, at
+    its top level, the function of one of the notebook's check cells.
+
+    >>> cells = [
+    ...     {"cell_type": "code", "metadata": {"nbgrader": {"grade_id": "answer-f"}}, "source": "x"},
+    ...     {"cell_type": "code", "source": "def g(x):\\n    return x"},
+    ...     {"cell_type": "code", "source": "# NBVAL_CHECK_OUTPUT\\ng = check('g')"},
+    ... ]
+    >>> [name for name, _ in solution_cells({"cells": cells})]
+    ['f']
+    >>> [name for name, _ in solution_cells({"cells": cells}, by_definition=True)]
+    ['f', 'g']
+    """
+    cells = [c for c in notebook.get("cells", []) if isinstance(c, dict)]
+    checked = {check_name(c) for c in cells if is_check_cell(c)} - {None}
+    found = []
+    for cell in cells:
+        name = solution_name(cell)
+        if name is None and by_definition and cell.get("cell_type") == "code":
+            if not is_check_cell(cell):
+                defined = TOP_LEVEL_DEF.findall(source_of(cell))
+                name = next((n for n in defined if n in checked), None)
+        if name is not None:
+            found.append((name, source_of(cell)))
+    return found

@@ -41,8 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import cells as _cells
 from ._timing import time_limit
-from .cells import solution_name, source_of
 
 __all__ = [
     "CELL_TIME_LIMIT",
@@ -230,12 +230,9 @@ def solution_cells(path) -> list[tuple[str, str]]:
         cells = notebook["cells"]
     except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError) as exc:
         raise ValueError(f"{Path(path).name} is not a readable notebook ({exc})") from None
-    found = []
-    for cell in cells:
-        name = solution_name(cell) if isinstance(cell, dict) else None
-        if name is not None:
-            found.append((name, source_of(cell)))
-    return found
+    if not isinstance(cells, list):
+        raise ValueError(f"{Path(path).name} is not a readable notebook (no list of cells)")
+    return _cells.solution_cells({"cells": cells})
 
 
 class _Timeout(BaseException):

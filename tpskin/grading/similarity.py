@@ -34,7 +34,7 @@ from collections import defaultdict
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from ..cells import check_name, is_check_cell, solution_name, source_of
+from ..cells import solution_cells as _solution_cells
 
 __all__ = [
     "K",
@@ -265,23 +265,13 @@ def _given(code):
 def solution_cells(nb) -> dict[str, str]:
     """``{exercise: source}`` of a notebook's solution cells.
 
-    A solution cell is known by nbgrader's metadata (`tpskin.cells.solution_name`); a cell that lost
-    it (a student's copy-paste into a new cell) by defining, at its top level, the function of one of
-    the notebook's checks. A second cell for one function is joined to the first.
+    Those `tpskin.cells.solution_cells` finds, cells that lost nbgrader's metadata included (by the
+    checked function they define); a second cell for one function is joined to the first.
     """
     found = {}
-    checked = {check_name(c) for c in nb.get("cells", []) if is_check_cell(c)} - {None}
-    for cell in nb.get("cells", []):
-        name = solution_name(cell)
-        if name is None and cell.get("cell_type") == "code" and not is_check_cell(cell):
-            defined = _DEF.findall(source_of(cell))
-            name = next((n for n in defined if n in checked), None)
-        if name:
-            found[name] = (found.get(name, "") + "\n" + source_of(cell)).lstrip("\n")
+    for name, source in _solution_cells(nb, by_definition=True):
+        found[name] = (found.get(name, "") + "\n" + source).lstrip("\n")
     return found
-
-
-_DEF = re.compile(r"(?m)^def\s+([A-Za-z_]\w*)\s*\(")
 
 
 def _size(by_exercise):
