@@ -446,6 +446,28 @@ def test_pause_resume_repeat_and_stop_of_the_play_clock():
     _clock_run(main)
 
 
+def test_the_first_stop_rewinds_a_time_slider_that_starts_mid_clip():
+    """A time slider starting mid-clip (1.5 s of 2): the Play's stop button must bring it to 0.
+
+    The Play's position started at 0 whatever the slider's: the browser's stop, setting it to 0,
+    changed nothing, and the first Play after Run All played only the clip's last half second.
+    """
+    import asyncio
+
+    from tpskin.viewer.sliders import PlayClock
+
+    play, slider = _play_and_slider(hi=2.0, value=1.5, n_frames=40)
+
+    async def main():
+        clock = PlayClock(play, slider, fps=20)  # noqa: F841 - kept alive: its observers hold it weakly
+        assert play.value == 30, "the Play's position is the slider's (1.5 s of 2 s, 40 frames)"
+        play.value = play.min  # what the stop button sends
+        await asyncio.sleep(0.02)
+        return slider.value
+
+    assert _clock_run(main) == 0.0, "the stop button did not rewind the slider"
+
+
 def test_interact_plays_its_time_slider_with_the_kernels_clock(cube):
     fig = Figure(window_size=(100, 100))
     fig.add_mesh(cube, name="cube")

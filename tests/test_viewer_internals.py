@@ -371,3 +371,33 @@ def test_a_slow_client_gets_the_newest_picture_not_a_queue_of_old_ones(live_figu
     assert received[-1]["image"] == published[-1]["image"], (
         "the last picture sent is not the newest"
     )
+
+
+def test_the_view_servers_websockets_are_not_deflated(live_figure):
+    """A browser offers permessage-deflate; the view server declines it (its pictures are JPEG).
+
+    aiohttp deflates messages over 16 KiB in a worker thread, whose result the kernel's loop only takes
+    once the frame it is drawing is done: a picture then left the kernel one frame late (and, sent newest
+    first, every other one was dropped). A real client connects offering deflate, as Chromium does.
+    """
+    import asyncio
+
+    import aiohttp
+
+    fig, widget = live_figure
+    server = widget.viewer.server
+    assert server.protocol.publish.__self__.web_app.ws_compress is False, (
+        f"the live figure's server still offers deflate, or wslink no longer reads "
+        f"config['ws_compress'] ({VERSIONS})"
+    )
+    assert _trame_internals.uncompressed_websockets(server)  # once more: nothing changes
+
+    async def negotiated():
+        async with aiohttp.ClientSession() as session:
+            url = f"http://127.0.0.1:{server.port}/ws"
+            async with session.ws_connect(url, compress=15) as ws:
+                return ws.compress
+
+    assert asyncio.get_event_loop().run_until_complete(negotiated()) == 0, (
+        "the view server accepted permessage-deflate"
+    )

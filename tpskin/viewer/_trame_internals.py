@@ -1,9 +1,10 @@
 """Every private piece of pyvista, trame-pyvista and trame-vtk that the live view relies on, in one place.
 
 Written against pyvista 0.49.3, trame 4.0.0, trame-server 4.1.0, trame-client 4.1.4, trame-vtk 2.11.17,
-trame-pyvista 0.3.6 and vtk 9.7.2 (`WRITTEN_AGAINST`). ``tests/test_viewer_internals.py`` builds a real
-plotter and trame view off-screen, as `Figure` does, and fails when any of the pieces below is gone or has
-changed shape; read it before upgrading one of these packages.
+trame-pyvista 0.3.6, vtk 9.7.2, wslink 2.6.0 and aiohttp 3.14.5 (`WRITTEN_AGAINST`).
+``tests/test_viewer_internals.py`` builds a real plotter and trame view off-screen, as `Figure` does, and
+fails when any of the pieces below is gone or has changed shape; read it before upgrading one of these
+packages.
 
 What is used, and from where:
 
@@ -33,6 +34,13 @@ wslink's ``WslinkHandler`` (``server.protocol.publish.__self__``)
     client and returns when it is written. `PictureRoutes` uses them so that each view's pictures reach
     only the clients that asked for that view, newest first: wslink's ``publish`` without a client id
     (what trame-vtk does) sends every picture to every client, and queues them all.
+``handler.web_app.config["ws_compress"]``
+    wslink's aiohttp server reads it (else ``WSLINK_WS_COMPRESS``, on by default) for each websocket it
+    opens, to offer permessage-deflate. `uncompressed_websockets` turns it off for the view server:
+    its pictures are JPEG, which deflate does not shrink, and aiohttp deflates every message over 16 KiB
+    in a worker thread whose result the kernel's loop picks up only after the frame it is drawing, so a
+    picture left the kernel one frame late and, newest first, every other one was dropped
+    (``benchmarks/README.md``, issue 21).
 ``view.update_geometry()``
     trame-vtk's remote/local view: sends the scene for client-side rendering (`send_geometry`).
 ``trame_pyvista.jupyter.Widget(viewer, src, iframe_attrs=...)``
@@ -68,6 +76,7 @@ __all__ = [
     "server_connected",
     "server_rendering",
     "still_render_into_cache",
+    "uncompressed_websockets",
     "warn_once",
 ]
 
@@ -79,6 +88,8 @@ WRITTEN_AGAINST = {
     "trame-vtk": "2.11.17",
     "trame-pyvista": "0.3.6",
     "vtk": "9.7.2",
+    "wslink": "2.6.0",
+    "aiohttp": "3.14.5",
 }
 
 IMAGE_TOPIC = "viewport.image.push.subscription"
@@ -222,6 +233,7 @@ def live_view_parts(plotter, widget) -> LiveViewParts | None:
         return None
     mode_key = getattr(viewer, "SERVER_RENDERING", None)
     picture_routes(server)  # before the browser's view asks for its pictures
+    uncompressed_websockets(server)  # before the browser's view connects (its iframe loads lazily)
     return LiveViewParts(
         server=server,
         views=views,
@@ -510,6 +522,41 @@ def picture_routes(server) -> PictureRoutes | None:
         delivery.publish = routes.publish_topic
     handler._tpskin_picture_routes = routes
     return routes
+
+
+def uncompressed_websockets(server) -> bool:
+    """Make the trame server open its next websockets without permessage-deflate; True when it did.
+
+    The live pictures are JPEG (deflate does not shrink them) and aiohttp deflates each message over
+    16 KiB in a worker thread, whose result the kernel's loop picks up only once the frame it is drawing
+    is done: each picture of a figure larger than about 600x400 left the kernel a frame late and, sent
+    newest first (`PictureRoutes`), every other one was dropped. The rest of trame's messages (its
+    state) are small, and the browser is on this machine or behind the same proxy either way.
+
+    Parameters
+    ----------
+    server : trame_server.core.Server
+        The trame server of the live views (running: its websocket handler exists).
+
+    Returns
+    -------
+    bool
+        False (with a `TrameInternalsWarning`, once) when wslink's server has no ``config`` dict to set
+        ``ws_compress`` in, or the server has not started: its websockets then stay compressed.
+    """
+    protocol = getattr(server, "protocol", None)
+    handler = getattr(getattr(protocol, "publish", None), "__self__", None)
+    if handler is None:
+        return False
+    config = getattr(getattr(handler, "web_app", None), "config", None)
+    if not isinstance(config, dict) or not hasattr(type(handler.web_app), "ws_compress"):
+        warn_once(
+            "wslink's server has no config dict with ws_compress; live pictures are deflated "
+            "(a frame late when over 16 KiB)"
+        )
+        return False
+    config["ws_compress"] = False
+    return True
 
 
 def send_geometry(parts: LiveViewParts) -> None:

@@ -81,6 +81,10 @@ class PlayClock:
             self._loop = asyncio.get_running_loop()
         except RuntimeError:
             self._loop = None
+        # The Play's position starts at the slider's (a time slider may start mid-clip): its stop button
+        # then always moves it to its start, which rewinds the slider (`_rewind`); at 0 already, the
+        # first stop after Run All changed nothing and the first Play played the clip's end only.
+        play.value = self._play_index()
         me = weakref.ref(self)
 
         def on_playing(change):
@@ -140,9 +144,7 @@ class PlayClock:
         if self._continuous:
             self.slider.continuous_update = self._continuous
             self._continuous = None
-        lo, hi = float(self.slider.min), float(self.slider.max)
-        n = max(1, int(self.play.max) - int(self.play.min))
-        index = int(self.play.min) + round(n * (float(self.slider.value) - lo) / ((hi - lo) or 1.0))
+        index = self._play_index()
         self._syncing = True
         try:
             with self.play.hold_trait_notifications():
@@ -150,6 +152,13 @@ class PlayClock:
                 self.play.playing = playing
         finally:
             self._syncing = False
+
+    def _play_index(self):
+        """The Play's position (an integer between its min and max) for the slider's value now."""
+        lo, hi = float(self.slider.min), float(self.slider.max)
+        n = max(1, int(self.play.max) - int(self.play.min))
+        fraction = min(1.0, max(0.0, (float(self.slider.value) - lo) / ((hi - lo) or 1.0)))
+        return int(self.play.min) + round(n * fraction)
 
     def _set(self, value):
         if isinstance(self.slider.value, (int, np.integer)) and not isinstance(
