@@ -13,7 +13,16 @@ character), ``--runs`` plays from the start, and a drag of its time slider. For 
   view's client and to all the other clients, and the worst delay between a picture's publication and
   the end of its sending (a backlog in the websocket shows there);
 * CPU cores used by the benchmark's processes (kernel, JupyterLab, Chromium) and by the rest of the
-  machine.
+  machine, and per process (the kernel, the Jupyter server, Chromium's browser, GPU and renderer
+  processes);
+* per frame in the kernel, median over the play: the callback (the skinning), the whole update (moving
+  the points, the normals, rendering, sending), and of the picture sent (`LiveImages.timings`): render,
+  read back, JPEG, publish, its size in pixels and kB.
+
+While a clip plays the benchmark does not talk to the kernel (each request would make it busy, then
+idle, between two frames): it waits for the clip's length, then asks. The screencast that counts the
+changes on screen costs Chromium a JPEG of the page per frame; ``--screen half`` (the default) asks for
+it at half size, ``off`` skips it, ``full`` is the size of the page.
 
 A notebook without a Play control (07) gets the drag only, on its first slider.
 """
@@ -33,6 +42,8 @@ from bench_live import (
     _now_ms,
     cpu_snapshot,
     distinct_pictures,
+    ours,
+    process_table,
     wait_quiet,
 )
 from labdriver import (
@@ -89,6 +100,88 @@ print(len(_bh._bench_wire))
 """
 
 PLAYERS = "import tpskin.viewer.sliders as _bs\n_bp = [i for i in _bs._INTERACTIVES if i.play is not None]\n"
+
+# Run in the kernel after Run All: each player's updates (start, end, callback ms, whole update ms).
+FRAMES = (
+    PLAYERS
+    + r"""
+for _i in _bp:
+    if not hasattr(_i, "_bench_frames"):
+        _i._bench_frames = []
+        def _bench_run(values, _run=_i._scheduler._run, _i=_i):
+            _a = _bt.time()
+            _run(values)
+            _d = _i.drawn or {}
+            _i._bench_frames.append((_a, _bt.time(), _d.get("callback_ms"), _d.get("draw_ms")))
+        _i._scheduler._run = _bench_run
+print(len(_bp))
+"""
+)
+
+# After a play: the played figure's frames and pictures in [t0, t1] (epoch s), as JSON.
+FRAME_REPORT = r"""
+_bl = getattr(_bi.figure, "_live", None)
+_bpics = [dict(t) for t in getattr(_bl, "timings", ()) if {t0} <= t["at"] <= {t1} and not t["still"]]
+import json
+print(json.dumps({{"frames": [f for f in getattr(_bi, "_bench_frames", []) if {t0} <= f[0] <= {t1}],
+                   "pictures": _bpics}}))
+"""
+
+
+class _Screen(ScreenChanges):
+    """`labdriver.ScreenChanges` with the screencast at a chosen size (Chromium encodes each frame)."""
+
+    def __init__(self, page, locator, *, scale):
+        super().__init__(page, locator)
+        self._scale = scale
+
+    def start(self):
+        self._box = self._locator.bounding_box()
+        self._frames = []
+        self._recording = True
+        size = self._page.viewport_size
+        self._cdp.send(
+            "Page.startScreencast",
+            {
+                "format": "jpeg",
+                "quality": 70,
+                "everyNthFrame": 1,
+                "maxWidth": int(size["width"] * self._scale),
+                "maxHeight": int(size["height"] * self._scale),
+            },
+        )
+
+
+def _process_kind(cmdline):
+    if "ipykernel_launcher" in cmdline:
+        return "kernel"
+    if "jupyter lab" in cmdline or "jupyter-lab" in cmdline:
+        return "server"
+    if "chrom" in cmdline:
+        for flag, kind in (
+            ("--type=renderer", "renderers"),
+            ("--type=gpu-process", "gpu"),
+            ("--type=", "utility"),
+        ):
+            if flag in cmdline:
+                return kind
+        return "browser"
+    return "driver"  # this benchmark, Playwright's driver
+
+
+def cpu_by_process():
+    """CPU seconds used so far by each kind of this benchmark's processes (see `_process_kind`)."""
+    table, total = process_table(), {}
+    for pid, (_, seconds, cmdline) in table.items():
+        if ours(table, pid):
+            kind = _process_kind(cmdline)
+            total[kind] = total.get(kind, 0.0) + seconds
+    return total
+
+
+def _median(values):
+    values = [v for v in values if v is not None]
+    return statistics.median(values) if values else None
 
 
 def _kernel_json(page, code):
@@ -194,21 +287,32 @@ def _one_play(page, output, frame, screen):
     )
     *clocks, n_wire = state
     n_adds = int(kernel_output(page, "print(len(_bh._bench_adds))"))
+    longest = float(  # the longest clip left to play among the players (the played one rewound)
+        kernel_output(
+            page,
+            PLAYERS + "print(max((i.clock.slider.max - i.clock.slider.value) / i.clock.speed"
+            " for i in _bp))",
+        )
+    )
     cpu_before, t_cpu = cpu_snapshot(), time.monotonic()
-    screen.start()
+    procs_before = cpu_by_process()
+    if screen is not None:
+        screen.start()
     t_click = _now_ms()
     buttons.first.click()
+    page.wait_for_timeout(1e3 * longest + 300)  # not a word to the kernel while it plays
     started = (
         PLAYERS + f"_bc = [i.clock for i, (s, f) in zip(_bp, {clocks!r}) if i.clock.starts > s]\n"
         "print(bool(_bc) and not _bc[0].running)"
     )
     wait_until(lambda: kernel_output(page, started).strip() == "True", 120, interval=0.1)
     cpu_after, t_cpu = cpu_snapshot(), time.monotonic() - t_cpu
+    procs = {k: (v - procs_before.get(k, 0.0)) / t_cpu for k, v in cpu_by_process().items()}
     # a backlog in the websocket still arrives after the clock's end: watch 3 s more, then until the
     # view has been quiet for 3 s
-    time.sleep(3.0)
+    page.wait_for_timeout(3000)  # (screencast frames keep coming: Playwright's events pumped)
     pics = wait_quiet(frame, 3.0, 60)
-    changes = screen.stop()
+    changes = screen.stop() if screen is not None else None
     info = _kernel_json(
         page,
         PLAYERS + f"_bk = next(k for k, (i, (s, f)) in enumerate(zip(_bp, {clocks!r}))"
@@ -233,12 +337,29 @@ def _one_play(page, output, frame, screen):
     t_end = shown[-1]["t"] if shown else t_first
     loads = distinct_pictures(pics, t_first - 1, t_end)
     span = max((t_end - t_first) / 1e3, 1e-3)
-    on_screen = [t for t in changes if t_first - 50 <= t <= t_end + 50]
+    on_screen = [t for t in changes or () if t_first - 50 <= t <= t_end + 50]
     adds = _kernel_json(page, f"import json; print(json.dumps(_bh._bench_adds[{n_adds}:]))")
+    kernel = _kernel_json(
+        page,
+        PLAYERS
+        + f"_bi = _bp[{info['k']}]\n"
+        + FRAME_REPORT.format(t0=t_click / 1e3, t1=t_end / 1e3 + 0.3),
+    )
+    sent = kernel["pictures"]
     return {
         "views_loading": sum(t_click <= 1e3 * t <= t_end for t in adds),
         "loads_per_s": (len(loads) - 1) / span if len(loads) > 1 else 0.0,
-        "changes_per_s": (len(on_screen) - 1) / span if len(on_screen) > 1 else 0.0,
+        "changes_per_s": (
+            None if changes is None else (len(on_screen) - 1) / span if len(on_screen) > 1 else 0.0
+        ),
+        "callback_ms": _median([f[2] for f in kernel["frames"]]),
+        "update_ms": _median([1e3 * (f[1] - f[0]) for f in kernel["frames"]]),
+        **{
+            f"{piece}_ms": _median([p[f"{piece}_ms"] for p in sent])
+            for piece in ("render", "readback", "encode", "publish")
+        },
+        "picture": (sent[-1]["size"], _median([p["bytes"] / 1e3 for p in sent])) if sent else None,
+        "cpu_by_process": procs,
         "frames": frames,
         "seconds": span,
         "end_on_screen_s": (t_end - t_click) / 1e3,  # click -> the clip's end shown
@@ -253,7 +374,7 @@ def run_notebook(browser, workdir, notebook, args):
     """Run All on one real notebook, visit its views, then play and drag (see the module's notes)."""
     root = Path(workdir) / notebook.removesuffix(".ipynb")
     root.mkdir(parents=True)
-    shutil.copy(ROOT / "notebooks" / notebook, root / notebook)
+    shutil.copy(Path(args.notebooks_from or ROOT / "notebooks") / notebook, root / notebook)
     result = {"notebook": notebook, "load_before": os.getloadavg(), "plays": []}
     with JupyterLab(root) as lab:
         page = browser.new_page(viewport={"width": 1280, "height": 1000})
@@ -264,6 +385,7 @@ def run_notebook(browser, workdir, notebook, args):
             run_all_cells(page, timeout=900)
             result["run_all_s"] = time.monotonic() - t0
             _kernel_json(page, WIRE)  # the count of pictures recorded so far
+            _kernel_json(page, FRAMES)  # the count of players
             if not args.play_at_once:
                 result["first_picture_ms"] = _visit_every_view(page)
             players = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-play)")
@@ -278,13 +400,15 @@ def run_notebook(browser, workdir, notebook, args):
             if not args.play_at_once:
                 wait_quiet(frame, 1.5, 30)
             if players.count():
-                screen = ScreenChanges(page, view)
+                scale = {"full": 1.0, "half": 0.5, "off": None}[args.screen]
+                screen = None if scale is None else _Screen(page, view, scale=scale)
                 try:
                     for _ in range(args.runs):
                         result["plays"].append(_one_play(page, output, frame, screen))
                         print(f"    {notebook}: {result['plays'][-1]}", flush=True)
                 finally:
-                    screen.close()
+                    if screen is not None:
+                        screen.close()
             n_wire = int(kernel_output(page, "print(len(_bh._bench_wire))"))
             result["drag_per_s"] = _drag(
                 page, output, frame, args.flow_drag_seconds, args.drag_interval
@@ -342,7 +466,45 @@ def report_notebooks(results, one_view=None):
             f"{median([p['cpu_others'] for p in plays], '{:.2f}')} "
             f"| {r['load_before'][0]:.1f} / {r['load_after'][0]:.1f} |"
         )
+    lines += ["", *_report_costs(results)]
     if one_view is not None:
         lines.append("")
         lines.append(f"One view in a notebook of its own (--parts playback): {one_view}")
     return "\n".join(lines)
+
+
+KINDS = ("kernel", "server", "browser", "gpu", "renderers", "utility", "driver")
+
+
+def _report_costs(results):
+    """Where the time goes while playing: per frame in the kernel, CPU cores per process (medians)."""
+
+    def med(plays, key, fmt="{:.1f}"):
+        value = _median([p.get(key) for p in plays])
+        return "n/a" if value is None else fmt.format(value)
+
+    lines = [
+        "Per frame in the kernel (ms of wall time) and CPU cores per process while playing, medians over "
+        "the plays:",
+        "",
+        "| notebook | callback (skinning) | whole update | render | read back | JPEG | publish "
+        "| picture (pixels, kB) | " + " | ".join(f"CPU {k}" for k in KINDS) + " |",
+        "|---|---|---|---|---|---|---|---|" + "---|" * len(KINDS),
+    ]
+    for r in results:
+        plays = [p for p in r.get("plays", []) if "callback_ms" in p]
+        if not plays:
+            continue
+        picture = next((p["picture"] for p in reversed(plays) if p.get("picture")), None)
+        cores = [
+            med([{"v": p["cpu_by_process"].get(k, 0.0)} for p in plays], "v", "{:.2f}")
+            for k in KINDS
+        ]
+        lines.append(
+            f"| {r['notebook'].removesuffix('.ipynb')} | {med(plays, 'callback_ms')} "
+            f"| {med(plays, 'update_ms')} | {med(plays, 'render_ms')} | {med(plays, 'readback_ms')} "
+            f"| {med(plays, 'encode_ms')} | {med(plays, 'publish_ms')} "
+            f"| {'n/a' if picture is None else f'{picture[0][0]}x{picture[0][1]}, {picture[1]:.0f}'} "
+            f"| " + " | ".join(cores) + " |"
+        )
+    return lines

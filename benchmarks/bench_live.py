@@ -222,35 +222,44 @@ def wait_settled(frame, log_path, quiet_s, timeout_s):
         time.sleep(0.1)
 
 
-def cpu_snapshot():
-    """(CPU seconds used so far by the whole machine, by this benchmark's processes), /proc."""
+def process_table():
+    """``{pid: (parent pid, CPU seconds used so far, command line)}`` of every process, from /proc."""
     hz = os.sysconf("SC_CLK_TCK")
-    with open("/proc/stat") as f:
-        fields = [int(x) for x in f.readline().split()[1:]]
-    busy = (sum(fields) - fields[3] - fields[4]) / hz  # all but idle and iowait
-    parents, cpu = {}, {}
+    table = {}
     for pid in os.listdir("/proc"):
         if not pid.isdigit():
             continue
         try:
             with open(f"/proc/{pid}/stat") as f:
                 rest = f.read().rsplit(")", 1)[1].split()
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                cmdline = f.read().replace(b"\0", b" ").decode(errors="replace")
         except OSError:
             continue
-        parents[int(pid)] = int(rest[1])
-        cpu[int(pid)] = (int(rest[11]) + int(rest[12])) / hz
+        table[int(pid)] = (int(rest[1]), (int(rest[11]) + int(rest[12])) / hz, cmdline)
+    return table
+
+
+def ours(table, pid):
+    """Whether ``pid`` is this benchmark's process or one of its descendants."""
     me = os.getpid()
+    for _ in range(50):
+        if pid == me:
+            return True
+        pid = table[pid][0] if pid in table else 0
+        if pid <= 1:
+            return False
+    return False
 
-    def ours(pid):
-        for _ in range(50):
-            if pid == me:
-                return True
-            pid = parents.get(pid, 0)
-            if pid <= 1:
-                return False
-        return False
 
-    return busy, sum(c for pid, c in cpu.items() if ours(pid))
+def cpu_snapshot():
+    """(CPU seconds used so far by the whole machine, by this benchmark's processes), /proc."""
+    hz = os.sysconf("SC_CLK_TCK")
+    with open("/proc/stat") as f:
+        fields = [int(x) for x in f.readline().split()[1:]]
+    busy = (sum(fields) - fields[3] - fields[4]) / hz  # all but idle and iowait
+    table = process_table()
+    return busy, sum(cpu for pid, (_, cpu, _) in table.items() if ours(table, pid))
 
 
 def decode_png_data_url(url):
@@ -1183,6 +1192,18 @@ def main(argv=None):
         action="store_true",
         help="--parts notebooks: press Play as soon as its view shows a picture after Run All, "
         "without visiting the other views first (they load while it plays)",
+    )
+    parser.add_argument(
+        "--screen",
+        choices=["half", "full", "off"],
+        default="half",
+        help="--parts notebooks: the screencast counting changes on screen, at half the page's size "
+        "(Chromium encodes every frame of it), full size, or none",
+    )
+    parser.add_argument(
+        "--notebooks-from",
+        type=Path,
+        help="--parts notebooks: take the notebooks from this folder (another checkout's), not ours",
     )
     parser.add_argument("--notebook", default="07-collapsing-elbow.ipynb")
     parser.add_argument("--flow-drag-seconds", type=float, default=3.0)

@@ -160,6 +160,11 @@ def test_a_live_update_publishes_one_jpeg_of_the_new_picture(live_figure, monkey
     picture = Image.open(io.BytesIO(message["image"]))
     assert picture.format == "JPEG" and picture.size == (240, 160) == tuple(message["size"])
     assert len(np.unique(np.asarray(picture).reshape(-1, 3), axis=0)) > 10
+    timing = fig._live.timings[-1]  # what the benchmark reads: this picture's pieces
+    assert timing["bytes"] == len(message["image"]) and timing["size"] == (240, 160)
+    pieces = [timing[f"{k}_ms"] for k in ("render", "readback", "encode", "publish")]
+    assert all(ms >= 0 for ms in pieces) and timing["still"]  # no loop here: full quality at once
+    assert sum(pieces[:3]) <= message["workTime"] + 1  # the work trame's statistics show
 
 
 def test_a_view_without_trame_parts_falls_back_and_warns_once(live_figure, monkeypatch):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import collections
 import io
 import threading
 import time
@@ -72,6 +73,8 @@ class LiveImages:
         self._w2i.ShouldRerenderOff()
         self.closed = False
         self.last_push_ms = None
+        # the pieces of the last pictures sent (diagnostics: benchmarks/bench_live.py reads them)
+        self.timings: collections.deque = collections.deque(maxlen=500)
         if parts.mode_key is not None:
             me = weakref.ref(self)
 
@@ -179,6 +182,7 @@ class LiveImages:
             _trame_internals.still_render_into_cache(self._parts, self._rw, quality)
         else:
             self._rw.Render()
+        t1 = time.perf_counter()
         self._w2i.Modified()
         self._w2i.Update()
         image = self._w2i.GetOutput()
@@ -186,13 +190,27 @@ class LiveImages:
         pixels = vtk_to_numpy(image.GetPointData().GetScalars()).reshape(height, width, -1)[
             ::-1, :, :3
         ]
+        t2 = time.perf_counter()
         buffer = io.BytesIO()
         Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="JPEG", quality=quality)
         jpeg = buffer.getvalue()
-        work_ms = int(round(1e3 * (time.perf_counter() - t0)))
+        t3 = time.perf_counter()
+        work_ms = int(round(1e3 * (t3 - t0)))
         _trame_internals.publish_picture(self._parts, jpeg, size=(width, height), work_ms=work_ms)
         self._geometry_stale = True
         self.last_push_ms = work_ms
+        self.timings.append(
+            {
+                "at": time.time(),
+                "still": still,
+                "size": (width, height),
+                "bytes": len(jpeg),
+                "render_ms": 1e3 * (t1 - t0),
+                "readback_ms": 1e3 * (t2 - t1),
+                "encode_ms": 1e3 * (t3 - t2),
+                "publish_ms": 1e3 * (time.perf_counter() - t3),
+            }
+        )
 
     def _refine(self):
         self._refine_handle = None
