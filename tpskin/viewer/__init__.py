@@ -37,6 +37,9 @@ The package, one part per file:
     `Figure` (meshes, points, labels, lines, cameras, pictures) and `show`.
 ``live``
     ``LiveImages``: the kernel pushes each new picture of a live view itself.
+``browser_rendering``
+    ``BrowserScene``: with ``TPSKIN_RENDERING=browser`` (or `set_rendering`) the browser renders the
+    view (vtk.js), and the kernel sends only the arrays that moved.
 ``picking``
     `PickHandler` and `Pick`: `Figure.on_pick` hands the vertex under the mouse (a click or a drag on a
     mesh of a live view) to a callback on the kernel's main thread, drags merged, never queued.
@@ -52,7 +55,7 @@ The package, one part per file:
     it was written against (``tests/test_viewer_internals.py`` fails when they change).
 """
 
-from .environment import display_mode
+from .environment import display_mode, rendering, set_rendering
 from .figure import Figure, show
 from .picking import Pick, PickHandler
 from .sliders import Interactive, interact, thread_report
@@ -64,6 +67,8 @@ __all__ = [
     "PickHandler",
     "display_mode",
     "interact",
+    "rendering",
+    "set_rendering",
     "show",
     "thread_report",
 ]

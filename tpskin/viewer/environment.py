@@ -1,4 +1,4 @@
-"""Where the notebook runs: which display mode, off-screen rendering, JupyterHub's proxy, no wasm download.
+"""Where the notebook runs: which display mode, where live views render, off-screen rendering, the hub.
 
 Nothing here draws; `Figure` asks these functions once, when it is made or first shown. Every function reads
 the environment as it is now (no cached answer), so a test or a notebook can change a variable and ask again.
@@ -11,6 +11,7 @@ import sys
 
 __all__ = [
     "MODES",
+    "RENDERINGS",
     "behind_jupyterhub",
     "display_mode",
     "execution_count",
@@ -18,10 +19,16 @@ __all__ = [
     "in_kernel",
     "no_wasm_download",
     "prepare_offscreen",
+    "rendering",
+    "set_rendering",
     "trame_available",
 ]
 
 MODES = ("live", "image", "static")
+RENDERINGS = ("server", "browser")
+RENDERING_VARIABLE = "TPSKIN_RENDERING"
+
+_rendering_chosen: str | None = None  # set_rendering's choice, else the environment's
 
 
 def in_kernel() -> bool:
@@ -136,3 +143,86 @@ def behind_jupyterhub() -> None:
 
     pv.global_theme.trame.server_proxy_enabled = True
     pv.global_theme.trame.server_proxy_prefix = prefix.rstrip("/") + "/proxy/"
+
+
+def rendering() -> str:
+    """Where live views are rendered: ``"server"`` (the default) or ``"browser"``.
+
+    ``"server"``: the kernel renders each new picture off-screen and sends it as a JPEG (`live.LiveImages`).
+    ``"browser"``: the browser renders the scene with vtk.js and WebGL, and the kernel sends only what
+    moved, the points of the layers a slider moved (`browser_rendering.BrowserScene`); docs/live-views.md
+    says when to pick which. A course picks it once for every kernel with the ``TPSKIN_RENDERING``
+    environment variable (the hub's spawner environment, the image, the kernel spec); `set_rendering`
+    overrides it in one kernel. Only live views use it: image and static modes always render in the kernel.
+
+    Returns
+    -------
+    {"server", "browser"}
+        One of `RENDERINGS`.
+
+    Raises
+    ------
+    ValueError
+        If ``TPSKIN_RENDERING`` is set to anything else, naming the variable and the allowed values.
+
+    Examples
+    --------
+    >>> import os
+    >>> saved = os.environ.pop("TPSKIN_RENDERING", None)
+    >>> rendering()
+    'server'
+    >>> os.environ["TPSKIN_RENDERING"] = "Browser"
+    >>> rendering()
+    'browser'
+    >>> os.environ["TPSKIN_RENDERING"] = "gpu"
+    >>> rendering()
+    Traceback (most recent call last):
+    ...
+    ValueError: TPSKIN_RENDERING must be one of 'server' or 'browser' (where live views are rendered), got 'gpu'
+    >>> _ = os.environ.pop("TPSKIN_RENDERING") if saved is None else os.environ.update(TPSKIN_RENDERING=saved)
+    """
+    if _rendering_chosen is not None:
+        return _rendering_chosen
+    return (
+        _checked_rendering(os.environ.get(RENDERING_VARIABLE, ""), RENDERING_VARIABLE) or "server"
+    )
+
+
+def set_rendering(where: str | None) -> None:
+    """Render this kernel's live views made from now on in the ``"server"`` or the ``"browser"``.
+
+    Overrides ``TPSKIN_RENDERING`` (see `rendering`) for figures shown after the call; figures already
+    shown keep theirs. ``None`` goes back to the environment variable's choice.
+
+    Parameters
+    ----------
+    where : {"server", "browser"} or None
+        Where to render.
+
+    Raises
+    ------
+    ValueError
+        If ``where`` is none of these.
+    """
+    global _rendering_chosen
+    chosen = None if where is None else _checked_rendering(where, "set_rendering's where")
+    if chosen == "":
+        raise ValueError(
+            f"set_rendering's where must be one of {_allowed()} or None, got {where!r}"
+        )
+    _rendering_chosen = chosen
+
+
+def _checked_rendering(value, what) -> str:
+    if not isinstance(value, str):
+        raise ValueError(f"{what} must be one of {_allowed()}, got {value!r}")
+    chosen = value.strip().lower()
+    if chosen and chosen not in RENDERINGS:
+        raise ValueError(
+            f"{what} must be one of {_allowed()} (where live views are rendered), got {value.strip()!r}"
+        )
+    return chosen
+
+
+def _allowed() -> str:
+    return " or ".join(repr(r) for r in RENDERINGS)

@@ -11,6 +11,7 @@ import numpy as np
 from .._validate import as_array, as_faces, as_points
 from ..mesh import Mesh
 from . import _server, _trame_internals
+from .browser_rendering import BrowserScene, single_precision
 from .environment import (
     behind_jupyterhub,
     display_mode,
@@ -19,6 +20,7 @@ from .environment import (
     in_kernel,
     no_wasm_download,
     prepare_offscreen,
+    rendering,
 )
 from .live import LiveImages
 
@@ -116,6 +118,10 @@ class Figure:
     ----------
     mode : {"live", "image", "static"}
         How the figure is displayed, from `display_mode` when it was made.
+    rendering : {"server", "browser"}
+        Where a live view is rendered, from `~tpskin.viewer.environment.rendering` when the figure was
+        made (``TPSKIN_RENDERING``, or `~tpskin.viewer.set_rendering`); always ``"server"`` in image and
+        static modes.
     plotter : pyvista.Plotter
         The plotter behind the figure, for what the figure does not offer. Under `tpskin grade`
         (``TPSKIN_GRADING=1`` when the figure is made) there is none: an object that accepts every
@@ -126,7 +132,7 @@ class Figure:
     ------
     ValueError
         If ``n_views`` is less than 1, ``titles`` has not one entry per view, or ``mode`` is not one
-        of the above.
+        of the above; in live mode, if ``TPSKIN_RENDERING`` is neither ``"server"`` nor ``"browser"``.
 
     Examples
     --------
@@ -158,6 +164,7 @@ class Figure:
             raise ValueError(f"mode must be None, 'live', 'image' or 'static', got {mode!r}")
         prepare_offscreen()
         self.mode = mode or display_mode()
+        self.rendering = rendering() if self.mode == "live" else "server"
         self.window_size = tuple(int(s) for s in window_size)
         if int(n_views) < 1:
             raise ValueError(f"n_views must be at least 1, got {n_views}")
@@ -623,6 +630,13 @@ class Figure:
         if self._picking is not None:
             self._picking.close()
         self._picking = PickHandler(self, callback, layers=layers, active=active)
+        if self.rendering == "browser":  # the browser keeps the mouse to itself (vtk.js's camera)
+            self._picking.close()
+            self._picking.available = False
+            self._picking.message = (
+                "Mouse: cannot pick in this view (rendered in the browser); "
+                "use the sliders instead."
+            )
         return self._picking
 
     # ------------------------------------------------------------------ output
@@ -909,6 +923,9 @@ class Figure:
         if self.mode == "live":
             no_wasm_download()
             behind_jupyterhub()
+            browser = self.rendering == "browser"
+            if browser:  # the first scene in single precision too (what vtk.js draws)
+                single_precision(self.plotter)
             with contextlib.redirect_stdout(
                 io.StringIO()
             ):  # trame-vtklocal prints where its files are
@@ -916,7 +933,7 @@ class Figure:
                 # the view's page loads only when scrolled to (after Run All, views loading all at once
                 # kept the first one blank for long: benchmarks/README.md, views after Run All)
                 self._view = self.plotter.show(
-                    jupyter_backend="trame",
+                    jupyter_backend="client" if browser else "trame",
                     return_viewer=True,
                     jupyter_kwargs={
                         "name": _server.view_server(),  # this kernel's: loopback, its own secret
@@ -924,7 +941,8 @@ class Figure:
                         "handler": _server.with_secret(_trame_internals.lazy_view_widget),
                     },
                 )
-            self._live = LiveImages.for_view(self.plotter, self._view)
+            sender = BrowserScene if browser else LiveImages
+            self._live = sender.for_view(self.plotter, self._view)
         else:
             import ipywidgets as widgets
 

@@ -1,0 +1,267 @@
+"""Rendering in the browser: vtk.js draws the scene, the kernel sends only the arrays that changed (`BrowserScene`).
+
+The other way to show a live view (``TPSKIN_RENDERING=browser``, see `environment.rendering`). The
+figure is shown through trame-vtk's local view (pyvista's ``jupyter_backend="client"``): the page
+receives the scene once (every array), renders it with vtk.js and WebGL, and turns the camera itself.
+After that, `BrowserScene.push` sends the scene's description (a few kB of JSON, each array named by the
+md5 hash of its bytes) and the browser asks for the arrays whose hash it has not seen: after a slider
+move, the points (and, for smooth shading, the normals) of the layers that moved, nothing else.
+
+Every private piece of trame-vtk and trame-pyvista this mode uses is here (not in `_trame_internals`),
+written against the versions `_trame_internals.WRITTEN_AGAINST` names:
+
+``trame_vtk.modules.vtk.get_helper(server).scene(render_window, new_state=...)``
+    The scene's description, as trame-vtk's ``VtkLocalView.update`` makes it: ``new_state=False`` for the
+    delta the open pages apply, ``True`` for the whole scene a page reads when it (re)connects.
+``server.protocol.publish("trame.vtk.delta", delta)``
+    The message ``VtkLocalView.update`` sends; the browser's view applies the one whose ``id`` is its own.
+``view._VtkLocalView__scene_id``
+    The state key of the whole scene (``VtkLocalView.update`` sets it at every update: trame sends a
+    state change to every page of the server, so `BrowserScene` sets it only once updates stop).
+``view.get_widgets()``, ``plotter._on_render_callbacks``, ``view._plotter_render_callback``
+    The view's orientation widgets (part of the scene) and pyvista's on-render callbacks, as for
+    server-side rendering.
+
+When one is missing, `BrowserScene.for_view` returns None (with a `TrameInternalsWarning`) and the figure
+keeps pyvista's ``plotter.render()`` (which sends the whole scene description to every page at each
+update, and the changed arrays as well: correct, only more bytes).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import threading
+import time
+import weakref
+
+import numpy as np
+
+from ._trame_internals import warn_once
+
+__all__ = ["DELTA_TOPIC", "BrowserScene", "single_precision"]
+
+DELTA_TOPIC = "trame.vtk.delta"
+SCENE_KEY_ATTRIBUTE = "_VtkLocalView__scene_id"
+
+
+def single_precision(plotter) -> None:
+    """Store the points and the per-point float arrays of every drawn dataset as float32 (in place).
+
+    vtk.js draws in single precision anyway; trame-vtk sends arrays as they are stored, so a float64
+    array travels at twice the bytes. The datasets stay the same objects (`Figure.update` writes into
+    them as before); an array already in float32 is left alone, so calling this again costs a check.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The figure's plotter: every actor's mapper input that is a ``vtkPolyData``.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> plotter = pv.Plotter(off_screen=True)
+    >>> _ = plotter.add_mesh(pv.Sphere())
+    >>> single_precision(plotter)
+    >>> sphere = next(iter(plotter.renderer.actors.values())).mapper.dataset
+    >>> str(sphere.points.dtype), str(sphere.point_data["Normals"].dtype)
+    ('float32', 'float32')
+    >>> plotter.close()
+    """
+    for dataset in _datasets(plotter):
+        if dataset.points.dtype == np.float64:
+            dataset.points = dataset.points.astype(np.float32)
+        for name in list(dataset.point_data.keys()):
+            values = dataset.point_data[name]
+            if values.dtype == np.float64:
+                active = dataset.point_data.active_normals_name == name
+                dataset.point_data[name] = values.astype(np.float32)
+                if active:
+                    dataset.point_data.active_normals_name = name
+
+
+def _datasets(plotter):
+    import pyvista as pv
+
+    seen = set()
+    for renderer in plotter.renderers:
+        for actor in renderer.actors.values():
+            mapper = getattr(actor, "mapper", None)
+            dataset = getattr(mapper, "dataset", None) if mapper is not None else None
+            if isinstance(dataset, pv.PolyData) and id(dataset) not in seen:
+                seen.add(id(dataset))
+                yield dataset
+
+
+class BrowserScene:
+    """Send a browser-rendered view what changed: the scene's description and the arrays that moved.
+
+    `push` is what `Figure.render` calls in this mode (sliders, Play, `Figure.update`): it runs pyvista's
+    on-render callbacks except the view's own (which would send the whole scene to every page), makes the
+    arrays single precision (`single_precision`), and publishes trame-vtk's delta of the scene; the
+    browser fetches the arrays it lacks by their hash (trame-vtk's ``viewport.geometry.array.get``, one
+    binary message each, to that page only). ``settle`` seconds after the last push, the whole scene is
+    stored once in trame's state, for pages that connect later (a view scrolled to after Run All, a
+    reconnection). Nothing is rendered in the kernel (the browser renders); `still` renders off-screen
+    for a screenshot.
+
+    Everything here belongs to one figure and runs on the kernel's main thread (the trame server's loop);
+    a call from another thread is handed over to that loop.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        The figure's plotter.
+    server : trame_server.core.Server
+        The view's trame server.
+    views : tuple
+        trame-pyvista's local views of the figure.
+    helper : trame_vtk.modules.vtk.Helper
+        trame-vtk's helper of ``server``.
+    settle : float
+        Seconds without a push before the whole scene is stored in trame's state.
+    """
+
+    def __init__(self, plotter, server, views, helper, *, settle=0.5):
+        self._plotter = weakref.ref(plotter)
+        self._server = server
+        self._views = views
+        self._helper = helper
+        self._settle = float(settle)
+        self._settle_handle = None
+        self._loop = _running_loop()
+        self.closed = False
+        self.pushes = 0
+        self.last_push_ms = None
+
+    @classmethod
+    def for_view(cls, plotter, widget, *, settle=0.5):
+        """The scene sender of a view shown with ``jupyter_backend="client"``, or None (with a warning).
+
+        Parameters
+        ----------
+        plotter : pyvista.Plotter
+            The figure's plotter.
+        widget : trame_pyvista.jupyter.Widget
+            What ``plotter.show(jupyter_backend="client", return_viewer=True)`` returned.
+        settle : float
+            See the class.
+
+        Returns
+        -------
+        BrowserScene or None
+            None when a piece of trame (module notes) is missing: the figure then keeps using
+            ``plotter.render()``.
+        """
+        try:
+            from trame_vtk.modules.vtk import get_helper
+
+            viewer = widget.viewer
+            server = viewer.server
+            views = tuple(viewer.views)
+            helper = get_helper(server)
+            ok = (
+                views
+                and callable(getattr(helper, "scene", None))
+                and all(
+                    isinstance(getattr(view, SCENE_KEY_ATTRIBUTE, None), str)
+                    and callable(getattr(view, "get_widgets", None))
+                    and hasattr(view, "_plotter_render_callback")
+                    for view in views
+                )
+                and hasattr(plotter, "_on_render_callbacks")
+            )
+        except Exception as exc:  # noqa: BLE001 - another trame: pyvista's own path, and say so
+            ok, why = False, f"{type(exc).__name__}: {exc}"
+        else:
+            why = "no local view with a scene key, widgets and render callback, or no Helper.scene"
+        if not ok:
+            warn_once(
+                f"trame's local view is not as expected ({why}); browser views use plotter.render()"
+            )
+            return None
+        return cls(plotter, server, views, helper, settle=settle)
+
+    def push(self):
+        """Send the scene's changes now (the arrays that moved go when the browser asks for them)."""
+        plotter = self._plotter()
+        if plotter is None or self.closed:
+            return
+        if threading.current_thread() is not threading.main_thread():
+            if self._loop is not None and not self._loop.is_closed():
+                self._loop.call_soon_threadsafe(self.push)
+            return
+        protocol = getattr(self._server, "protocol", None)
+        if protocol is None:  # not started yet: the first scene goes when the page connects
+            return
+        t0 = time.perf_counter()
+        self._before_render(plotter)
+        single_precision(plotter)
+        render_window = plotter.render_window
+        for view in self._views:
+            delta = self._helper.scene(render_window, new_state=False, widgets=view.get_widgets())
+            protocol.publish(DELTA_TOPIC, delta)
+        self.pushes += 1
+        self.last_push_ms = int(round(1e3 * (time.perf_counter() - t0)))
+        self._schedule_settle()
+
+    def _before_render(self, plotter):
+        """What ``plotter.render()`` does before rendering, the views' own update left out."""
+        plotter.renderers.on_plotter_render()
+        skipped = [view._plotter_render_callback for view in self._views]
+        for callback in list(plotter._on_render_callbacks):
+            if not any(callback is other for other in skipped):
+                callback(plotter)
+
+    def _schedule_settle(self):
+        self._cancel_settle()
+        loop = _running_loop()
+        if loop is None or self._settle < 0:
+            self.store_scene()
+        else:
+            self._settle_handle = loop.call_later(self._settle, self.store_scene)
+
+    def store_scene(self):
+        """Store the whole scene in trame's state now (what a page reads when it connects)."""
+        self._settle_handle = None
+        plotter = self._plotter()
+        if plotter is None or self.closed or getattr(self._server, "protocol", None) is None:
+            return
+        for view in self._views:
+            scene = self._helper.scene(
+                plotter.render_window, new_state=True, widgets=view.get_widgets()
+            )
+            self._server.state[getattr(view, SCENE_KEY_ATTRIBUTE)] = scene
+        self._server.state.flush()
+
+    def still(self):
+        """Render the figure in the kernel now, for a screenshot (pyvista renders nothing in this mode).
+
+        Through ``plotter.render()`` with pyvista's ``suppress_rendering`` lifted for the call: the
+        pages receive the whole scene as well, as pyvista's own path sends it.
+        """
+        plotter = self._plotter()
+        if plotter is None or self.closed or plotter.render_window is None:
+            return
+        suppressed = plotter.suppress_rendering
+        plotter.suppress_rendering = False
+        try:
+            plotter.render()
+        finally:
+            plotter.suppress_rendering = suppressed
+
+    def _cancel_settle(self):
+        if self._settle_handle is not None:
+            self._settle_handle.cancel()
+            self._settle_handle = None
+
+    def close(self):
+        """Stop sending (the figure is closing)."""
+        self.closed = True
+        self._cancel_settle()
+
+
+def _running_loop():
+    try:
+        return asyncio.get_running_loop()
+    except RuntimeError:
+        return None
