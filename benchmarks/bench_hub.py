@@ -324,6 +324,229 @@ def notebook_part(notebook="06-smooth-skinning"):
     return {"notebook": path.stem, "cells": rows, "loaded": loaded}
 
 
+# ------------------------------------------------------------------ rendering: server against browser
+RENDERING_SCENES = {
+    # bench_live's drag scene: the 50k-vertex arm, edges drawn, the elbow bent by a slider (LBS)
+    "arm": """\
+import numpy as np
+import tpskin
+from tpskin import assets, viewer
+
+viewer.set_rendering({rendering!r})
+mesh = assets.arm(n_around=128, n_rings=391)
+skeleton = tpskin.Skeleton.from_joints(["upper", "fore"], [-1, 0], [[0, 0, 0], [1, 0, 0]],
+                                       tips={{"fore": [2, 0, 0]}})
+weights = tpskin.inverse_distance_weights(mesh.vertices, skeleton.bone_segments())
+
+
+def bend(angle=0.0):
+    rotations = np.stack([np.eye(3), tpskin.rotation_matrix([0.0, 0.0, 1.0], np.radians(angle))])
+    return tpskin.linear_blend_skinning(mesh.vertices, weights, skeleton.skinning_transforms(rotations))
+
+
+fig = viewer.Figure(window_size=(600, 400), title="arm")
+fig.add_mesh(mesh, name="arm")
+viewer.interact(fig, bend, angle=(0.0, 180.0, 0.0, 0.5))
+""",
+    # the character's Play, as notebooks 09 and 11 show it (the wave, at 30 frames/s)
+    "character": """\
+import tpskin
+from tpskin import assets, viewer
+
+viewer.set_rendering({rendering!r})
+character = assets.character()
+clip = character.clips["wave"]
+fig = viewer.Figure(title="wave")
+fig.add_mesh(character.mesh, name="body", edges=False)
+viewer.interact(
+    fig,
+    lambda t: character.pose(t, clip="wave", method="lbs"),
+    t=(0.0, clip.duration, 0.0, 0.01),
+    play="t",
+    fps=30,
+)
+""",
+}
+
+# In every frame: the frames the page drew, an animation frame with a WebGL draw call or a picture loaded.
+DRAWN_FRAMES = r"""
+(() => {
+  window.__tpskinDrawn = 0;
+  let pending = false;
+  const mark = () => {
+    if (pending) return;
+    pending = true;
+    requestAnimationFrame(() => { pending = false; window.__tpskinDrawn += 1; });
+  };
+  for (const C of [window.WebGLRenderingContext, window.WebGL2RenderingContext]) {
+    if (!C) continue;
+    for (const m of ['drawArrays', 'drawElements']) {
+      const f = C.prototype[m];
+      C.prototype[m] = function (...a) { mark(); return f.apply(this, a); };
+    }
+  }
+  document.addEventListener('load', (e) => {
+    if (e.target instanceof HTMLImageElement && e.target.naturalWidth >= 100) mark();
+  }, true);
+})();
+"""
+
+KERNEL_FACTS = (
+    "import json, os, time, psutil, tpskin.viewer as _v\n"
+    "_i = next((i for i in _v.sliders._INTERACTIVES if i.play is not None), None)\n"
+    "print(json.dumps({'cpu': time.process_time(), 'updates': sum(_v.thread_report()['updated'].values()),\n"
+    "                  'port': fig._view.viewer.server.port, 'sender': type(fig._live).__name__,\n"
+    "                  'rss_mb': psutil.Process().memory_info().rss / 1048576,\n"
+    "                  'vertices': int(fig.layers[next(iter(fig.layers))].poly.n_points),\n"
+    "                  'running': bool(_i is not None and _i.clock is not None and _i.clock.running)}))"
+)
+
+
+def _chromium_cpu():
+    """CPU seconds of every Chromium process this benchmark started (the browser, its GPU and renderers)."""
+    import psutil
+
+    total = 0.0
+    for proc in psutil.Process().children(recursive=True):
+        try:
+            if "chrom" in proc.name().lower():
+                t = proc.cpu_times()
+                total += t.user + t.system
+        except psutil.Error:
+            pass
+    return total
+
+
+def rendering_part(seconds, renderings=("server", "browser"), scenes=("arm", "character")):
+    """Each scene in each rendering, one after the other in one JupyterLab and one Chromium (software WebGL).
+
+    For each: the kernel's CPU per update (``time.process_time`` in the kernel, all its threads), the bytes
+    the view's websocket brought per update, the frames the browser drew (WebGL draws or pictures loaded,
+    counted per animation frame in the view's page) and Chromium's CPU (all its processes) per frame
+    drawn; the kernel's RSS after it. The arm is dragged (its page sends a key every 30 ms for ``seconds``);
+    the character plays its wave once (3 s at 30 frames/s).
+    """
+    import nbformat
+    from labdriver import CHROMIUM_FLAGS, JupyterLab, find_chromium
+    from playwright.sync_api import sync_playwright
+
+    root = Path(tempfile.mkdtemp(prefix="tpskin-renderbench-"))
+    rows = []
+    try:
+        for scene in scenes:
+            for rendering in renderings:
+                nb = nbformat.v4.new_notebook()
+                nb.cells = [
+                    nbformat.v4.new_code_cell(RENDERING_SCENES[scene].format(rendering=rendering))
+                ]
+                nb.metadata["kernelspec"] = {
+                    "name": "python3",
+                    "display_name": "Python 3",
+                    "language": "python",
+                }
+                nbformat.write(nb, root / f"{scene}-{rendering}.ipynb")
+        flags = CHROMIUM_FLAGS + ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+        with JupyterLab(root) as lab, sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=find_chromium(), args=flags)
+            try:
+                for scene in scenes:
+                    for rendering in renderings:
+                        rows.append(_one_rendering(browser, lab, scene, rendering, seconds))
+                        print(json.dumps(rows[-1]), flush=True)
+            finally:
+                browser.close()
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+    return {"load_before": rows[0]["load"] if rows else _load(), "rows": rows}
+
+
+class _Sockets:
+    """Every websocket frame a page receives: (monotonic time, url, bytes)."""
+
+    def __init__(self, page):
+        self.frames = []
+        page.on("websocket", self._socket)
+
+    def _socket(self, ws):
+        url = ws.url
+        ws.on(
+            "framereceived",
+            lambda payload: self.frames.append((time.monotonic(), url, _size(payload))),
+        )
+
+    def bytes_since(self, start, port):
+        return sum(n for t, url, n in self.frames if t >= start and f":{port}/" in url)
+
+
+def _size(payload):
+    return len(payload) if isinstance(payload, bytes) else len(payload.encode())
+
+
+def _one_rendering(browser, lab, scene, rendering, seconds):
+    """One scene in one rendering: open, Run All, let the first scene in, then drag or play; the figures."""
+    from labdriver import errors_in_outputs, kernel_output, open_notebook, run_all_cells, wait_until
+
+    page = browser.new_page(viewport={"width": 1100, "height": 900})
+    page.add_init_script(DRAWN_FRAMES)
+    sockets = _Sockets(page)
+    try:
+        open_notebook(page, lab, f"{scene}-{rendering}.ipynb")
+        run_all_cells(page, timeout=300)
+        assert not errors_in_outputs(page), errors_in_outputs(page)
+        output = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-slider)").first
+        output.scroll_into_view_if_needed()
+        view = output.locator("iframe").first
+        frame = wait_until(
+            lambda: view.element_handle().content_frame(), 30, what="the view's page"
+        )
+        drawn = "() => window.__tpskinDrawn || 0"
+        wait_until(lambda: frame.evaluate(drawn) > 0, 90, what=f"the first frame of {scene}")
+        time.sleep(3.0)  # the first scene, its refined picture
+
+        def facts():
+            return json.loads(kernel_output(page, KERNEL_FACTS))
+
+        before, drawn0, browser0 = facts(), frame.evaluate(drawn), _chromium_cpu()
+        start = time.monotonic()
+        if scene == "arm":
+            page.evaluate(DRAG, [30, seconds])
+            time.sleep(seconds)
+        else:
+            output.locator(".widget-play button").first.click()
+            time.sleep(1.0)
+            wait_until(lambda: not facts()["running"], 60, interval=0.2, what="the Play to end")
+        active = time.monotonic() - start
+        time.sleep(1.5)  # what is still on its way
+        after = facts()
+        n_drawn = frame.evaluate(drawn) - drawn0
+        browser_cpu = _chromium_cpu() - browser0
+        received = sockets.bytes_since(start, before["port"])
+        updates = max(after["updates"] - before["updates"], 1)
+        cpu = after["cpu"] - before["cpu"]
+        return {
+            "scene": scene,
+            "rendering": rendering,
+            "sender": after["sender"],
+            "vertices": after["vertices"],
+            "seconds": active,
+            "updates": updates,
+            "updates_per_s": updates / active,
+            "kernel_cpu_ms_per_update": 1e3 * cpu / updates,
+            "kernel_cores": cpu / active,
+            "bytes_per_update": received / updates,
+            "mb_per_s": received / active / MB,
+            "frames_drawn": n_drawn,
+            "frames_drawn_per_s": n_drawn / active,
+            "browser_cpu_ms_per_frame": 1e3 * browser_cpu / max(n_drawn, 1),
+            "browser_cores": browser_cpu / active,
+            "kernel_rss_mb": after["rss_mb"],
+            "load": _load(),
+        }
+    finally:
+        page.close()
+        lab.shutdown_kernels()
+
+
 #: Pictures per second a dragging student is given in the capacity table: a course's choice of smoothness (the
 #: rate `benchmarks/bench_live.py` measured for one drag on a quiet machine is of this order).
 RATE = 15.0
@@ -408,6 +631,23 @@ def capacity_markdown(table):
     return "\n".join(lines)
 
 
+def rendering_markdown(part):
+    """The ``rendering`` part's rows as a table (one row per scene and rendering)."""
+    lines = [
+        "| scene | rendering | vertices | updates/s | kernel CPU ms/update | kernel cores | kB/update | "
+        "MB/s | frames drawn/s | Chromium CPU ms/frame | Chromium cores | kernel RSS (MB) | load |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in part["rows"]:
+        lines.append(
+            f"| {r['scene']} | {r['rendering']} | {r['vertices']} | {r['updates_per_s']:.1f} | "
+            f"{r['kernel_cpu_ms_per_update']:.0f} | {r['kernel_cores']:.2f} | {r['bytes_per_update'] / 1024:.0f} | "
+            f"{r['mb_per_s']:.2f} | {r['frames_drawn_per_s']:.1f} | {r['browser_cpu_ms_per_frame']:.0f} | "
+            f"{r['browser_cores']:.2f} | {r['kernel_rss_mb']:.0f} | {r['load']} |"
+        )
+    return "\n".join(lines)
+
+
 def report(figures):
     for key in [k for k in figures if k.startswith("hub")]:
         hub = figures[key]
@@ -480,6 +720,11 @@ def report(figures):
         print("\n| cell (the 8 that add most) | +RSS (MB) | RSS after (MB) |\n|---|---|---|")
         for what, grew, after in sorted(steps, key=lambda s: -s[1])[:8]:
             print(f"| `{what}` | {grew:+.0f} | {after:.0f} |")
+    if figures.get("rendering"):
+        print(
+            f"\n## rendering: server against browser (load average before: {figures['rendering']['load_before']})\n"
+        )
+        print(rendering_markdown(figures["rendering"]))
     if "hub" in figures:
         print("\n## capacity\n")
         print(capacity_markdown(capacity(figures)))
@@ -515,6 +760,8 @@ def main(argv=None):
         figures["imports"] = imports_part()
     if "notebook" in args.parts:
         figures["notebook"] = notebook_part()
+    if "rendering" in args.parts:
+        figures["rendering"] = rendering_part(args.seconds)
     if "hub" in args.parts:
         key = "hub" if args.notebook == "hub-view.ipynb" else f"hub {Path(args.notebook).stem}"
         figures[key] = hub_part(args.students, args.seconds, args.notebook)

@@ -134,6 +134,30 @@ def _changed(view, before):
     return image if image.shape == before.shape and (image != before).mean() > 0.002 else None
 
 
+FETCHES = """\
+import json
+from trame_vtk.modules.vtk import get_helper
+from tpskin.viewer import browser_rendering as _b
+_server = fig._view.viewer.server
+_scene = get_helper(_server).scene(fig.plotter.render_window, new_state=True)
+_names = {}
+def _walk(node):
+    for name in ("points", "polys"):
+        value = (node.get("properties") or {}).get(name)
+        if isinstance(value, dict) and "hash" in value:
+            _names[name] = value["hash"]
+    for child in node.get("dependencies") or []:
+        _walk(child)
+_walk(_scene)
+print(json.dumps({**_names, "fetched": [h for _, h in _b.array_requests(_server).log]}))
+"""
+
+
+def _fetches(page):
+    """The arm's points and triangles hashes now, and every array hash the page fetched, in order."""
+    return json.loads(kernel_output(page, FETCHES))
+
+
 def _pushes(page):
     return int(kernel_output(page, "print(fig._live.pushes)").strip())
 
@@ -179,7 +203,14 @@ def test_the_browser_draws_the_view_and_receives_only_the_moved_points(lab, brow
         assert frame.locator("img").count() == 0, "the view shows pictures, not a rendered canvas"
         before = wait_until(lambda: _drawn(view), 60, what="the browser to draw the arm")
         output.screenshot(path=str(_artifacts() / "browser-rendering-before.png"))
-        time.sleep(1.0)  # the first scene is in
+        first = wait_until(  # the first scene: the page fetched the arm's points and its triangles
+            lambda: (lambda f: f if {f["points"], f["polys"]} <= set(f["fetched"]) else None)(
+                _fetches(page)
+            ),
+            30,
+            what="the page to fetch the first scene's arrays",
+        )
+        time.sleep(0.5)
         first_scene = sum(size for _, size, _ in socket.frames)
         assert first_scene > facts["points"], (
             f"the first scene ({first_scene} bytes) is smaller than the arm's points "
@@ -199,13 +230,17 @@ def test_the_browser_draws_the_view_and_receives_only_the_moved_points(lab, brow
         time.sleep(1.5)  # the last update's arrays, and the scene stored once updates stopped
         pushes = _pushes(page) - pushes0
         assert pushes >= 1, "the slider did not make the kernel send an update"
-        frames = socket.since(mark)
-        binary = [size for _, size, is_binary in frames if is_binary]
-        per_update = sum(size for _, size, _ in frames) / pushes
-        # only the moved points: no binary frame bigger than the points array (the triangles never)
-        assert binary, "no array came after the slider moved"
-        assert all(size <= 1.05 * facts["points"] for size in binary), (binary, facts)
-        assert sum(binary) <= pushes * 1.05 * facts["points"], (sum(binary), pushes, facts)
+        # only the moved points: every array fetched since is a points array of the arm, one per update
+        # at most, the triangles never again
+        now = _fetches(page)
+        fetched = now["fetched"][len(first["fetched"]) :]
+        assert fetched, "the page fetched no array after the slider moved"
+        assert now["points"] in fetched, (now, fetched)
+        assert first["polys"] not in fetched and now["polys"] == first["polys"], (first, now)
+        assert all(h.endswith(now["points"].rsplit("_", 1)[1]) for h in fetched), fetched
+        assert len(fetched) <= pushes, (len(fetched), pushes)
+        received = sum(size for _, size, _ in socket.since(mark))
+        per_update = received / pushes
         assert per_update < 0.5 * first_scene, (per_update, first_scene)
 
         # Figure.update (and so Figure.render) from the kernel moves the view too
@@ -214,8 +249,8 @@ def test_the_browser_draws_the_view_and_receives_only_the_moved_points(lab, brow
         assert not errors_in_outputs(page), errors_in_outputs(page)
         print(
             f"browser rendering: first scene {first_scene / 1024:.0f} kB; {pushes} slider updates, "
-            f"{per_update / 1024:.1f} kB each (the arm's points {facts['points'] / 1024:.0f} kB, "
-            f"{len(binary)} binary frames); whole test {time.monotonic() - started:.0f} s "
+            f"{per_update / 1024:.1f} kB each (the arm's points {facts['points'] / 1024:.0f} kB; "
+            f"{len(fetched)} arrays fetched, all points); whole test {time.monotonic() - started:.0f} s "
             f"(notebook opened to now {time.monotonic() - t_open:.0f} s); "
             f"load average {os.getloadavg()[0]:.1f}"
         )

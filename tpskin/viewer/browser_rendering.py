@@ -30,6 +30,7 @@ update, and the changed arrays as well: correct, only more bytes).
 from __future__ import annotations
 
 import asyncio
+import collections
 import threading
 import time
 import weakref
@@ -38,7 +39,7 @@ import numpy as np
 
 from ._trame_internals import warn_once
 
-__all__ = ["DELTA_TOPIC", "BrowserScene", "single_precision"]
+__all__ = ["DELTA_TOPIC", "ArrayRequests", "BrowserScene", "array_requests", "single_precision"]
 
 DELTA_TOPIC = "trame.vtk.delta"
 SCENE_KEY_ATTRIBUTE = "_VtkLocalView__scene_id"
@@ -130,6 +131,17 @@ class BrowserScene:
         self._settle_handle = None
         self._loop = _running_loop()
         self.closed = False
+        self._cameras = _cameras(plotter)  # as the first scene sent them
+        self._requests = array_requests(server)
+        self._known = set()  # the array hashes sent to the pages (they fetch each new one once)
+        for view in views:
+            self._known |= _array_hashes(
+                helper.scene(plotter.render_window, new_state=True, widgets=view.get_widgets())
+            )
+        self._awaiting = set()  # hashes of the last delta the browser has not fetched yet
+        self._awaiting_since = 0.0
+        self._pending = False  # a push waits for them
+        self.max_wait = 2.0  # seconds: then the newest state goes anyway
         self.pushes = 0
         self.last_push_ms = None
 
@@ -193,16 +205,61 @@ class BrowserScene:
         protocol = getattr(self._server, "protocol", None)
         if protocol is None:  # not started yet: the first scene goes when the page connects
             return
+        if self._waiting_for_browser():  # the newest state goes when the browser has the last one
+            self._pending = True
+            return
+        self._pending = False
         t0 = time.perf_counter()
         self._before_render(plotter)
         single_precision(plotter)
         render_window = plotter.render_window
+        cameras = _cameras(plotter)
+        keep_cameras = cameras != self._cameras
+        self._cameras = cameras
         for view in self._views:
             delta = self._helper.scene(render_window, new_state=False, widgets=view.get_widgets())
+            if (
+                not keep_cameras
+            ):  # the kernel's camera did not move: keep the one the student turned
+                _drop_cameras(delta)
+            self._await_arrays(_array_hashes(delta))
             protocol.publish(DELTA_TOPIC, delta)
         self.pushes += 1
         self.last_push_ms = int(round(1e3 * (time.perf_counter() - t0)))
         self._schedule_settle()
+
+    def _await_arrays(self, hashes):
+        """Wait for the browser to fetch the arrays it has not got, if a page is there to fetch them."""
+        new = hashes - self._known
+        self._known |= hashes
+        if new and self._requests is not None and self._requests.connected():
+            self._awaiting = new
+            self._awaiting_since = time.monotonic()
+            self._requests.watch(new, self._fetched)
+
+    def _waiting_for_browser(self):
+        if not self._awaiting:
+            return False
+        waited = time.monotonic() - self._awaiting_since
+        if waited >= self.max_wait:  # the page is gone or stuck: send anyway
+            self._awaiting = set()
+            return False
+        if not self._pending and self._loop is not None:  # sends the newest state if no fetch comes
+            self._loop.call_later(self.max_wait - waited, self._send_pending)
+        return True
+
+    def _fetched(self, data_hash):
+        self._awaiting.discard(data_hash)
+        if not self._awaiting:
+            self._send_pending()
+
+    def _send_pending(self):
+        if self._pending and not self.closed:
+            loop = self._loop or _running_loop()
+            if loop is not None:
+                loop.call_soon(self.push)
+            else:
+                self.push()
 
     def _before_render(self, plotter):
         """What ``plotter.render()`` does before rendering, the views' own update left out."""
@@ -258,6 +315,124 @@ class BrowserScene:
         """Stop sending (the figure is closing)."""
         self.closed = True
         self._cancel_settle()
+
+
+ARRAY_RPC = "viewport.geometry.array.get"
+
+
+class ArrayRequests:
+    """The arrays the browser's pages fetch (trame-vtk's ``viewport.geometry.array.get``), reported by hash.
+
+    Installed once on a server's wslink handler (`array_requests`): its RPC is wrapped so that, after
+    answering, it tells the `BrowserScene` waiting for that hash. A scene then sends its next delta only
+    once the page has fetched the arrays of the previous one: a page that draws slowly (software WebGL)
+    gets the newest state, never a queue of every update (the newest wins, as for server-side pictures).
+
+    Parameters
+    ----------
+    handler : wslink.protocol.WslinkHandler
+        The server's websocket handler.
+    """
+
+    def __init__(self, handler):
+        self._handler = handler
+        self._watchers: dict[str, list] = {}  # hash -> [weak callbacks]
+        self.log = collections.deque(maxlen=1000)  # (epoch seconds, hash) of the last fetches
+
+    def connected(self) -> bool:
+        """Whether any page is connected to the server (else nobody fetches: nothing to wait for)."""
+        return bool(getattr(self._handler, "connections", None))
+
+    def watch(self, hashes, callback) -> None:
+        """Call ``callback(hash)`` (a bound method, held weakly) when a page fetches each of ``hashes``."""
+        for data_hash in hashes:
+            self._watchers.setdefault(data_hash, []).append(weakref.WeakMethod(callback))
+
+    def fetched(self, data_hash) -> None:
+        """A page fetched ``data_hash``: tell who waits for it."""
+        self.log.append((time.time(), data_hash))
+        for ref in self._watchers.pop(data_hash, ()):
+            callback = ref()
+            if callback is not None:
+                callback(data_hash)
+
+    def _wrap(self):
+        obj, func = self._handler.functionMap[ARRAY_RPC]
+        requests = self
+
+        def rpc(protocol, data_hash, *args, **kwargs):
+            result = func(protocol, data_hash, *args, **kwargs)
+            requests.fetched(data_hash)
+            return result
+
+        rpc.__wrapped__ = func
+        self._handler.functionMap[ARRAY_RPC] = (obj, rpc)
+
+
+def array_requests(server) -> ArrayRequests | None:
+    """The `ArrayRequests` of a running trame server, installed the first time (None when wslink differs).
+
+    Parameters
+    ----------
+    server : trame_server.core.Server
+        The trame server of the live views.
+    """
+    protocol = getattr(server, "protocol", None)
+    handler = getattr(getattr(protocol, "publish", None), "__self__", None)
+    if handler is None:
+        return None
+    found = getattr(handler, "_tpskin_array_requests", False)
+    if found is not False:
+        return found
+    found = None
+    if ARRAY_RPC in getattr(handler, "functionMap", {}) and hasattr(handler, "connections"):
+        found = ArrayRequests(handler)
+        found._wrap()
+    else:
+        warn_once(
+            "trame-vtk's array RPC or wslink's connections are not as expected; browser views may "
+            "fall behind a fast slider"
+        )
+    handler._tpskin_array_requests = found
+    return found
+
+
+def _array_hashes(description) -> set[str]:
+    """The hashes of every array a scene description names."""
+    found = set()
+    if isinstance(description, dict):
+        for value in (description.get("properties") or {}).values():
+            if isinstance(value, dict) and "hash" in value:
+                found.add(value["hash"])
+            elif isinstance(value, list):
+                found |= {v["hash"] for v in value if isinstance(v, dict) and "hash" in v}
+        for child in description.get("dependencies") or ():
+            found |= _array_hashes(child)
+    return found
+
+
+def _cameras(plotter):
+    """Every renderer's camera as the kernel has it: what a delta would set the browser's cameras to."""
+    return [
+        (
+            tuple(r.GetActiveCamera().GetPosition()),
+            tuple(r.GetActiveCamera().GetFocalPoint()),
+            tuple(r.GetActiveCamera().GetViewUp()),
+            r.GetActiveCamera().GetViewAngle(),
+            r.GetActiveCamera().GetParallelProjection(),
+            r.GetActiveCamera().GetParallelScale(),
+        )
+        for r in plotter.renderers
+    ]
+
+
+def _drop_cameras(description):
+    """Take the cameras' properties out of a scene description (vtk.js then leaves its cameras as they are)."""
+    if isinstance(description, dict):
+        if str(description.get("type", "")).endswith("Camera"):
+            description["properties"] = {}
+        for child in description.get("dependencies") or ():
+            _drop_cameras(child)
 
 
 def _running_loop():
