@@ -391,6 +391,31 @@ DRAWN_FRAMES = r"""
 })();
 """
 
+# In every frame: the renders the page made (tasks with a WebGL draw call) and the pictures it loaded,
+# whether or not an animation frame showed each.
+RENDERS = r"""
+(() => {
+  window.__tpskinRenders = 0;
+  let inTask = false;
+  const count = () => {
+    if (inTask) return;
+    inTask = true;
+    window.__tpskinRenders += 1;
+    setTimeout(() => { inTask = false; }, 0);
+  };
+  for (const C of [window.WebGLRenderingContext, window.WebGL2RenderingContext]) {
+    if (!C) continue;
+    for (const m of ['drawArrays', 'drawElements']) {
+      const f = C.prototype[m];
+      C.prototype[m] = function (...a) { count(); return f.apply(this, a); };
+    }
+  }
+  document.addEventListener('load', (e) => {
+    if (e.target instanceof HTMLImageElement && e.target.naturalWidth >= 100) window.__tpskinRenders += 1;
+  }, true);
+})();
+"""
+
 KERNEL_FACTS = (
     "import json, os, time, psutil, tpskin.viewer as _v\n"
     "_i = next((i for i in _v.sliders._INTERACTIVES if i.play is not None), None)\n"
@@ -398,6 +423,7 @@ KERNEL_FACTS = (
     "                  'port': fig._view.viewer.server.port, 'sender': type(fig._live).__name__,\n"
     "                  'rss_mb': psutil.Process().memory_info().rss / 1048576,\n"
     "                  'vertices': int(fig.layers[next(iter(fig.layers))].poly.n_points),\n"
+    "                  'pushes': getattr(fig._live, 'pushes', None), 'push_cpu': getattr(fig._live, 'push_cpu', 0.0),\n"
     "                  'running': bool(_i is not None and _i.clock is not None and _i.clock.running)}))"
 )
 
@@ -457,7 +483,11 @@ def rendering_part(seconds, renderings=("server", "browser"), scenes=("arm", "ch
                 browser.close()
     finally:
         shutil.rmtree(root, ignore_errors=True)
-    return {"load_before": rows[0]["load"] if rows else _load(), "rows": rows}
+    return {
+        "date": time.strftime("%Y-%m-%d %H:%M"),
+        "load_before": rows[0]["load"] if rows else _load(),
+        "rows": rows,
+    }
 
 
 class _Sockets:
@@ -488,6 +518,7 @@ def _one_rendering(browser, lab, scene, rendering, seconds):
 
     page = browser.new_page(viewport={"width": 1100, "height": 900})
     page.add_init_script(DRAWN_FRAMES)
+    page.add_init_script(RENDERS)
     sockets = _Sockets(page)
     try:
         open_notebook(page, lab, f"{scene}-{rendering}.ipynb")
@@ -506,7 +537,9 @@ def _one_rendering(browser, lab, scene, rendering, seconds):
         def facts():
             return json.loads(kernel_output(page, KERNEL_FACTS))
 
-        before, drawn0, browser0 = facts(), frame.evaluate(drawn), _chromium_cpu()
+        renders = "() => window.__tpskinRenders || 0"
+        before, drawn0, renders0 = facts(), frame.evaluate(drawn), frame.evaluate(renders)
+        browser0 = _chromium_cpu()
         start = time.monotonic()
         if scene == "arm":
             page.evaluate(DRAG, [30, seconds])
@@ -519,10 +552,22 @@ def _one_rendering(browser, lab, scene, rendering, seconds):
         time.sleep(1.5)  # what is still on its way
         after = facts()
         n_drawn = frame.evaluate(drawn) - drawn0
+        n_renders = frame.evaluate(renders) - renders0
         browser_cpu = _chromium_cpu() - browser0
         received = sockets.bytes_since(start, before["port"])
         updates = max(after["updates"] - before["updates"], 1)
         cpu = after["cpu"] - before["cpu"]
+        if after["pushes"] is None:  # server-side pictures: every update sends one
+            sent, push_cpu = updates, 0.0
+        else:
+            sent, push_cpu = (
+                after["pushes"] - before["pushes"],
+                after["push_cpu"] - before["push_cpu"],
+            )
+        sent = max(sent, 1)
+        # a frame sent costs the callback of an update and the sending: with a browser that keeps up
+        # (a GPU), every update is sent; here the software-WebGL page let the newest state skip some
+        per_frame = (cpu - push_cpu) / updates + push_cpu / sent
         return {
             "scene": scene,
             "rendering": rendering,
@@ -535,6 +580,12 @@ def _one_rendering(browser, lab, scene, rendering, seconds):
             "kernel_cores": cpu / active,
             "bytes_per_update": received / updates,
             "mb_per_s": received / active / MB,
+            "frames_sent": sent,
+            "kernel_cpu_ms_per_frame_sent": 1e3 * per_frame,
+            "bytes_per_frame_sent": received / sent,
+            "renders": n_renders,
+            "renders_per_s": n_renders / active,
+            "browser_cpu_ms_per_render": 1e3 * browser_cpu / max(n_renders, 1),
             "frames_drawn": n_drawn,
             "frames_drawn_per_s": n_drawn / active,
             "browser_cpu_ms_per_frame": 1e3 * browser_cpu / max(n_drawn, 1),
@@ -611,6 +662,99 @@ def capacity(figures, classes=(30, 100, 300), interacting=1 / 3, rate=RATE):
     }
 
 
+def capacity_by_rendering(
+    figures, classes=(30, 100, 300), interacting=1 / 3, rate=RATE, scene="character"
+):
+    """`capacity` for each rendering, from the ``rendering`` part's figures on ``scene`` (the character's Play).
+
+    Model, per rendering: ``interacting`` of the class play the character at once, each given ``rate``
+    frames per second. A frame costs the kernel what the ``rendering`` part measured in that rendering
+    (its CPU per frame sent: an update's callback and the sending; every update is sent by a browser that
+    keeps up), plus the single-user server's and the proxy's CPU per picture of the hub part
+    (N = 1; the same slider and Play messages pass through them in both renderings, so the same cost is
+    assumed per update), and travels through the proxy at the bytes per update measured in that rendering.
+    Memory: `capacity`'s kernel and server per student, the browser-rendered kernel smaller by the RSS
+    the ``rendering`` part saw it save on the same scene. The browser's own CPU is not the hub's (it is
+    the student's machine): reported per frame beside the table, not added to it.
+    """
+    base = capacity(figures, classes=classes, interacting=interacting, rate=rate)
+    drags = figures.get("hub 06-smooth-skinning") or figures["hub"]
+    first = next(d for d in drags["drags"] if d["students"] == 1)
+    one = first["each"][0]
+    pictures = max(one["pictures_per_s"], 1e-9)
+    relay_s = (one["server_cores"] + first["proxy_cores"]) / pictures  # server + proxy, per update
+    proxy_s = first["proxy_cores"] / pictures
+    rows = {r["rendering"]: r for r in figures["rendering"]["rows"] if r["scene"] == scene}
+    a = base["assumptions"]
+    saved_mb = max(0.0, rows["server"]["kernel_rss_mb"] - rows["browser"]["kernel_rss_mb"])
+    tables = {}
+    for rendering, r in rows.items():
+        kernel_mb = a["kernel_pss_mb"] - (saved_mb if rendering == "browser" else 0.0)
+        per_frame = r["kernel_cpu_ms_per_frame_sent"] / 1000 + relay_s
+        out = []
+        for n in classes:
+            active = n * interacting
+            out.append(
+                {
+                    "students": n,
+                    "playing": round(active),
+                    "cores": active * rate * per_frame,
+                    "memory_gb": (
+                        n * (kernel_mb + a["server_pss_mb"])
+                        + drags["memory"]["hub"]["pss_mb"]
+                        + drags["memory"]["proxy"]["pss_mb"]
+                    )
+                    / 1024,
+                    "proxy_mb_s": active * rate * r["bytes_per_frame_sent"] / MB,
+                    "proxy_cores": active * rate * proxy_s,
+                }
+            )
+        tables[rendering] = {
+            "kernel_ms_per_frame": r["kernel_cpu_ms_per_frame_sent"],
+            "cpu_ms_per_frame": 1000 * per_frame,
+            "kb_per_frame": r["bytes_per_frame_sent"] / 1024,
+            "kernel_pss_mb": kernel_mb,
+            "browser_ms_per_frame": r["browser_cpu_ms_per_render"],
+            "vertices": r["vertices"],
+            "rows": out,
+        }
+    return {"interacting": interacting, "rate": rate, "scene": scene, "tables": tables}
+
+
+def capacity_by_rendering_markdown(table):
+    t = table["tables"]
+    lines = [
+        f"Model: {table['interacting']:.0%} of the class playing the character's wave (notebooks 09 and 11, "
+        f"{t['server']['vertices']} vertices) at once, each given {table['rate']:.0f} frames/s. Per frame, "
+        + "; ".join(
+            f"{where}: {x['cpu_ms_per_frame']:.0f} ms of CPU (the kernel {x['kernel_ms_per_frame']:.0f} ms, "
+            f"the rest the server and the proxy), {x['kb_per_frame']:.0f} kB through the proxy, a kernel of "
+            f"{x['kernel_pss_mb']:.0f} MB PSS"
+            for where, x in (
+                ("server-side pictures", t["server"]),
+                ("browser rendering", t["browser"]),
+            )
+        )
+        + ". In the browser rendering each student's browser also spends "
+        f"{t['browser']['browser_ms_per_frame']:.0f} ms of CPU per render here (headless Chromium, "
+        "software WebGL), against "
+        f"{t['server']['browser_ms_per_frame']:.0f} ms to show a picture: on the students' machines, "
+        "not the hub's.",
+        "",
+        "| students | playing at once | rendering | cores | memory (GB) | proxy traffic (MB/s) "
+        "| of which the proxy (cores) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for k in range(len(t["server"]["rows"])):
+        for where, label in (("server", "server"), ("browser", "browser")):
+            r = t[where]["rows"][k]
+            lines.append(
+                f"| {r['students']} | {r['playing']} | {label} | {r['cores']:.0f} | {r['memory_gb']:.0f} | "
+                f"{r['proxy_mb_s']:.1f} | {r['proxy_cores']:.1f} |"
+            )
+    return "\n".join(lines)
+
+
 def capacity_markdown(table):
     a = table["assumptions"]
     lines = [
@@ -634,16 +778,19 @@ def capacity_markdown(table):
 def rendering_markdown(part):
     """The ``rendering`` part's rows as a table (one row per scene and rendering)."""
     lines = [
-        "| scene | rendering | vertices | updates/s | kernel CPU ms/update | kernel cores | kB/update | "
-        "MB/s | frames drawn/s | Chromium CPU ms/frame | Chromium cores | kernel RSS (MB) | load |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| scene | rendering | vertices | updates/s | frames sent/s | kernel CPU ms/update | "
+        "kernel CPU ms/frame sent | kB/frame sent | MB/s | browser renders/s | frames shown/s | "
+        "Chromium CPU ms/render | Chromium cores | kernel RSS (MB) | load |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in part["rows"]:
         lines.append(
             f"| {r['scene']} | {r['rendering']} | {r['vertices']} | {r['updates_per_s']:.1f} | "
-            f"{r['kernel_cpu_ms_per_update']:.0f} | {r['kernel_cores']:.2f} | {r['bytes_per_update'] / 1024:.0f} | "
-            f"{r['mb_per_s']:.2f} | {r['frames_drawn_per_s']:.1f} | {r['browser_cpu_ms_per_frame']:.0f} | "
-            f"{r['browser_cores']:.2f} | {r['kernel_rss_mb']:.0f} | {r['load']} |"
+            f"{r['frames_sent'] / r['seconds']:.1f} | {r['kernel_cpu_ms_per_update']:.0f} | "
+            f"{r['kernel_cpu_ms_per_frame_sent']:.0f} | {r['bytes_per_frame_sent'] / 1024:.0f} | "
+            f"{r['mb_per_s']:.2f} | {r['renders_per_s']:.1f} | {r['frames_drawn_per_s']:.1f} | "
+            f"{r['browser_cpu_ms_per_render']:.0f} | {r['browser_cores']:.2f} | {r['kernel_rss_mb']:.0f} | "
+            f"{r['load']} |"
         )
     return "\n".join(lines)
 
@@ -728,6 +875,9 @@ def report(figures):
     if "hub" in figures:
         print("\n## capacity\n")
         print(capacity_markdown(capacity(figures)))
+    if "hub" in figures and figures.get("rendering"):
+        print("\n## capacity, both renderings\n")
+        print(capacity_by_rendering_markdown(capacity_by_rendering(figures)))
 
 
 def main(argv=None):

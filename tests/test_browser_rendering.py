@@ -17,6 +17,7 @@ import os
 import time
 
 import nbformat
+import numpy as np
 import pytest
 from labdriver import (
     CHROMIUM_FLAGS,
@@ -123,6 +124,21 @@ class ViewSocket:
         return [f for f in self.frames if f[0] >= start]
 
 
+# In every frame: how many WebGL draw calls the page made.
+WEBGL_DRAWS = r"""
+(() => {
+  window.__tpskinWebGLDraws = 0;
+  for (const C of [window.WebGLRenderingContext, window.WebGL2RenderingContext]) {
+    if (!C) continue;
+    for (const m of ['drawArrays', 'drawElements']) {
+      const f = C.prototype[m];
+      C.prototype[m] = function (...a) { window.__tpskinWebGLDraws += 1; return f.apply(this, a); };
+    }
+  }
+})();
+"""
+
+
 def _drawn(view):
     """The view's pixels when it shows a mesh (many colours), else None."""
     image = element_pixels(view)
@@ -165,6 +181,7 @@ def _pushes(page):
 def test_the_browser_draws_the_view_and_receives_only_the_moved_points(lab, browser):
     started = time.monotonic()
     page = browser.new_page(viewport={"width": 1100, "height": 800})
+    page.add_init_script(WEBGL_DRAWS)
     port = None
     try:
         # the view server's port is known once the kernel runs; listen to every socket until then
@@ -191,14 +208,17 @@ def test_the_browser_draws_the_view_and_receives_only_the_moved_points(lab, brow
         output.scroll_into_view_if_needed()
         view = output.locator("iframe").first
         frame = view.element_handle().content_frame()
-        # drawn by the browser: a WebGL canvas in the view's page, no picture stream
+        # drawn by the browser: WebGL draw calls in the view's page, into its canvas; no picture stream
+        # (never ask the canvas for a context here: a second getContext breaks vtk.js's rendering)
         wait_until(
-            lambda: frame.evaluate(
-                "() => [...document.querySelectorAll('canvas')].some(c => c.width > 100"
-                " && (c.getContext('webgl2') || c.getContext('webgl')))"
+            lambda: (
+                frame.evaluate("() => window.__tpskinWebGLDraws || 0") > 0
+                and frame.evaluate(
+                    "() => [...document.querySelectorAll('canvas')].some(c => c.width > 100)"
+                )
             ),
             60,
-            what="the view's WebGL canvas",
+            what="WebGL draws into the view's canvas",
         )
         assert frame.locator("img").count() == 0, "the view shows pictures, not a rendered canvas"
         before = wait_until(lambda: _drawn(view), 60, what="the browser to draw the arm")
@@ -228,6 +248,7 @@ def test_the_browser_draws_the_view_and_receives_only_the_moved_points(lab, brow
         after = wait_until(lambda: _changed(view, before), 30, what="the view to follow its slider")
         output.screenshot(path=str(_artifacts() / "browser-rendering-after.png"))
         time.sleep(1.5)  # the last update's arrays, and the scene stored once updates stopped
+        after = element_pixels(view)
         pushes = _pushes(page) - pushes0
         assert pushes >= 1, "the slider did not make the kernel send an update"
         # only the moved points: every array fetched since is a points array of the arm, one per update
@@ -243,9 +264,37 @@ def test_the_browser_draws_the_view_and_receives_only_the_moved_points(lab, brow
         per_update = received / pushes
         assert per_update < 0.5 * first_scene, (per_update, first_scene)
 
+        # the student turns the view with the mouse (vtk.js's camera, in the browser); a slider move
+        # then keeps that camera (the kernel's, unchanged, is not sent again)
+        box = view.bounding_box()
+        x, y = box["x"] + 0.5 * box["width"], box["y"] + 0.6 * box["height"]
+        page.mouse.move(x, y)
+        page.mouse.down()
+        page.mouse.move(x + 0.3 * box["width"], y - 0.3 * box["height"], steps=10)
+        page.mouse.up()
+        turned = wait_until(lambda: _changed(view, after), 30, what="the mouse to turn the view")
+        time.sleep(1.0)
+        turned = element_pixels(view)
+        output.screenshot(path=str(_artifacts() / "browser-rendering-turned.png"))
+        slider.focus()
+        page.keyboard.press("ArrowRight")
+        slid = wait_until(
+            lambda: _changed(view, turned), 30, what="the turned view to follow its slider"
+        )
+        time.sleep(1.0)
+        slid = element_pixels(view)
+        output.screenshot(path=str(_artifacts() / "browser-rendering-turned-slid.png"))
+        d_turned, d_unturned = (
+            np.abs(slid.astype(int) - other).mean() for other in (turned, after)
+        )
+        assert d_turned < 0.5 * d_unturned, (
+            f"the slider put the camera back: the view is {d_turned:.2f} from the turned one, "
+            f"{d_unturned:.2f} from the one before turning"
+        )
+
         # Figure.update (and so Figure.render) from the kernel moves the view too
         kernel_output(page, "fig.update('arm', bent(100.0))")
-        wait_until(lambda: _changed(view, after), 30, what="the view to follow Figure.update")
+        wait_until(lambda: _changed(view, slid), 30, what="the view to follow Figure.update")
         assert not errors_in_outputs(page), errors_in_outputs(page)
         print(
             f"browser rendering: first scene {first_scene / 1024:.0f} kB; {pushes} slider updates, "

@@ -274,3 +274,25 @@ def test_the_capacity_table_in_docs_deploying_is_computed_from_the_measured_figu
     # the model is linear in the class: ten times the students, ten times the cores and the proxy's traffic
     assert rows[2]["cores"] == pytest.approx(10 * rows[0]["cores"])
     assert rows[2]["proxy_mb_s"] == pytest.approx(10 * rows[0]["proxy_mb_s"])
+
+    # both renderings: the second table is the command's output too, from the same figures
+    both = bench.capacity_by_rendering(figures)
+    table = bench.capacity_by_rendering_markdown(both)
+    start = doc.index("<!-- capacity table by rendering: generated, do not edit by hand -->\n")
+    end = doc.index("<!-- end of the capacity table by rendering -->")
+    assert doc[start:end].split("\n", 1)[1].strip() == table.strip(), (
+        "docs/deploying.md's capacity table by rendering is not `python benchmarks/bench_hub.py "
+        "--capacity benchmarks/hub-figures.json`'s output: run it and paste the table"
+    )
+    measured = {
+        r["rendering"]: r for r in figures["rendering"]["rows"] if r["scene"] == both["scene"]
+    }
+    for rendering, t in both["tables"].items():
+        # each rendering's figures are its own measured ones, not the other's
+        assert t["kernel_ms_per_frame"] == measured[rendering]["kernel_cpu_ms_per_frame_sent"]
+        assert t["kb_per_frame"] * 1024 == pytest.approx(
+            measured[rendering]["bytes_per_frame_sent"]
+        )
+        assert [r["students"] for r in t["rows"]] == [30, 100, 300]
+        assert t["rows"][2]["cores"] == pytest.approx(10 * t["rows"][0]["cores"])
+        assert t["rows"][2]["proxy_mb_s"] == pytest.approx(10 * t["rows"][0]["proxy_mb_s"])

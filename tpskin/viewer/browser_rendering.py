@@ -142,7 +142,8 @@ class BrowserScene:
         self._awaiting_since = 0.0
         self._pending = False  # a push waits for them
         self.max_wait = 2.0  # seconds: then the newest state goes anyway
-        self.pushes = 0
+        self.pushes = 0  # deltas sent
+        self.push_cpu = 0.0  # the kernel's CPU seconds (all threads) spent sending them
         self.last_push_ms = None
 
     @classmethod
@@ -209,7 +210,7 @@ class BrowserScene:
             self._pending = True
             return
         self._pending = False
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.process_time()
         self._before_render(plotter)
         single_precision(plotter)
         render_window = plotter.render_window
@@ -225,6 +226,7 @@ class BrowserScene:
             self._await_arrays(_array_hashes(delta))
             protocol.publish(DELTA_TOPIC, delta)
         self.pushes += 1
+        self.push_cpu += time.process_time() - cpu0
         self.last_push_ms = int(round(1e3 * (time.perf_counter() - t0)))
         self._schedule_settle()
 
