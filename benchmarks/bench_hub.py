@@ -3,6 +3,7 @@
 Run on demand as root (it creates system users), after `.ci/run` installed the hub's parts:
 
     PYTHONPATH=$PWD .venv/bin/python benchmarks/bench_hub.py --json benchmarks/_data/hub.json
+    PYTHONPATH=$PWD .venv/bin/python benchmarks/bench_hub.py --parts rendering --json benchmarks/_data/hub.json
     .venv/bin/python benchmarks/bench_hub.py --capacity benchmarks/_data/hub.json   # the table only
 
 Parts (``--parts``, all by default):
@@ -17,8 +18,13 @@ Parts (``--parts``, all by default):
   scipy, tpskin, VTK, pyvista, trame, the live view's server, numba (and one compiled kernel).
 * ``notebook``: notebook 06 run cell by cell in a real kernel (live mode, as a student's after Run All),
   the kernel's memory after each cell; the cells that add the most.
-* the capacity table for 30, 100 and 300 students, computed from the figures above (``--capacity`` reads
-  them back from ``--json``).
+* ``rendering`` (not by default; no hub, no root): server-side pictures against ``TPSKIN_RENDERING=browser``
+  in one run, one JupyterLab and one headless Chromium with software WebGL: bench_live's 50k-vertex arm
+  dragged and the character's wave played, each in both renderings; the kernel's CPU per update and per
+  frame sent, the bytes per frame, the browser's renders and Chromium's CPU, the kernel's RSS.
+* the capacity tables for 30, 100 and 300 students, computed from the figures above (``--capacity`` reads
+  them back from ``--json``): the hub's drag (server-side pictures), and both renderings on the
+  character's Play when the ``rendering`` part is there.
 
 The machine is shared: the load average and the CPU other processes took are printed with the figures.
 """
