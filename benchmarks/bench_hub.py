@@ -374,15 +374,23 @@ viewer.interact(
 """,
 }
 
-# In every frame: the frames the page drew, an animation frame with a WebGL draw call or a picture loaded.
+# In every frame: the renders the page made (tasks with a WebGL draw call, or a picture loaded) and the
+# frames it showed (animation frames that followed one).
 DRAWN_FRAMES = r"""
 (() => {
+  window.__tpskinRenders = 0;
   window.__tpskinDrawn = 0;
-  let pending = false;
+  let inTask = false, inFrame = false;
   const mark = () => {
-    if (pending) return;
-    pending = true;
-    requestAnimationFrame(() => { pending = false; window.__tpskinDrawn += 1; });
+    if (!inTask) {
+      inTask = true;
+      window.__tpskinRenders += 1;
+      setTimeout(() => { inTask = false; }, 0);
+    }
+    if (!inFrame) {
+      inFrame = true;
+      requestAnimationFrame(() => { inFrame = false; window.__tpskinDrawn += 1; });
+    }
   };
   for (const C of [window.WebGLRenderingContext, window.WebGL2RenderingContext]) {
     if (!C) continue;
@@ -393,31 +401,6 @@ DRAWN_FRAMES = r"""
   }
   document.addEventListener('load', (e) => {
     if (e.target instanceof HTMLImageElement && e.target.naturalWidth >= 100) mark();
-  }, true);
-})();
-"""
-
-# In every frame: the renders the page made (tasks with a WebGL draw call) and the pictures it loaded,
-# whether or not an animation frame showed each.
-RENDERS = r"""
-(() => {
-  window.__tpskinRenders = 0;
-  let inTask = false;
-  const count = () => {
-    if (inTask) return;
-    inTask = true;
-    window.__tpskinRenders += 1;
-    setTimeout(() => { inTask = false; }, 0);
-  };
-  for (const C of [window.WebGLRenderingContext, window.WebGL2RenderingContext]) {
-    if (!C) continue;
-    for (const m of ['drawArrays', 'drawElements']) {
-      const f = C.prototype[m];
-      C.prototype[m] = function (...a) { count(); return f.apply(this, a); };
-    }
-  }
-  document.addEventListener('load', (e) => {
-    if (e.target instanceof HTMLImageElement && e.target.naturalWidth >= 100) window.__tpskinRenders += 1;
   }, true);
 })();
 """
@@ -524,7 +507,6 @@ def _one_rendering(browser, lab, scene, rendering, seconds):
 
     page = browser.new_page(viewport={"width": 1100, "height": 900})
     page.add_init_script(DRAWN_FRAMES)
-    page.add_init_script(RENDERS)
     sockets = _Sockets(page)
     try:
         open_notebook(page, lab, f"{scene}-{rendering}.ipynb")
@@ -634,24 +616,17 @@ def capacity(figures, classes=(30, 100, 300), interacting=1 / 3, rate=RATE):
     if figures.get("notebook") and max(row[2] for row in figures["notebook"]["cells"]) > kernel_mb:
         kernel_mb = max(row[2] for row in figures["notebook"]["cells"])
         kernel_what = f"{figures['notebook']['notebook']} after Run All"
-    rows = []
-    for n in classes:
-        active = n * interacting
-        rows.append(
-            {
-                "students": n,
-                "dragging": round(active),
-                "cores": active * rate * cpu_per_picture,
-                "memory_gb": (
-                    n * (kernel_mb + server_mb)
-                    + memory["hub"]["pss_mb"]
-                    + memory["proxy"]["pss_mb"]
-                )
-                / 1024,
-                "proxy_mb_s": active * rate * mb_per_picture,
-                "proxy_cores": active * rate * proxy_per_picture,
-            }
-        )
+    rows = _class_rows(
+        classes,
+        interacting,
+        rate,
+        who="dragging",
+        cpu_s=cpu_per_picture,
+        mb=mb_per_picture,
+        proxy_s=proxy_per_picture,
+        student_mb=kernel_mb + server_mb,
+        shared_mb=memory["hub"]["pss_mb"] + memory["proxy"]["pss_mb"],
+    )
     return {
         "assumptions": {
             "interacting": interacting,
@@ -666,6 +641,29 @@ def capacity(figures, classes=(30, 100, 300), interacting=1 / 3, rate=RATE):
         },
         "rows": rows,
     }
+
+
+def _class_rows(classes, interacting, rate, *, who, cpu_s, mb, proxy_s, student_mb, shared_mb):
+    """One row per class size: how many at work (key ``who``), cores, memory, proxy traffic and its cores.
+
+    ``interacting`` of the class at work at once, each given ``rate`` frames per second; ``cpu_s``, ``mb``
+    and ``proxy_s`` are a frame's CPU seconds (all processes), megabytes and the proxy's CPU seconds;
+    ``student_mb`` a student's kernel and server, ``shared_mb`` the hub and the proxy.
+    """
+    rows = []
+    for n in classes:
+        frames = n * interacting * rate
+        rows.append(
+            {
+                "students": n,
+                who: round(n * interacting),
+                "cores": frames * cpu_s,
+                "memory_gb": (n * student_mb + shared_mb) / 1024,
+                "proxy_mb_s": frames * mb,
+                "proxy_cores": frames * proxy_s,
+            }
+        )
+    return rows
 
 
 def capacity_by_rendering(
@@ -697,24 +695,17 @@ def capacity_by_rendering(
     for rendering, r in rows.items():
         kernel_mb = a["kernel_pss_mb"] - (saved_mb if rendering == "browser" else 0.0)
         per_frame = r["kernel_cpu_ms_per_frame_sent"] / 1000 + relay_s
-        out = []
-        for n in classes:
-            active = n * interacting
-            out.append(
-                {
-                    "students": n,
-                    "playing": round(active),
-                    "cores": active * rate * per_frame,
-                    "memory_gb": (
-                        n * (kernel_mb + a["server_pss_mb"])
-                        + drags["memory"]["hub"]["pss_mb"]
-                        + drags["memory"]["proxy"]["pss_mb"]
-                    )
-                    / 1024,
-                    "proxy_mb_s": active * rate * r["bytes_per_frame_sent"] / MB,
-                    "proxy_cores": active * rate * proxy_s,
-                }
-            )
+        out = _class_rows(
+            classes,
+            interacting,
+            rate,
+            who="playing",
+            cpu_s=per_frame,
+            mb=r["bytes_per_frame_sent"] / MB,
+            proxy_s=proxy_s,
+            student_mb=kernel_mb + a["server_pss_mb"],
+            shared_mb=drags["memory"]["hub"]["pss_mb"] + drags["memory"]["proxy"]["pss_mb"],
+        )
         tables[rendering] = {
             "kernel_ms_per_frame": r["kernel_cpu_ms_per_frame_sent"],
             "cpu_ms_per_frame": 1000 * per_frame,

@@ -197,14 +197,10 @@ class BrowserScene:
     def push(self):
         """Send the scene's changes now (the arrays that moved go when the browser asks for them)."""
         plotter = self._plotter()
-        if plotter is None or self.closed:
-            return
-        if threading.current_thread() is not threading.main_thread():
-            if self._loop is not None and not self._loop.is_closed():
-                self._loop.call_soon_threadsafe(self.push)
-            return
-        protocol = getattr(self._server, "protocol", None)
-        if protocol is None:  # not started yet: the first scene goes when the page connects
+        protocol = getattr(
+            self._server, "protocol", None
+        )  # None: not started, the page gets it all
+        if plotter is None or self.closed or protocol is None or self._handed_over():
             return
         if self._waiting_for_browser():  # the newest state goes when the browser has the last one
             self._pending = True
@@ -219,9 +215,8 @@ class BrowserScene:
         self._cameras = cameras
         for view in self._views:
             delta = self._helper.scene(render_window, new_state=False, widgets=view.get_widgets())
-            if (
-                not keep_cameras
-            ):  # the kernel's camera did not move: keep the one the student turned
+            # the kernel's camera did not move: keep the one the student turned
+            if not keep_cameras:
                 _drop_cameras(delta)
             self._await_arrays(_array_hashes(delta))
             protocol.publish(DELTA_TOPIC, delta)
@@ -229,6 +224,14 @@ class BrowserScene:
         self.push_cpu += time.process_time() - cpu0
         self.last_push_ms = int(round(1e3 * (time.perf_counter() - t0)))
         self._schedule_settle()
+
+    def _handed_over(self):
+        """True when called off the main thread: `push` is then queued on the trame server's loop."""
+        if threading.current_thread() is threading.main_thread():
+            return False
+        if self._loop is not None and not self._loop.is_closed():
+            self._loop.call_soon_threadsafe(self.push)
+        return True
 
     def _await_arrays(self, hashes):
         """Wait for the browser to fetch the arrays it has not got, if a page is there to fetch them."""
@@ -438,6 +441,7 @@ def _drop_cameras(description):
 
 
 def _running_loop():
+    """The asyncio loop running on this thread, or None."""
     try:
         return asyncio.get_running_loop()
     except RuntimeError:
