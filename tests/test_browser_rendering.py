@@ -124,19 +124,27 @@ class ViewSocket:
         return [f for f in self.frames if f[0] >= start]
 
 
-# In every frame: how many WebGL draw calls the page made.
-WEBGL_DRAWS = r"""
-(() => {
-  window.__tpskinWebGLDraws = 0;
-  for (const C of [window.WebGLRenderingContext, window.WebGL2RenderingContext]) {
-    if (!C) continue;
-    for (const m of ['drawArrays', 'drawElements']) {
-      const f = C.prototype[m];
-      C.prototype[m] = function (...a) { window.__tpskinWebGLDraws += 1; return f.apply(this, a); };
-    }
-  }
-})();
-"""
+def _turn(page, view, before, tries=4):
+    """Drag the mouse across the view (vtk.js turns its camera) until the picture differs from ``before``.
+
+    Tried again, a little slower, up to ``tries`` times, should a drag come while the page is busy
+    applying a scene (software WebGL, a loaded machine).
+    """
+    box = view.bounding_box()
+    x, y = box["x"] + 0.5 * box["width"], box["y"] + 0.6 * box["height"]
+    for k in range(tries):
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for step in range(1, 11):
+            page.mouse.move(x + 0.03 * step * box["width"], y - 0.03 * step * box["height"])
+            time.sleep(0.02 * (k + 1))
+        page.mouse.up()
+        try:
+            return wait_until(lambda: _changed(view, before), 8, what="the mouse to turn the view")
+        except TimeoutError:
+            if k == tries - 1:
+                raise
+    return None
 
 
 def _drawn(view):
@@ -181,7 +189,6 @@ def _pushes(page):
 def test_the_browser_draws_the_view_and_receives_only_the_moved_points(lab, browser):
     started = time.monotonic()
     page = browser.new_page(viewport={"width": 1100, "height": 800})
-    page.add_init_script(WEBGL_DRAWS)
     port = None
     try:
         # the view server's port is known once the kernel runs; listen to every socket until then
@@ -208,17 +215,15 @@ def test_the_browser_draws_the_view_and_receives_only_the_moved_points(lab, brow
         output.scroll_into_view_if_needed()
         view = output.locator("iframe").first
         frame = view.element_handle().content_frame()
-        # drawn by the browser: WebGL draw calls in the view's page, into its canvas; no picture stream
-        # (never ask the canvas for a context here: a second getContext breaks vtk.js's rendering)
+        # drawn by the browser: a canvas in the view's page (vtk.js's WebGL one), no picture stream.
+        # Never hook or ask WebGL here: a second getContext, or wrapping WebGL's draw calls, stops
+        # vtk.js from answering the mouse.
         wait_until(
-            lambda: (
-                frame.evaluate("() => window.__tpskinWebGLDraws || 0") > 0
-                and frame.evaluate(
-                    "() => [...document.querySelectorAll('canvas')].some(c => c.width > 100)"
-                )
+            lambda: frame.evaluate(
+                "() => [...document.querySelectorAll('canvas')].some(c => c.width > 100)"
             ),
             60,
-            what="WebGL draws into the view's canvas",
+            what="the view's canvas",
         )
         assert frame.locator("img").count() == 0, "the view shows pictures, not a rendered canvas"
         before = wait_until(lambda: _drawn(view), 60, what="the browser to draw the arm")
@@ -266,13 +271,7 @@ def test_the_browser_draws_the_view_and_receives_only_the_moved_points(lab, brow
 
         # the student turns the view with the mouse (vtk.js's camera, in the browser); a slider move
         # then keeps that camera (the kernel's, unchanged, is not sent again)
-        box = view.bounding_box()
-        x, y = box["x"] + 0.5 * box["width"], box["y"] + 0.6 * box["height"]
-        page.mouse.move(x, y)
-        page.mouse.down()
-        page.mouse.move(x + 0.3 * box["width"], y - 0.3 * box["height"], steps=10)
-        page.mouse.up()
-        turned = wait_until(lambda: _changed(view, after), 30, what="the mouse to turn the view")
+        _turn(page, view, after)
         time.sleep(1.0)
         turned = element_pixels(view)
         output.screenshot(path=str(_artifacts() / "browser-rendering-turned.png"))
