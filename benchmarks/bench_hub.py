@@ -21,7 +21,7 @@ Parts (``--parts``, all by default):
 * ``rendering`` (not by default; no hub, no root): server-side pictures against ``TPSKIN_RENDERING=browser``
   in one run, one JupyterLab and one headless Chromium with software WebGL: bench_live's 50k-vertex arm
   dragged and the character's wave played, each in both renderings; the kernel's CPU per update and per
-  frame sent, the bytes per frame, the browser's renders and Chromium's CPU, the kernel's RSS.
+  frame sent, the bytes per frame, the changes on screen over the view and Chromium's CPU, the kernel's RSS.
 * the capacity tables for 30, 100 and 300 students, computed from the figures above (``--capacity`` reads
   them back from ``--json``): the hub's drag (server-side pictures), and both renderings on the
   character's Play when the ``rendering`` part is there.
@@ -374,33 +374,14 @@ viewer.interact(
 """,
 }
 
-# In every frame: the renders the page made (tasks with a WebGL draw call, or a picture loaded) and the
-# frames it showed (animation frames that followed one).
-DRAWN_FRAMES = r"""
+# In every frame: the pictures the page loaded (server-side rendering). The browser rendering is counted
+# on screen only (`ScreenChanges`): wrapping WebGL's draw calls in the page stops vtk.js from answering
+# the mouse (tests/test_browser_rendering.py), and might change what is measured.
+PICTURES_LOADED = r"""
 (() => {
-  window.__tpskinRenders = 0;
-  window.__tpskinDrawn = 0;
-  let inTask = false, inFrame = false;
-  const mark = () => {
-    if (!inTask) {
-      inTask = true;
-      window.__tpskinRenders += 1;
-      setTimeout(() => { inTask = false; }, 0);
-    }
-    if (!inFrame) {
-      inFrame = true;
-      requestAnimationFrame(() => { inFrame = false; window.__tpskinDrawn += 1; });
-    }
-  };
-  for (const C of [window.WebGLRenderingContext, window.WebGL2RenderingContext]) {
-    if (!C) continue;
-    for (const m of ['drawArrays', 'drawElements']) {
-      const f = C.prototype[m];
-      C.prototype[m] = function (...a) { mark(); return f.apply(this, a); };
-    }
-  }
+  window.__tpskinPictures = 0;
   document.addEventListener('load', (e) => {
-    if (e.target instanceof HTMLImageElement && e.target.naturalWidth >= 100) mark();
+    if (e.target instanceof HTMLImageElement && e.target.naturalWidth >= 100) window.__tpskinPictures += 1;
   }, true);
 })();
 """
@@ -503,10 +484,19 @@ def _size(payload):
 
 def _one_rendering(browser, lab, scene, rendering, seconds):
     """One scene in one rendering: open, Run All, let the first scene in, then drag or play; the figures."""
-    from labdriver import errors_in_outputs, kernel_output, open_notebook, run_all_cells, wait_until
+    from labdriver import (
+        ScreenChanges,
+        element_pixels,
+        errors_in_outputs,
+        kernel_output,
+        n_colours,
+        open_notebook,
+        run_all_cells,
+        wait_until,
+    )
 
     page = browser.new_page(viewport={"width": 1100, "height": 900})
-    page.add_init_script(DRAWN_FRAMES)
+    page.add_init_script(PICTURES_LOADED)
     sockets = _Sockets(page)
     try:
         open_notebook(page, lab, f"{scene}-{rendering}.ipynb")
@@ -518,16 +508,19 @@ def _one_rendering(browser, lab, scene, rendering, seconds):
         frame = wait_until(
             lambda: view.element_handle().content_frame(), 30, what="the view's page"
         )
-        drawn = "() => window.__tpskinDrawn || 0"
-        wait_until(lambda: frame.evaluate(drawn) > 0, 90, what=f"the first frame of {scene}")
+        wait_until(
+            lambda: n_colours(element_pixels(view)) >= 20, 90, what=f"the first frame of {scene}"
+        )
         time.sleep(3.0)  # the first scene, its refined picture
 
         def facts():
             return json.loads(kernel_output(page, KERNEL_FACTS))
 
-        renders = "() => window.__tpskinRenders || 0"
-        before, drawn0, renders0 = facts(), frame.evaluate(drawn), frame.evaluate(renders)
+        loaded = "() => window.__tpskinPictures || 0"
+        before, loaded0 = facts(), frame.evaluate(loaded)
+        screen = ScreenChanges(page, view)  # what the student sees change, however it is drawn
         browser0 = _chromium_cpu()
+        screen.start()
         start = time.monotonic()
         if scene == "arm":
             page.evaluate(DRAG, [30, seconds])
@@ -538,10 +531,11 @@ def _one_rendering(browser, lab, scene, rendering, seconds):
             wait_until(lambda: not facts()["running"], 60, interval=0.2, what="the Play to end")
         active = time.monotonic() - start
         time.sleep(1.5)  # what is still on its way
-        after = facts()
-        n_drawn = frame.evaluate(drawn) - drawn0
-        n_renders = frame.evaluate(renders) - renders0
         browser_cpu = _chromium_cpu() - browser0
+        n_changes = len(screen.stop())
+        screen.close()
+        after = facts()
+        n_pictures = frame.evaluate(loaded) - loaded0
         received = sockets.bytes_since(start, before["port"])
         updates = max(after["updates"] - before["updates"], 1)
         cpu = after["cpu"] - before["cpu"]
@@ -566,18 +560,15 @@ def _one_rendering(browser, lab, scene, rendering, seconds):
             "updates_per_s": updates / active,
             "kernel_cpu_ms_per_update": 1e3 * cpu / updates,
             "kernel_cores": cpu / active,
-            "bytes_per_update": received / updates,
-            "mb_per_s": received / active / MB,
             "frames_sent": sent,
             "kernel_cpu_ms_per_frame_sent": 1e3 * per_frame,
             "bytes_per_frame_sent": received / sent,
-            "renders": n_renders,
-            "renders_per_s": n_renders / active,
-            "browser_cpu_ms_per_render": 1e3 * browser_cpu / max(n_renders, 1),
-            "frames_drawn": n_drawn,
-            "frames_drawn_per_s": n_drawn / active,
-            "browser_cpu_ms_per_frame": 1e3 * browser_cpu / max(n_drawn, 1),
-            "browser_cores": browser_cpu / active,
+            "mb_per_s": received / active / MB,
+            "pictures_loaded": n_pictures,
+            "screen_changes": n_changes,
+            "screen_changes_per_s": n_changes / (active + 1.5),
+            "browser_cpu_ms_per_change": 1e3 * browser_cpu / max(n_changes, 1),
+            "browser_cores": browser_cpu / (active + 1.5),
             "kernel_rss_mb": after["rss_mb"],
             "load": _load(),
         }
@@ -711,7 +702,7 @@ def capacity_by_rendering(
             "cpu_ms_per_frame": 1000 * per_frame,
             "kb_per_frame": r["bytes_per_frame_sent"] / 1024,
             "kernel_pss_mb": kernel_mb,
-            "browser_ms_per_frame": r["browser_cpu_ms_per_render"],
+            "browser_cores": r["browser_cores"],
             "vertices": r["vertices"],
             "rows": out,
         }
@@ -732,11 +723,9 @@ def capacity_by_rendering_markdown(table):
                 ("browser rendering", t["browser"]),
             )
         )
-        + ". In the browser rendering each student's browser also spends "
-        f"{t['browser']['browser_ms_per_frame']:.0f} ms of CPU per render here (headless Chromium, "
-        "software WebGL), against "
-        f"{t['server']['browser_ms_per_frame']:.0f} ms to show a picture: on the students' machines, "
-        "not the hub's.",
+        + ". The browser's own CPU is on the students' machines, not the hub's: while playing, headless "
+        f"Chromium here (software WebGL) took {t['browser']['browser_cores']:.2f} of a core in the browser "
+        f"rendering, {t['server']['browser_cores']:.2f} to show the pictures.",
         "",
         "| students | playing at once | rendering | cores | memory (GB) | proxy traffic (MB/s) "
         "| of which the proxy (cores) |",
@@ -776,17 +765,17 @@ def rendering_markdown(part):
     """The ``rendering`` part's rows as a table (one row per scene and rendering)."""
     lines = [
         "| scene | rendering | vertices | updates/s | frames sent/s | kernel CPU ms/update | "
-        "kernel CPU ms/frame sent | kB/frame sent | MB/s | browser renders/s | frames shown/s | "
-        "Chromium CPU ms/render | Chromium cores | kernel RSS (MB) | load |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "kernel CPU ms/frame sent | kB/frame sent | MB/s | pictures loaded/s | changes on screen/s | "
+        "Chromium cores | kernel RSS (MB) | load |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in part["rows"]:
         lines.append(
             f"| {r['scene']} | {r['rendering']} | {r['vertices']} | {r['updates_per_s']:.1f} | "
             f"{r['frames_sent'] / r['seconds']:.1f} | {r['kernel_cpu_ms_per_update']:.0f} | "
             f"{r['kernel_cpu_ms_per_frame_sent']:.0f} | {r['bytes_per_frame_sent'] / 1024:.0f} | "
-            f"{r['mb_per_s']:.2f} | {r['renders_per_s']:.1f} | {r['frames_drawn_per_s']:.1f} | "
-            f"{r['browser_cpu_ms_per_render']:.0f} | {r['browser_cores']:.2f} | {r['kernel_rss_mb']:.0f} | "
+            f"{r['mb_per_s']:.2f} | {r['pictures_loaded'] / r['seconds']:.1f} | "
+            f"{r['screen_changes_per_s']:.1f} | {r['browser_cores']:.2f} | {r['kernel_rss_mb']:.0f} | "
             f"{r['load']} |"
         )
     return "\n".join(lines)
