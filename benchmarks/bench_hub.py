@@ -3,6 +3,7 @@
 Run on demand as root (it creates system users), after `.ci/run` installed the hub's parts:
 
     PYTHONPATH=$PWD .venv/bin/python benchmarks/bench_hub.py --json benchmarks/_data/hub.json
+    PYTHONPATH=$PWD .venv/bin/python benchmarks/bench_hub.py --parts rendering --json benchmarks/_data/hub.json
     .venv/bin/python benchmarks/bench_hub.py --capacity benchmarks/_data/hub.json   # the table only
 
 Parts (``--parts``, all by default):
@@ -17,8 +18,13 @@ Parts (``--parts``, all by default):
   scipy, tpskin, VTK, pyvista, trame, the live view's server, numba (and one compiled kernel).
 * ``notebook``: notebook 06 run cell by cell in a real kernel (live mode, as a student's after Run All),
   the kernel's memory after each cell; the cells that add the most.
-* the capacity table for 30, 100 and 300 students, computed from the figures above (``--capacity`` reads
-  them back from ``--json``).
+* ``rendering`` (not by default; no hub, no root): server-side pictures against ``TPSKIN_RENDERING=browser``
+  in one run, one JupyterLab and one headless Chromium with software WebGL: bench_live's 50k-vertex arm
+  dragged and the character's wave played, each in both renderings; the kernel's CPU per update and per
+  frame sent, the bytes per frame, the changes on screen over the view and Chromium's CPU, the kernel's RSS.
+* the capacity tables for 30, 100 and 300 students, computed from the figures above (``--capacity`` reads
+  them back from ``--json``): the hub's drag (server-side pictures), and both renderings on the
+  character's Play when the ``rendering`` part is there.
 
 The machine is shared: the load average and the CPU other processes took are printed with the figures.
 """
@@ -324,6 +330,253 @@ def notebook_part(notebook="06-smooth-skinning"):
     return {"notebook": path.stem, "cells": rows, "loaded": loaded}
 
 
+# ------------------------------------------------------------------ rendering: server against browser
+RENDERING_SCENES = {
+    # bench_live's drag scene: the 50k-vertex arm, edges drawn, the elbow bent by a slider (LBS)
+    "arm": """\
+import numpy as np
+import tpskin
+from tpskin import assets, viewer
+
+viewer.set_rendering({rendering!r})
+mesh = assets.arm(n_around=128, n_rings=391)
+skeleton = tpskin.Skeleton.from_joints(["upper", "fore"], [-1, 0], [[0, 0, 0], [1, 0, 0]],
+                                       tips={{"fore": [2, 0, 0]}})
+weights = tpskin.inverse_distance_weights(mesh.vertices, skeleton.bone_segments())
+
+
+def bend(angle=0.0):
+    rotations = np.stack([np.eye(3), tpskin.rotation_matrix([0.0, 0.0, 1.0], np.radians(angle))])
+    return tpskin.linear_blend_skinning(mesh.vertices, weights, skeleton.skinning_transforms(rotations))
+
+
+fig = viewer.Figure(window_size=(600, 400), title="arm")
+fig.add_mesh(mesh, name="arm")
+viewer.interact(fig, bend, angle=(0.0, 180.0, 0.0, 0.5))
+""",
+    # the character's Play, as notebooks 09 and 11 show it (the wave, at 30 frames/s)
+    "character": """\
+import tpskin
+from tpskin import assets, viewer
+
+viewer.set_rendering({rendering!r})
+character = assets.character()
+clip = character.clips["wave"]
+fig = viewer.Figure(title="wave")
+fig.add_mesh(character.mesh, name="body", edges=False)
+viewer.interact(
+    fig,
+    lambda t: character.pose(t, clip="wave", method="lbs"),
+    t=(0.0, clip.duration, 0.0, 0.01),
+    play="t",
+    fps=30,
+)
+""",
+}
+
+# In every frame: the pictures the page loaded (server-side rendering). The browser rendering is counted
+# on screen only (`ScreenChanges`): wrapping WebGL's draw calls in the page stops vtk.js from answering
+# the mouse (tests/test_browser_rendering.py), and might change what is measured.
+PICTURES_LOADED = r"""
+(() => {
+  window.__tpskinPictures = 0;
+  document.addEventListener('load', (e) => {
+    if (e.target instanceof HTMLImageElement && e.target.naturalWidth >= 100) window.__tpskinPictures += 1;
+  }, true);
+})();
+"""
+
+KERNEL_FACTS = (
+    "import json, os, time, psutil, tpskin.viewer as _v\n"
+    "_i = next((i for i in _v.sliders._INTERACTIVES if i.play is not None), None)\n"
+    "print(json.dumps({'cpu': time.process_time(), 'updates': sum(_v.thread_report()['updated'].values()),\n"
+    "                  'port': fig._view.viewer.server.port, 'sender': type(fig._live).__name__,\n"
+    "                  'rss_mb': psutil.Process().memory_info().rss / 1048576,\n"
+    "                  'vertices': int(fig.layers[next(iter(fig.layers))].poly.n_points),\n"
+    "                  'pushes': getattr(fig._live, 'pushes', None), 'push_cpu': getattr(fig._live, 'push_cpu', 0.0),\n"
+    "                  'running': bool(_i is not None and _i.clock is not None and _i.clock.running)}))"
+)
+
+
+def _chromium_cpu():
+    """CPU seconds of every Chromium process this benchmark started (the browser, its GPU and renderers)."""
+    import psutil
+
+    total = 0.0
+    for proc in psutil.Process().children(recursive=True):
+        try:
+            if "chrom" in proc.name().lower():
+                t = proc.cpu_times()
+                total += t.user + t.system
+        except psutil.Error:
+            pass
+    return total
+
+
+def rendering_part(seconds, renderings=("server", "browser"), scenes=("arm", "character")):
+    """Each scene in each rendering, one after the other in one JupyterLab and one Chromium (software WebGL).
+
+    For each: the kernel's CPU per update (``time.process_time`` in the kernel, all its threads), the bytes
+    the view's websocket brought per update, the frames the browser drew (WebGL draws or pictures loaded,
+    counted per animation frame in the view's page) and Chromium's CPU (all its processes) per frame
+    drawn; the kernel's RSS after it. The arm is dragged (its page sends a key every 30 ms for ``seconds``);
+    the character plays its wave once (3 s at 30 frames/s).
+    """
+    import nbformat
+    from labdriver import CHROMIUM_FLAGS, JupyterLab, find_chromium
+    from playwright.sync_api import sync_playwright
+
+    root = Path(tempfile.mkdtemp(prefix="tpskin-renderbench-"))
+    rows = []
+    try:
+        for scene in scenes:
+            for rendering in renderings:
+                nb = nbformat.v4.new_notebook()
+                nb.cells = [
+                    nbformat.v4.new_code_cell(RENDERING_SCENES[scene].format(rendering=rendering))
+                ]
+                nb.metadata["kernelspec"] = {
+                    "name": "python3",
+                    "display_name": "Python 3",
+                    "language": "python",
+                }
+                nbformat.write(nb, root / f"{scene}-{rendering}.ipynb")
+        flags = CHROMIUM_FLAGS + ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+        with JupyterLab(root) as lab, sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=find_chromium(), args=flags)
+            try:
+                for scene in scenes:
+                    for rendering in renderings:
+                        rows.append(_one_rendering(browser, lab, scene, rendering, seconds))
+                        print(json.dumps(rows[-1]), flush=True)
+            finally:
+                browser.close()
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+    return {
+        "date": time.strftime("%Y-%m-%d %H:%M"),
+        "load_before": rows[0]["load"] if rows else _load(),
+        "rows": rows,
+    }
+
+
+class _Sockets:
+    """Every websocket frame a page receives: (monotonic time, url, bytes)."""
+
+    def __init__(self, page):
+        self.frames = []
+        page.on("websocket", self._socket)
+
+    def _socket(self, ws):
+        url = ws.url
+        ws.on(
+            "framereceived",
+            lambda payload: self.frames.append((time.monotonic(), url, _size(payload))),
+        )
+
+    def bytes_since(self, start, port):
+        return sum(n for t, url, n in self.frames if t >= start and f":{port}/" in url)
+
+
+def _size(payload):
+    return len(payload) if isinstance(payload, bytes) else len(payload.encode())
+
+
+def _one_rendering(browser, lab, scene, rendering, seconds):
+    """One scene in one rendering: open, Run All, let the first scene in, then drag or play; the figures."""
+    from labdriver import (
+        ScreenChanges,
+        element_pixels,
+        errors_in_outputs,
+        kernel_output,
+        n_colours,
+        open_notebook,
+        run_all_cells,
+        wait_until,
+    )
+
+    page = browser.new_page(viewport={"width": 1100, "height": 900})
+    page.add_init_script(PICTURES_LOADED)
+    sockets = _Sockets(page)
+    try:
+        open_notebook(page, lab, f"{scene}-{rendering}.ipynb")
+        run_all_cells(page, timeout=300)
+        assert not errors_in_outputs(page), errors_in_outputs(page)
+        output = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-slider)").first
+        output.scroll_into_view_if_needed()
+        view = output.locator("iframe").first
+        frame = wait_until(
+            lambda: view.element_handle().content_frame(), 30, what="the view's page"
+        )
+        wait_until(
+            lambda: n_colours(element_pixels(view)) >= 20, 90, what=f"the first frame of {scene}"
+        )
+        time.sleep(3.0)  # the first scene, its refined picture
+
+        def facts():
+            return json.loads(kernel_output(page, KERNEL_FACTS))
+
+        loaded = "() => window.__tpskinPictures || 0"
+        before, loaded0 = facts(), frame.evaluate(loaded)
+        screen = ScreenChanges(page, view)  # what the student sees change, however it is drawn
+        browser0 = _chromium_cpu()
+        screen.start()
+        start = time.monotonic()
+        if scene == "arm":
+            page.evaluate(DRAG, [30, seconds])
+            time.sleep(seconds)
+        else:
+            output.locator(".widget-play button").first.click()
+            time.sleep(1.0)
+            wait_until(lambda: not facts()["running"], 60, interval=0.2, what="the Play to end")
+        active = time.monotonic() - start
+        time.sleep(1.5)  # what is still on its way
+        browser_cpu = _chromium_cpu() - browser0
+        n_changes = len(screen.stop())
+        screen.close()
+        after = facts()
+        n_pictures = frame.evaluate(loaded) - loaded0
+        received = sockets.bytes_since(start, before["port"])
+        updates = max(after["updates"] - before["updates"], 1)
+        cpu = after["cpu"] - before["cpu"]
+        if after["pushes"] is None:  # server-side pictures: every update sends one
+            sent, push_cpu = updates, 0.0
+        else:
+            sent, push_cpu = (
+                after["pushes"] - before["pushes"],
+                after["push_cpu"] - before["push_cpu"],
+            )
+        sent = max(sent, 1)
+        # a frame sent costs the callback of an update and the sending: with a browser that keeps up
+        # (a GPU), every update is sent; here the software-WebGL page let the newest state skip some
+        per_frame = (cpu - push_cpu) / updates + push_cpu / sent
+        return {
+            "scene": scene,
+            "rendering": rendering,
+            "sender": after["sender"],
+            "vertices": after["vertices"],
+            "seconds": active,
+            "updates": updates,
+            "updates_per_s": updates / active,
+            "kernel_cpu_ms_per_update": 1e3 * cpu / updates,
+            "kernel_cores": cpu / active,
+            "frames_sent": sent,
+            "kernel_cpu_ms_per_frame_sent": 1e3 * per_frame,
+            "bytes_per_frame_sent": received / sent,
+            "mb_per_s": received / active / MB,
+            "pictures_loaded": n_pictures,
+            "screen_changes": n_changes,
+            "screen_changes_per_s": n_changes / (active + 1.5),
+            "browser_cpu_ms_per_change": 1e3 * browser_cpu / max(n_changes, 1),
+            "browser_cores": browser_cpu / (active + 1.5),
+            "kernel_rss_mb": after["rss_mb"],
+            "load": _load(),
+        }
+    finally:
+        page.close()
+        lab.shutdown_kernels()
+
+
 #: Pictures per second a dragging student is given in the capacity table: a course's choice of smoothness (the
 #: rate `benchmarks/bench_live.py` measured for one drag on a quiet machine is of this order).
 RATE = 15.0
@@ -354,24 +607,17 @@ def capacity(figures, classes=(30, 100, 300), interacting=1 / 3, rate=RATE):
     if figures.get("notebook") and max(row[2] for row in figures["notebook"]["cells"]) > kernel_mb:
         kernel_mb = max(row[2] for row in figures["notebook"]["cells"])
         kernel_what = f"{figures['notebook']['notebook']} after Run All"
-    rows = []
-    for n in classes:
-        active = n * interacting
-        rows.append(
-            {
-                "students": n,
-                "dragging": round(active),
-                "cores": active * rate * cpu_per_picture,
-                "memory_gb": (
-                    n * (kernel_mb + server_mb)
-                    + memory["hub"]["pss_mb"]
-                    + memory["proxy"]["pss_mb"]
-                )
-                / 1024,
-                "proxy_mb_s": active * rate * mb_per_picture,
-                "proxy_cores": active * rate * proxy_per_picture,
-            }
-        )
+    rows = _class_rows(
+        classes,
+        interacting,
+        rate,
+        who="dragging",
+        cpu_s=cpu_per_picture,
+        mb=mb_per_picture,
+        proxy_s=proxy_per_picture,
+        student_mb=kernel_mb + server_mb,
+        shared_mb=memory["hub"]["pss_mb"] + memory["proxy"]["pss_mb"],
+    )
     return {
         "assumptions": {
             "interacting": interacting,
@@ -386,6 +632,113 @@ def capacity(figures, classes=(30, 100, 300), interacting=1 / 3, rate=RATE):
         },
         "rows": rows,
     }
+
+
+def _class_rows(classes, interacting, rate, *, who, cpu_s, mb, proxy_s, student_mb, shared_mb):
+    """One row per class size: how many at work (key ``who``), cores, memory, proxy traffic and its cores.
+
+    ``interacting`` of the class at work at once, each given ``rate`` frames per second; ``cpu_s``, ``mb``
+    and ``proxy_s`` are a frame's CPU seconds (all processes), megabytes and the proxy's CPU seconds;
+    ``student_mb`` a student's kernel and server, ``shared_mb`` the hub and the proxy.
+    """
+    rows = []
+    for n in classes:
+        frames = n * interacting * rate
+        rows.append(
+            {
+                "students": n,
+                who: round(n * interacting),
+                "cores": frames * cpu_s,
+                "memory_gb": (n * student_mb + shared_mb) / 1024,
+                "proxy_mb_s": frames * mb,
+                "proxy_cores": frames * proxy_s,
+            }
+        )
+    return rows
+
+
+def capacity_by_rendering(
+    figures, classes=(30, 100, 300), interacting=1 / 3, rate=RATE, scene="character"
+):
+    """`capacity` for each rendering, from the ``rendering`` part's figures on ``scene`` (the character's Play).
+
+    Model, per rendering: ``interacting`` of the class play the character at once, each given ``rate``
+    frames per second. A frame costs the kernel what the ``rendering`` part measured in that rendering
+    (its CPU per frame sent: an update's callback and the sending; every update is sent by a browser that
+    keeps up), plus the single-user server's and the proxy's CPU per picture of the hub part
+    (N = 1; the same slider and Play messages pass through them in both renderings, so the same cost is
+    assumed per update), and travels through the proxy at the bytes per update measured in that rendering.
+    Memory: `capacity`'s kernel and server per student, the browser-rendered kernel smaller by the RSS
+    the ``rendering`` part saw it save on the same scene. The browser's own CPU is not the hub's (it is
+    the student's machine): reported per frame beside the table, not added to it.
+    """
+    base = capacity(figures, classes=classes, interacting=interacting, rate=rate)
+    drags = figures.get("hub 06-smooth-skinning") or figures["hub"]
+    first = next(d for d in drags["drags"] if d["students"] == 1)
+    one = first["each"][0]
+    pictures = max(one["pictures_per_s"], 1e-9)
+    relay_s = (one["server_cores"] + first["proxy_cores"]) / pictures  # server + proxy, per update
+    proxy_s = first["proxy_cores"] / pictures
+    rows = {r["rendering"]: r for r in figures["rendering"]["rows"] if r["scene"] == scene}
+    a = base["assumptions"]
+    saved_mb = max(0.0, rows["server"]["kernel_rss_mb"] - rows["browser"]["kernel_rss_mb"])
+    tables = {}
+    for rendering, r in rows.items():
+        kernel_mb = a["kernel_pss_mb"] - (saved_mb if rendering == "browser" else 0.0)
+        per_frame = r["kernel_cpu_ms_per_frame_sent"] / 1000 + relay_s
+        out = _class_rows(
+            classes,
+            interacting,
+            rate,
+            who="playing",
+            cpu_s=per_frame,
+            mb=r["bytes_per_frame_sent"] / MB,
+            proxy_s=proxy_s,
+            student_mb=kernel_mb + a["server_pss_mb"],
+            shared_mb=drags["memory"]["hub"]["pss_mb"] + drags["memory"]["proxy"]["pss_mb"],
+        )
+        tables[rendering] = {
+            "kernel_ms_per_frame": r["kernel_cpu_ms_per_frame_sent"],
+            "cpu_ms_per_frame": 1000 * per_frame,
+            "kb_per_frame": r["bytes_per_frame_sent"] / 1024,
+            "kernel_pss_mb": kernel_mb,
+            "browser_cores": r["browser_cores"],
+            "vertices": r["vertices"],
+            "rows": out,
+        }
+    return {"interacting": interacting, "rate": rate, "scene": scene, "tables": tables}
+
+
+def capacity_by_rendering_markdown(table):
+    t = table["tables"]
+    lines = [
+        f"Model: {table['interacting']:.0%} of the class playing the character's wave (notebooks 09 and 11, "
+        f"{t['server']['vertices']} vertices) at once, each given {table['rate']:.0f} frames/s. Per frame, "
+        + "; ".join(
+            f"{where}: {x['cpu_ms_per_frame']:.0f} ms of CPU (the kernel {x['kernel_ms_per_frame']:.0f} ms, "
+            f"the rest the server and the proxy), {x['kb_per_frame']:.0f} kB through the proxy, a kernel of "
+            f"{x['kernel_pss_mb']:.0f} MB PSS"
+            for where, x in (
+                ("server-side pictures", t["server"]),
+                ("browser rendering", t["browser"]),
+            )
+        )
+        + ". The browser's own CPU is on the students' machines, not the hub's: while playing, headless "
+        f"Chromium here (software WebGL) took {t['browser']['browser_cores']:.2f} of a core in the browser "
+        f"rendering, {t['server']['browser_cores']:.2f} to show the pictures.",
+        "",
+        "| students | playing at once | rendering | cores | memory (GB) | proxy traffic (MB/s) "
+        "| of which the proxy (cores) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for k in range(len(t["server"]["rows"])):
+        for where, label in (("server", "server"), ("browser", "browser")):
+            r = t[where]["rows"][k]
+            lines.append(
+                f"| {r['students']} | {r['playing']} | {label} | {r['cores']:.0f} | {r['memory_gb']:.0f} | "
+                f"{r['proxy_mb_s']:.1f} | {r['proxy_cores']:.1f} |"
+            )
+    return "\n".join(lines)
 
 
 def capacity_markdown(table):
@@ -404,6 +757,26 @@ def capacity_markdown(table):
         lines.append(
             f"| {r['students']} | {r['dragging']} | {r['cores']:.0f} | {r['memory_gb']:.0f} | "
             f"{r['proxy_mb_s']:.1f} | {r['proxy_cores']:.1f} |"
+        )
+    return "\n".join(lines)
+
+
+def rendering_markdown(part):
+    """The ``rendering`` part's rows as a table (one row per scene and rendering)."""
+    lines = [
+        "| scene | rendering | vertices | updates/s | frames sent/s | kernel CPU ms/update | "
+        "kernel CPU ms/frame sent | kB/frame sent | MB/s | pictures loaded/s | changes on screen/s | "
+        "Chromium cores | kernel RSS (MB) | load |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in part["rows"]:
+        lines.append(
+            f"| {r['scene']} | {r['rendering']} | {r['vertices']} | {r['updates_per_s']:.1f} | "
+            f"{r['frames_sent'] / r['seconds']:.1f} | {r['kernel_cpu_ms_per_update']:.0f} | "
+            f"{r['kernel_cpu_ms_per_frame_sent']:.0f} | {r['bytes_per_frame_sent'] / 1024:.0f} | "
+            f"{r['mb_per_s']:.2f} | {r['pictures_loaded'] / r['seconds']:.1f} | "
+            f"{r['screen_changes_per_s']:.1f} | {r['browser_cores']:.2f} | {r['kernel_rss_mb']:.0f} | "
+            f"{r['load']} |"
         )
     return "\n".join(lines)
 
@@ -480,9 +853,17 @@ def report(figures):
         print("\n| cell (the 8 that add most) | +RSS (MB) | RSS after (MB) |\n|---|---|---|")
         for what, grew, after in sorted(steps, key=lambda s: -s[1])[:8]:
             print(f"| `{what}` | {grew:+.0f} | {after:.0f} |")
+    if figures.get("rendering"):
+        print(
+            f"\n## rendering: server against browser (load average before: {figures['rendering']['load_before']})\n"
+        )
+        print(rendering_markdown(figures["rendering"]))
     if "hub" in figures:
         print("\n## capacity\n")
         print(capacity_markdown(capacity(figures)))
+    if "hub" in figures and figures.get("rendering"):
+        print("\n## capacity, both renderings\n")
+        print(capacity_by_rendering_markdown(capacity_by_rendering(figures)))
 
 
 def main(argv=None):
@@ -515,6 +896,8 @@ def main(argv=None):
         figures["imports"] = imports_part()
     if "notebook" in args.parts:
         figures["notebook"] = notebook_part()
+    if "rendering" in args.parts:
+        figures["rendering"] = rendering_part(args.seconds)
     if "hub" in args.parts:
         key = "hub" if args.notebook == "hub-view.ipynb" else f"hub {Path(args.notebook).stem}"
         figures[key] = hub_part(args.students, args.seconds, args.notebook)
