@@ -1,7 +1,15 @@
-"""Shared fixtures: small meshes with known answers."""
+"""Shared fixtures: small meshes with known answers; one JupyterLab and one Chromium for the browser tests."""
+
+import os
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+#: screenshots, JupyterLab's log and the measured times of the browser tests (kept by CI, ignored by git)
+BROWSER_ARTIFACTS = ROOT / "tests" / "_artifacts" / "browser"
 
 #: tests/data/make_blender_files.py runs under Blender's Python (bpy), not under pytest
 collect_ignore = ["data"]
@@ -67,3 +75,46 @@ def tetrahedron():
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=np.float64)
     f = np.array([[0, 1, 3], [0, 3, 2], [0, 2, 1], [1, 2, 3]], dtype=np.int64)  # as in the lecture
     return v, f
+
+
+def _chromium_or_skip():
+    from labdriver import find_chromium
+
+    if find_chromium() is None:
+        if os.environ.get("CI"):
+            raise RuntimeError(
+                "CI must have Chromium for the browser tests: .ci/run installs Debian's chromium"
+            )
+        pytest.skip("no Chromium on this machine (Debian: apt-get install chromium)")
+
+
+@pytest.fixture(scope="session")
+def lab(tmp_path_factory):
+    """One JupyterLab for every browser test of the session, serving the student edition (what a student
+    opens: exercises not done yet). At the end its log must show no kernel restarted or crashed."""
+    from labdriver import JupyterLab
+
+    from tpskin.edition import make_student_edition
+
+    _chromium_or_skip()
+    root = tmp_path_factory.mktemp("lab")
+    (BROWSER_ARTIFACTS / "release-times.txt").unlink(missing_ok=True)  # this run's figures only
+    make_student_edition(ROOT / "notebooks", root)
+    with JupyterLab(root) as server:
+        yield server
+        log = server.log_path.read_text()
+    BROWSER_ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    shutil.copy(server.log_path, BROWSER_ARTIFACTS / "jupyterlab.log")
+    assert "KernelRestarter: restarting kernel" not in log and "Segmentation fault" not in log, log[
+        -3000:
+    ]
+
+
+@pytest.fixture(scope="session")
+def browser():
+    """One headless Chromium (a Playwright ``Browser``) for every browser test of the session."""
+    from labdriver import chromium
+
+    _chromium_or_skip()
+    with chromium() as b:
+        yield b

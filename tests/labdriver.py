@@ -138,6 +138,14 @@ class JupyterLab:
             with contextlib.suppress(OSError):
                 urllib.request.urlopen(req, timeout=30)
 
+    def shutdown_kernel(self, kernel_id):
+        """Stop one kernel (by its id, `kernel_id`), leaving the other notebooks' kernels running."""
+        req = urllib.request.Request(
+            f"{self.url}/api/kernels/{kernel_id}?token={self.token}", method="DELETE"
+        )
+        with contextlib.suppress(OSError):
+            urllib.request.urlopen(req, timeout=30)
+
     def notebook_url(self, relpath):
         return f"{self.url}/lab/tree/{relpath}?reset&token={self.token}"
 
@@ -176,6 +184,29 @@ def kernel_status(page):
             return k ? k.status : null;
         }"""
     )
+
+
+def kernel_id(page):
+    """The id of the current notebook's own kernel (None when it has none)."""
+    return page.evaluate(
+        """() => {
+            const w = window.jupyterapp && window.jupyterapp.shell.currentWidget;
+            const k = w && w.sessionContext && w.sessionContext.session && w.sessionContext.session.kernel;
+            return k ? k.id : null;
+        }"""
+    )
+
+
+def close_notebook_page(page, lab):
+    """Close ``page`` and stop its notebook's kernel (each holds a render window and a trame server);
+    other pages' kernels keep running."""
+    try:
+        kernel = kernel_id(page)
+    except Exception:  # a page already closed or crashed: nothing to read
+        kernel = None
+    page.close()
+    if kernel is not None:
+        lab.shutdown_kernel(kernel)
 
 
 def run_all_cells(page, timeout=600):

@@ -7,12 +7,13 @@ value is printed for each notebook (``release -> final picture``, the median and
 and appended to tests/_artifacts/browser/release-times.txt; it is never asserted (CI machines are noisy).
 
 Needs a Chromium (Debian: ``apt-get install chromium``, which .ci/run does). Screenshots go to
-tests/_artifacts/browser/ (kept by CI, ignored by git).
+tests/_artifacts/browser/ (kept by CI, ignored by git). One JupyterLab and one Chromium serve the whole
+session (tests/conftest.py's ``lab`` and ``browser``); a notebook run in JupyterLab by one test is handed on,
+Run All done and its kernel running, to the later tests of the same notebook (`GOES_ON`), not run again.
 """
 
 import json
 import os
-import shutil
 import time
 from pathlib import Path
 
@@ -20,10 +21,9 @@ import nbformat
 import numpy as np
 import pytest
 from labdriver import (
-    JupyterLab,
     ScreenChanges,
     cell_texts,
-    chromium,
+    close_notebook_page,
     element_pixels,
     errors_in_outputs,
     find_chromium,
@@ -53,27 +53,63 @@ if find_chromium() is None:
 pytestmark = pytest.mark.browser
 
 
+VIEWPORT = {"width": 1280, "height": 1000}
+# Notebooks that more than one test drives after Run All (a Run All is 10-40 s): the first test to run
+# one hands its page on, kernel running, to the next (`_run_notebook`); the last closes it. 09 and 11
+# are played to their end (`test_a_play_control_plays_the_animation_to_its_last_time`), 10's brush
+# paints with the mouse, 11's sliders run a redefined pose_character, in that order (the file's).
+BRUSH_NOTEBOOK = "10-beyond-skinning.ipynb"
+TP_NOTEBOOK = "11-tp-animate-the-character.ipynb"
+GOES_ON = {
+    "test_notebook_runs_live_and_its_first_slider_moves_its_view": {
+        "09-character-animation.ipynb",
+        BRUSH_NOTEBOOK,
+        TP_NOTEBOOK,
+    },
+    "test_a_play_control_plays_the_animation_to_its_last_time": {TP_NOTEBOOK},
+}
+
+
 @pytest.fixture(scope="module")
-def lab(tmp_path_factory):
-    from tpskin.edition import make_student_edition
-
-    root = tmp_path_factory.mktemp("lab")
-    (ARTIFACTS / "release-times.txt").unlink(missing_ok=True)  # this run's figures only
-    make_student_edition(ROOT / "notebooks", root)  # what a student opens: exercises not done yet
-    with JupyterLab(root) as server:
-        yield server
-        log = server.log_path.read_text()
-    ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    shutil.copy(server.log_path, ARTIFACTS / "jupyterlab.log")
-    assert "KernelRestarter: restarting kernel" not in log and "Segmentation fault" not in log, log[
-        -3000:
-    ]
+def pages(lab):
+    """{notebook: its page after Run All, handed on by the test that ran it}; closed at the end."""
+    handed = {}
+    yield handed
+    for page in handed.values():
+        close_notebook_page(page, lab)
 
 
-@pytest.fixture(scope="module")
-def browser():
-    with chromium() as b:
-        yield b
+def _new_page(browser):
+    page = browser.new_page(viewport=VIEWPORT)
+    page.add_init_script(PICTURE_CLOCK)
+    return page
+
+
+def _run_notebook(browser, lab, pages, notebook):
+    """A page of ``notebook`` after Run All, and whether it was handed on: the page an earlier test of
+    the notebook left (its kernel still running, its widgets as that test left them), else a new page
+    on which the notebook is opened and run."""
+    page = pages.pop(notebook, None)
+    if page is not None:
+        page.bring_to_front()
+        return page, True
+    page = _new_page(browser)
+    try:
+        open_notebook(page, lab, notebook)
+        run_all_cells(page, timeout=600)
+    except BaseException:
+        close_notebook_page(page, lab)
+        raise
+    return page, False
+
+
+def _done(request, pages, lab, notebook, page, passed):
+    """The end of a test: a passing test hands its page on to the next test of its notebook
+    (`GOES_ON`); otherwise the page is closed and its kernel stopped."""
+    if passed and notebook in GOES_ON.get(request.function.__name__, ()):
+        pages[notebook] = page
+    else:
+        close_notebook_page(page, lab)
 
 
 # In every frame (the views' iframes too): when each picture arrived, and, in the notebook, each key press;
@@ -349,14 +385,14 @@ def _play_then_pause(page, output, what):
 
 
 @pytest.mark.parametrize("notebook", NOTEBOOKS)
-def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, notebook):
+def test_notebook_runs_live_and_its_first_slider_moves_its_view(
+    lab, browser, pages, request, notebook
+):
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     stem = notebook.removesuffix(".ipynb")
-    page = browser.new_page(viewport={"width": 1280, "height": 1000})
-    page.add_init_script(PICTURE_CLOCK)
+    page, _ = _run_notebook(browser, lab, pages, notebook)
+    passed = False
     try:
-        open_notebook(page, lab, notebook)
-        run_all_cells(page, timeout=600)
         assert not errors_in_outputs(page), errors_in_outputs(page)
         # the student edition ran to the end: every check says "not done yet", no cell failed
         # (tests/test_notebooks.py leaves this run to here where Chromium is)
@@ -425,9 +461,9 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(lab, browser, no
             assert "subshell" in report["arrived"], (
                 f"messages did not come on a side thread: {report}"
             )
+        passed = True
     finally:
-        page.close()
-        lab.shutdown_kernels()
+        _done(request, pages, lab, notebook, page, passed)
 
 
 def _report(line):
@@ -461,7 +497,9 @@ def _png(data):
 
 
 @pytest.mark.parametrize("notebook", PLAYBACK)
-def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, notebook):
+def test_a_play_control_plays_the_animation_to_its_last_time(
+    lab, browser, pages, request, notebook
+):
     """Press play: the view shows new pictures while the kernel's clock runs, and the last is the end's.
 
     Prints the new pictures per second the browser showed while playing (never asserted).
@@ -479,12 +517,18 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
         }
         nbformat.write(nb, lab.root / notebook)
     stem = notebook.removesuffix(".ipynb")
-    page = browser.new_page(viewport={"width": 1280, "height": 1000})
-    page.add_init_script(PICTURE_CLOCK)
+    page, handed = _run_notebook(browser, lab, pages, notebook)
+    passed = False
     try:
-        open_notebook(page, lab, notebook)
-        run_all_cells(page, timeout=600)
         assert not errors_in_outputs(page), errors_in_outputs(page)
+        if handed:  # every Play's time back at its start, where Run All leaves it
+            kernel_output(
+                page,
+                "import tpskin.viewer.sliders as _s\n"
+                "for _i in _s._INTERACTIVES:\n"
+                "    if _i.play is not None:\n"
+                "        _i.clock.slider.value = _i.clock.slider.min",
+            )
         output = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-play)").first
         output.scroll_into_view_if_needed()
         view = output.locator("iframe").first
@@ -565,9 +609,9 @@ def test_a_play_control_plays_the_animation_to_its_last_time(lab, browser, noteb
             f"load average {os.getloadavg()[0]:.1f}"
         )
         _report(line)
+        passed = True
     finally:
-        page.close()
-        lab.shutdown_kernels()
+        _done(request, pages, lab, notebook, page, passed)
 
 
 # A painter on an arm, written by the test: the mouse paints the forearm's weight (`Figure.on_pick`), the
@@ -665,6 +709,11 @@ def _run_and_find_the_view(page, lab, notebook, has, what):
     """Open ``notebook``, Run All without errors; the first output with a live view and ``has``, and the view."""
     open_notebook(page, lab, notebook)
     run_all_cells(page, timeout=600)
+    return _find_the_view(page, has, what)
+
+
+def _find_the_view(page, has, what):
+    """After Run All, no errors; the first output with a live view and ``has``, and the view."""
     assert not errors_in_outputs(page), errors_in_outputs(page)
     output = page.locator(f".jp-OutputArea-output:has(iframe):has({has})").first
     output.scroll_into_view_if_needed()
@@ -693,8 +742,7 @@ def test_dragging_the_mouse_on_a_live_view_paints_the_weights_and_undo_takes_the
         "language": "python",
     }
     nbformat.write(nb, lab.root / PAINTING_NOTEBOOK)
-    page = browser.new_page(viewport={"width": 1280, "height": 1000})
-    page.add_init_script(PICTURE_CLOCK)
+    page = _new_page(browser)
     try:
         output, view = _run_and_find_the_view(
             page, lab, PAINTING_NOTEBOOK, ".widget-toggle-button", "the painting view"
@@ -785,23 +833,21 @@ def test_dragging_the_mouse_on_a_live_view_paints_the_weights_and_undo_takes_the
         _report(line)
         assert not errors_in_outputs(page), errors_in_outputs(page)
     finally:
-        page.close()
-        lab.shutdown_kernels()
+        close_notebook_page(page, lab)
 
 
 def test_notebook_09s_brush_paints_with_the_mouse_and_its_undo_toggle_takes_the_stroke_back(
-    lab, browser
+    lab, browser, pages, request
 ):
     """Notebook 09 as a student runs it (Run All has painted the forearm onto the forearm): brush on
     "remove", a drag across the forearm of its painting view takes the forearm's weight away there with the
-    sliders' brush, and the "undo" toggle takes the stroke back."""
-    notebook = "10-beyond-skinning.ipynb"
-    page = browser.new_page(viewport={"width": 1280, "height": 1000})
-    page.add_init_script(PICTURE_CLOCK)
+    sliders' brush, and the "undo" toggle takes the stroke back. (The page may be the one the slider
+    test left: its sliders moved, in "look" mode, which paints nothing.)"""
+    notebook = BRUSH_NOTEBOOK
+    page, _ = _run_notebook(browser, lab, pages, notebook)
+    passed = False
     try:
-        output, view = _run_and_find_the_view(
-            page, lab, notebook, ".widget-toggle-buttons", "09's painting view"
-        )
+        output, view = _find_the_view(page, ".widget-toggle-buttons", "09's painting view")
         time.sleep(1.0)
         message = page.locator(".jp-OutputArea-output", has_text="Mouse:").first.inner_text()
         assert "Mouse: click or drag on the arm" in message, message
@@ -850,14 +896,13 @@ def test_notebook_09s_brush_paints_with_the_mouse_and_its_undo_toggle_takes_the_
             what="09's undo toggle to take the stroke back",
         )
         assert not errors_in_outputs(page), errors_in_outputs(page)
+        passed = True
     finally:
-        page.close()
-        lab.shutdown_kernels()
+        _done(request, pages, lab, notebook, page, passed)
 
 
 # The TP's live view runs the student's functions: after Run All, a deliberately wrong pose_character (the
 # right one squashed to 60 % of its height) is defined in the kernel, and a slider is dragged.
-TP_NOTEBOOK = "11-tp-animate-the-character.ipynb"
 TP_WRONG = """\
 import tpskin.exercises
 _right = tpskin.exercises.get("pose_character").reference
@@ -890,21 +935,15 @@ def _drag_by_keys(page, output, steps=60, every=0.01):
     return first, last, float(readout.inner_text().replace("\u2212", "-"))  # a minus sign
 
 
-def test_the_tp_sliders_run_the_students_own_pose_character(lab, browser):
+def test_the_tp_sliders_run_the_students_own_pose_character(lab, browser, pages, request):
     """Redefine pose_character in the TP's kernel, drag a slider: the view shows the new function's skin,
     not the reference's at the same pose. Prints the new pictures per second while dragging (never asserted).
     """
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    page = browser.new_page(viewport={"width": 1280, "height": 1000})
-    page.add_init_script(PICTURE_CLOCK)
+    page, _ = _run_notebook(browser, lab, pages, TP_NOTEBOOK)
+    passed = False
     try:
-        output, view = _run_and_find_the_view(
-            page,
-            lab,
-            TP_NOTEBOOK,
-            ".widget-toggle-buttons",
-            "the TP's live view",
-        )
+        output, view = _find_the_view(page, ".widget-toggle-buttons", "the TP's live view")
         output = page.locator(
             ".jp-OutputArea-output:has(iframe):has(.widget-slider):not(:has(.widget-play))"
         ).first
@@ -958,6 +997,6 @@ def test_the_tp_sliders_run_the_students_own_pose_character(lab, browser):
             f"the reference); load average {os.getloadavg()[0]:.1f}"
         )
         assert not errors_in_outputs(page), errors_in_outputs(page)
+        passed = True
     finally:
-        page.close()
-        lab.shutdown_kernels()
+        _done(request, pages, lab, TP_NOTEBOOK, page, passed)

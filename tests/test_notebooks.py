@@ -69,40 +69,61 @@ def student_edition(tmp_path_factory):
     return make_student_edition(ROOT / "notebooks", out)
 
 
-@pytest.mark.notebooks
 @pytest.mark.parametrize("index", range(len(SOURCES)), ids=IDS)
-def test_student_edition_runs_to_the_end(student_edition, index):
-    """Solutions removed, every check says 'not done yet', and every cell after them still runs.
-
-    Where Chromium is installed (and always under CI) tests/test_browser.py runs this same student edition
-    to the end in a real JupyterLab and asserts the same of it (`student_edition_problems`); running it a
-    second time headless would add minutes and nothing else, so this headless run is for machines
-    without a browser.
-    """
-    path = student_edition[index]
-    nb = nbformat.read(path, as_version=4)
+def test_student_edition_has_no_solutions(student_edition, index):
+    """Solutions removed: every exercise is the stub that says 'not done yet'."""
+    nb = nbformat.read(student_edition[index], as_version=4)
     text_all = "".join("".join(c.source) for c in nb.cells)
     assert "### BEGIN SOLUTION" not in text_all
     if CHECK_MARK in text_all:
         assert 'raise NotImplementedError("not done yet")' in text_all
-    if find_chromium() is not None or os.environ.get("CI"):
-        pytest.skip(
-            "run to the end in JupyterLab by tests/test_browser.py (the same student edition)"
+
+
+#: Where Chromium is installed (and always under CI), tests/test_browser.py runs this same student
+#: edition to the end in a real JupyterLab and asserts the same of it (`student_edition_problems`);
+#: running it a second time headless would add minutes and nothing else, so the headless run is
+#: collected only on machines without a browser.
+IN_THE_BROWSER = find_chromium() is not None or bool(os.environ.get("CI"))
+
+if IN_THE_BROWSER:
+
+    def test_the_browser_test_runs_every_student_notebook_to_the_end():
+        """The headless run is left to tests/test_browser.py: its JupyterLab test is parametrized over
+        every notebook and asserts of each what the headless run would (`student_edition_problems`)."""
+        import test_browser
+
+        test = test_browser.test_notebook_runs_live_and_its_first_slider_moves_its_view
+        (mark,) = [m for m in test.pytestmark if m.name == "parametrize"]
+        assert list(mark.args[1]) == [p.name for p in SOURCES]
+        assert "student_edition_problems" in test.__code__.co_names, (
+            "the browser test no longer asserts that the student edition ran to the end"
         )
-    NotebookClient(
-        nb, timeout=900, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}
-    ).execute()
-    cells = [
-        (
-            c.source,
-            "".join(o.get("text", "") for o in c.outputs if o.get("output_type") == "stream"),
-            [f"{o.ename}: {o.evalue}" for o in c.outputs if o.get("output_type") == "error"],
-        )
-        for c in nb.cells
-        if c.cell_type == "code"
-    ]
-    problems = student_edition_problems(cells)
-    assert not problems, "\n".join(problems)
+
+else:
+
+    @pytest.mark.notebooks
+    @pytest.mark.parametrize("index", range(len(SOURCES)), ids=IDS)
+    def test_student_edition_runs_to_the_end(student_edition, index):
+        """Every check says 'not done yet', and every cell after them still runs (headless)."""
+        path = student_edition[index]
+        nb = nbformat.read(path, as_version=4)
+        NotebookClient(
+            nb,
+            timeout=900,
+            kernel_name="python3",
+            resources={"metadata": {"path": str(path.parent)}},
+        ).execute()
+        cells = [
+            (
+                c.source,
+                "".join(o.get("text", "") for o in c.outputs if o.get("output_type") == "stream"),
+                [f"{o.ename}: {o.evalue}" for o in c.outputs if o.get("output_type") == "error"],
+            )
+            for c in nb.cells
+            if c.cell_type == "code"
+        ]
+        problems = student_edition_problems(cells)
+        assert not problems, "\n".join(problems)
 
 
 def test_links_between_notebooks_resolve():
