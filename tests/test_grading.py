@@ -3,6 +3,7 @@
 import json
 import os
 import shutil
+from concurrent.futures import ThreadPoolExecutor
 
 import nbformat
 import pytest
@@ -192,8 +193,12 @@ def test_parallel_table_is_the_serial_table_and_shards_merge_into_it(source, tmp
         tmp_path, source, {"ann": asked, "bob": _student(source), "cy": _solution(source)}
     )
     (folder / "cy" / source.name).rename(folder / "cy" / "00-old-warm-up.ipynb")
-    serial = grade_folder(folder, source.parent, jobs=1, seed=7)
-    parallel = grade_folder(folder, source.parent, jobs=2, seed=7)
+    # the five gradings share nothing but their input: run at once (each kernel is mostly waited on)
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        serial, parallel, *parts = pool.map(
+            lambda kw: grade_folder(folder, source.parent, seed=7, **kw),
+            [{"jobs": 1}, {"jobs": 2}] + [{"shard": (k, 3)} for k in (1, 2, 3)],
+        )
     assert format_table(parallel) == format_table(serial)
     assert [(g.notebook, g.score) for g in serial] == [(source.name, 1), (source.name, 0)] + [
         (source.name, 1)
@@ -206,10 +211,7 @@ def test_parallel_table_is_the_serial_table_and_shards_merge_into_it(source, tmp
     ]
     assert f"hints used: triangle_area 2/{n_steps}" in table.splitlines()[2]  # ann's line only
     assert table.count("hints used") == 1
-    shards = []
-    for k in (1, 2, 3):
-        part = grade_folder(folder, source.parent, shard=(k, 3), seed=7)
-        shards.append(write_csv(part, tmp_path / f"shard{k}.csv"))
+    shards = [write_csv(part, tmp_path / f"shard{k}.csv") for k, part in enumerate(parts, 1)]
     assert format_table(merge_csv(shards)) == table
     whole = write_csv(serial, tmp_path / "all.csv")
     merged = write_csv(merge_csv(shards), tmp_path / "merged.csv")
@@ -530,8 +532,11 @@ def test_one_run_per_student_grades_each_notebook_as_if_alone(source, three_sour
         for name, nb in zip(names, notebooks, strict=True):
             _submit(tmp_path, nb, student=student).rename(tmp_path / "submissions" / student / name)
     kw = dict(cell_timeout=10, notebook_timeout=16)
-    # the settings as one record: the notebook limit reaches the run (ann's hang is stopped at 16 s)
-    grades = grade_folder(tmp_path / "submissions", three_sources, options=GradeOptions(**kw))
+    # the settings as one record: the notebook limit reaches the run (ann's hang is stopped at 16 s);
+    # two jobs for two students: still one run each, bob's while ann's hang sleeps
+    grades = grade_folder(
+        tmp_path / "submissions", three_sources, options=GradeOptions(jobs=2, **kw)
+    )
     # bob's three shared one run (his crash then alone, neutralised); ann's crash shared hers too,
     # and after her hang stopped that run her last notebook ran alone anyway
     bobs = [g for g in grades if g.student == "bob"]
