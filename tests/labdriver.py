@@ -210,18 +210,30 @@ def close_notebook_page(page, lab):
 
 
 def run_all_cells(page, timeout=600):
-    """Run every cell and wait until the kernel is idle with no cell left queued or running."""
+    """Run every cell and wait until JupyterLab's Run All has ended and the kernel is idle with no cell
+    left queued or running.
+
+    The end of Run All is its command's promise (kept in the page, never awaited by Playwright): the
+    prompts alone can say "done" too early, a windowed notebook renders only the cells in sight.
+    """
     wait_until(lambda: kernel_status(page) == "idle", 120, what="the notebook's kernel to start")
-    page.evaluate("() => { window.jupyterapp.commands.execute('notebook:run-all-cells'); }")
-    time.sleep(1.0)
+    page.evaluate(
+        """() => {
+            window.__tpskinRunAll = false;
+            const ended = () => { window.__tpskinRunAll = true; };
+            window.jupyterapp.commands.execute('notebook:run-all-cells').then(ended, ended);
+        }"""
+    )
 
     def finished():
+        if not page.evaluate("() => window.__tpskinRunAll === true"):
+            return False
         if kernel_status(page) != "idle":
             return False
         prompts = page.locator(".jp-CodeCell .jp-InputPrompt").all_inner_texts()
         return not any("*" in p for p in prompts)
 
-    wait_until(finished, timeout, interval=0.5, what="all cells to finish")
+    wait_until(finished, timeout, interval=0.25, what="all cells to finish")
 
 
 def kernel_output(page, code, timeout_ms=30000):
