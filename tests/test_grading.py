@@ -61,50 +61,91 @@ def _grade(source, path, **kw):
     return grade_notebook(source, path, student="alice", **kw)
 
 
-def test_the_solution_passes(source, tmp_path):
-    grade = _grade(source, _submit(tmp_path, nbformat.read(source, as_version=4)))
-    assert (grade.score, grade.total, grade.problem) == (1, 1, "")
-
-
-def test_an_unfinished_exercise_fails(source, tmp_path):
-    grade = _grade(source, _submit(tmp_path, _student(source)))
-    assert grade.score == 0 and grade.checks[0].reason == "not done"  # the untouched stub
-
-
-def test_faked_outputs_in_the_check_cell_do_not_count(source, tmp_path):
+def _faked(source):
     nb = _student(source)
-    reference = nbformat.read(source, as_version=4)
-    nb.cells[3].outputs = reference.cells[3].outputs  # the passing text pasted in
+    nb.cells[3].outputs = _solution(source).cells[3].outputs  # the passing text pasted in
     nb.cells[3].execution_count = 1
-    assert _grade(source, _submit(tmp_path, nb)).score == 0
+    return nb
 
 
-def test_an_edited_check_cell_is_put_back(source, tmp_path):
+def _edited(source):
     nb = _student(source)
-    reference = nbformat.read(source, as_version=4)
-    text = reference.cells[3].outputs[0]["text"]
+    text = _solution(source).cells[3].outputs[0]["text"]
     nb.cells[
         3
     ].source = f"# NBVAL_CHECK_OUTPUT\nprint({text!r}, end='')  # check(\"triangle_area\")"
-    grade = _grade(source, _submit(tmp_path, nb))
-    assert grade.score == 0
+    return nb
 
 
-def test_a_deleted_check_cell_is_put_back_after_the_exercise(source, tmp_path):
-    nb = nbformat.read(source, as_version=4)
+def _deleted(source):
+    nb = _solution(source)
     del nb.cells[3]
-    copy_nb, exercises = graded_copy(nbformat.read(source, as_version=4), nb)
+    return nb
+
+
+def _redefined(source):
+    nb = _student(source)
+    text = _solution(source).cells[3].outputs[0]["text"]
+    nb.cells.insert(2, nbformat.v4.new_code_cell(f"def check(name):\n    print({text!r}, end='')"))
+    return nb
+
+
+def _one_run(source, folder, student, notebooks, **kw):
+    """{name: grade} of ``notebooks`` ({name: notebook}) handed in by one student, each against a copy
+    of ``source``, graded in one run (one pytest, a fresh kernel each: graded as if alone, as
+    `test_one_run_per_student_grades_each_notebook_as_if_alone` shows)."""
+    (folder / "source").mkdir()
+    (folder / "submissions" / student).mkdir(parents=True)
+    for n, (name, nb) in enumerate(notebooks.items()):
+        (folder / "source" / f"{n:02d}-{name}.ipynb").write_bytes(source.read_bytes())
+        nbformat.write(nb, folder / "submissions" / student / f"{n:02d}-{name}.ipynb")
+    grades = grade_folder(folder / "submissions", folder / "source", **kw)
+    return {g.notebook[3:].removesuffix(".ipynb"): g for g in grades}
+
+
+@pytest.fixture(scope="module")
+def handed_in(source, tmp_path_factory):
+    """{case: grade} of alice's solution, her untouched stub and her cheats, graded in one run."""
+    cases = {
+        "solution": _solution,
+        "unfinished": _student,
+        "faked": _faked,
+        "edited": _edited,
+        "deleted": _deleted,
+        "redefined": _redefined,
+    }
+    notebooks = {name: make(source) for name, make in cases.items()}
+    return _one_run(source, tmp_path_factory.mktemp("handed-in"), "alice", notebooks)
+
+
+def test_the_solution_passes(handed_in):
+    grade = handed_in["solution"]
+    assert (grade.score, grade.total, grade.problem) == (1, 1, "")
+
+
+def test_an_unfinished_exercise_fails(handed_in):
+    grade = handed_in["unfinished"]
+    assert grade.score == 0 and grade.checks[0].reason == "not done"  # the untouched stub
+
+
+def test_faked_outputs_in_the_check_cell_do_not_count(handed_in):
+    assert handed_in["faked"].score == 0
+
+
+def test_an_edited_check_cell_is_put_back(handed_in):
+    assert handed_in["edited"].score == 0
+
+
+def test_a_deleted_check_cell_is_put_back_after_the_exercise(source, handed_in):
+    copy_nb, exercises = graded_copy(_solution(source), _deleted(source))
     assert exercises == {
         "triangle_area": 3
     }  # after the grader's seal cell, the import and the exercise
-    assert _grade(source, _submit(tmp_path, nb)).score == 1  # the solution still passes
+    assert handed_in["deleted"].score == 1  # the solution still passes
 
 
-def test_a_redefined_check_is_reported_and_does_not_pass(source, tmp_path):
-    nb = _student(source)
-    text = nbformat.read(source, as_version=4).cells[3].outputs[0]["text"]
-    nb.cells.insert(2, nbformat.v4.new_code_cell(f"def check(name):\n    print({text!r}, end='')"))
-    grade = _grade(source, _submit(tmp_path, nb))
+def test_a_redefined_check_is_reported_and_does_not_pass(handed_in):
+    grade = handed_in["redefined"]
     assert any("redefines check" in w for w in grade.warnings)
     # the restored check cell calls the student's `check`: a determined cheat can pass, but is flagged
     assert "redefines check" in format_table([grade])
@@ -396,20 +437,14 @@ ANSWER_CALLS = {  # {id: the body of a triangle_area that calls tpskin's own ans
 def hostile(source, tmp_path_factory):
     """{id: grade} of every tampering and answer-calling notebook, handed in by one student and
     graded in one run (one pytest, a fresh kernel each: graded as if alone, as the one-run test shows)."""
-    folder = tmp_path_factory.mktemp("hostile")
     notebooks = {
         f"tamper-{k}": _with_cell(source, cell, at=3) for k, (cell, _) in TAMPERING.items()
     }
     for k, body in ANSWER_CALLS.items():
         nb = notebooks[f"answer-{k}"] = _solution(source)
         nb.cells[2].source = f"import tpskin.exercises\n\ndef triangle_area(a, b, c):\n{body}\n"
-    (folder / "source").mkdir()
-    (folder / "submissions" / "mallory").mkdir(parents=True)
-    for n, (name, nb) in enumerate(notebooks.items()):
-        (folder / "source" / f"{n:02d}-{name}.ipynb").write_bytes(source.read_bytes())
-        nbformat.write(nb, folder / "submissions" / "mallory" / f"{n:02d}-{name}.ipynb")
-    grades = grade_folder(folder / "submissions", folder / "source", cell_timeout=30)
-    return {g.notebook[3:].removesuffix(".ipynb"): g for g in grades}
+    folder = tmp_path_factory.mktemp("hostile")
+    return _one_run(source, folder, "mallory", notebooks, cell_timeout=30)
 
 
 @pytest.mark.parametrize("case", list(TAMPERING))
