@@ -138,6 +138,14 @@ class JupyterLab:
             with contextlib.suppress(OSError):
                 urllib.request.urlopen(req, timeout=30)
 
+    def shutdown_kernel(self, kernel_id):
+        """Stop one kernel (by its id, `kernel_id`), leaving the other notebooks' kernels running."""
+        req = urllib.request.Request(
+            f"{self.url}/api/kernels/{kernel_id}?token={self.token}", method="DELETE"
+        )
+        with contextlib.suppress(OSError):
+            urllib.request.urlopen(req, timeout=30)
+
     def notebook_url(self, relpath):
         return f"{self.url}/lab/tree/{relpath}?reset&token={self.token}"
 
@@ -178,19 +186,54 @@ def kernel_status(page):
     )
 
 
+def kernel_id(page):
+    """The id of the current notebook's own kernel (None when it has none)."""
+    return page.evaluate(
+        """() => {
+            const w = window.jupyterapp && window.jupyterapp.shell.currentWidget;
+            const k = w && w.sessionContext && w.sessionContext.session && w.sessionContext.session.kernel;
+            return k ? k.id : null;
+        }"""
+    )
+
+
+def close_notebook_page(page, lab):
+    """Close ``page`` and stop its notebook's kernel (each holds a render window and a trame server);
+    other pages' kernels keep running."""
+    try:
+        kernel = kernel_id(page)
+    except Exception:  # a page already closed or crashed: nothing to read
+        kernel = None
+    page.close()
+    if kernel is not None:
+        lab.shutdown_kernel(kernel)
+
+
 def run_all_cells(page, timeout=600):
-    """Run every cell and wait until the kernel is idle with no cell left queued or running."""
+    """Run every cell and wait until JupyterLab's Run All has ended and the kernel is idle with no cell
+    left queued or running.
+
+    The end of Run All is its command's promise (kept in the page, never awaited by Playwright): the
+    prompts alone can say "done" too early, a windowed notebook renders only the cells in sight.
+    """
     wait_until(lambda: kernel_status(page) == "idle", 120, what="the notebook's kernel to start")
-    page.evaluate("() => { window.jupyterapp.commands.execute('notebook:run-all-cells'); }")
-    time.sleep(1.0)
+    page.evaluate(
+        """() => {
+            window.__tpskinRunAll = false;
+            const ended = () => { window.__tpskinRunAll = true; };
+            window.jupyterapp.commands.execute('notebook:run-all-cells').then(ended, ended);
+        }"""
+    )
 
     def finished():
+        if not page.evaluate("() => window.__tpskinRunAll === true"):
+            return False
         if kernel_status(page) != "idle":
             return False
         prompts = page.locator(".jp-CodeCell .jp-InputPrompt").all_inner_texts()
         return not any("*" in p for p in prompts)
 
-    wait_until(finished, timeout, interval=0.5, what="all cells to finish")
+    wait_until(finished, timeout, interval=0.25, what="all cells to finish")
 
 
 def kernel_output(page, code, timeout_ms=30000):
