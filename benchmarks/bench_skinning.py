@@ -42,8 +42,11 @@ Every method runs once untimed (JIT loading, page faults), then the methods take
 ``--repeats`` rounds (a fast method is called several times per round, about 50 ms of it), so
 that a busy machine slows them all alike; after each libigl call the run rests 0.3 s, untimed, until
 OpenBLAS's threads stop spinning. The table shows the median and the best frame time, and
-the median's (and the best's) ratio to the memory bound, and the median CPU time of the process
-per call (all threads: the work a frame costs, whatever share of the cores the run gets).
+the median's (and the best's) ratio to the memory bound, the median's ratio to the bound of the
+all-core copy alone (``x all-core``: the brief's "physical limit" for a kernel that runs on all
+cores; on a machine where one thread copies faster than all of them, ``x bound`` is the stricter),
+and the median CPU time of the process per call (all threads: the work a frame costs, whatever
+share of the cores the run gets).
 """
 
 from __future__ import annotations
@@ -420,7 +423,7 @@ def main():
     )
     header = (
         f"{'skin':<5}{'n_vertices':>11}{'bones':>6}{'index':>7}  {'method':<24}{'median ms':>10}"
-        f"{'best ms':>9}{'x bound':>9}{'best x':>8}{'CPU ms':>8}"
+        f"{'best ms':>9}{'x bound':>9}{'best x':>8}{'x all-core':>11}{'CPU ms':>8}"
     )
     print(header)
     print("-" * len(header))
@@ -438,9 +441,11 @@ def main():
                     before,
                 )
                 for skin, name, ms, best, ratio, best_ratio, work in rows:
+                    all_core = ratio * every / bandwidth  # the median over the all-core bound
                     print(
                         f"{skin:<5}{n_vertices:>11}{n_bones:>6}{index_dtype:>7}  {name:<24}"
-                        f"{ms:>10.2f}{best:>9.2f}{ratio:>9.1f}{best_ratio:>8.1f}{work:>8.1f}"
+                        f"{ms:>10.2f}{best:>9.2f}{ratio:>9.1f}{best_ratio:>8.1f}{all_core:>11.1f}"
+                        f"{work:>8.1f}"
                     )
                 print(f"  ({n_bytes / 1e6:.0f} MB per frame)\n")
     if not args.no_blends:
