@@ -150,15 +150,38 @@ class JupyterLab:
         return f"{self.url}/lab/tree/{relpath}?reset&token={self.token}"
 
 
+_PLAYWRIGHT = {"instance": None, "users": 0}
+
+
 @contextlib.contextmanager
-def chromium(executable=None):
+def playwright():
+    """The process's one Playwright (its sync API cannot run twice at once in a thread).
+
+    The first user starts it, the last one to leave stops it: the session's Chromium (conftest's
+    ``browser``) and a test's own (the hub's students, software WebGL) share it.
+    """
     from playwright.sync_api import sync_playwright
 
+    if _PLAYWRIGHT["instance"] is None:
+        _PLAYWRIGHT["instance"] = sync_playwright().start()
+    _PLAYWRIGHT["users"] += 1
+    try:
+        yield _PLAYWRIGHT["instance"]
+    finally:
+        _PLAYWRIGHT["users"] -= 1
+        if _PLAYWRIGHT["users"] == 0:
+            _PLAYWRIGHT["instance"].stop()
+            _PLAYWRIGHT["instance"] = None
+
+
+@contextlib.contextmanager
+def chromium(executable=None, extra_args=()):
+    """A headless Chromium (`CHROMIUM_FLAGS` and ``extra_args``), launched by the process's `playwright`."""
     executable = executable or find_chromium()
     if executable is None:
         raise RuntimeError("no Chromium found (Debian: apt-get install chromium)")
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=executable, args=CHROMIUM_FLAGS)
+    with playwright() as p:
+        browser = p.chromium.launch(executable_path=executable, args=[*CHROMIUM_FLAGS, *extra_args])
         try:
             yield browser
         finally:

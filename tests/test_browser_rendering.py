@@ -20,8 +20,8 @@ import nbformat
 import numpy as np
 import pytest
 from labdriver import (
-    CHROMIUM_FLAGS,
     JupyterLab,
+    chromium,
     element_pixels,
     errors_in_outputs,
     find_chromium,
@@ -93,14 +93,9 @@ def lab(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def browser():
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=find_chromium(), args=CHROMIUM_FLAGS + WEBGL_FLAGS)
-        try:
-            yield b
-        finally:
-            b.close()
+    """A Chromium of its own, with software WebGL (the session's has none)."""
+    with chromium(extra_args=WEBGL_FLAGS) as b:
+        yield b
 
 
 class ViewSocket:
