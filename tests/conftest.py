@@ -88,9 +88,12 @@ def _chromium_or_skip():
         pytest.skip("no Chromium on this machine (Debian: apt-get install chromium)")
 
 
-@pytest.fixture(scope="session")
+# Module-scoped, not session-scoped: a live Playwright's event loop counts as running in this thread,
+# so tpskin's figures made by later tests in this process (tests/test_viewer.py) would hand their
+# pictures to it; Chromium and its loop stop when the module that used them ends.
+@pytest.fixture(scope="module")
 def lab(tmp_path_factory):
-    """One JupyterLab for every browser test of the session, serving the student edition (what a student
+    """One JupyterLab for every browser test of a module, serving the student edition (what a student
     opens: exercises not done yet). At the end its log must show no kernel restarted or crashed."""
     from labdriver import JupyterLab
 
@@ -110,9 +113,9 @@ def lab(tmp_path_factory):
     ]
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def browser():
-    """One headless Chromium (a Playwright ``Browser``) for every browser test of the session."""
+    """One headless Chromium (a Playwright ``Browser``) for every browser test of a module."""
     from labdriver import chromium
 
     _chromium_or_skip()

@@ -8,7 +8,7 @@ and appended to tests/_artifacts/browser/release-times.txt; it is never asserted
 
 Needs a Chromium (Debian: ``apt-get install chromium``, which .ci/run does). Screenshots go to
 tests/_artifacts/browser/ (kept by CI, ignored by git). One JupyterLab and one Chromium serve the whole
-session (tests/conftest.py's ``lab`` and ``browser``); a notebook run in JupyterLab by one test is handed on,
+module (tests/conftest.py's ``lab`` and ``browser``); a notebook run in JupyterLab by one test is handed on,
 Run All done and its kernel running, to the later tests of the same notebook (`GOES_ON`), not run again.
 """
 
