@@ -29,7 +29,6 @@ update, and the changed arrays as well: correct, only more bytes).
 
 from __future__ import annotations
 
-import asyncio
 import collections
 import threading
 import time
@@ -38,6 +37,7 @@ import weakref
 import numpy as np
 
 from ._trame_internals import warn_once
+from .scheduler import running_loop
 
 __all__ = ["DELTA_TOPIC", "ArrayRequests", "BrowserScene", "array_requests", "single_precision"]
 
@@ -129,7 +129,7 @@ class BrowserScene:
         self._helper = helper
         self._settle = float(settle)
         self._settle_handle = None
-        self._loop = _running_loop()
+        self._loop = running_loop()
         self.closed = False
         self._cameras = _cameras(plotter)  # as the first scene sent them
         self._requests = array_requests(server)
@@ -260,7 +260,7 @@ class BrowserScene:
 
     def _send_pending(self):
         if self._pending and not self.closed:
-            loop = self._loop or _running_loop()
+            loop = self._loop or running_loop()
             if loop is not None:
                 loop.call_soon(self.push)
             else:
@@ -276,7 +276,7 @@ class BrowserScene:
 
     def _schedule_settle(self):
         self._cancel_settle()
-        loop = _running_loop()
+        loop = running_loop()
         if loop is None or self._settle < 0:
             self.store_scene()
         else:
@@ -438,11 +438,3 @@ def _drop_cameras(description):
             description["properties"] = {}
         for child in description.get("dependencies") or ():
             _drop_cameras(child)
-
-
-def _running_loop():
-    """The asyncio loop running on this thread, or None."""
-    try:
-        return asyncio.get_running_loop()
-    except RuntimeError:
-        return None

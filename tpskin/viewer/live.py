@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
 import collections
 import io
 import threading
@@ -12,6 +11,7 @@ import weakref
 import numpy as np
 
 from . import _trame_internals
+from .scheduler import running_loop
 
 __all__ = ["LiveImages"]
 
@@ -66,7 +66,7 @@ class LiveImages:
         self._refine_after = float(refine_after)
         self._refine_handle = None
         self._geometry_stale = False
-        self._loop = _running_loop()
+        self._loop = running_loop()
         self._w2i = vtkWindowToImageFilter()
         self._w2i.SetInput(self._rw)
         self._w2i.ReadFrontBufferOff()
@@ -148,7 +148,7 @@ class LiveImages:
             self._geometry_stale = False
             return
         self._cancel_refine()
-        loop = _running_loop()
+        loop = running_loop()
         try:
             if loop is not None and self._refine_after >= 0:
                 self._rw.SetMultiSamples(0)
@@ -247,10 +247,3 @@ class LiveImages:
         self.closed = True
         self.still()
         self._rw = None
-
-
-def _running_loop():
-    try:
-        return asyncio.get_running_loop()
-    except RuntimeError:
-        return None

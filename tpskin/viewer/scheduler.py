@@ -12,7 +12,7 @@ import asyncio
 import threading
 from collections.abc import Mapping
 
-__all__ = ["MainLoopScheduler"]
+__all__ = ["MainLoopScheduler", "running_loop"]
 
 
 class MainLoopScheduler:
@@ -59,10 +59,7 @@ class MainLoopScheduler:
         self._lock = threading.Lock()
         self._pending: dict | None = None
         self._scheduled = False
-        try:
-            self._loop = asyncio.get_running_loop()
-        except RuntimeError:
-            self._loop = None
+        self._loop = running_loop()
         self._main = threading.main_thread()
 
     def submit(self, values: Mapping) -> None:
@@ -100,3 +97,11 @@ class MainLoopScheduler:
             finally:
                 if self._loop is not None:
                     self._next_start = self._loop.time() + self._min_gap
+
+
+def running_loop():
+    """The asyncio loop running on this thread (the kernel's, on its main thread), or None."""
+    try:
+        return asyncio.get_running_loop()
+    except RuntimeError:
+        return None
