@@ -198,26 +198,26 @@ def wait_until(predicate, timeout, interval=0.25, what="condition"):
     raise TimeoutError(f"timed out after {timeout} s waiting for {what}")
 
 
-def kernel_status(page):
-    """The kernel status of the current notebook's own session ('idle', 'busy', ... or None)."""
+def _kernel_field(page, field):
+    """A field of the current notebook's own kernel (``status``, ``id``), or None when it has none."""
     return page.evaluate(
-        """() => {
+        """(field) => {
             const w = window.jupyterapp && window.jupyterapp.shell.currentWidget;
             const k = w && w.sessionContext && w.sessionContext.session && w.sessionContext.session.kernel;
-            return k ? k.status : null;
-        }"""
+            return k ? k[field] : null;
+        }""",
+        field,
     )
+
+
+def kernel_status(page):
+    """The kernel status of the current notebook's own session ('idle', 'busy', ... or None)."""
+    return _kernel_field(page, "status")
 
 
 def kernel_id(page):
     """The id of the current notebook's own kernel (None when it has none)."""
-    return page.evaluate(
-        """() => {
-            const w = window.jupyterapp && window.jupyterapp.shell.currentWidget;
-            const k = w && w.sessionContext && w.sessionContext.session && w.sessionContext.session.kernel;
-            return k ? k.id : null;
-        }"""
-    )
+    return _kernel_field(page, "id")
 
 
 def close_notebook_page(page, lab):
