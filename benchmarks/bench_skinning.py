@@ -7,6 +7,8 @@ Run on demand (not a test; it never gates CI)::
 Options: ``--sizes 100000 1000000``, ``--bones 2 20``, ``--indices int64 int32``, ``--repeats 7``,
 ``--quick`` (10k and 100k vertices, 3 repeats), ``--before REV`` (also time the kernels of
 ``tpskin/_fast/skinning.py`` as of git revision ``REV``, in the same rounds: see below),
+``--paired N`` (with ``--before``: only N alternating calls of both kernels, and the median of
+the paired ratios),
 ``--no-blends`` (skip the last table), ``--blends`` (only the last table: LBS, DQS and
 ``exponential_map_skinning``, numpy only, on the kit's character, 6 326 vertices, then on tubes
 of ``--sizes`` vertices). See ``benchmarks/README.md`` for the accounting and the last results.
@@ -366,7 +368,16 @@ def parse_arguments():
         metavar="REV",
         help="also time tpskin/_fast/skinning.py as of git revision REV, in the same rounds",
     )
+    parser.add_argument(
+        "--paired",
+        type=int,
+        metavar="N",
+        help="with --before: only alternate N calls of the current and the REV kernels, call by "
+        "call, and print each one's median and the median of the paired ratios",
+    )
     args = parser.parse_args()
+    if args.paired and not args.before:
+        parser.error("--paired needs --before REV")
     if args.quick:
         args.sizes, args.repeats = [10_000, 100_000], 3
     return args
@@ -382,6 +393,37 @@ def warm_up(indices, before, rng):
                 with_kernels(module, partial(skin, tiny[0], sparse, tiny[3], kernels="numba"))()
         for skin in (linear_blend_skinning, dual_quaternion_skinning):
             with_kernels(module, partial(skin, tiny[0], tiny[2], tiny[3], kernels="numba"))()
+
+
+def paired(sizes, n_bones, indices, before, n_pairs, rng):
+    """Alternate the current kernels and ``before``'s, call by call, ``n_pairs`` times.
+
+    Each pair runs within milliseconds, so the machine's changes of speed (these cores' compute
+    varies by up to 2x within an hour) reach both calls alike: the median of the paired ratios
+    (before / now, above 1 when the current kernel is faster) is steadier than two medians.
+    """
+    name, module = before
+    print(f"\npaired calls, {n_pairs} pairs: now / {name} (median ms, paired ratio before / now)")
+    for n_vertices in sizes:
+        vertices, (idx, w), _, transforms = make_rig(n_vertices, n_bones, rng)
+        for index_dtype in indices:
+            sparse = (idx.astype(INDEX_DTYPES[index_dtype]), w)
+            for label, skin in (("LBS", linear_blend_skinning), ("DQS", dual_quaternion_skinning)):
+                now = partial(skin, vertices, sparse, transforms, kernels="numba")
+                then = with_kernels(module, now)
+                np.testing.assert_allclose(now(), then(), atol=1e-12)
+                times = np.empty((n_pairs, 2))
+                for i in range(n_pairs):
+                    for j, f in enumerate((now, then)):
+                        t0 = time.perf_counter()
+                        f()
+                        times[i, j] = time.perf_counter() - t0
+                ratio = np.median(times[:, 1] / times[:, 0])
+                print(
+                    f"{label:<5}{n_vertices:>11}{n_bones:>6}{index_dtype:>7}  "
+                    f"now {1e3 * np.median(times[:, 0]):7.2f}  {name} "
+                    f"{1e3 * np.median(times[:, 1]):7.2f}  ratio {ratio:5.3f}"
+                )
 
 
 def main():
@@ -404,6 +446,10 @@ def main():
     ):
         print(f"  {var}={os.environ.get(var, '(unset)')}")
     print(f"  load average at start: {os.getloadavg()[0]:.2f}")
+    if args.paired:
+        paired(args.sizes, args.bones[-1], args.indices, before, args.paired, rng)
+        print(f"load average at end: {os.getloadavg()[0]:.2f}")
+        return
     if args.blends:
         compare_blends(args.sizes, args.repeats)
         print(f"load average at end: {os.getloadavg()[0]:.2f}")

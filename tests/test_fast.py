@@ -368,6 +368,19 @@ def _bad_inputs():
                 {},
             ),
             (
+                f"{name}: int32 negative index",
+                skin,
+                (v, (changed(idx, (5, 0), -1).astype(np.int32), w), t),
+                {},
+            ),
+            (f"{name}: inf weight", skin, (v, (idx, changed(w, (2, 1), np.inf)), t), {}),
+            (
+                f"{name}: inf and -inf weights",
+                skin,
+                (v, (idx, changed(changed(w, (2, 0), np.inf), (2, 1), -np.inf)), t),
+                {},
+            ),
+            (
                 f"{name}: float32 NaN weight",
                 skin,
                 (v.astype(np.float32), (idx, changed(w, (2, 0), np.nan).astype(np.float32)), t),

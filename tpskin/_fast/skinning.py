@@ -227,9 +227,30 @@ def _compact_weights(weights, k):
     return bone_indices, bone_weights
 
 
+# The checks are written without a branch per influence: the sum, the smallest weight and the
+# largest index (as uint64) of a vertex, tested once per vertex; in paired calls against the
+# branch-per-check version DQS takes 4-14 % less time (benchmarks/README.md, skinning).
+
+
 @njit(cache=True, inline="always")
 def _finite3(x, y, z):
-    return abs(x) < np.inf and abs(y) < np.inf and abs(z) < np.inf  # False for NaN too
+    return (abs(x) < np.inf) & (abs(y) < np.inf) & (abs(z) < np.inf)  # False for NaN too
+
+
+@njit(cache=True, inline="always")
+def _bone(index, last):
+    """``(index as uint64, the row to read)``: a negative index becomes a huge uint64, so
+    ``max(...) <= last`` over a vertex's influences checks both ends; the row read is clamped to
+    ``last`` so that a bad index never reads outside the bones (its vertex is counted bad)."""
+    unsigned = np.uint64(index)
+    return unsigned, min(unsigned, last)
+
+
+@njit(cache=True, inline="always")
+def _weights_ok(total, smallest, neg_tol, sum_tol):
+    """A row's weights from their sum and their smallest: none below ``-neg_tol``, the sum 1
+    within ``sum_tol``. A NaN or infinite weight makes the sum NaN or infinite, which fails."""
+    return (smallest >= -neg_tol) & (abs(total - 1.0) <= sum_tol)
 
 
 @njit(cache=True, inline="always")
@@ -268,28 +289,28 @@ def _linear_blend_skinning(
     ``deformed_normals`` (as many rows as ``normals``); returns the number of bad rows.
     """
     n_vertices, k = bone_indices.shape
-    n_bones = columns.shape[0]
+    last = np.uint64(columns.shape[0] - 1)
     with_normals = normals.shape[0] > 0
     n_bad = 0
     for v in prange(n_vertices):
         # the blended 3x4 matrix, column by column: c_i = sum_j w_j (column i of M_j)
         c0 = c1 = c2 = c3 = _v4_zero()
-        total = 0.0
-        ok = True
+        total, smallest, highest = 0.0, np.inf, np.uint64(0)
         for j in range(k):
             w = np.float64(bone_weights[v, j])
-            b = bone_indices[v, j]
-            if not (w >= -neg_tol and w < np.inf) or b < 0 or b >= n_bones:
-                ok = False
-                continue  # never read outside the bones
+            unsigned, b = _bone(bone_indices[v, j], last)
             total += w
+            smallest = min(smallest, w)
+            highest = max(highest, unsigned)
             first = 16 * b
             c0 = _v4_fma(c0, w, _v4_load(columns, first))
             c1 = _v4_fma(c1, w, _v4_load(columns, first + 4))
             c2 = _v4_fma(c2, w, _v4_load(columns, first + 8))
             c3 = _v4_fma(c3, w, _v4_load(columns, first + 12))
         x, y, z = np.float64(vertices[v, 0]), np.float64(vertices[v, 1]), np.float64(vertices[v, 2])
-        if not (ok and abs(total - 1.0) <= sum_tol and _finite3(x, y, z)):
+        if not (
+            _weights_ok(total, smallest, neg_tol, sum_tol) & (highest <= last) & _finite3(x, y, z)
+        ):
             n_bad += 1
         moved = _v4_fma(_v4_fma(_v4_fma(c3, x, c0), y, c1), z, c2)
         deformed[v, 0] = _v4_lane(moved, 0)
@@ -400,29 +421,29 @@ def _dqs_blend(start, stop, arrays, sides, blended, neg_tol, sum_tol, pivots):
     vertices, bone_indices, bone_weights, dual_quaternions, normals = arrays
     signs, aligned, consistent, _ = sides
     k = bone_indices.shape[1]
-    n_bones = aligned.shape[0]
+    last = np.uint64(aligned.shape[0] - 1)
     with_normals = normals.shape[0] > 0
     n_bad = 0
     for v in range(start, stop):
-        p, best, total, ok = 0, -np.inf, 0.0, True
+        p, best = np.uint64(0), -np.inf
+        total, smallest, highest = 0.0, np.inf, np.uint64(0)
         real = dual = _v4_zero()
         for j in range(k):
             w = np.float64(bone_weights[v, j])
-            b = bone_indices[v, j]
-            if not (w >= -neg_tol and w < np.inf) or b < 0 or b >= n_bones:
-                ok = False
-                continue  # never read outside the bones
+            unsigned, b = _bone(bone_indices[v, j], last)
             total += w
+            smallest = min(smallest, w)
+            highest = max(highest, unsigned)
             if pivots:
                 better = w > best
                 best = w if better else best
                 p = b if better else p
             real = _v4_fma(real, w, _v4_load(aligned, 8 * b))
             dual = _v4_fma(dual, w, _v4_load(aligned, 8 * b + 4))
-        ok = ok and abs(total - 1.0) <= sum_tol
-        ok = ok and _finite3(vertices[v, 0], vertices[v, 1], vertices[v, 2])
+        ok = _weights_ok(total, smallest, neg_tol, sum_tol) & (highest <= last)
+        ok &= _finite3(vertices[v, 0], vertices[v, 1], vertices[v, 2])
         if with_normals:
-            ok = ok and _finite3(normals[v, 0], normals[v, 1], normals[v, 2])
+            ok &= _finite3(normals[v, 0], normals[v, 1], normals[v, 2])
         if not ok:
             n_bad += 1
             real = dual = _v4_zero()
