@@ -167,6 +167,57 @@ def test_a_live_update_publishes_one_jpeg_of_the_new_picture(live_figure, monkey
     assert sum(pieces[:3]) <= message["workTime"] + 1  # the work trame's statistics show
 
 
+def test_pictures_sent_while_updates_come_are_half_size_then_one_full_size(
+    live_figure, monkeypatch
+):
+    """During a play or a drag, each picture is drawn at half the view's width and height (text too:
+    the window's DPI follows); once the updates stop, the refined picture is full size. The window
+    is resized for those renders only: picking, trame's own renders and screenshots always find the
+    view's size, and a resize by trame (the browser's view changed) is the next pictures' size."""
+    import asyncio
+
+    from PIL import Image
+
+    fig, widget = live_figure
+    routes = _trame_internals.picture_routes(
+        _trame_internals.live_view_parts(fig.plotter, widget).server
+    )
+    sent, dpis = [], []
+    monkeypatch.setattr(routes, "publish", sent.append)
+    rw = fig.plotter.render_window
+    size, dpi = tuple(rw.GetSize()), rw.GetDPI()
+    assert size == (240, 160)
+    fig.plotter.renderer.AddObserver("StartEvent", lambda *_: dpis.append(rw.GetDPI()))
+
+    async def play(scales, resize_after=None):
+        between = []
+        for k, scale in enumerate(scales):
+            fig.update("cube", assets.cube().vertices * scale)
+            between.append((tuple(rw.GetSize()), rw.GetDPI()))
+            if k == resize_after:
+                rw.SetSize(300, 200)  # what trame does when the browser's view changes size
+            await asyncio.sleep(0.01)
+        await asyncio.sleep(fig._live._refine_after + 0.3)  # the refined picture
+        return between
+
+    try:
+        between = asyncio.run(play([[1.0, 1.0, 1.2], [1.0, 1.0, 1.4], [1.0, 1.0, 1.6]]))
+        sizes = [tuple(m["size"]) for m in sent]
+        assert sizes == [(120, 80)] * 3 + [(240, 160)], sizes
+        assert [Image.open(io.BytesIO(m["image"])).size for m in sent] == sizes
+        assert dpis == [round(dpi / 2)] * 3 + [dpi], dpis
+        assert between == [(size, dpi)] * 3  # the view's own size between renders
+        assert [t["still"] for t in fig._live.timings][-4:] == [False, False, False, True]
+
+        sent.clear()
+        asyncio.run(play([1.5, 1.2], resize_after=0))
+        assert [tuple(m["size"]) for m in sent] == [(120, 80), (150, 100), (300, 200)]
+        assert (tuple(rw.GetSize()), rw.GetDPI()) == ((300, 200), dpi)
+    finally:
+        fig._live.still()
+        rw.SetSize(*size)
+
+
 def test_a_view_without_trame_parts_falls_back_and_warns_once(live_figure, monkeypatch):
     fig, _ = live_figure
     monkeypatch.setattr(_trame_internals, "_warned", set())

@@ -29,9 +29,12 @@ class LiveImages:
       right away (a small cost next to the render: ``benchmarks/README.md``, live view latency), to the
       browser pages showing this view only (`_trame_internals.PictureRoutes`), not to every live view
       of the kernel;
-    * draws without multisampling while updates keep coming (with software OpenGL, multisampling costs
-      more than the rest of the render together) and, ``refine_after`` seconds after the last one, once
-      more with the figure's own setting, this time through trame-vtk's image cache
+    * draws without multisampling, and at ``ratio`` of the view's size (a quarter of the pixels with
+      the default 0.5: the browser stretches the picture to the view, as trame's and ParaView's
+      *interactive ratio* does), while updates keep coming: with software OpenGL the render costs
+      about its pixels (multisampling more than the rest of the render together), and so do the
+      JPEG and the browser's decoding; ``refine_after`` seconds after the last update, it draws once
+      more at full size with the figure's own setting, this time through trame-vtk's image cache
       (``vtkWebApplication.StillRenderToBuffer``) so that trame's own later pushes (camera moved with the
       mouse, resize) start from the current picture;
     * leaves the geometry alone while the view renders on the server, and sends it when the view's toolbar
@@ -49,11 +52,13 @@ class LiveImages:
         The figure's plotter.
     parts : _trame_internals.LiveViewParts
         The view's pieces of trame (`for_view` finds them).
-    quality, still_quality, refine_after
+    quality, still_quality, refine_after, ratio
         See `for_view`.
     """
 
-    def __init__(self, plotter, parts, *, quality=90, still_quality=98, refine_after=0.5):
+    def __init__(
+        self, plotter, parts, *, quality=90, still_quality=98, refine_after=0.5, ratio=0.5
+    ):
         from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter
 
         self._plotter = weakref.ref(plotter)
@@ -64,6 +69,9 @@ class LiveImages:
         self._still_quality = int(still_quality)
         self._failed = False
         self._refine_after = float(refine_after)
+        if not 0.0 < float(ratio) <= 1.0:
+            raise ValueError(f"ratio must be in (0, 1], got {ratio!r}")
+        self._ratio = float(ratio)
         self._refine_handle = None
         self._geometry_stale = False
         self._loop = running_loop()
@@ -86,7 +94,9 @@ class LiveImages:
             parts.server.state.change(parts.mode_key)(on_mode)
 
     @classmethod
-    def for_view(cls, plotter, widget, *, quality=90, still_quality=98, refine_after=0.5):
+    def for_view(
+        cls, plotter, widget, *, quality=90, still_quality=98, refine_after=0.5, ratio=0.5
+    ):
         """The picture sender of a live view, or None (with a warning) when trame is not as expected.
 
         Parameters
@@ -101,6 +111,9 @@ class LiveImages:
             JPEG quality of the anti-aliased picture sent once they stop.
         refine_after : float
             Seconds without an update before that picture is drawn (negative: always draw at full quality).
+        ratio : float
+            Width and height of the pictures sent while updates keep coming, as a fraction of the
+            view's (in (0, 1]; 1: full size).
 
         Returns
         -------
@@ -124,6 +137,7 @@ class LiveImages:
             quality=quality,
             still_quality=still_quality,
             refine_after=refine_after,
+            ratio=ratio,
         )
 
     def _can_send(self):
@@ -178,21 +192,33 @@ class LiveImages:
         t0 = time.perf_counter()
         _trame_internals.prepare_render(plotter, self._parts)
         quality = self._still_quality if still else self._quality
-        if still:  # the render, and trame's cached copy of its picture
-            _trame_internals.still_render_into_cache(self._parts, self._rw, quality)
-        else:
-            self._rw.Render()
-        t1 = time.perf_counter()
-        self._w2i.Modified()
-        self._w2i.Update()
-        image = self._w2i.GetOutput()
-        width, height, _ = image.GetDimensions()
-        pixels = vtk_to_numpy(image.GetPointData().GetScalars()).reshape(height, width, -1)[
-            ::-1, :, :3
-        ]
+        # a smaller picture while updates come: the window is resized for this render only (text
+        # too: its DPI follows), so that everything else (picking, trame's own renders, screenshots)
+        # always finds the view's own size; resizing costs nothing measurable next to the render
+        size, dpi = self._rw.GetSize(), self._rw.GetDPI()
+        reduced = not still and self._ratio < 1.0
+        try:
+            if reduced:
+                self._rw.SetSize(*(max(1, round(side * self._ratio)) for side in size))
+                self._rw.SetDPI(max(1, round(dpi * self._ratio)))
+            if still:  # the render, and trame's cached copy of its picture
+                _trame_internals.still_render_into_cache(self._parts, self._rw, quality)
+            else:
+                self._rw.Render()
+            t1 = time.perf_counter()
+            self._w2i.Modified()
+            self._w2i.Update()
+            image = self._w2i.GetOutput()
+            width, height, _ = image.GetDimensions()
+            scalars = vtk_to_numpy(image.GetPointData().GetScalars())
+            pixels = np.ascontiguousarray(scalars.reshape(height, width, -1)[::-1, :, :3])
+        finally:
+            if reduced:
+                self._rw.SetSize(*size)
+                self._rw.SetDPI(dpi)
         t2 = time.perf_counter()
         buffer = io.BytesIO()
-        Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="JPEG", quality=quality)
+        Image.fromarray(pixels).save(buffer, format="JPEG", quality=quality)
         jpeg = buffer.getvalue()
         t3 = time.perf_counter()
         work_ms = int(round(1e3 * (t3 - t0)))
@@ -215,9 +241,13 @@ class LiveImages:
     def _refine(self):
         self._refine_handle = None
         plotter = self._plotter()
-        if plotter is None or self.closed or self._rw.GetMultiSamples() == self._still_samples:
+        if (
+            plotter is None
+            or self.closed
+            or (self._rw.GetMultiSamples() == self._still_samples and self._full is None)
+        ):
             return
-        self._rw.SetMultiSamples(self._still_samples)
+        self.still()
         if self._can_send():
             try:
                 self._send(plotter, still=True)
