@@ -385,6 +385,63 @@ def test_the_play_clock_keeps_the_animations_time_and_ends_on_its_last_time():
     assert 20 <= len(frames) <= 32, f"{len(frames)} frames for 0.6 s at 50 frames/s"
 
 
+class _PageComm:
+    """A widget's comm that records what the kernel sends to the page (no kernel, no page)."""
+
+    kernel = True
+    comm_id = "tpskin-test-page"
+
+    def __init__(self):
+        self.values = []
+
+    def send(self, data=None, buffers=None, **_):
+        if data.get("method") == "update" and "value" in data.get("state", {}):
+            self.values.append(data["state"]["value"])
+
+    def on_msg(self, *_):
+        pass
+
+    def close(self, *_, **__):
+        pass
+
+
+def test_the_play_clock_tells_the_page_its_slider_a_few_times_a_second_and_the_end():
+    """The figure draws every frame; the page's slider gets a position every SHOW_EVERY seconds,
+    the last one, and where a pause stops it (each is a message JupyterLab lays out and draws)."""
+    import asyncio
+    import time
+
+    from tpskin.viewer.sliders import SHOW_EVERY, PlayClock
+
+    play, slider = _play_and_slider(hi=0.6)
+    page = slider.comm = _PageComm()
+    drawn = []
+
+    async def main(until):
+        clock = PlayClock(play, slider, fps=50, on_frame=drawn.append)
+        start = time.perf_counter()
+        play.playing = True
+        while clock.running and time.perf_counter() - start < until:
+            await asyncio.sleep(0.01)
+        play.playing = False
+        await asyncio.sleep(0.01)
+        return clock
+
+    _clock_run(lambda: main(5.0))
+    assert drawn[-1] == 0.6 == page.values[-1], "the page's slider shows the end"
+    assert len(drawn) >= 20, drawn
+    assert page.values[0] == drawn[0], "the first frame is shown"
+    assert set(page.values) <= set(drawn)
+    assert len(page.values) <= 0.6 / SHOW_EVERY + 3, (len(page.values), len(drawn))
+
+    page.values.clear()
+    slider.value = 0.0
+    drawn.clear()
+    _clock_run(lambda: main(0.25))  # paused mid-clip
+    assert 0.0 < slider.value < 0.6
+    assert page.values[-1] == slider.value, "the page's slider shows where the clock paused"
+
+
 def test_the_play_clock_drops_the_frames_it_has_no_time_for():
     import asyncio
     import time

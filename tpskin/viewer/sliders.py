@@ -16,6 +16,7 @@ from .figure import Figure
 from .scheduler import MainLoopScheduler
 
 __all__ = [
+    "SHOW_EVERY",
     "Interactive",
     "PlayClock",
     "draw_report",
@@ -24,6 +25,24 @@ __all__ = [
     "nice_step",
     "thread_report",
 ]
+
+
+#: Seconds between two positions of a played slider sent to the page; the figure draws every frame.
+SHOW_EVERY = 0.1
+
+
+def _set_unseen(widget, value):
+    """``widget.value = value`` for the kernel's observers only: the page is not told.
+
+    Through ipywidgets' property lock (what it uses so as not to echo a value the page sent);
+    without it (another ipywidgets), a plain assignment, sent as usual.
+    """
+    lock = getattr(widget, "_lock_property", None)
+    if lock is None:
+        widget.value = value
+        return
+    with lock(value=value):
+        widget.value = value
 
 
 class PlayClock:
@@ -38,7 +57,11 @@ class PlayClock:
     `MainLoopScheduler`, which merges what it has no time for). A frame that comes late is dropped,
     never queued: the animation keeps its own time and a slow machine shows fewer pictures. The
     last frame is always the slider's end, exactly; then the clock stops (or, with the Play's
-    repeat button on, starts again from the beginning).
+    repeat button on, starts again from the beginning). The page's slider is told its position
+    every `SHOW_EVERY` seconds, at the end and where the clock stops, not at every frame: each
+    position is a widget message that JupyterLab's page lays out and draws, and at 30 frames a
+    second in a page of several live views that cost the browser about as much as the pictures
+    (``benchmarks/README.md``, playback, third round).
 
     Parameters
     ----------
@@ -77,6 +100,7 @@ class PlayClock:
         self._handle = None
         self._syncing = False  # the clock writes play.value itself
         self._continuous = None  # the slider's continuous_update, put back when the clock stops
+        self._shown_at = -math.inf  # when the page's slider was last told its position
         try:
             self._loop = asyncio.get_running_loop()
         except RuntimeError:
@@ -124,6 +148,7 @@ class PlayClock:
         self._continuous = getattr(self.slider, "continuous_update", None)
         if self._continuous:
             self.slider.continuous_update = False
+        self._shown_at = -math.inf
         self._tick()
 
     def stop(self):
@@ -141,6 +166,7 @@ class PlayClock:
             self._set(float(self.slider.min))
 
     def _sync(self, *, playing):
+        self.slider.send_state("value")  # the page's slider shows where the clock stopped
         if self._continuous:
             self.slider.continuous_update = self._continuous
             self._continuous = None
@@ -160,12 +186,16 @@ class PlayClock:
         fraction = min(1.0, max(0.0, (float(self.slider.value) - lo) / ((hi - lo) or 1.0)))
         return int(self.play.min) + round(n * fraction)
 
-    def _set(self, value):
+    def _set(self, value, *, show=True):
         if isinstance(self.slider.value, (int, np.integer)) and not isinstance(
             self.slider.value, bool
         ):
             value = int(round(value))
-        self.slider.value = value
+        if show:
+            self.slider.value = value
+            self._shown_at = self._loop.time() if self._loop is not None else 0.0
+        else:  # the figure draws it; the page's slider hears of it a few times a second
+            _set_unseen(self.slider, value)
         self.frames += 1
         if self.on_frame is not None:
             self.on_frame(value)
@@ -177,7 +207,7 @@ class PlayClock:
         hi = float(self.slider.max)
         now = self._loop.time()
         value = min(hi, self._from + self.speed * (now - self._t0))
-        self._set(value)
+        self._set(value, show=value >= hi or now - self._shown_at >= SHOW_EVERY)
         if value >= hi:
             if self.play.repeat:
                 self._from, self._t0, self._k = float(self.slider.min), now + self.dt, 0
