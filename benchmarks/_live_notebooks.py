@@ -258,7 +258,11 @@ def _has_picture(frame):
 
 
 def _drag(page, output, frame, seconds, interval):
-    """Arrow keys on the output's first slider for ``seconds``: new pictures per second while they go."""
+    """Arrow keys on the output's first slider for ``seconds``: new pictures per second while they go.
+
+    At an end of the slider the keys turn back (a short slider, 08's 40 steps, reached its end
+    within the drag and the presses after it drew nothing).
+    """
     slider = output.locator(".widget-slider [role=slider]").first
     slider.focus()
     low, now, high = (
@@ -269,6 +273,9 @@ def _drag(page, output, frame, seconds, interval):
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         page.keyboard.press(key)
+        now = float(slider.get_attribute("aria-valuenow"))
+        if now >= high or now <= low:
+            key = "ArrowLeft" if now >= high else "ArrowRight"
         time.sleep(interval)
     t_last = _now_ms()
     pics = wait_quiet(frame, 1.5, 30)
