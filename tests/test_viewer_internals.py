@@ -218,6 +218,37 @@ def test_pictures_sent_while_updates_come_are_half_size_then_one_full_size(
         rw.SetSize(*size)
 
 
+def test_ipywidgets_property_lock_runs_the_observers_and_tells_the_page_nothing(monkeypatch):
+    import ipywidgets as widgets
+
+    sent, seen = [], []
+
+    class Comm:
+        kernel = True
+        comm_id = "tpskin-test-lock"
+
+        def send(self, data=None, buffers=None, **_):
+            sent.append(data)
+
+        def on_msg(self, *_):
+            pass
+
+        def close(self, *_, **__):
+            pass
+
+    slider = widgets.FloatSlider(min=0.0, max=1.0, value=0.0)
+    slider.comm = Comm()
+    slider.observe(lambda change: seen.append(change["new"]), names="value")
+    monkeypatch.setattr(_trame_internals, "_warned", set())
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the lock is there: no fallback warning
+        _trame_internals.set_value_unseen(slider, 0.25)
+    assert slider.value == 0.25 and seen == [0.25]
+    assert not any("value" in m.get("state", {}) for m in sent), sent
+    slider.value = 0.5  # a plain assignment still reaches the page
+    assert [m["state"]["value"] for m in sent if "value" in m.get("state", {})] == [0.5]
+
+
 def test_a_view_without_trame_parts_falls_back_and_warns_once(live_figure, monkeypatch):
     fig, _ = live_figure
     monkeypatch.setattr(_trame_internals, "_warned", set())

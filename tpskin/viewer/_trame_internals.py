@@ -1,7 +1,7 @@
-"""Every private piece of pyvista, trame-pyvista and trame-vtk that the live view relies on, in one place.
+"""Every private piece of pyvista, trame-pyvista, trame-vtk and ipywidgets that the live view relies on, in one place.
 
 Written against pyvista 0.49.3, trame 4.0.0, trame-server 4.1.0, trame-client 4.1.4, trame-vtk 2.11.17,
-trame-pyvista 0.3.6, vtk 9.7.2, wslink 2.6.0 and aiohttp 3.14.5 (`WRITTEN_AGAINST`).
+trame-pyvista 0.3.6, vtk 9.7.2, wslink 2.6.0, aiohttp 3.14.5 and ipywidgets 8.1.9 (`WRITTEN_AGAINST`).
 ``tests/test_viewer_internals.py`` builds a real plotter and trame view off-screen, as `Figure` does, and
 fails when any of the pieces below is gone or has changed shape; read it before upgrading one of these
 packages.
@@ -47,6 +47,11 @@ wslink's ``WslinkHandler`` (``server.protocol.publish.__self__``)
     The widget ``show_trame`` makes, built by tpskin's own ``handler`` (a documented option of
     ``plotter.show(jupyter_kwargs=...)``) to add ``loading="lazy"`` to the view's iframe
     (`lazy_view_widget`).
+``widget._lock_property(value=...)``
+    ipywidgets' property lock: while it holds a value, setting the widget's trait to that value runs
+    the kernel's observers but sends nothing to the page (ipywidgets uses it not to echo a value the
+    page sent). `set_value_unseen` uses it so that a played slider draws every frame but tells the
+    page its position only a few times a second (`sliders.PlayClock`).
 
 The rest of the viewer calls only the functions here. When a piece is missing at run time, `live_view_parts`
 returns None and the figure keeps using ``plotter.render()``; this and every other fallback warns once
@@ -74,6 +79,7 @@ __all__ = [
     "publish_picture",
     "send_geometry",
     "server_connected",
+    "set_value_unseen",
     "server_rendering",
     "still_render_into_cache",
     "uncompressed_websockets",
@@ -90,6 +96,7 @@ WRITTEN_AGAINST = {
     "vtk": "9.7.2",
     "wslink": "2.6.0",
     "aiohttp": "3.14.5",
+    "ipywidgets": "8.1.9",
 }
 
 IMAGE_TOPIC = "viewport.image.push.subscription"
@@ -298,6 +305,28 @@ def still_render_into_cache(parts: LiveViewParts, render_window, quality: int) -
     """
     parts.web_app.InvalidateCache(render_window)
     parts.web_app.StillRenderToBuffer(render_window, 0, int(quality))
+
+
+def set_value_unseen(widget, value) -> None:
+    """``widget.value = value`` for the kernel's observers only: the page is not told.
+
+    Through ipywidgets' property lock; without it (another ipywidgets), a plain assignment, sent as
+    usual, and a `TrameInternalsWarning` once.
+
+    Parameters
+    ----------
+    widget : ipywidgets.ValueWidget
+        A slider (its ``value`` a number: the lock holds its JSON form).
+    value : float or int
+        The new value.
+    """
+    lock = getattr(widget, "_lock_property", None)
+    if lock is None:
+        warn_once("ipywidgets has no _lock_property: a played slider's page is told every frame")
+        widget.value = value
+        return
+    with lock(value=value):
+        widget.value = value
 
 
 def publish_picture(

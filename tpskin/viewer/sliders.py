@@ -12,6 +12,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
+from . import _trame_internals
 from .figure import Figure
 from .scheduler import MainLoopScheduler
 
@@ -29,20 +30,6 @@ __all__ = [
 
 #: Seconds between two positions of a played slider sent to the page; the figure draws every frame.
 SHOW_EVERY = 0.1
-
-
-def _set_unseen(widget, value):
-    """``widget.value = value`` for the kernel's observers only: the page is not told.
-
-    Through ipywidgets' property lock (what it uses so as not to echo a value the page sent);
-    without it (another ipywidgets), a plain assignment, sent as usual.
-    """
-    lock = getattr(widget, "_lock_property", None)
-    if lock is None:
-        widget.value = value
-        return
-    with lock(value=value):
-        widget.value = value
 
 
 class PlayClock:
@@ -195,7 +182,7 @@ class PlayClock:
             self.slider.value = value
             self._shown_at = self._loop.time() if self._loop is not None else 0.0
         else:  # the figure draws it; the page's slider hears of it a few times a second
-            _set_unseen(self.slider, value)
+            _trame_internals.set_value_unseen(self.slider, value)
         self.frames += 1
         if self.on_frame is not None:
             self.on_frame(value)
