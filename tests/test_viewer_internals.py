@@ -218,6 +218,37 @@ def test_pictures_sent_while_updates_come_are_half_size_then_one_full_size(
         rw.SetSize(*size)
 
 
+def test_the_full_size_picture_comes_without_multisampling_and_after_a_screenshot(
+    live_figure, monkeypatch
+):
+    """A figure drawn without MSAA, and one whose screenshot is taken while it moves, still get
+    their full-size picture once the updates stop (the refinement used to be skipped when MSAA
+    had nothing to add, and cancelled by a screenshot)."""
+    import asyncio
+
+    fig, widget = live_figure
+    routes = _trame_internals.picture_routes(
+        _trame_internals.live_view_parts(fig.plotter, widget).server
+    )
+    sent = []
+    monkeypatch.setattr(routes, "publish", sent.append)
+
+    async def play(screenshot):
+        fig.update("cube", assets.cube().vertices * 1.3)
+        if screenshot:
+            assert fig.image().shape == (160, 240, 3)
+        await asyncio.sleep(fig._live._refine_after + 0.3)
+
+    monkeypatch.setattr(fig._live, "_still_samples", 0)
+    asyncio.run(play(screenshot=False))
+    assert [tuple(m["size"]) for m in sent] == [(120, 80), (240, 160)]
+    monkeypatch.undo()
+    monkeypatch.setattr(routes, "publish", sent.append)
+    sent.clear()
+    asyncio.run(play(screenshot=True))
+    assert [tuple(m["size"]) for m in sent] == [(120, 80), (240, 160)]
+
+
 def test_ipywidgets_property_lock_runs_the_observers_and_tells_the_page_nothing(monkeypatch):
     import ipywidgets as widgets
 

@@ -73,6 +73,7 @@ class LiveImages:
             raise ValueError(f"ratio must be in (0, 1], got {ratio!r}")
         self._ratio = float(ratio)
         self._refine_handle = None
+        self._moving_shown = False  # the browser's last picture was drawn while moving: refine it
         self._geometry_stale = False
         self._loop = running_loop()
         self._w2i = vtkWindowToImageFilter()
@@ -224,6 +225,7 @@ class LiveImages:
         work_ms = int(round(1e3 * (t3 - t0)))
         _trame_internals.publish_picture(self._parts, jpeg, size=(width, height), work_ms=work_ms)
         self._geometry_stale = True
+        self._moving_shown = not still
         self.last_push_ms = work_ms
         self.timings.append(
             {
@@ -241,13 +243,9 @@ class LiveImages:
     def _refine(self):
         self._refine_handle = None
         plotter = self._plotter()
-        if (
-            plotter is None
-            or self.closed
-            or (self._rw.GetMultiSamples() == self._still_samples and self._full is None)
-        ):
+        if plotter is None or self.closed or not self._moving_shown:
             return
-        self.still()
+        self._rw.SetMultiSamples(self._still_samples)
         if self._can_send():
             try:
                 self._send(plotter, still=True)
@@ -255,8 +253,11 @@ class LiveImages:
                 self._give_up(plotter, exc)
 
     def still(self):
-        """Back to the figure's own anti-aliasing now (before a screenshot, or client-side rendering)."""
-        self._cancel_refine()
+        """Back to the figure's own anti-aliasing now (before a screenshot, or client-side rendering).
+
+        A refinement still due stays due: the browser may be showing a picture drawn while moving
+        (half size), and gets the full one at its time.
+        """
         if self._rw is not None:
             self._rw.SetMultiSamples(self._still_samples)
 
@@ -275,5 +276,6 @@ class LiveImages:
     def close(self):
         """Stop sending pictures (the figure is closing); its render window is not touched again."""
         self.closed = True
+        self._cancel_refine()
         self.still()
         self._rw = None
