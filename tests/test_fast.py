@@ -374,6 +374,7 @@ def _bad_inputs():
                 {},
             ),
             (f"{name}: inf weight", skin, (v, (idx, changed(w, (2, 1), np.inf)), t), {}),
+            (f"{name}: no bones", skin, (v, (idx, w), t[:0]), {}),
             (
                 f"{name}: inf and -inf weights",
                 skin,

@@ -638,7 +638,7 @@ def _skin(kernel, bones, vertices, weights, normals):
     if arrays is None:  # lists, other dtypes or layouts, wrong shapes: convert, or raise
         arrays = _kernel_arrays(*_validated(vertices, weights, normals, len(bones)), len(bones))
     v, idx, w, nrm, n_bad = arrays
-    if n_bad:
+    if n_bad or len(bones) == 0:  # no bone for the kernels to clamp a read into: numpy says why
         return None
     # numpy allocates the results (it asks for transparent huge pages on large blocks where the
     # system allows them)
