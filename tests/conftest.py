@@ -63,6 +63,33 @@ def _icosahedron():
     return v, f
 
 
+class PageComm:
+    """A widget's comm that records the slider values the kernel sends to the page (no kernel, no
+    page): set it as ``widget.comm``."""
+
+    kernel = True
+    comm_id = "tpskin-test-page"
+
+    def __init__(self):
+        self.values = []
+
+    def send(self, data=None, buffers=None, **_):
+        if data.get("method") == "update" and "value" in data.get("state", {}):
+            self.values.append(data["state"]["value"])
+
+    def on_msg(self, *_):
+        pass
+
+    def close(self, *_, **__):
+        pass
+
+
+@pytest.fixture
+def page_comm():
+    """A `PageComm`: what a widget's page would be told."""
+    return PageComm()
+
+
 @pytest.fixture
 def icosahedron():
     """A unit icosahedron (12 vertices, 20 counter-clockwise faces): vertex normals equal the positions."""

@@ -385,27 +385,7 @@ def test_the_play_clock_keeps_the_animations_time_and_ends_on_its_last_time():
     assert 20 <= len(frames) <= 32, f"{len(frames)} frames for 0.6 s at 50 frames/s"
 
 
-class _PageComm:
-    """A widget's comm that records what the kernel sends to the page (no kernel, no page)."""
-
-    kernel = True
-    comm_id = "tpskin-test-page"
-
-    def __init__(self):
-        self.values = []
-
-    def send(self, data=None, buffers=None, **_):
-        if data.get("method") == "update" and "value" in data.get("state", {}):
-            self.values.append(data["state"]["value"])
-
-    def on_msg(self, *_):
-        pass
-
-    def close(self, *_, **__):
-        pass
-
-
-def test_the_play_clock_tells_the_page_its_slider_a_few_times_a_second_and_the_end():
+def test_the_play_clock_tells_the_page_its_slider_a_few_times_a_second_and_the_end(page_comm):
     """The figure draws every frame; the page's slider gets a position every SHOW_EVERY seconds,
     the last one, and where a pause stops it (each is a message JupyterLab lays out and draws)."""
     import asyncio
@@ -414,7 +394,7 @@ def test_the_play_clock_tells_the_page_its_slider_a_few_times_a_second_and_the_e
     from tpskin.viewer.sliders import SHOW_EVERY, PlayClock
 
     play, slider = _play_and_slider(hi=0.6)
-    page = slider.comm = _PageComm()
+    page = slider.comm = page_comm
     drawn = []
 
     async def main(until):

@@ -249,35 +249,23 @@ def test_the_full_size_picture_comes_without_multisampling_and_after_a_screensho
     assert [tuple(m["size"]) for m in sent] == [(120, 80), (240, 160)]
 
 
-def test_ipywidgets_property_lock_runs_the_observers_and_tells_the_page_nothing(monkeypatch):
+def test_ipywidgets_property_lock_runs_the_observers_and_tells_the_page_nothing(
+    monkeypatch, page_comm
+):
     import ipywidgets as widgets
 
-    sent, seen = [], []
-
-    class Comm:
-        kernel = True
-        comm_id = "tpskin-test-lock"
-
-        def send(self, data=None, buffers=None, **_):
-            sent.append(data)
-
-        def on_msg(self, *_):
-            pass
-
-        def close(self, *_, **__):
-            pass
-
+    seen = []
     slider = widgets.FloatSlider(min=0.0, max=1.0, value=0.0)
-    slider.comm = Comm()
+    slider.comm = page_comm
     slider.observe(lambda change: seen.append(change["new"]), names="value")
     monkeypatch.setattr(_trame_internals, "_warned", set())
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the lock is there: no fallback warning
         _trame_internals.set_value_unseen(slider, 0.25)
     assert slider.value == 0.25 and seen == [0.25]
-    assert not any("value" in m.get("state", {}) for m in sent), sent
+    assert page_comm.values == [], page_comm.values
     slider.value = 0.5  # a plain assignment still reaches the page
-    assert [m["state"]["value"] for m in sent if "value" in m.get("state", {})] == [0.5]
+    assert page_comm.values == [0.5]
 
 
 def test_a_view_without_trame_parts_falls_back_and_warns_once(live_figure, monkeypatch):

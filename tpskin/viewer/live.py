@@ -245,7 +245,7 @@ class LiveImages:
         plotter = self._plotter()
         if plotter is None or self.closed or not self._moving_shown:
             return
-        self._rw.SetMultiSamples(self._still_samples)
+        self.still()
         if self._can_send():
             try:
                 self._send(plotter, still=True)
