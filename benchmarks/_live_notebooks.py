@@ -52,6 +52,7 @@ from labdriver import (
     kernel_output,
     open_notebook,
     run_all_cells,
+    views_in_own_process,
     wait_until,
 )
 
@@ -179,6 +180,26 @@ def cpu_by_process():
     return total
 
 
+def speed_probe(repeats=15):
+    """The machine's speed of the moment: the median ms of a fixed numpy job (an LBS-like blend of 200k
+    points, in this process). Its compute speed moves by up to 2x within minutes: this says which phase
+    a run met.
+    """
+    import numpy as np
+
+    rng = np.random.default_rng(0)
+    points = rng.standard_normal((200_000, 3))
+    weights = rng.random((200_000, 4))
+    matrices = rng.standard_normal((200_000, 4, 3, 4))
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        blended = np.einsum("vk,vkij->vij", weights, matrices)
+        np.einsum("vij,vj->vi", blended[:, :, :3], points)
+        times.append(1e3 * (time.perf_counter() - t0))
+    return statistics.median(times)
+
+
 def _median(values):
     values = [v for v in values if v is not None]
     return statistics.median(values) if values else None
@@ -282,6 +303,90 @@ def _drag(page, output, frame, seconds, interval):
     return len(distinct_pictures(pics, t_start, t_last)) / ((t_last - t_start) / 1e3)
 
 
+# Run in the page: a mouse drag of a slider's handle, as the browser delivers a student's. Chromium sends
+# a held mouse's moves to the page once per display frame (60 a second, coalesced); these mouse events
+# (noUiSlider listens to mouse events where `navigator.pointerEnabled` is unset, as in Chromium) go
+# at that rate from the page's own timer, each where the pointer is at that moment, the pointer
+# sweeping the track back and forth (one way in ``sweep_s``). Real input would have the scheduler's
+# priority over the page's tasks; these wait their turn, so the page is not favoured. Returns the
+# times (epoch ms) of the moves.
+POINTER_DRAG = r"""
+async (handle, [seconds, sweep_s]) => {
+  const now = () => performance.timeOrigin + performance.now();
+  const track = handle.closest('.noUi-target').getBoundingClientRect();
+  const grip = handle.getBoundingClientRect();
+  const y = grip.top + grip.height / 2;
+  let x = grip.left + grip.width / 2;
+  const options = (x, buttons) => ({bubbles: true, cancelable: true, composed: true, view: window,
+    button: 0, buttons, clientX: x, clientY: y});
+  const target = handle.querySelector('.noUi-touch-area') || handle;
+  target.dispatchEvent(new MouseEvent('mousedown', options(x, 1)));
+  const speed = track.width / sweep_s / 1e3;  // px per ms
+  let direction = (x - track.left) < track.width / 2 ? 1 : -1;
+  const moves = [];
+  const t0 = now();
+  let last = t0;
+  while (now() - t0 < 1e3 * seconds) {
+    await new Promise((done) => setTimeout(done, 1000 / 60));
+    const t = now();
+    x += direction * speed * (t - last);
+    last = t;
+    if (x >= track.right || x <= track.left) {
+      x = Math.min(Math.max(x, track.left), track.right);
+      direction = -direction;
+    }
+    document.documentElement.dispatchEvent(new MouseEvent('mousemove', options(x, 1)));
+    moves.push(t);
+  }
+  document.documentElement.dispatchEvent(new MouseEvent('mouseup', options(x, 0)));
+  return moves;
+}
+"""
+
+
+_ARRIVED = PLAYERS + "print(sum(sum(i.threads['arrived'].values()) for i in _bp))"
+
+
+def _pointer_drag(page, output, frame, seconds, sweep_s=1.5):
+    """A mouse drag of the output's first slider (`POINTER_DRAG`): new pictures per second, and counts.
+
+    Also, from the kernel: slider values that reached the players and their updates during the drag
+    (a notebook without a Play control gets the pictures only).
+    """
+    handle = output.locator(".widget-slider .noUi-handle").first.element_handle()
+    arrived = int(kernel_output(page, _ARRIVED))
+    procs_before, t_cpu = cpu_by_process(), time.monotonic()
+    moves = handle.evaluate(POINTER_DRAG, [seconds, sweep_s])
+    t_cpu = time.monotonic() - t_cpu
+    procs = {
+        k: round((v - procs_before.get(k, 0.0)) / t_cpu, 2) for k, v in cpu_by_process().items()
+    }
+    pics = wait_quiet(frame, 1.5, 30)
+    t_start, t_last = moves[0], moves[-1]
+    new = distinct_pictures(pics, t_start, t_last)
+    sent = _kernel_json(
+        page,
+        "import json; print(json.dumps(len([r for r in _bh._bench_wire"
+        f" if {t_start / 1e3} <= r[4] <= {t_last / 1e3}])))",
+    )
+    frames = _kernel_json(
+        page,
+        PLAYERS
+        + "import json; print(json.dumps([f for i in _bp for f in getattr(i, '_bench_frames', [])"
+        f" if {t_start / 1e3} <= f[0] <= {t_last / 1e3}]))",
+    )
+    return {
+        "pictures_per_s": len(new) / ((t_last - t_start) / 1e3),
+        "moves": len(moves),
+        "values_arrived": int(kernel_output(page, _ARRIVED)) - arrived,
+        "updates": len(frames),
+        "pictures_sent": sent,
+        "update_ms": _median([1e3 * (f[1] - f[0]) for f in frames]),
+        "callback_ms": _median([f[2] for f in frames]),
+        "cpu_by_process": procs,
+    }
+
+
 def _one_play(page, output, frame, screen):
     """Press Play from the start, wait for the clock's end; the run's figures."""
     buttons = output.locator(".widget-play button")
@@ -382,7 +487,12 @@ def run_notebook(browser, workdir, notebook, args):
     root = Path(workdir) / notebook.removesuffix(".ipynb")
     root.mkdir(parents=True)
     shutil.copy(Path(args.notebooks_from or ROOT / "notebooks") / notebook, root / notebook)
-    result = {"notebook": notebook, "load_before": os.getloadavg(), "plays": []}
+    result = {
+        "notebook": notebook,
+        "load_before": os.getloadavg(),
+        "speed_probe_ms": speed_probe(),
+        "plays": [],
+    }
     with JupyterLab(root) as lab:
         page = browser.new_page(viewport={"width": 1280, "height": 1000})
         page.add_init_script(INIT_SCRIPT)
@@ -395,6 +505,7 @@ def run_notebook(browser, workdir, notebook, args):
             _kernel_json(page, FRAMES)  # the count of players
             if not args.play_at_once:
                 result["first_picture_ms"] = _visit_every_view(page)
+            result["views_own_process"] = views_in_own_process(page)
             players = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-play)")
             if players.count():
                 output = players.first
@@ -422,6 +533,13 @@ def run_notebook(browser, workdir, notebook, args):
             )
             wire = _wire(page, n_wire)
             result["drag_wire"] = _wire_figures(wire, len({(r[1], r[3]) for r in wire}))
+            result["mouse_drags"] = []
+            for _ in range(args.mouse_drags):
+                wait_quiet(frame, 1.0, 30)
+                result["mouse_drags"].append(
+                    _pointer_drag(page, output, frame, args.flow_drag_seconds)
+                )
+                print(f"    {notebook}: mouse drag {result['mouse_drags'][-1]}", flush=True)
         finally:
             page.close()
     result["load_after"] = os.getloadavg()
@@ -442,22 +560,26 @@ def report_notebooks(results, one_view=None):
         return fmt.format(statistics.median(values)) if values else "n/a"
 
     lines = [
-        "| notebook (views shown / live views) | plays | pictures loaded / s, worst / median | "
-        "changes on screen / s, worst / median | frames drawn, median | click -> end on screen (s), median "
+        "| notebook (views shown / live views; in a process of their own; speed probe) | plays "
+        "| pictures loaded / s, worst / median | changes on screen / s, worst / median "
+        "| frames drawn, median | click -> end on screen (s), median "
         "| last = clip's end | "
         "kB per frame to the played view / to the other views, median | worst publish -> sent (ms) | "
-        "drag: new pictures / s | CPU cores, benchmark / others, median | load before / after |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "drag, keys: new pictures / s | drag, mouse: new pictures / s, worst / median "
+        "| CPU cores, benchmark / others, median | load before / after |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
         plays = r.get("plays", [])
         if "error" in r:
-            lines.append(f"| {r['notebook']} | error: {r['error']} |" + " |" * 10)
+            lines.append(f"| {r['notebook']} | error: {r['error']} |" + " |" * 11)
             continue
         firsts = r.get("first_picture_ms", [])
         shown = sum(t is not None for t in firsts)
         lines.append(
-            f"| {r['notebook'].removesuffix('.ipynb')} ({shown}/{len(firsts)}) "
+            f"| {r['notebook'].removesuffix('.ipynb')} ({shown}/{len(firsts)}; "
+            f"{r.get('views_own_process', 'n/a')} in own process; "
+            f"speed probe {r.get('speed_probe_ms', float('nan')):.0f} ms) "
             f"| {len(plays)}, views loading during each: "
             f"{','.join(str(p['views_loading']) for p in plays)} "
             f"| {worst_median([p['loads_per_s'] for p in plays])} "
@@ -469,6 +591,7 @@ def report_notebooks(results, one_view=None):
             f"{median([p['others_kb'] for p in plays], '{:.0f}')} "
             f"| {max((p['worst_delay_ms'] or 0 for p in plays), default=0):.0f} "
             f"| {r['drag_per_s']:.1f} "
+            f"| {worst_median([d['pictures_per_s'] for d in r.get('mouse_drags', [])])} "
             f"| {median([p['cpu_benchmark'] for p in plays], '{:.2f}')} / "
             f"{median([p['cpu_others'] for p in plays], '{:.2f}')} "
             f"| {r['load_before'][0]:.1f} / {r['load_after'][0]:.1f} |"

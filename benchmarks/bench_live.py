@@ -1207,6 +1207,13 @@ def main(argv=None):
     )
     parser.add_argument("--notebook", default="07-collapsing-elbow.ipynb")
     parser.add_argument("--flow-drag-seconds", type=float, default=3.0)
+    parser.add_argument(
+        "--mouse-drags",
+        type=int,
+        default=3,
+        help="--parts notebooks: mouse drags of the played slider after the key drag "
+        "(pointer events at the display's rate, sent by the page)",
+    )
     parser.add_argument("--clip", default="wave", help="the character's clip to play")
     parser.add_argument("--fps", type=int, default=30, help="frames per second of the Play control")
     parser.add_argument("--play-repeats", type=int, default=3)

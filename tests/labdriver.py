@@ -147,7 +147,12 @@ class JupyterLab:
             urllib.request.urlopen(req, timeout=30)
 
     def notebook_url(self, relpath):
-        return f"{self.url}/lab/tree/{relpath}?reset&token={self.token}"
+        """The notebook's page at ``localhost``, as ``tpskin lab`` and ``jupyter lab`` open it.
+
+        (The server's API is called at `url`, 127.0.0.1.) The address matters: the live views' pages are
+        at 127.0.0.1, another site, so the browser gives them their own process, as a student's does.
+        """
+        return f"http://localhost:{self.port}/lab/tree/{relpath}?reset&token={self.token}"
 
 
 _PLAYWRIGHT = {"instance": None, "users": 0}
@@ -277,6 +282,21 @@ def kernel_output(page, code, timeout_ms=30000):
         }""",
         [code, timeout_ms],
     )
+
+
+def views_in_own_process(page) -> int:
+    """How many of the page's live views run in a renderer process of their own.
+
+    Chromium lists an out-of-process iframe as a target of type ``iframe``: a view's page at another site
+    than JupyterLab's (127.0.0.1 against localhost) gets its own process and main thread; at JupyterLab's
+    site it shares JupyterLab's, and each picture it loads waits for the notebook page's work.
+    """
+    cdp = page.context.browser.new_browser_cdp_session()
+    try:
+        targets = cdp.send("Target.getTargets")["targetInfos"]
+    finally:
+        cdp.detach()
+    return sum(t["type"] == "iframe" and "index.html" in t["url"] for t in targets)
 
 
 def open_notebook(page, lab, relpath):

@@ -16,6 +16,7 @@ import json
 import os
 import time
 from pathlib import Path
+from urllib.parse import urlsplit
 
 import nbformat
 import numpy as np
@@ -32,6 +33,7 @@ from labdriver import (
     open_notebook,
     run_all_cells,
     student_edition_problems,
+    views_in_own_process,
     wait_until,
 )
 
@@ -418,6 +420,12 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(
                 what=f"live view {k} of {notebook} to show a picture",
             )
         page.screenshot(path=str(ARTIFACTS / f"{stem}-end.png"))
+        # JupyterLab at localhost (as a student opens it), the views' pages at 127.0.0.1: another site, so
+        # the views have a renderer process of their own, not a share of JupyterLab's main thread
+        assert views_in_own_process(page) >= 1, (
+            f"{notebook}: its live views share JupyterLab's renderer process (at "
+            f"{urlsplit(views.first.get_attribute('src')).netloc}, JupyterLab at {urlsplit(page.url).netloc})"
+        )
 
         # the first output that holds both sliders and a view: move the slider, the view must change
         outputs = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-slider)")

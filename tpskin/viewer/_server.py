@@ -72,11 +72,22 @@ def with_secret(handler):
 def _address_with_secret(src: str) -> str:
     """``src`` with its ``secret`` query parameter set to this kernel's (any other one dropped).
 
+    A direct address to ``localhost`` (pyvista's default) becomes one to `LOOPBACK`, where the server
+    listens: the view's page is then another *site* than a JupyterLab opened at ``localhost`` (as
+    ``tpskin lab`` and ``jupyter lab`` open it), so Chromium and Firefox give it its own renderer process.
+    Sharing JupyterLab's process, every picture the view loads waited for the notebook page's work on
+    the same main thread, and the other way round (benchmarks/README.md, issue 21). A proxied address
+    (JupyterHub, Binder) is the notebook's own origin and stays as it is.
+
     >>> _address_with_secret("/user/a/proxy/8/index.html?ui=p&reconnect=auto") == (
     ...     "/user/a/proxy/8/index.html?ui=p&reconnect=auto&secret=" + secret())
     True
+    >>> _address_with_secret("http://localhost:8123/index.html?ui=p").split("?")[0]
+    'http://127.0.0.1:8123/index.html'
     """
     parts = urlsplit(src)
+    if parts.hostname == "localhost" and parts.port is not None:
+        parts = parts._replace(netloc=f"{LOOPBACK}:{parts.port}")
     query = [(k, v) for k, v in parse_qsl(parts.query, keep_blank_values=True) if k != "secret"]
     return urlunsplit(parts._replace(query=urlencode([*query, ("secret", secret())])))
 
