@@ -24,7 +24,14 @@ idle, between two frames): it waits for the clip's length, then asks. The screen
 changes on screen costs Chromium a JPEG of the page per frame; ``--screen half`` (the default) asks for
 it at half size, ``off`` skips it, ``full`` is the size of the page.
 
-A notebook without a Play control (07) gets the drag only, on its first slider.
+Then ``--mouse-drags`` mouse drags of the same slider (`POINTER_DRAG`: the page moves the pointer at the
+display's rate, as the browser delivers a held mouse's moves; arrow keys sent by Playwright wait for the
+busy page, 64-71 ms each, and measure the input more than the view): pictures received by the view per
+second (each of a new slider position) and the new ones among them, slider values that reached the kernel,
+its updates and pictures sent, and CPU cores per process. Before each notebook, a speed probe (a fixed
+numpy job) says which of the machine's speed phases the run met.
+
+A notebook without a Play control gets the drags only, on its first slider.
 """
 
 from __future__ import annotations
@@ -376,7 +383,12 @@ def _pointer_drag(page, output, frame, seconds, sweep_s=1.5):
         f" if {t_start / 1e3} <= f[0] <= {t_last / 1e3}]))",
     )
     return {
-        "pictures_per_s": len(new) / ((t_last - t_start) / 1e3),
+        # every picture the view received (each one of a new slider position: the kernel draws only
+        # on a change), and those that differ from the one before (a clip that holds still over part
+        # of its slider, 08's last quarter, draws the same picture at several positions)
+        "pictures_per_s": len([p for p in pics if t_start < p["t"] <= t_last])
+        / ((t_last - t_start) / 1e3),
+        "new_per_s": len(new) / ((t_last - t_start) / 1e3),
         "moves": len(moves),
         "values_arrived": int(kernel_output(page, _ARRIVED)) - arrived,
         "updates": len(frames),
@@ -493,7 +505,7 @@ def run_notebook(browser, workdir, notebook, args):
         "speed_probe_ms": speed_probe(),
         "plays": [],
     }
-    with JupyterLab(root) as lab:
+    with JupyterLab(root, comms=args.comms) as lab:
         page = browser.new_page(viewport={"width": 1280, "height": 1000})
         page.add_init_script(INIT_SCRIPT)
         try:
@@ -565,7 +577,7 @@ def report_notebooks(results, one_view=None):
         "| frames drawn, median | click -> end on screen (s), median "
         "| last = clip's end | "
         "kB per frame to the played view / to the other views, median | worst publish -> sent (ms) | "
-        "drag, keys: new pictures / s | drag, mouse: new pictures / s, worst / median "
+        "drag, keys: new pictures / s | drag, mouse: pictures received / s (new ones), worst / median "
         "| CPU cores, benchmark / others, median | load before / after |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
@@ -592,6 +604,7 @@ def report_notebooks(results, one_view=None):
             f"| {max((p['worst_delay_ms'] or 0 for p in plays), default=0):.0f} "
             f"| {r['drag_per_s']:.1f} "
             f"| {worst_median([d['pictures_per_s'] for d in r.get('mouse_drags', [])])} "
+            f"({worst_median([d.get('new_per_s') for d in r.get('mouse_drags', [])])}) "
             f"| {median([p['cpu_benchmark'] for p in plays], '{:.2f}')} / "
             f"{median([p['cpu_others'] for p in plays], '{:.2f}')} "
             f"| {r['load_before'][0]:.1f} / {r['load_after'][0]:.1f} |"

@@ -1208,6 +1208,13 @@ def main(argv=None):
     parser.add_argument("--notebook", default="07-collapsing-elbow.ipynb")
     parser.add_argument("--flow-drag-seconds", type=float, default=3.0)
     parser.add_argument(
+        "--comms",
+        default="disabled",
+        choices=["disabled", "perCommTarget"],
+        help="--parts notebooks: JupyterLab's commsOverSubshells (disabled: what `tpskin lab` sets, "
+        "a student's; perCommTarget: JupyterLab 4.6's own default, what the tests use)",
+    )
+    parser.add_argument(
         "--mouse-drags",
         type=int,
         default=3,
@@ -1279,7 +1286,8 @@ def main(argv=None):
                 one_view = _med_range_1([x["pictures_per_s"] for x in r["runs"]]) + " pictures/s"
         print(
             f"\nThe real notebooks after Run All, {args.runs} plays each, "
-            f"{os.cpu_count()} CPUs:\n\n" + _live_notebooks.report_notebooks(notebooks, one_view)
+            f"{os.cpu_count()} CPUs, commsOverSubshells {args.comms}:\n\n"
+            + _live_notebooks.report_notebooks(notebooks, one_view)
         )
         if args.json:
             args.json.with_suffix(".notebooks.json").write_text(json.dumps(notebooks, indent=1))

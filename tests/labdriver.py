@@ -8,6 +8,7 @@ JupyterLab commands started without awaiting their promise.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import secrets
 import shutil
@@ -47,9 +48,15 @@ def free_port() -> int:
 
 
 class JupyterLab:
-    """A JupyterLab server on a free local port, serving ``root``; stopped on exit."""
+    """A JupyterLab server on a free local port, serving ``root``; stopped on exit.
 
-    def __init__(self, root, *, log_path=None, env=None):
+    ``comms`` is JupyterLab's ``commsOverSubshells``: ``"perCommTarget"`` (JupyterLab 4.6's default, widget
+    messages on a kernel side thread) unless told, whatever the environment's overrides.json says;
+    ``"disabled"`` is what ``tpskin lab`` sets.
+    """
+
+    def __init__(self, root, *, log_path=None, env=None, comms="perCommTarget"):
+        self.comms = comms
         self.root = Path(root)
         self.port = free_port()
         self.token = secrets.token_hex(12)
@@ -73,12 +80,12 @@ class JupyterLab:
         (
             settings / "@jupyterlab" / "apputils-extension" / "notification.jupyterlab-settings"
         ).write_text('{"fetchNews": "false", "checkForUpdates": false}')
-        # JupyterLab 4.6's default: widget messages on a kernel side thread, the case that crashes a kernel
-        # rendering VTK in a slider callback. Set here so the tests exercise it whatever the environment's
-        # overrides.json (which `tpskin lab` sets to "disabled") says.
+        # by default JupyterLab 4.6's: widget messages on a kernel side thread, the case that crashes a
+        # kernel rendering VTK in a slider callback. Set here so the tests exercise it whatever the
+        # environment's overrides.json (which `tpskin lab` sets to "disabled") says.
         (
             settings / "@jupyterlab" / "apputils-extension" / "kernels-settings.jupyterlab-settings"
-        ).write_text('{"commsOverSubshells": "perCommTarget"}')
+        ).write_text(json.dumps({"commsOverSubshells": self.comms}))
         self._log = open(self.log_path, "w")
         self.process = subprocess.Popen(
             [
