@@ -28,8 +28,7 @@ Then ``--mouse-drags`` mouse drags of the same slider (`POINTER_DRAG`: the page 
 display's rate, as the browser delivers a held mouse's moves; arrow keys sent by Playwright wait for the
 busy page, 64-71 ms each, and measure the input more than the view): pictures received by the view per
 second (each of a new slider position) and the new ones among them, slider values that reached the kernel,
-its updates and pictures sent, and CPU cores per process. Before each notebook, a speed probe (a fixed
-numpy job) says which of the machine's speed phases the run met.
+its updates and pictures sent, and CPU cores per process.
 
 A notebook without a Play control gets the drags only, on its first slider.
 """
@@ -185,26 +184,6 @@ def cpu_by_process():
             kind = _process_kind(cmdline)
             total[kind] = total.get(kind, 0.0) + seconds
     return total
-
-
-def speed_probe(repeats=15):
-    """The machine's speed of the moment: the median ms of a fixed numpy job (an LBS-like blend of 200k
-    points, in this process). Its compute speed moves by up to 2x within minutes: this says which phase
-    a run met.
-    """
-    import numpy as np
-
-    rng = np.random.default_rng(0)
-    points = rng.standard_normal((200_000, 3))
-    weights = rng.random((200_000, 4))
-    matrices = rng.standard_normal((200_000, 4, 3, 4))
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        blended = np.einsum("vk,vkij->vij", weights, matrices)
-        np.einsum("vij,vj->vi", blended[:, :, :3], points)
-        times.append(1e3 * (time.perf_counter() - t0))
-    return statistics.median(times)
 
 
 def _median(values):
@@ -502,7 +481,6 @@ def run_notebook(browser, workdir, notebook, args):
     result = {
         "notebook": notebook,
         "load_before": os.getloadavg(),
-        "speed_probe_ms": speed_probe(),
         "plays": [],
     }
     with JupyterLab(root, comms=args.comms) as lab:
@@ -572,7 +550,7 @@ def report_notebooks(results, one_view=None):
         return fmt.format(statistics.median(values)) if values else "n/a"
 
     lines = [
-        "| notebook (views shown / live views; in a process of their own; speed probe) | plays "
+        "| notebook (views shown / live views; in a process of their own) | plays "
         "| pictures loaded / s, worst / median | changes on screen / s, worst / median "
         "| frames drawn, median | click -> end on screen (s), median "
         "| last = clip's end | "
@@ -590,8 +568,7 @@ def report_notebooks(results, one_view=None):
         shown = sum(t is not None for t in firsts)
         lines.append(
             f"| {r['notebook'].removesuffix('.ipynb')} ({shown}/{len(firsts)}; "
-            f"{r.get('views_own_process', 'n/a')} in own process; "
-            f"speed probe {r.get('speed_probe_ms', float('nan')):.0f} ms) "
+            f"{r.get('views_own_process', 'n/a')} in own process) "
             f"| {len(plays)}, views loading during each: "
             f"{','.join(str(p['views_loading']) for p in plays)} "
             f"| {worst_median([p['loads_per_s'] for p in plays])} "

@@ -51,6 +51,8 @@ def secret() -> str:
 def with_secret(handler):
     """A ``show_trame`` handler that gives the view's address this kernel's `secret`, then calls ``handler``.
 
+    The address also names the server's `LOOPBACK` instead of ``localhost`` (see `_view_address`).
+
     Parameters
     ----------
     handler : callable
@@ -64,25 +66,26 @@ def with_secret(handler):
 
     @functools.wraps(handler)
     def secured(viewer, src, **kwargs):
-        return handler(viewer, _address_with_secret(src), **kwargs)
+        return handler(viewer, _view_address(src), **kwargs)
 
     return secured
 
 
-def _address_with_secret(src: str) -> str:
-    """``src`` with its ``secret`` query parameter set to this kernel's (any other one dropped).
+def _view_address(src: str) -> str:
+    """The iframe's address ``src`` with its ``secret`` set to this kernel's (any other one dropped).
 
     A direct address to ``localhost`` (pyvista's default) becomes one to `LOOPBACK`, where the server
     listens: the view's page is then another *site* than a JupyterLab opened at ``localhost`` (as
-    ``tpskin lab`` and ``jupyter lab`` open it), so Chromium and Firefox give it its own renderer process.
-    Sharing JupyterLab's process, every picture the view loads waited for the notebook page's work on
-    the same main thread, and the other way round (benchmarks/README.md, issue 21). A proxied address
-    (JupyterHub, Binder) is the notebook's own origin and stays as it is.
+    ``tpskin lab`` and ``jupyter lab`` open it), and a browser that isolates sites (Chromium: measured;
+    Firefox's too) gives it its own renderer process. Sharing JupyterLab's process, every picture the view
+    loads waited for the notebook page's work on the same main thread, and the other way round
+    (benchmarks/README.md, issue 21). A proxied address (JupyterHub, Binder) is the notebook's own origin
+    and stays as it is.
 
-    >>> _address_with_secret("/user/a/proxy/8/index.html?ui=p&reconnect=auto") == (
+    >>> _view_address("/user/a/proxy/8/index.html?ui=p&reconnect=auto") == (
     ...     "/user/a/proxy/8/index.html?ui=p&reconnect=auto&secret=" + secret())
     True
-    >>> _address_with_secret("http://localhost:8123/index.html?ui=p").split("?")[0]
+    >>> _view_address("http://localhost:8123/index.html?ui=p").split("?")[0]
     'http://127.0.0.1:8123/index.html'
     """
     parts = urlsplit(src)
