@@ -334,10 +334,11 @@ _ARRIVED = PLAYERS + "print(sum(sum(i.threads['arrived'].values()) for i in _bp)
 
 
 def _pointer_drag(page, output, frame, seconds, sweep_s=1.5):
-    """A mouse drag of the output's first slider (`POINTER_DRAG`): new pictures per second, and counts.
+    """A mouse drag of the output's first slider (`POINTER_DRAG`): pictures per second, and counts.
 
-    Also, from the kernel: slider values that reached the players and their updates during the drag
-    (a notebook without a Play control gets the pictures only).
+    Pictures the view received per second and the new ones among them; from the kernel, the slider
+    values that reached the players, their updates and the pictures sent during the drag (a notebook
+    without a Play control has no player: its values and updates stay at 0); CPU cores per process.
     """
     handle = output.locator(".widget-slider .noUi-handle").first.element_handle()
     arrived = int(kernel_output(page, _ARRIVED))
