@@ -186,6 +186,11 @@ def cpu_by_process():
     return total
 
 
+def cores_since(before, seconds):
+    """CPU cores each kind of process used since ``before`` (a `cpu_by_process`), over ``seconds``."""
+    return {k: (v - before.get(k, 0.0)) / seconds for k, v in cpu_by_process().items()}
+
+
 def _median(values):
     values = [v for v in values if v is not None]
     return statistics.median(values) if values else None
@@ -345,9 +350,7 @@ def _pointer_drag(page, output, frame, seconds, sweep_s=1.5):
     procs_before, t_cpu = cpu_by_process(), time.monotonic()
     moves = handle.evaluate(POINTER_DRAG, [seconds, sweep_s])
     t_cpu = time.monotonic() - t_cpu
-    procs = {
-        k: round((v - procs_before.get(k, 0.0)) / t_cpu, 2) for k, v in cpu_by_process().items()
-    }
+    procs = {k: round(v, 2) for k, v in cores_since(procs_before, t_cpu).items()}
     pics = wait_quiet(frame, 1.5, 30)
     t_start, t_last = moves[0], moves[-1]
     new = distinct_pictures(pics, t_start, t_last)
@@ -411,7 +414,7 @@ def _one_play(page, output, frame, screen):
     )
     wait_until(lambda: kernel_output(page, started).strip() == "True", 120, interval=0.1)
     cpu_after, t_cpu = cpu_snapshot(), time.monotonic() - t_cpu
-    procs = {k: (v - procs_before.get(k, 0.0)) / t_cpu for k, v in cpu_by_process().items()}
+    procs = cores_since(procs_before, t_cpu)
     # a backlog in the websocket still arrives after the clock's end: watch 3 s more, then until the
     # view has been quiet for 3 s
     page.wait_for_timeout(3000)  # (screencast frames keep coming: Playwright's events pumped)
@@ -479,11 +482,7 @@ def run_notebook(browser, workdir, notebook, args):
     root = Path(workdir) / notebook.removesuffix(".ipynb")
     root.mkdir(parents=True)
     shutil.copy(Path(args.notebooks_from or ROOT / "notebooks") / notebook, root / notebook)
-    result = {
-        "notebook": notebook,
-        "load_before": os.getloadavg(),
-        "plays": [],
-    }
+    result = {"notebook": notebook, "load_before": os.getloadavg(), "plays": []}
     with JupyterLab(root, comms=args.comms) as lab:
         page = browser.new_page(viewport={"width": 1280, "height": 1000})
         page.add_init_script(INIT_SCRIPT)
