@@ -115,12 +115,15 @@ FRAMES = (
 for _i in _bp:
     if not hasattr(_i, "_bench_frames"):
         _i._bench_frames = []
-        def _bench_run(values, _run=_i._scheduler._run, _i=_i):
+        # the update on the main thread: the whole of it (MainLoopScheduler), or its draw only
+        # (ComputeThenDraw, whose callback runs on a worker thread meanwhile)
+        _bstage = "_draw" if hasattr(_i._scheduler, "_draw") else "_run"
+        def _bench_run(values, _run=getattr(_i._scheduler, _bstage), _i=_i):
             _a = _bt.time()
             _run(values)
             _d = _i.drawn or {}
             _i._bench_frames.append((_a, _bt.time(), _d.get("callback_ms"), _d.get("draw_ms")))
-        _i._scheduler._run = _bench_run
+        setattr(_i._scheduler, _bstage, _bench_run)
 print(len(_bp))
 """
 )

@@ -428,14 +428,15 @@ fig.add_mesh(mesh, name="arm")
 inter = viewer.interact(fig, lambda angle: bend(angle), angle=(0.0, 180.0, 0.0, 0.5))
 
 _scheduler = inter._scheduler
-_run = _scheduler._run
+_stage = "_draw" if hasattr(_scheduler, "_draw") else "_run"  # ComputeThenDraw's main-thread part
+_run = getattr(_scheduler, _stage)
 def _timed_run(values):
     t0 = time.time()
     _run(values)
     t1 = time.time()
     bench_log(kind="update", value=inter.sliders["angle"].value, t0=1e3 * t0, t1=1e3 * t1,
               error=inter.error, thread=threading.current_thread().name)
-_scheduler._run = _timed_run
+setattr(_scheduler, _stage, _timed_run)
 def _sent_ms():  # when the browser sent the message being handled (its header's date)
     try:
         date = get_ipython().kernel.get_parent()["header"]["date"]
@@ -512,12 +513,13 @@ from tpskin import viewer
 fig = viewer.Figure(window_size={window!r})
 fig.add_mesh(character.mesh, name="body", edges=False)
 inter = viewer.interact(fig, pose, t=(0.0, DURATION, 0.0, 0.01), play="t", fps={fps})
-_run = inter._scheduler._run
+_stage = "_draw" if hasattr(inter._scheduler, "_draw") else "_run"  # ComputeThenDraw: the draw
+_run = getattr(inter._scheduler, _stage)
 def _timed_run(values):
     t0 = time.time()
     _run(values)
     bench_log(kind="update", value=inter.sliders["t"].value, t0=1e3 * t0, t1=1e3 * time.time())
-inter._scheduler._run = _timed_run
+setattr(inter._scheduler, _stage, _timed_run)
 BENCH_PLAYING = lambda: inter.clock.running or inter.play.playing
 inter
 """

@@ -116,6 +116,108 @@ def test_scheduler_merges_bursts_and_runs_on_the_loop_thread():
     assert len(seen) < 50, "a burst must be merged, not replayed"
 
 
+def test_compute_then_draw_computes_off_the_main_thread_while_the_last_update_is_drawn():
+    """The callback's thread and the drawing thread work at once; a burst ends on its newest value."""
+    import asyncio
+    import time
+
+    from tpskin.viewer.scheduler import ComputeThenDraw
+
+    computed, drawn = [], []
+
+    def compute(values):
+        start = time.perf_counter()
+        time.sleep(0.02)  # numpy work: the GIL released
+        computed.append((threading.current_thread().name, values["t"], start, time.perf_counter()))
+        return values["t"]
+
+    def draw(t):
+        start = time.perf_counter()
+        time.sleep(0.03)  # the render
+        drawn.append((threading.current_thread().name, t, start, time.perf_counter()))
+
+    async def main():
+        pipeline = ComputeThenDraw(compute, draw)
+
+        def drag():  # values faster than either stage, from a comm thread
+            for k in range(40):
+                pipeline.submit({"t": k})
+                time.sleep(0.004)
+
+        thread = threading.Thread(target=drag, name="comm-thread")
+        thread.start()
+        while thread.is_alive():
+            await asyncio.sleep(0.005)
+        await asyncio.sleep(0.2)
+
+    asyncio.run(main())
+    assert {name for name, *_ in computed} == {"tpskin-compute"}
+    assert {name for name, *_ in drawn} == {threading.main_thread().name}
+    assert drawn[-1][1] == 39, "the newest value must be the last drawn"
+    order = [t for _, t, *_ in drawn]
+    assert order == sorted(set(order)), "drawn in order, once each"
+    assert len(computed) < 20, f"{len(computed)} computations for 40 values: a burst must merge"
+    # each computation after the first ran while the one before was being drawn
+    draws = {t: (start, end) for _, t, start, end in drawn}
+    overlapping = [
+        t
+        for (_, t, start, _), (_, before, *_) in zip(computed[1:], computed, strict=False)
+        if before in draws and start < draws[before][1]
+    ]
+    assert len(overlapping) >= len(computed) // 2, (computed, drawn)
+
+
+def test_compute_then_draw_hands_an_exception_to_draw_and_runs_at_once_without_a_loop():
+    from tpskin.viewer.scheduler import ComputeThenDraw
+
+    seen = []
+    pipeline = ComputeThenDraw(lambda values: 1 / values["x"], seen.append)
+    pipeline.submit({"x": 4})  # no running loop (a script): at once, on this thread
+    pipeline.submit({"x": 0})
+    assert seen[0] == 0.25 and isinstance(seen[1], ZeroDivisionError)
+
+
+def test_a_dragged_slider_runs_its_callback_on_a_worker_and_draws_a_copy_on_the_main_thread(cube):
+    """The callback may reuse its output array: what is drawn is the array as it was returned."""
+    import asyncio
+
+    fig = Figure(window_size=(80, 60), mode="static")
+    fig.add_mesh(cube, name="cube")
+    out = cube.vertices.copy()
+    threads = []
+
+    def stretched(h=1.0):
+        threads.append(threading.current_thread().name)
+        if h < 0:
+            raise ValueError("negative height")
+        np.multiply(cube.vertices, [1.0, 1.0, h], out=out)  # the same buffer every call
+        return out
+
+    async def main():
+        inter = viewer.interact(fig, stretched, h=(-1.0, 3.0, 1.0))
+        inter.sliders["h"].value = 2.0  # what a slider message does
+        for _ in range(100):
+            await asyncio.sleep(0.01)
+            if inter.drawn is not None and inter.drawn["values"] == {"h": 2.0}:
+                break
+        out[:] = 0.0  # the callback's next call would write here: the drawn points must not move
+        drawn = fig.layers["cube"].poly.points.copy()
+        inter.sliders["h"].value = -1.0
+        for _ in range(100):
+            await asyncio.sleep(0.01)
+            if inter.error is not None:
+                break
+        return inter, drawn
+
+    inter, drawn = asyncio.run(main())
+    assert "tpskin-compute" in threads, threads
+    assert set(inter.threads["updated"]) == {"MainThread"}, inter.threads
+    np.testing.assert_allclose(drawn[:, 2], cube.vertices[:, 2] * 2.0)
+    np.testing.assert_allclose(fig.layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 2.0)
+    assert inter.error == "ValueError: negative height"
+    fig.close()
+
+
 def test_mesh_round_trips_through_pyvista(cube):
     poly = cube.to_pyvista()
     back = Mesh.from_pyvista(poly)
@@ -448,6 +550,51 @@ def test_the_play_clock_drops_the_frames_it_has_no_time_for():
     # 30 frames would take 3 s if they queued; dropping keeps the clip's 0.6 s (plus one slow frame)
     assert len(frames) <= 10, f"{len(frames)} frames drawn: late ones must be dropped"
     assert took < 1.5, f"the 0.6 s clip took {took:.2f} s: frames queued up"
+
+
+def test_the_play_clock_sets_its_next_frame_early_for_the_time_it_will_be_drawn():
+    """As a draw starts, the clock sets the next frame: it is computed while this one is drawn."""
+    import asyncio
+    import time
+
+    from tpskin.viewer.scheduler import ComputeThenDraw
+    from tpskin.viewer.sliders import PlayClock
+
+    play, slider = _play_and_slider(hi=0.8)
+    draws = []
+
+    async def main():
+        loop = asyncio.get_running_loop()
+
+        def compute(values):  # the callback: 20 ms of numpy
+            time.sleep(0.02)
+            return values["t"]
+
+        def draw(value):  # the render: 45 ms, longer than a frame at 25 frames/s
+            draws.append((loop.time(), value))
+            time.sleep(0.045)
+
+        clock = PlayClock(play, slider, fps=25)
+        pipeline = ComputeThenDraw(compute, draw, on_draw=lambda: clock.prefetch(lead=0.045))
+        clock.on_frame = lambda value: pipeline.submit({"t": value})  # what Interactive does
+        start = loop.time()
+        play.playing = True
+        while clock.running and time.perf_counter() - start < 5:
+            await asyncio.sleep(0.005)
+        await asyncio.sleep(0.1)
+        return start
+
+    start = _clock_run(main)
+    values = [v for _, v in draws]
+    assert values[-1] == 0.8 == slider.value, "the last frame is the slider's end, exactly"
+    assert all(b > a for a, b in zip(values, values[1:], strict=False)), "time only goes forward"
+    # one draw after the other: each frame was computed while the one before was drawn (65 ms apart
+    # when the clock sets the next frame once the draw has ended)
+    gaps = [b - a for (a, _), (b, _) in zip(draws[1:], draws[2:-1], strict=False)]
+    assert gaps and max(gaps) < 0.056, f"draws {gaps} s apart: the next frame waited for the draw"
+    # and each shows the clip's time at which its draw starts
+    offsets = [v - (t - start) for t, v in draws[2:-1]]
+    assert max(map(abs, offsets)) < 0.015, offsets
 
 
 def test_pause_resume_repeat_and_stop_of_the_play_clock():

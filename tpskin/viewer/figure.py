@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import io
 import types
+import typing
 
 import numpy as np
 
@@ -61,6 +62,17 @@ class Layer:
         self.smooth = smooth
         self.normals_glyph = normals_glyph  # (glyph PolyData, scale, where) or None
         self.faces = faces
+
+
+class _LayerUpdate(typing.NamedTuple):
+    """A layer's new arrays, made by `Figure._prepare_update`, written by `Figure._apply_update`."""
+
+    layer: Layer
+    points: np.ndarray
+    normals: np.ndarray | None
+    glyph_points: np.ndarray | None
+    scalars_key: str | None
+    scalars: np.ndarray | None
 
 
 class _Unplotted:
@@ -459,20 +471,25 @@ class Figure:
         poly.point_data["Normals"] = vertex_normals(vertices, faces, weighting="area")
         poly.point_data.active_normals_name = "Normals"
 
-    @staticmethod
-    def _normals_glyph(vertices, faces, where, scale):
+    @classmethod
+    def _normals_glyph(cls, vertices, faces, where, scale):
         import pyvista as pv
 
+        pts = cls._normals_glyph_points(vertices, faces, where, scale)
+        n = len(pts) // 2
+        lines = np.column_stack([np.full(n, 2), np.arange(n), np.arange(n) + n]).ravel()
+        return pv.PolyData(pts, lines=lines)
+
+    @staticmethod
+    def _normals_glyph_points(vertices, faces, where, scale):
+        """The normals' segments, ``(2 n, 3)``: their bases, then their tips."""
         from ..normals import face_normals, vertex_normals
 
         if where == "faces":
             base, direction = vertices[faces].mean(axis=1), face_normals(vertices, faces)
         else:
             base, direction = vertices, vertex_normals(vertices, faces)
-        n = len(base)
-        pts = np.concatenate([base, base + scale * direction])
-        lines = np.column_stack([np.full(n, 2), np.arange(n), np.arange(n) + n]).ravel()
-        return pv.PolyData(pts, lines=lines)
+        return np.concatenate([base, base + scale * direction])
 
     # ------------------------------------------------------------------ updating
     def update(self, name, points, *, scalars=None, render=True):
@@ -496,30 +513,54 @@ class Figure:
         KeyError
             If there is no layer ``name``.
         """
+        self._apply_update(self._prepare_update(name, points, scalars=scalars))
+        if render:
+            self.render()
+
+    def _prepare_update(self, name, points, *, scalars=None):
+        """What `update` writes into layer ``name``: checked, copied, normals computed; VTK untouched.
+
+        Safe on another thread than the one drawing (`sliders.Interactive` computes it on the
+        slider's worker thread while the main thread renders). The points are copied: the caller may
+        reuse its array for the next frame. Raises as `update` does.
+        """
+        from ..normals import vertex_normals
+
         layer = self._layer(name)
         if layer.poly is None:
             raise ValueError(f"{name!r} is a text layer; it cannot be moved")
-        new = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        new = np.array(points, dtype=np.float64).reshape(-1, 3)
         if new.shape != layer.poly.points.shape:
             raise ValueError(
                 f"{name!r} has {layer.poly.n_points} points, got an array of shape {np.shape(points)}"
             )
         if not np.all(np.isfinite(new)):
             raise ValueError(f"new points for {name!r} contain NaN or infinite values")
-        layer.poly.points[:] = new
-        if layer.smooth:
-            self._set_point_normals(layer.poly, new, layer.faces)
+        normals = vertex_normals(new, layer.faces, weighting="area") if layer.smooth else None
+        glyph = None
         if layer.normals_glyph is not None:
-            glyph, scale, where = layer.normals_glyph
-            glyph.points[:] = self._normals_glyph(new, layer.faces, where, scale).points
+            _, scale, where = layer.normals_glyph
+            glyph = self._normals_glyph_points(new, layer.faces, where, scale)
+        key = values = None
         if scalars is not None:
             key = "colors" if "colors" in layer.poly.point_data else "values"
             values = np.asarray(scalars, dtype=np.float64)
-            layer.poly.point_data[key] = (
-                np.clip(values * 255, 0, 255).astype(np.uint8) if key == "colors" else values
-            )
-        if render:
-            self.render()
+            if key == "colors":
+                values = np.clip(values * 255, 0, 255).astype(np.uint8)
+        return _LayerUpdate(layer, new, normals, glyph, key, values)
+
+    @staticmethod
+    def _apply_update(update):
+        """Write a `_prepare_update` into its layer's VTK arrays (on the thread that draws)."""
+        poly = update.layer.poly
+        poly.points[:] = update.points
+        if update.normals is not None:
+            poly.point_data["Normals"] = update.normals
+            poly.point_data.active_normals_name = "Normals"
+        if update.glyph_points is not None:
+            update.layer.normals_glyph[0].points[:] = update.glyph_points
+        if update.scalars_key is not None:
+            poly.point_data[update.scalars_key] = update.scalars
 
     def remove(self, name):
         """Take a layer out of the figure (its actors too); draw it again with `add_mesh` & co.

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import _trame_internals
 from .figure import Figure
-from .scheduler import MainLoopScheduler
+from .scheduler import ComputeThenDraw, MainLoopScheduler
 
 __all__ = [
     "SHOW_EVERY",
@@ -48,7 +48,10 @@ class PlayClock:
     every `SHOW_EVERY` seconds, at the end and where the clock stops, not at every frame: each
     position is a widget message that JupyterLab's page lays out and draws, and at 30 frames a
     second in a page of several live views that cost the browser about as much as the pictures
-    (``benchmarks/README.md``, playback, third round).
+    (``benchmarks/README.md``, playback, third round). When a frame's draw takes longer than the
+    time to the next frame, `Interactive` asks for that next frame as the draw starts (`prefetch`):
+    its callback then runs on the worker thread meanwhile, for the time at which its own draw will
+    start.
 
     Parameters
     ----------
@@ -85,6 +88,7 @@ class PlayClock:
         self.starts = 0
         self.running = False
         self._handle = None
+        self._due = math.inf  # loop time of the next frame
         self._syncing = False  # the clock writes play.value itself
         self._continuous = None  # the slider's continuous_update, put back when the clock stops
         self._shown_at = -math.inf  # when the page's slider was last told its position
@@ -187,27 +191,51 @@ class PlayClock:
         if self.on_frame is not None:
             self.on_frame(value)
 
-    def _tick(self):
+    def prefetch(self, *, lead):
+        """Set the next frame now if it is due within ``lead`` seconds, for the time it will be drawn.
+
+        `Interactive` calls this just before it draws a frame, ``lead`` being how long its draws take:
+        the next frame's callback then runs on its worker thread while this one is drawn, instead of
+        waiting for the main thread, and shows the animation's time at which its own draw starts
+        (``lead`` seconds from now). A frame due later is left to its time.
+
+        Parameters
+        ----------
+        lead : float
+            Seconds from now.
+        """
+        if not self.running or self._handle is None or self._due > self._loop.time() + lead:
+            return
+        self._handle.cancel()
+        self._tick(at=self._loop.time() + lead)
+
+    def _tick(self, at=None):
+        """Set the frame of the animation's time ``at`` (loop time; default now), schedule the next."""
         self._handle = None
         if not self.running:
             return
         hi = float(self.slider.max)
         now = self._loop.time()
-        value = min(hi, self._from + self.speed * (now - self._t0))
+        at = now if at is None else max(now, at)
+        value = min(hi, self._from + self.speed * (at - self._t0))
         self._set(value, show=value >= hi or now - self._shown_at >= SHOW_EVERY)
         if value >= hi:
             if self.play.repeat:
-                self._from, self._t0, self._k = float(self.slider.min), now + self.dt, 0
-                self._handle = self._loop.call_at(self._t0, self._tick)
+                self._from, self._t0, self._k = float(self.slider.min), at + self.dt, 0
+                self._schedule(self._t0)
             else:
                 self.running = False
                 self._sync(playing=False)
             return
-        # the next frame due after now: frames the machine had no time for are dropped, not queued
-        self._k = max(self._k + 1, math.floor((now - self._t0) / self.dt) + 1)
+        # the next frame due after this one: frames the machine had no time for are dropped, not queued
+        self._k = max(self._k + 1, math.floor((at - self._t0) / self.dt) + 1)
         due = self._t0 + self._k * self.dt
         end = self._t0 + (hi - self._from) / self.speed  # the end lands exactly, not a frame late
-        self._handle = self._loop.call_at(min(due, end), self._tick)
+        self._schedule(min(due, end))
+
+    def _schedule(self, due):
+        self._due = due
+        self._handle = self._loop.call_at(due, self._tick)
 
 
 def nice_step(lo, hi, value):
@@ -326,7 +354,8 @@ def thread_report() -> dict:
     """Where the slider messages of this kernel's interactive figures arrived, and where they were drawn.
 
     ``{"arrived": {thread: count}, "updated": {thread: count}}``, thread names cut at the first ``-``
-    (``subshell`` for JupyterLab's side threads). Updates always run on ``MainThread``.
+    (``subshell`` for JupyterLab's side threads). Updates are always drawn on ``MainThread`` (their
+    callbacks run on a ``tpskin-compute`` worker thread).
     """
     total = {"arrived": collections.Counter(), "updated": collections.Counter()}
     for inter in list(_INTERACTIVES):
@@ -370,7 +399,10 @@ class Interactive:
         self.clock: PlayClock | None = None  # set by interact when there is a Play control
         self.error: str | None = None
         self.drawn: dict | None = None  # what the view shows: {"values": ..., "at": epoch seconds}
-        self._scheduler = MainLoopScheduler(self._apply)
+        # the callback on a worker thread, the picture on the main thread: the next frame is computed
+        # while this one is drawn
+        self._scheduler = ComputeThenDraw(self._compute, self._draw, on_draw=self._prefetch)
+        self._draw_s = 0.0  # seconds the last draws took (smoothed): the Play clock's lead
         self._refitter = MainLoopScheduler(lambda _values: self.figure.refit())
         self._message = None
         self_ref = weakref.ref(self)
@@ -487,32 +519,59 @@ class Interactive:
             )
         return merged
 
-    def _apply(self, _changed):
+    def _compute(self, _changed):
+        """The callback's new arrays for the sliders' newest values (any thread: VTK is not touched).
+
+        Returns ``(values, [figure updates] or None, error text or None, callback ms)``.
+        """
         values = self.values  # always draw the newest position of every slider
-        self.threads["updated"][threading.current_thread().name.split("-")[0]] += 1
+        t0 = time.perf_counter()
         try:
-            t0 = time.perf_counter()
-            updates = self._layer_updates(values)
-            t1 = time.perf_counter()
-            for name, (points, scalars) in updates.items():
+            prepared = []
+            for name, (points, scalars) in self._layer_updates(values).items():
                 if points is None:
                     points = self.figure.layers[name].poly.points
-                self.figure.update(name, points, scalars=scalars, render=False)
-            self.figure.render()
-            t2 = time.perf_counter()
-            self.drawn = {
-                "values": values,
-                "at": time.time(),
-                "callback_ms": 1e3 * (t1 - t0),
-                "draw_ms": 1e3 * (t2 - t1),
-            }
-            self.error = None
-            text = ""
+                prepared.append(self.figure._prepare_update(name, points, scalars=scalars))
         except Exception as exc:  # shown next to the sliders; the kernel and the view stay alive
-            self.error = f"{type(exc).__name__}: {exc}"
-            text = f"<span style='color:#c0392b'>⚠ {self.error}</span>"
+            return values, None, f"{type(exc).__name__}: {exc}", 1e3 * (time.perf_counter() - t0)
+        return values, prepared, None, 1e3 * (time.perf_counter() - t0)
+
+    def _draw(self, computed):
+        """Draw what `_compute` made (main thread), or show its error."""
+        if isinstance(computed, Exception):  # _compute itself failed (ComputeThenDraw hands it on)
+            computed = ({}, None, f"{type(computed).__name__}: {computed}", None)
+        values, prepared, error, callback_ms = computed
+        self.threads["updated"][threading.current_thread().name.split("-")[0]] += 1
+        if error is None:
+            try:
+                t1 = time.perf_counter()
+                for update in prepared:
+                    self.figure._apply_update(update)
+                self.figure.render()
+                t2 = time.perf_counter()
+                self._draw_s += 0.3 * ((t2 - t1) - self._draw_s)
+                self.drawn = {
+                    "values": values,
+                    "at": time.time(),
+                    "callback_ms": callback_ms,
+                    "draw_ms": 1e3 * (t2 - t1),
+                }
+            except Exception as exc:  # shown next to the sliders; the view stays alive
+                error = f"{type(exc).__name__}: {exc}"
+        self.error = error
         if self._message is not None:
-            self._message.value = text
+            self._message.value = (
+                "" if error is None else f"<span style='color:#c0392b'>⚠ {error}</span>"
+            )
+
+    def _prefetch(self):
+        """Before a draw: the Play clock's next frame, if due by the draw's end, is computed meanwhile."""
+        if self.clock is not None:
+            self.clock.prefetch(lead=self._draw_s)
+
+    def _apply(self, changed):
+        """Compute and draw now, on this thread (the first picture, `update`)."""
+        self._draw(self._compute(changed))
 
     def update(self, **values):
         """Set slider values from code and redraw now, on this thread (what a slider drag does).
@@ -626,6 +685,8 @@ def interact(
     -----
     Live and image modes redraw at every slider move; static mode (no browser) draws the initial
     position only. Errors raised by ``callback`` are shown under the sliders instead of killing the view.
+    A slider's move runs ``callback`` on a worker thread while the main thread draws the position
+    before (`scheduler.ComputeThenDraw`): it returns arrays and must not draw or change widgets itself.
     """
     import ipywidgets as widgets
 
