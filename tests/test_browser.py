@@ -3,7 +3,8 @@ and a slider moves its view; the final picture after the slider stops is the fin
 
 The time from the last key press on the slider to the first picture the browser shows of the final
 value is printed for each notebook (``release -> final picture``, the median and the largest of
-`RELEASES` releases per view, with the kernel's own time for that picture; run with ``-s`` to see it)
+`RELEASES` releases on its first view, one release on each other view, with the kernel's own time for
+that picture; run with ``-s`` to see it)
 and appended to tests/_artifacts/browser/release-times.txt; it is never asserted (CI machines are noisy).
 
 Needs a Chromium (Debian: ``apt-get install chromium``, which .ci/run does). Screenshots go to
@@ -240,16 +241,17 @@ def _release_to_final_picture(page, output, what):
     return _final_picture(page, output, float(readout.inner_text()), released, what)
 
 
-RELEASES = 3  # slider releases timed per view (one figure on a shared machine is mostly its load)
+RELEASES = 3  # slider releases timed on a notebook's first view (one figure on a shared machine is
+# mostly its load); its other views: one each (that their sliders work, and a figure; 2 s a release)
 
 
-def _releases(page, output, what):
-    """`_release_to_final_picture` `RELEASES` times, as a student drags, lets go and looks, and drags on.
+def _releases(page, output, what, n=RELEASES):
+    """`_release_to_final_picture` ``n`` times, as a student drags, lets go and looks, and drags on.
 
     Between two, the view's anti-aliased picture (drawn half a second after the last move) has come.
     """
     samples = []
-    for k in range(RELEASES):
+    for k in range(n):
         if k:
             time.sleep(0.8)
         samples.append(_release_to_final_picture(page, output, what))
@@ -445,10 +447,11 @@ def test_notebook_runs_live_and_its_first_slider_moves_its_view(
         for k in range(1, outputs.count()):  # every other live view's first slider: timed too
             other = outputs.nth(k)
             other.scroll_into_view_if_needed()
-            timings.append(_releases(page, other, f"{notebook}, view {k}"))
+            timings.append(_releases(page, other, f"{notebook}, view {k}", n=1))
         line = (
-            f"{stem}: release -> final picture (ms, median of {RELEASES}), per live view with "
-            "sliders: " + ", ".join(_timing(samples) for samples in timings)
+            f"{stem}: release -> final picture (ms; the first view: median of {RELEASES}, the others: "
+            "one release), per live view with sliders: "
+            + ", ".join(_timing(samples) for samples in timings)
         )
         players = page.locator(".jp-OutputArea-output:has(iframe):has(.widget-play)")
         if players.count():  # its first Play for half its length, pause: no backlog after it

@@ -161,8 +161,8 @@ def test_a_hanging_cell_is_interrupted_and_later_checks_still_run(source, tmp_pa
 def test_a_hanging_notebook_is_stopped(source, tmp_path):
     nb = nbformat.read(source, as_version=4)
     nb.cells.insert(2, nbformat.v4.new_code_cell("import time\nwhile True:\n    time.sleep(1)"))
-    grade = _grade(source, _submit(tmp_path, nb), cell_timeout=600, notebook_timeout=20)
-    assert grade.score == 0 and grade.problem == "stopped after 20 s"
+    grade = _grade(source, _submit(tmp_path, nb), cell_timeout=600, notebook_timeout=8)
+    assert grade.score == 0 and grade.problem == "stopped after 8 s"
     assert grade.checks[0].reason.startswith("not run")
 
 
