@@ -10,6 +10,7 @@ dependencies:
   - numpy>=1.24
   - scipy>=1.10
   - numba>=0.59
+  - threadpoolctl>=3.1
   - pygltflib>=1.16  # glTF 2.0 files (tpskin/gltf/)
   # rendering and live views
   - pyvista>=0.44

@@ -14,6 +14,7 @@ dependencies:
       - numpy>=1.24
       - scipy>=1.10
       - numba>=0.59
+      - threadpoolctl>=3.1
       - pygltflib>=1.16
       # rendering and live views
       - pyvista[jupyter]>=0.44

@@ -178,16 +178,21 @@ def test_compute_then_draw_hands_an_exception_to_draw_and_runs_at_once_without_a
 
 
 def test_a_dragged_slider_runs_its_callback_on_a_worker_and_draws_a_copy_on_the_main_thread(cube):
-    """The callback may reuse its output array: what is drawn is the array as it was returned."""
+    """The callback may reuse its output array: what is drawn is the array as it was returned. It
+    runs with one BLAS thread (OpenBLAS's helpers would spin between frames, taking the browser's
+    core)."""
     import asyncio
 
     fig = Figure(window_size=(80, 60), mode="static")
     fig.add_mesh(cube, name="cube")
+    from threadpoolctl import threadpool_info
+
     out = cube.vertices.copy()
-    threads = []
+    threads, blas = [], []
 
     def stretched(h=1.0):
         threads.append(threading.current_thread().name)
+        blas.extend(lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas")
         if h < 0:
             raise ValueError("negative height")
         np.multiply(cube.vertices, [1.0, 1.0, h], out=out)  # the same buffer every call
@@ -211,6 +216,7 @@ def test_a_dragged_slider_runs_its_callback_on_a_worker_and_draws_a_copy_on_the_
 
     inter, drawn = asyncio.run(main())
     assert "tpskin-compute" in threads, threads
+    assert blas and set(blas) == {1}, f"BLAS threads while the callback ran: {blas}"
     assert set(inter.threads["updated"]) == {"MainThread"}, inter.threads
     np.testing.assert_allclose(drawn[:, 2], cube.vertices[:, 2] * 2.0)
     np.testing.assert_allclose(fig.layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 2.0)

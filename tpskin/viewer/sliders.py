@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import collections
 import math
+import sys
 import threading
 import time
 import weakref
@@ -238,6 +239,28 @@ class PlayClock:
         self._handle = self._loop.call_at(due, self._tick)
 
 
+def _one_blas_thread():
+    """numpy's BLAS (and scipy's) on one thread while a slider's callback runs: a context manager.
+
+    After a product on several threads, OpenBLAS's helper threads spin, waiting for the next one: a
+    0.5 ms product of dense skinning weights every 33 ms, as a Play makes, kept 0.86-1.0 of a core
+    busy (on these 2 cores), taken from the browser that shows the pictures; on one thread, 0.01-0.1.
+    OpenBLAS's setting is the process's: threadpoolctl lets one thread at a time change it, so a
+    callback that runs while another holds the limit leaves it alone. Finding the libraries takes
+    6.5 ms in a kernel that has loaded VTK: it is done again only when new modules were imported.
+    """
+    global _blas_controller
+    modules = len(sys.modules)
+    if _blas_controller is None or _blas_controller[0] != modules:
+        from threadpoolctl import ThreadpoolController
+
+        _blas_controller = (modules, ThreadpoolController())
+    return _blas_controller[1].limit(limits=1, user_api="blas")
+
+
+_blas_controller = None  # (len(sys.modules) when it was made, threadpoolctl.ThreadpoolController)
+
+
 def nice_step(lo, hi, value):
     """A slider step of about a hundredth of ``[lo, hi]`` on which ``value`` and ``hi`` fall exactly.
 
@@ -428,7 +451,8 @@ class Interactive:
 
     def _layer_updates(self, values):
         """``{layer name: (points or None, scalars or None)}`` the callback returns for ``values``."""
-        result = self.callback(**values)
+        with _one_blas_thread():
+            result = self.callback(**values)
         if not isinstance(result, Mapping):
             result = {self.target: result}
         updates = {}
