@@ -544,7 +544,7 @@ class Figure:
         key = values = None
         if scalars is not None:
             key = "colors" if "colors" in layer.poly.point_data else "values"
-            values = np.asarray(scalars, dtype=np.float64)
+            values = np.array(scalars, dtype=np.float64)  # a copy, as the points
             if key == "colors":
                 values = np.clip(values * 255, 0, 255).astype(np.uint8)
         return _LayerUpdate(layer, new, normals, glyph, key, values)
