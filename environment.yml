@@ -27,6 +27,7 @@ dependencies:
   - nbval>=0.11
   # tests
   - pytest>=8
+  - pytest-xdist>=3.6
   - hypothesis>=6.100
   - trimesh>=4
   - meshio>=5.3

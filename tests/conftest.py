@@ -148,3 +148,24 @@ def browser():
     _chromium_or_skip()
     with chromium() as b:
         yield b
+
+
+#: fixtures that bring up Chromium, JupyterLab or a JupyterHub: a test that uses one times what a
+#: student sees, so it runs in ./workbook test's second pass, with the machine to itself
+_NEEDS_THE_MACHINE = {"lab", "browser", "hub_parts"}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Refuse a test that drives Chromium or a hub without the ``alone`` mark: in ``./workbook test``'s
+    first pass it would run beside another test, and what it times would be the other's load."""
+    unmarked = [
+        item.nodeid
+        for item in items
+        if _NEEDS_THE_MACHINE & set(getattr(item, "fixturenames", ()))
+        and item.get_closest_marker("alone") is None
+    ]
+    if unmarked:
+        raise pytest.UsageError(
+            f"mark these tests @pytest.mark.alone (they use {sorted(_NEEDS_THE_MACHINE)}): "
+            + ", ".join(unmarked[:5])
+        )

@@ -39,7 +39,8 @@ if find_chromium() is None:
         "no Chromium on this machine (Debian: apt-get install chromium)", allow_module_level=True
     )
 
-pytestmark = pytest.mark.browser
+# "alone": ./workbook test runs these after the rest, with the machine to themselves (they time views)
+pytestmark = [pytest.mark.browser, pytest.mark.alone]
 
 #: Software WebGL in headless Chromium (SwiftShader through ANGLE).
 WEBGL_FLAGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]

@@ -80,6 +80,7 @@ def _cookie_header(context, hub):
     return "; ".join(f"{c['name']}={c['value']}" for c in context.cookies())
 
 
+@pytest.mark.alone  # a hub, two servers, two kernels and Chromium: after the rest (./workbook test)
 def test_two_students_on_a_real_hub_each_drive_their_own_view_and_cannot_reach_the_others(
     hub_parts,
 ):
