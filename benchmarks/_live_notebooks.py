@@ -469,6 +469,8 @@ def _one_play(page, output, frame, screen):
             for piece in ("render", "readback", "encode", "publish")
         },
         "picture": (sent[-1]["size"], _median([p["bytes"] / 1e3 for p in sent])) if sent else None,
+        # the moving pictures' size as a fraction of the view's (LiveImages._adapt; 0.5 before it)
+        "ratio": _median([p.get("ratio", 0.5) for p in sent]),
         "cpu_by_process": procs,
         "frames": frames,
         "seconds": span,
@@ -611,8 +613,8 @@ def _report_costs(results):
         "the plays:",
         "",
         "| notebook | callback (skinning) | whole update | render | read back | JPEG | publish "
-        "| picture (pixels, kB) | " + " | ".join(f"CPU {k}" for k in KINDS) + " |",
-        "|---|---|---|---|---|---|---|---|" + "---|" * len(KINDS),
+        "| picture (pixels, kB) | ratio | " + " | ".join(f"CPU {k}" for k in KINDS) + " |",
+        "|---|---|---|---|---|---|---|---|---|" + "---|" * len(KINDS),
     ]
     for r in results:
         plays = [p for p in r.get("plays", []) if "callback_ms" in p]
@@ -628,6 +630,6 @@ def _report_costs(results):
             f"| {med(plays, 'update_ms')} | {med(plays, 'render_ms')} | {med(plays, 'readback_ms')} "
             f"| {med(plays, 'encode_ms')} | {med(plays, 'publish_ms')} "
             f"| {'n/a' if picture is None else f'{picture[0][0]}x{picture[0][1]}, {picture[1]:.0f}'} "
-            f"| " + " | ".join(cores) + " |"
+            f"| {med(plays, 'ratio', '{:.2f}')} | " + " | ".join(cores) + " |"
         )
     return lines

@@ -14,7 +14,7 @@ def test_timed_returns_the_result_and_at_least_the_time_slept():
 
 
 def test_best_of_calls_repeat_times_and_keeps_the_shortest():
-    pauses = iter([0.05, 0.01, 0.03])  # the second call is the shortest
+    pauses = iter([0.15, 0.02, 0.09])  # the second call is the shortest
     calls = []
 
     def uneven():
@@ -23,8 +23,10 @@ def test_best_of_calls_repeat_times_and_keeps_the_shortest():
         time.sleep(pause)
 
     seconds = best_of(uneven, repeat=3)
-    assert calls == [0.05, 0.01, 0.03]
-    assert 0.01 <= seconds < 0.03  # the shortest, not the mean (0.03) nor the first
+    assert calls == [0.15, 0.02, 0.09]
+    # the shortest, not the mean (0.087) nor the first; wide apart, so that a sleep that oversleeps
+    # on a busy machine (tests run two at a time) cannot pass for another
+    assert 0.02 <= seconds < 0.08
 
 
 def test_best_of_defaults_to_five_calls():

@@ -218,6 +218,46 @@ def test_pictures_sent_while_updates_come_are_half_size_then_one_full_size(
         rw.SetSize(*size)
 
 
+def test_pictures_drawn_slower_than_the_budget_get_fewer_pixels_and_more_again_when_faster(
+    live_figure, monkeypatch
+):
+    """While updates come, a draw slower than the budget (a busy machine, several views) makes the next
+    pictures smaller, a tenth a side each time, down to ``min_ratio``; the refined picture is still
+    full size, and draws well within the budget take the size back up to ``ratio``."""
+    import asyncio
+
+    fig, widget = live_figure
+    live = fig._live
+    routes = _trame_internals.picture_routes(
+        _trame_internals.live_view_parts(fig.plotter, widget).server
+    )
+    sent = []
+    monkeypatch.setattr(routes, "publish", sent.append)
+
+    async def play(n):
+        for k in range(n):
+            fig.update("cube", assets.cube().vertices * (1.0 + 0.05 * k))
+            await asyncio.sleep(0.01)
+        await asyncio.sleep(live._refine_after + 0.3)
+
+    try:
+        monkeypatch.setattr(live, "_budget", 1e-9)  # every draw is too slow
+        asyncio.run(play(12))
+        widths = [m["size"][0] for m in sent]
+        assert widths[:3] == [120] * 3  # three draws averaged before anything changes
+        moving = widths[:-1]
+        assert all(a >= b for a, b in zip(moving, moving[1:])), widths  # noqa: B905
+        assert widths[-2] == round(240 * live._min_ratio) == 72 and widths[-1] == 240, widths
+        sent.clear()
+        monkeypatch.setattr(live, "_budget", 1e9)  # every draw is quick
+        asyncio.run(play(8))
+        widths = [m["size"][0] for m in sent]
+        assert widths[0] == 72 and widths[-2] == 120 and widths[-1] == 240, widths
+        assert live.moving_ratio == live._ratio
+    finally:
+        live.still()
+
+
 def test_the_full_size_picture_comes_without_multisampling_and_after_a_screenshot(
     live_figure, monkeypatch
 ):

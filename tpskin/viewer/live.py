@@ -33,10 +33,13 @@ class LiveImages:
       the default 0.5: the browser stretches the picture to the view, as trame's and ParaView's
       *interactive ratio* does), while updates keep coming: with software OpenGL the render costs
       about its pixels (multisampling more than the rest of the render together), and so do the
-      JPEG and the browser's decoding; ``refine_after`` seconds after the last update, it draws once
-      more at full size with the figure's own setting, this time through trame-vtk's image cache
-      (``vtkWebApplication.StillRenderToBuffer``) so that trame's own later pushes (camera moved with the
-      mouse, resize) start from the current picture;
+      JPEG and the browser's decoding. When those pictures take longer than ``budget`` to draw (a
+      busy machine, several views in one figure), the next ones get fewer pixels, down to
+      ``min_ratio``, and more again once they are drawn in under half of it (`_adapt`): the motion
+      keeps its pace and looks coarser while it lasts; ``refine_after`` seconds after the last
+      update, it draws once more at full size with the figure's own setting, this time through
+      trame-vtk's image cache (``vtkWebApplication.StillRenderToBuffer``) so that trame's own later
+      pushes (camera moved with the mouse, resize) start from the current picture;
     * leaves the geometry alone while the view renders on the server, and sends it when the view's toolbar
       switches to client-side rendering (then `push` does what ``plotter.render()`` does).
 
@@ -52,12 +55,21 @@ class LiveImages:
         The figure's plotter.
     parts : _trame_internals.LiveViewParts
         The view's pieces of trame (`for_view` finds them).
-    quality, still_quality, refine_after, ratio
+    quality, still_quality, refine_after, ratio, min_ratio, budget
         See `for_view`.
     """
 
     def __init__(
-        self, plotter, parts, *, quality=90, still_quality=98, refine_after=0.5, ratio=0.5
+        self,
+        plotter,
+        parts,
+        *,
+        quality=90,
+        still_quality=98,
+        refine_after=0.5,
+        ratio=0.5,
+        min_ratio=0.3,
+        budget=1 / 30,
     ):
         from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter
 
@@ -71,7 +83,16 @@ class LiveImages:
         self._refine_after = float(refine_after)
         if not 0.0 < float(ratio) <= 1.0:
             raise ValueError(f"ratio must be in (0, 1], got {ratio!r}")
+        if not 0.0 < float(min_ratio) <= float(ratio):
+            raise ValueError(f"min_ratio must be in (0, ratio={ratio}], got {min_ratio!r}")
+        if not float(budget) > 0.0:
+            raise ValueError(f"budget must be a positive number of seconds, got {budget!r}")
         self._ratio = float(ratio)
+        self._min_ratio = float(min_ratio)
+        self._budget = float(budget)
+        self.moving_ratio = self._ratio  # the next moving picture's (`_adapt`)
+        self._draw_average = None  # seconds, the moving pictures' recent draws
+        self._draws = 0  # moving pictures drawn
         self._refine_handle = None
         self._moving_shown = False  # the browser's last picture was drawn while moving: refine it
         self._geometry_stale = False
@@ -96,7 +117,16 @@ class LiveImages:
 
     @classmethod
     def for_view(
-        cls, plotter, widget, *, quality=90, still_quality=98, refine_after=0.5, ratio=0.5
+        cls,
+        plotter,
+        widget,
+        *,
+        quality=90,
+        still_quality=98,
+        refine_after=0.5,
+        ratio=0.5,
+        min_ratio=0.3,
+        budget=1 / 30,
     ):
         """The picture sender of a live view, or None (with a warning) when trame is not as expected.
 
@@ -114,7 +144,12 @@ class LiveImages:
             Seconds without an update before that picture is drawn (negative: always draw at full quality).
         ratio : float
             Width and height of the pictures sent while updates keep coming, as a fraction of the
-            view's (in (0, 1]; 1: full size).
+            view's (in (0, 1]; 1: full size), while they are drawn within ``budget``.
+        min_ratio : float
+            The smallest fraction they go down to when they take longer (in (0, ``ratio``]).
+        budget : float
+            Seconds a picture sent while updates keep coming may take to draw (render, read back and
+            encode): a frame at 30 a second.
 
         Returns
         -------
@@ -139,6 +174,8 @@ class LiveImages:
             still_quality=still_quality,
             refine_after=refine_after,
             ratio=ratio,
+            min_ratio=min_ratio,
+            budget=budget,
         )
 
     def _can_send(self):
@@ -197,11 +234,12 @@ class LiveImages:
         # too: its DPI follows), so that everything else (picking, trame's own renders, screenshots)
         # always finds the view's own size; resizing costs nothing measurable next to the render
         size, dpi = self._rw.GetSize(), self._rw.GetDPI()
-        reduced = not still and self._ratio < 1.0
+        ratio = self.moving_ratio
+        reduced = not still and ratio < 1.0
         try:
             if reduced:
-                self._rw.SetSize(*(max(1, round(side * self._ratio)) for side in size))
-                self._rw.SetDPI(max(1, round(dpi * self._ratio)))
+                self._rw.SetSize(*(max(1, round(side * ratio)) for side in size))
+                self._rw.SetDPI(max(1, round(dpi * ratio)))
             if still:  # the render, and trame's cached copy of its picture
                 _trame_internals.still_render_into_cache(self._parts, self._rw, quality)
             else:
@@ -222,6 +260,8 @@ class LiveImages:
         Image.fromarray(pixels).save(buffer, format="JPEG", quality=quality)
         jpeg = buffer.getvalue()
         t3 = time.perf_counter()
+        if not still:
+            self._adapt(t3 - t0)
         work_ms = int(round(1e3 * (t3 - t0)))
         _trame_internals.publish_picture(self._parts, jpeg, size=(width, height), work_ms=work_ms)
         self._geometry_stale = True
@@ -232,6 +272,7 @@ class LiveImages:
                 "at": time.time(),
                 "still": still,
                 "size": (width, height),
+                "ratio": ratio if reduced else 1.0,
                 "bytes": len(jpeg),
                 "render_ms": 1e3 * (t1 - t0),
                 "readback_ms": 1e3 * (t2 - t1),
@@ -239,6 +280,40 @@ class LiveImages:
                 "publish_ms": 1e3 * (time.perf_counter() - t3),
             }
         )
+
+    def _adapt(self, seconds):
+        """The next moving picture's `moving_ratio`, from the time this one took to draw.
+
+        An average over the last few draws over ``budget``: a tenth fewer pixels on each side, down to
+        ``min_ratio``; under half the budget, back towards ``ratio`` by as much. Between the two the
+        size stays, so it does not flicker frame to frame. Nothing changes before three draws have
+        been averaged: one slow draw (the first after a pause compiles, allocates) changes nothing.
+
+        Examples
+        --------
+        >>> live = LiveImages.__new__(LiveImages)
+        >>> live._ratio, live._min_ratio, live._budget = 0.5, 0.3, 1 / 30
+        >>> live.moving_ratio, live._draw_average, live._draws = 0.5, None, 0
+        >>> for _ in range(20):
+        ...     live._adapt(0.045)  # 45 ms a picture: slower than 30 a second
+        >>> round(live.moving_ratio, 2)
+        0.3
+        >>> for _ in range(20):
+        ...     live._adapt(0.010)
+        >>> live.moving_ratio
+        0.5
+        """
+        average = (
+            seconds if self._draw_average is None else 0.7 * self._draw_average + 0.3 * seconds
+        )
+        self._draw_average = average
+        self._draws += 1
+        if self._draws < 3:
+            return
+        if average > self._budget:
+            self.moving_ratio = max(self._min_ratio, 0.9 * self.moving_ratio)
+        elif average < 0.5 * self._budget:
+            self.moving_ratio = min(self._ratio, self.moving_ratio / 0.9)
 
     def _refine(self):
         self._refine_handle = None
