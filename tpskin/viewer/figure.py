@@ -314,7 +314,7 @@ class Figure:
         )
         smooth = shading == "smooth"
         if smooth:
-            self._set_point_normals(poly, vertices, faces)
+            self._set_point_normals(poly, self._smooth_normals(vertices, faces))
         actor = self.plotter.add_mesh(
             poly,
             show_edges=edges,
@@ -465,10 +465,15 @@ class Figure:
         return name
 
     @staticmethod
-    def _set_point_normals(poly, vertices, faces):
+    def _smooth_normals(vertices, faces):
+        """The per-vertex normals a smooth layer is drawn with (area-weighted)."""
         from ..normals import vertex_normals
 
-        poly.point_data["Normals"] = vertex_normals(vertices, faces, weighting="area")
+        return vertex_normals(vertices, faces, weighting="area")
+
+    @staticmethod
+    def _set_point_normals(poly, normals):
+        poly.point_data["Normals"] = normals
         poly.point_data.active_normals_name = "Normals"
 
     @classmethod
@@ -524,8 +529,6 @@ class Figure:
         slider's worker thread while the main thread renders). The points are copied: the caller may
         reuse its array for the next frame. Raises as `update` does.
         """
-        from ..normals import vertex_normals
-
         layer = self._layer(name)
         if layer.poly is None:
             raise ValueError(f"{name!r} is a text layer; it cannot be moved")
@@ -536,7 +539,7 @@ class Figure:
             )
         if not np.all(np.isfinite(new)):
             raise ValueError(f"new points for {name!r} contain NaN or infinite values")
-        normals = vertex_normals(new, layer.faces, weighting="area") if layer.smooth else None
+        normals = self._smooth_normals(new, layer.faces) if layer.smooth else None
         glyph = None
         if layer.normals_glyph is not None:
             _, scale, where = layer.normals_glyph
@@ -549,14 +552,13 @@ class Figure:
                 values = np.clip(values * 255, 0, 255).astype(np.uint8)
         return _LayerUpdate(layer, new, normals, glyph, key, values)
 
-    @staticmethod
-    def _apply_update(update):
+    @classmethod
+    def _apply_update(cls, update):
         """Write a `_prepare_update` into its layer's VTK arrays (on the thread that draws)."""
         poly = update.layer.poly
         poly.points[:] = update.points
         if update.normals is not None:
-            poly.point_data["Normals"] = update.normals
-            poly.point_data.active_normals_name = "Normals"
+            cls._set_point_normals(poly, update.normals)
         if update.glyph_points is not None:
             update.layer.normals_glyph[0].points[:] = update.glyph_points
         if update.scalars_key is not None:
