@@ -55,8 +55,20 @@ class LiveImages:
         The figure's plotter.
     parts : _trame_internals.LiveViewParts
         The view's pieces of trame (`for_view` finds them).
-    quality, still_quality, refine_after, ratio, min_ratio, budget
-        See `for_view`.
+    quality : int
+        JPEG quality of the pictures sent while updates keep coming.
+    still_quality : int
+        JPEG quality of the anti-aliased picture sent once they stop.
+    refine_after : float
+        Seconds without an update before that picture is drawn (negative: always draw at full quality).
+    ratio : float
+        Width and height of the pictures sent while updates keep coming, as a fraction of the
+        view's (in (0, 1]; 1: full size), while they are drawn within ``budget``.
+    min_ratio : float
+        The smallest fraction they go down to when they take longer (in (0, ``ratio``]).
+    budget : float
+        Seconds a picture sent while updates keep coming may take to draw (render, read back and
+        encode): a frame at 30 a second.
     """
 
     def __init__(
@@ -116,18 +128,7 @@ class LiveImages:
             parts.server.state.change(parts.mode_key)(on_mode)
 
     @classmethod
-    def for_view(
-        cls,
-        plotter,
-        widget,
-        *,
-        quality=90,
-        still_quality=98,
-        refine_after=0.5,
-        ratio=0.5,
-        min_ratio=0.3,
-        budget=1 / 30,
-    ):
+    def for_view(cls, plotter, widget, **options):
         """The picture sender of a live view, or None (with a warning) when trame is not as expected.
 
         Parameters
@@ -136,20 +137,8 @@ class LiveImages:
             The figure's plotter.
         widget : trame_pyvista.jupyter.Widget
             What ``plotter.show(jupyter_backend="trame", return_viewer=True)`` returned.
-        quality : int
-            JPEG quality of the pictures sent while updates keep coming.
-        still_quality : int
-            JPEG quality of the anti-aliased picture sent once they stop.
-        refine_after : float
-            Seconds without an update before that picture is drawn (negative: always draw at full quality).
-        ratio : float
-            Width and height of the pictures sent while updates keep coming, as a fraction of the
-            view's (in (0, 1]; 1: full size), while they are drawn within ``budget``.
-        min_ratio : float
-            The smallest fraction they go down to when they take longer (in (0, ``ratio``]).
-        budget : float
-            Seconds a picture sent while updates keep coming may take to draw (render, read back and
-            encode): a frame at 30 a second.
+        **options
+            The picture sender's settings (``quality``, ``ratio``, ...): see `LiveImages`.
 
         Returns
         -------
@@ -167,16 +156,7 @@ class LiveImages:
             return None
         if parts is None:
             return None
-        return cls(
-            plotter,
-            parts,
-            quality=quality,
-            still_quality=still_quality,
-            refine_after=refine_after,
-            ratio=ratio,
-            min_ratio=min_ratio,
-            budget=budget,
-        )
+        return cls(plotter, parts, **options)
 
     def _can_send(self):
         return (
