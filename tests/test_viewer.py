@@ -117,9 +117,31 @@ def test_scheduler_merges_bursts_and_runs_on_the_loop_thread():
     assert len(seen) < 50, "a burst must be merged, not replayed"
 
 
+def _submitted_from_a_comm_thread(make_scheduler, n, interval):
+    """Run ``make_scheduler()``'s scheduler on an asyncio loop while a thread named ``comm-thread``
+    submits ``{"t": 0}`` ... ``{"t": n - 1}``, ``interval`` seconds apart; return 0.2 s after it."""
+    import asyncio
+    import time
+
+    async def main():
+        scheduler = make_scheduler()
+
+        def send():
+            for k in range(n):
+                scheduler.submit({"t": k})
+                time.sleep(interval)
+
+        thread = threading.Thread(target=send, name="comm-thread")
+        thread.start()
+        while thread.is_alive():
+            await asyncio.sleep(0.005)
+        await asyncio.sleep(0.2)
+
+    asyncio.run(main())
+
+
 def test_compute_then_draw_computes_off_the_main_thread_while_the_last_update_is_drawn():
     """The callback's thread and the drawing thread work at once; a burst ends on its newest value."""
-    import asyncio
     import time
 
     from tpskin.viewer.scheduler import ComputeThenDraw
@@ -137,21 +159,8 @@ def test_compute_then_draw_computes_off_the_main_thread_while_the_last_update_is
         time.sleep(0.03)  # the render
         drawn.append((threading.current_thread().name, t, start, time.perf_counter()))
 
-    async def main():
-        pipeline = ComputeThenDraw(compute, draw)
-
-        def drag():  # values faster than either stage, from a comm thread
-            for k in range(40):
-                pipeline.submit({"t": k})
-                time.sleep(0.004)
-
-        thread = threading.Thread(target=drag, name="comm-thread")
-        thread.start()
-        while thread.is_alive():
-            await asyncio.sleep(0.005)
-        await asyncio.sleep(0.2)
-
-    asyncio.run(main())
+    # values faster than either stage, from a comm thread
+    _submitted_from_a_comm_thread(lambda: ComputeThenDraw(compute, draw), 40, 0.004)
     assert {name for name, *_ in computed} == {"tpskin-compute"}
     assert {name for name, *_ in drawn} == {threading.main_thread().name}
     assert drawn[-1][1] == 39, "the newest value must be the last drawn"
@@ -417,7 +426,6 @@ def test_a_look_at_close_up_is_not_refitted_by_interact(cube):
 
 def test_a_slow_update_skips_to_the_newest_value_instead_of_queueing():
     """A Play control or a drag faster than the updates: no backlog, the last value is drawn at the end."""
-    import asyncio
     import time
 
     runs = []
@@ -426,21 +434,8 @@ def test_a_slow_update_skips_to_the_newest_value_instead_of_queueing():
         runs.append((time.perf_counter(), values["t"]))
         time.sleep(0.03)  # an update that takes longer than a frame slot
 
-    async def main():
-        sched = MainLoopScheduler(slow, min_gap=0.01)
-
-        def play():  # a 200 frames/s clock on another thread, as comm messages arrive
-            for k in range(60):
-                sched.submit({"t": k})
-                time.sleep(0.005)
-
-        thread = threading.Thread(target=play, name="comm-thread")
-        thread.start()
-        while thread.is_alive():
-            await asyncio.sleep(0.005)
-        await asyncio.sleep(0.2)
-
-    asyncio.run(main())
+    # a 200 frames/s clock on another thread, as comm messages arrive
+    _submitted_from_a_comm_thread(lambda: MainLoopScheduler(slow, min_gap=0.01), 60, 0.005)
     assert runs[-1][1] == 59, "the last value must be drawn"
     assert len(runs) < 30, f"{len(runs)} updates for 60 values: stale ones must be skipped"
     starts = [t for t, _ in runs]
