@@ -91,6 +91,43 @@ def test_slerp_keyframes_match_scipy():
     np.testing.assert_allclose(np.linalg.norm(ours, axis=1), 1.0)
 
 
+@pytest.mark.parametrize("loop", [False, True])
+def test_a_clips_pose_is_each_channels_slerp_by_scipy(loop):
+    """Clip.local_rotations blends every channel in one call: each bone against scipy's own Slerp
+    of its keys (their own times, a one-key channel, bones without a channel, t outside the clip)."""
+    rng = np.random.default_rng(1)
+    channels = {"a": [0.0, 0.3, 1.0, 2.0], "c": [0.5, 1.5], "d": [2.0]}
+    if loop:
+        channels = {"a": [0.0, 0.7, 2.0], "c": [0.0, 1.1, 1.2, 2.0]}
+    rotations = {
+        bone: Rotation.random(len(times), random_state=rng) for bone, times in channels.items()
+    }
+    if loop:  # a looping channel closes: its last key is its first
+        rotations = {b: Rotation.concatenate([r[:-1], r[:1]]) for b, r in rotations.items()}
+    clip = Clip(
+        "random",
+        2.0,
+        {b: (channels[b], rotations[b].as_quat(scalar_first=True)) for b in channels},
+        loop=loop,
+    )
+    names = ["a", "b", "c", "d"]
+    for t in np.linspace(-1.0, 5.0, 61):
+        local = np.mod(t, 2.0) if loop else np.clip(t, 0.0, 2.0)
+        ours = clip.local_rotations(t, names)
+        for i, bone in enumerate(names):
+            if bone not in channels:
+                np.testing.assert_array_equal(ours[i], np.eye(3))
+                continue
+            times = np.array(channels[bone])
+            if len(times) == 1:
+                theirs = rotations[bone][0].as_matrix()
+            else:
+                theirs = Slerp(times, rotations[bone])(
+                    np.clip(local, times[0], times[-1])
+                ).as_matrix()
+            np.testing.assert_allclose(ours[i], theirs, atol=1e-12, err_msg=f"{bone} at t = {t}")
+
+
 def test_slerp_turns_at_constant_speed():
     quarter = quaternion_from_axis_angle([0, 0, 1], np.pi / 2)
     frames = Keyframes([0.0, 1.0], [[1.0, 0, 0, 0], quarter], kind="slerp")

@@ -117,6 +117,11 @@ def test_skeleton_arrays_are_read_only_copies():
     assert s.joints[1, 0] == 1.0
     with pytest.raises(ValueError):
         s.bind_frames[0, 0, 0] = 3.0
+    pose = s.pose(s.rest_pose())
+    frames = s.local_frames  # a copy of what the skeleton keeps: writing to it moves nothing
+    frames[1, :3, 3] = 7.0
+    np.testing.assert_array_equal(s.pose(s.rest_pose()), pose)
+    np.testing.assert_array_equal(s.local_frames[1, :3, 3], [1.0, 0.0, 0.0])
 
 
 # ------------------------------------------------------------------------------ kinematics
@@ -176,6 +181,9 @@ def test_vectorised_loop_and_lecture_formula_agree(seed, n_bones):
     # T_i(t) T_i(0)^-1 is the lecture's prod_k M_k R_k M_k^-1 along the chain
     lecture = skinning_transforms_loop(s.parents, s.bind_frames, rots)
     np.testing.assert_allclose(skinning_transforms(world, s.bind_frames), lecture, atol=1e-10)
+    # the methods (local frames and inverse bind frames computed once) give the same
+    np.testing.assert_allclose(s.pose(rots), world, atol=1e-12)
+    np.testing.assert_allclose(s.skinning_transforms(rots), lecture, atol=1e-10)
     # children stay attached: a child's joint is where it sat in its parent's frame
     seg = s.bone_segments(world)
     for i, p in enumerate(s.parents):

@@ -175,6 +175,18 @@ def interpolate_keyframes(times, values, t, *, kind="linear"):
     0.0
     """
     times, values = _as_keys(times, values, kind)
+    return _interpolate(times, values, t, kind)
+
+
+def _segment(times, t):
+    """The key ``k`` that starts the segment of each time ``t`` (clamped to the keys) and the
+    fraction ``u`` of the way to key ``k + 1``, for checked key times (at least two keys)."""
+    k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
+    return k, (t - times[k]) / (times[k + 1] - times[k])
+
+
+def _interpolate(times, values, t, kind):
+    """`interpolate_keyframes` on keys already checked by `_as_keys` (a `Keyframes`' own)."""
     t = np.array(t, dtype=np.float64, copy=True)
     if not np.all(np.isfinite(t)):
         raise ValueError("t must be finite")
@@ -186,11 +198,10 @@ def interpolate_keyframes(times, values, t, *, kind="linear"):
     if kind == "cubic":
         out = CubicSpline(times, values, axis=0, bc_type="natural")(t)
         return out.reshape(shape + values.shape[1:])
-    k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, n_keys - 1)
     if kind == "step":
+        k = np.searchsorted(times, t, side="right") - 1
         return values[k].reshape(shape + values.shape[1:])
-    k = np.minimum(k, n_keys - 2)
-    u = (t - times[k]) / (times[k + 1] - times[k])
+    k, u = _segment(times, t)
     if kind == "slerp":
         out = quaternion_slerp(values[k], values[k + 1], u)
     else:
@@ -248,7 +259,7 @@ class Keyframes:
 
     def __call__(self, t):
         """The interpolated value at time(s) ``t`` (clamped to ``[start, end]``)."""
-        return interpolate_keyframes(self.times, self.values, t, kind=self.kind)
+        return _interpolate(self.times, self.values, t, self.kind)
 
     def __repr__(self) -> str:
         span = f"t in [{self.start:g}, {self.end:g}]"
@@ -436,8 +447,19 @@ class Clip:
             )
         local = self.time(t)
         q = np.tile([1.0, 0.0, 0.0, 0.0], (len(names), 1))
+        rows, starts, ends, fractions = [], [], [], []  # one slerp for every channel's segment
         for bone, keys in self.rotations.items():
-            q[names.index(bone)] = keys(local)
+            row = names.index(bone)
+            if keys.n_keys == 1:
+                q[row] = keys.values[0]
+                continue
+            k, u = _segment(keys.times, np.clip(local, keys.start, keys.end))
+            rows.append(row)
+            starts.append(keys.values[k])
+            ends.append(keys.values[k + 1])
+            fractions.append(u)
+        if rows:
+            q[rows] = quaternion_slerp(np.array(starts), np.array(ends), np.array(fractions))
         return q
 
     def local_rotations(self, t, bone_names) -> np.ndarray:

@@ -49,6 +49,11 @@ def _normalized(q, name):
     return q / norm
 
 
+def _dot(a, b):
+    """Row-wise dot product of ``(..., m)`` arrays, shape ``(..., 1)``."""
+    return np.einsum("...i,...i->...", a, b)[..., None]
+
+
 def _multiply(a, b):
     """Hamilton product of validated ``(..., 4)`` arrays."""
     aw, ax, ay, az = np.moveaxis(a, -1, 0)
@@ -559,17 +564,17 @@ def dual_quaternion_normalize(dq):
     """
     dq = as_stack(dq, "dq", (8,))
     real = dq[..., :4]
-    norm = np.linalg.norm(real, axis=-1, keepdims=True)
-    if np.any(norm == 0.0):
-        bad = tuple(int(i) for i in np.argwhere(norm[..., 0] == 0.0)[0])
+    squared = _dot(real, real)
+    if np.any(squared == 0.0):
+        bad = tuple(int(i) for i in np.argwhere(squared[..., 0] == 0.0)[0])
         label = f"dq[{', '.join(str(i) for i in bad)}]" if bad else "dq"
         raise ValueError(
             f"{label} has a zero real part {real[bad].tolist()}: it is not a rigid motion"
         )
-    r = real / norm
-    d = dq[..., 4:] / norm
-    d = d - np.sum(r * d, axis=-1, keepdims=True) * r
-    return np.concatenate([r, d], axis=-1)
+    out = dq / np.sqrt(squared)  # r / |r|, d / |r|
+    r, d = out[..., :4], out[..., 4:]  # views into out
+    d -= _dot(r, d) * r  # d perpendicular to r
+    return out
 
 
 def _translation_of(dq):

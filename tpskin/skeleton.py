@@ -17,6 +17,7 @@ that `tpskin.linear_blend_skinning` and `tpskin.dual_quaternion_skinning` apply 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -144,7 +145,12 @@ def forward_kinematics(parents, local_frames, local_rotations):
     n_bones = len(parents)
     local_frames = as_transforms(local_frames, "local_frames", sizes={"n_bones": n_bones})
     rotations = _as_local_rotations(local_rotations, n_bones)
-    offsets = local_frames @ rotations  # L_i R_i, shape (..., n_bones, 4, 4)
+    return _chain(parents, local_frames @ rotations)  # L_i R_i, shape (..., n_bones, 4, 4)
+
+
+def _chain(parents, offsets):
+    """``T_i = T_p L_i R_i`` down the tree, for checked parents and the products ``L_i R_i``."""
+    n_bones = len(parents)
     world = np.zeros_like(offsets)
     depth = np.zeros(n_bones, dtype=np.int64)
     for i, p in enumerate(parents):
@@ -491,12 +497,22 @@ class Skeleton:
 
         Shape (n_bones, 4, 4); for a root, its bind frame in the world.
         """
+        return self._local_frames.copy()
+
+    @cached_property
+    def _local_frames(self) -> np.ndarray:
+        """`local_frames`, computed once (the skeleton cannot change), read-only."""
         parent_frames = np.where(
             (self.parents >= 0)[:, None, None],
             self.bind_frames[np.maximum(self.parents, 0)],
             np.eye(4),
         )
-        return rigid_inverse(parent_frames) @ self.bind_frames
+        return readonly_copy(rigid_inverse(parent_frames) @ self.bind_frames)
+
+    @cached_property
+    def _bind_inverse(self) -> np.ndarray:
+        """``T_i(0)^-1`` of every bone, computed once, read-only."""
+        return readonly_copy(rigid_inverse(self.bind_frames))
 
     def bone_segments(self, world_frames=None) -> np.ndarray:
         """Each bone as a segment [A, B], shape (n_bones, 2, 3): A at the joint, B at the tail.
@@ -528,7 +544,8 @@ class Skeleton:
 
     def pose(self, local_rotations) -> np.ndarray:
         """World frames ``T_i(t)`` for the given local rotations (see `forward_kinematics`)."""
-        return forward_kinematics(self.parents, self.local_frames, local_rotations)
+        rotations = _as_local_rotations(local_rotations, self.n_bones)
+        return _chain(self.parents, self._local_frames @ rotations)
 
     def skinning_transforms(self, local_rotations) -> np.ndarray:
         """``T_i(t) T_i(0)^-1`` for the given local rotations, shape (..., n_bones, 4, 4).
@@ -541,7 +558,7 @@ class Skeleton:
         >>> bool(np.allclose(s.skinning_transforms(s.rest_pose()), np.eye(4)))  # identity
         True
         """
-        return skinning_transforms(self.pose(local_rotations), self.bind_frames)
+        return self.pose(local_rotations) @ self._bind_inverse  # skinning_transforms, checked once
 
     def __repr__(self) -> str:
         pairs = zip(self.names, self.parents, strict=True)

@@ -133,7 +133,8 @@ def _blend_matrices(weights, transforms):
     if isinstance(weights, tuple):
         idx, w = weights
         return np.einsum("vk,vkij->vij", w, top[idx])
-    return np.einsum("vb,bij->vij", weights, top)
+    # dense: one matrix product, (n_vertices, n_bones) @ (n_bones, 12)
+    return (weights @ top.reshape(len(top), 12)).reshape(len(weights), 3, 4)
 
 
 # ----------------------------------------------------------------------------------------------
