@@ -459,6 +459,7 @@ def _one_play(page, output, frame, screen):
     return {
         "views_loading": sum(t_click <= 1e3 * t <= t_end for t in adds),
         "loads_per_s": (len(loads) - 1) / span if len(loads) > 1 else 0.0,
+        "loads": len(loads),  # distinct pictures from the first after the click to the clip's end
         "changes_per_s": (
             None if changes is None else (len(on_screen) - 1) / span if len(on_screen) > 1 else 0.0
         ),

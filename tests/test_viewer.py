@@ -424,6 +424,35 @@ def test_a_look_at_close_up_is_not_refitted_by_interact(cube):
     fig.close()
 
 
+def test_a_frame_that_changes_nothing_is_not_drawn_again(cube):
+    """A clip holding its pose (the elbow bend's last half second): no render and no picture for it,
+    the frame still counts as drawn (the draw report has its values); new points or new colours draw."""
+    fig = Figure(window_size=(100, 100))
+    fig.add_mesh(cube, name="cube", scalars=np.zeros(cube.n_vertices), clim=(0, 1))
+
+    def bend(t=0.0, colour=0.0):
+        return {
+            "cube": {
+                "points": cube.vertices * [1, 1, 1 + min(t, 1.0)],
+                "scalars": np.full(cube.n_vertices, colour),
+            }
+        }
+
+    inter = viewer.interact(fig, bend, t=(0.0, 2.0, 0.0, 0.1), colour=(0.0, 1.0, 0.0, 0.1))
+    renders = []
+    render = fig.render
+    fig.render = lambda: (renders.append(inter.values["t"]), render())
+    for t in (0.5, 1.0, 1.5, 2.0):  # the pose holds from t = 1 on
+        inter.update(t=t)
+        assert inter.drawn["values"]["t"] == t and inter.error is None
+    assert renders == [0.5, 1.0]
+    inter.update(colour=0.5)  # the same points, other colours
+    inter.update(t=0.2)
+    assert renders == [0.5, 1.0, 2.0, 0.2]
+    np.testing.assert_allclose(fig.layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 1.2)
+    fig.close()
+
+
 def test_a_slow_update_skips_to_the_newest_value_instead_of_queueing():
     """A Play control or a drag faster than the updates: no backlog, the last value is drawn at the end."""
     import time

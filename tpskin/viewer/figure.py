@@ -552,6 +552,17 @@ class Figure:
                 values = np.clip(values * 255, 0, 255).astype(np.uint8)
         return _LayerUpdate(layer, new, normals, glyph, key, values)
 
+    @staticmethod
+    def _changes_nothing(update):
+        """Whether `_apply_update` would leave its layer as it is (same points, same scalars)."""
+        poly = update.layer.poly
+        if not np.array_equal(update.points, poly.points):
+            return False
+        if update.scalars_key is None:
+            return True
+        now = poly.point_data.get(update.scalars_key)
+        return now is not None and np.array_equal(update.scalars, now)
+
     @classmethod
     def _apply_update(cls, update):
         """Write a `_prepare_update` into its layer's VTK arrays (on the thread that draws)."""

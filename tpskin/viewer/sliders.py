@@ -569,11 +569,15 @@ class Interactive:
         if error is None:
             try:
                 t1 = time.perf_counter()
-                for update in prepared:
-                    self.figure._apply_update(update)
-                self.figure.render()
-                t2 = time.perf_counter()
-                self._draw_s += 0.3 * ((t2 - t1) - self._draw_s)
+                moved = [u for u in prepared if not self.figure._changes_nothing(u)]
+                if moved or self.drawn is None:
+                    for update in moved:
+                        self.figure._apply_update(update)
+                    self.figure.render()
+                    t2 = time.perf_counter()
+                    self._draw_s += 0.3 * ((t2 - t1) - self._draw_s)
+                else:  # a pose held still: the picture shown is this one, nothing to draw or send
+                    t2 = time.perf_counter()
                 self.drawn = {
                     "values": values,
                     "at": time.time(),
@@ -689,7 +693,9 @@ def interact(
         Milliseconds between two frames of the Play control (another way to give ``fps``).
     fps : float, optional
         Frames per second of the Play control; 30 unless ``interval`` is given. A frame the machine
-        has no time for is dropped: the animation keeps its time, the picture comes less often.
+        has no time for is dropped: the animation keeps its time, the picture comes less often. A
+        frame that changes nothing (a clip holding its pose) is not drawn again: the picture shown
+        is already that one, and it is sharpened once nothing moves.
     speed : float, default 1.0
         Slider units per second while playing (0.5: a slider in seconds plays at half speed).
     frame_motion : bool, default True
