@@ -450,6 +450,17 @@ def test_a_frame_that_changes_nothing_is_not_drawn_again(cube):
     inter.update(t=0.2)
     assert renders == [0.5, 1.0, 2.0, 0.2]
     np.testing.assert_allclose(fig.layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 1.2)
+
+    def recolour(
+        colour=0.0,
+    ):  # 06's pattern: the callback changes the figure itself, returns no layer
+        fig.update("cube", fig.layers["cube"].poly.points, scalars=np.full(8, colour), render=False)
+        return {}
+
+    again = viewer.interact(fig, recolour, colour=(0.0, 1.0, 0.0, 0.1))
+    renders.clear()
+    again.update(colour=0.7)
+    assert renders and again.error is None
     fig.close()
 
 

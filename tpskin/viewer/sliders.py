@@ -570,13 +570,16 @@ class Interactive:
             try:
                 t1 = time.perf_counter()
                 moved = [u for u in prepared if not self.figure._changes_nothing(u)]
-                if moved or self.drawn is None:
+                # every layer returned is as it is (a pose held still): the picture shown is this
+                # one. A callback that returns no layer may have changed the figure itself: drawn.
+                held = bool(prepared) and not moved and self.drawn is not None
+                if not held:
                     for update in moved:
                         self.figure._apply_update(update)
                     self.figure.render()
                     t2 = time.perf_counter()
                     self._draw_s += 0.3 * ((t2 - t1) - self._draw_s)
-                else:  # a pose held still: the picture shown is this one, nothing to draw or send
+                else:
                     t2 = time.perf_counter()
                 self.drawn = {
                     "values": values,
@@ -694,8 +697,8 @@ def interact(
     fps : float, optional
         Frames per second of the Play control; 30 unless ``interval`` is given. A frame the machine
         has no time for is dropped: the animation keeps its time, the picture comes less often. A
-        frame that changes nothing (a clip holding its pose) is not drawn again: the picture shown
-        is already that one, and it is sharpened once nothing moves.
+        frame whose layers are all as they were (a clip holding its pose) is not drawn again: the
+        picture shown is already that one, and it is sharpened once nothing moves.
     speed : float, default 1.0
         Slider units per second while playing (0.5: a slider in seconds plays at half speed).
     frame_motion : bool, default True
