@@ -445,7 +445,10 @@ def test_a_frame_that_changes_nothing_is_not_drawn_again(cube):
     for t in (0.5, 1.0, 1.5, 2.0):  # the pose holds from t = 1 on
         inter.update(t=t)
         assert inter.drawn["values"]["t"] == t and inter.error is None
+        if t == 1.0:
+            sent = inter.drawn["at"]
     assert renders == [0.5, 1.0]
+    assert inter.drawn["at"] == sent, "a held pose's picture is the one sent at t = 1"
     inter.update(colour=0.5)  # the same points, other colours
     inter.update(t=0.2)
     assert renders == [0.5, 1.0, 2.0, 0.2]

@@ -363,7 +363,9 @@ def draw_report() -> list[dict]:
 
     ``[{"values": {slider: value drawn}, "sliders": {slider: value now}, "at": epoch seconds,
     "callback_ms": the callback's time, "draw_ms": moving the points, rendering and sending}, ...]``;
-    after a slider stops, ``values == sliders`` once its final picture was sent.
+    after a slider stops, ``values == sliders`` once its final picture was sent. For values whose
+    layers were as they are (a pose held still: nothing drawn), ``at`` is when the picture that
+    shows them was sent.
     """
     report = [
         {**inter.drawn, "sliders": inter.values}
@@ -577,13 +579,12 @@ class Interactive:
                     for update in moved:
                         self.figure._apply_update(update)
                     self.figure.render()
-                    t2 = time.perf_counter()
+                t2 = time.perf_counter()
+                if not held:
                     self._draw_s += 0.3 * ((t2 - t1) - self._draw_s)
-                else:
-                    t2 = time.perf_counter()
                 self.drawn = {
                     "values": values,
-                    "at": time.time(),
+                    "at": self.drawn["at"] if held else time.time(),  # when its picture was sent
                     "callback_ms": callback_ms,
                     "draw_ms": 1e3 * (t2 - t1),
                 }
