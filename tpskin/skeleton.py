@@ -532,7 +532,7 @@ class Skeleton:
         if world_frames is None:
             return np.stack([self.bind_frames[:, :3, 3], self.tails], axis=1)
         world = as_transforms(world_frames, "world_frames", sizes={"n_bones": self.n_bones})
-        moved = skinning_transforms(world, self.bind_frames)  # the tail rides with its bone
+        moved = world @ self._bind_inverse  # skinning_transforms: the tail rides with its bone
         tails = np.einsum("bij,bj->bi", moved[:, :3, :3], self.tails) + moved[:, :3, 3]
         return np.stack([world[:, :3, 3], tails], axis=1)
 
