@@ -59,13 +59,16 @@ pytestmark = [pytest.mark.browser, pytest.mark.alone]
 
 VIEWPORT = {"width": 1280, "height": 1000}
 # Notebooks that more than one test drives after Run All (a Run All is 10-40 s): the first test to run
-# one hands its page on, kernel running, to the next (`_run_notebook`); the last closes it. 09 and 11
-# are played to their end (`test_a_play_control_plays_the_animation_to_its_last_time`), 10's brush
-# paints with the mouse, 11's sliders run a redefined pose_character, in that order (the file's).
+# one hands its page on, kernel running, to the next (`_run_notebook`); the last closes it. 06, 07, 08,
+# 09 and 11 are played to their end (`test_a_play_control_plays_the_animation_to_its_last_time`), 10's
+# brush paints with the mouse, 11's sliders run a redefined pose_character, in that order (the file's).
 BRUSH_NOTEBOOK = "10-beyond-skinning.ipynb"
 TP_NOTEBOOK = "11-tp-animate-the-character.ipynb"
 GOES_ON = {
     "test_notebook_runs_live_and_its_first_slider_moves_its_view": {
+        "06-smooth-skinning.ipynb",
+        "07-collapsing-elbow.ipynb",
+        "08-fixing-the-elbow.ipynb",
         "09-character-animation.ipynb",
         BRUSH_NOTEBOOK,
         TP_NOTEBOOK,
@@ -145,7 +148,17 @@ PICTURE_CLOCK = r"""
 # Notebooks that play an animation with a Play control: each is played to its end in the browser. A
 # name from NOTEBOOKS is run as it is; PLAYBACK_NOTEBOOK is written by the test (the kit's character).
 PLAYBACK_NOTEBOOK = "playback-character.ipynb"
-PLAYBACK = [PLAYBACK_NOTEBOOK, "09-character-animation.ipynb", "11-tp-animate-the-character.ipynb"]
+PLAYBACK = [
+    PLAYBACK_NOTEBOOK,
+    "06-smooth-skinning.ipynb",
+    "07-collapsing-elbow.ipynb",
+    "08-fixing-the-elbow.ipynb",
+    "09-character-animation.ipynb",
+    "11-tp-animate-the-character.ipynb",
+]
+# The last picture is told from one this long before the clip's end (s): the elbow bend (07, 08) holds
+# its last pose over its last half second, so its picture 0.25 s before the end is the end's.
+PLAY_REFERENCE_BEFORE = {"07-collapsing-elbow.ipynb": 0.75, "08-fixing-the-elbow.ipynb": 0.75}
 PLAYBACK_CELL = """\
 import tpskin
 from tpskin import assets, viewer
@@ -605,13 +618,16 @@ def test_a_play_control_plays_the_animation_to_its_last_time(
         assert len(playing) >= 5, f"{notebook}: only {len(playing)} pictures while playing"
         time.sleep(1.0)  # the anti-aliased picture of the end
         output.screenshot(path=str(ARTIFACTS / f"{stem}-played.png"))
+        before = PLAY_REFERENCE_BEFORE.get(notebook, 0.25)
         refs = json.loads(
-            kernel_output(page, "import json; print(json.dumps(_reference_pictures(0.25, _i)))")
+            kernel_output(
+                page, f"import json; print(json.dumps(_reference_pictures({before}, _i)))"
+            )
         )
         d_end, d_before = _distances(_last_picture(frame), refs["end"], refs["before"])
         assert d_end < 0.5 * d_before, (
             f"{notebook}: the last picture is not the end's (mean difference {d_end:.2f} to the end, "
-            f"{d_before:.2f} to 0.25 before it)"
+            f"{d_before:.2f} to {before} s before it)"
         )
         line = (
             f"{stem}: Play at {fps:.0f} frames/s: {rate:.1f} pictures/s loaded into the view "

@@ -454,7 +454,7 @@ def test_a_frame_that_changes_nothing_is_not_drawn_again(cube):
     assert renders == [0.5, 1.0, 2.0, 0.2]
     np.testing.assert_allclose(fig.layers["cube"].poly.points[:, 2], cube.vertices[:, 2] * 1.2)
 
-    # 06's pattern: the callback changes the figure itself and returns no layer
+    # a callback that changes the figure itself and returns no layer
     def recolour(colour=0.0):
         fig.update("cube", fig.layers["cube"].poly.points, scalars=np.full(8, colour), render=False)
         return {}
