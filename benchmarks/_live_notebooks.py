@@ -489,7 +489,8 @@ def run_notebook(browser, workdir, notebook, args):
     root.mkdir(parents=True)
     shutil.copy(Path(args.notebooks_from or ROOT / "notebooks") / notebook, root / notebook)
     result = {"notebook": notebook, "load_before": os.getloadavg(), "plays": []}
-    with JupyterLab(root, comms=args.comms) as lab:
+    nodelay = getattr(args, "kernel_websocket", "nodelay") == "nodelay"
+    with JupyterLab(root, comms=args.comms, nodelay=nodelay) as lab:
         page = browser.new_page(viewport={"width": 1280, "height": 1000})
         page.add_init_script(INIT_SCRIPT)
         try:

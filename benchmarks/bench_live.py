@@ -1217,6 +1217,13 @@ def main(argv=None):
         "a student's; perCommTarget: JupyterLab 4.6's own default, what the tests use)",
     )
     parser.add_argument(
+        "--kernel-websocket",
+        default="nodelay",
+        choices=["nodelay", "tornado"],
+        help="--parts notebooks: the Jupyter server's kernel websocket without Nagle's algorithm "
+        "(nodelay: what `tpskin lab` starts, tpskin.labserver) or tornado's default",
+    )
+    parser.add_argument(
         "--mouse-drags",
         type=int,
         default=3,
@@ -1288,7 +1295,7 @@ def main(argv=None):
                 one_view = _med_range_1([x["pictures_per_s"] for x in r["runs"]]) + " pictures/s"
         print(
             f"\nThe real notebooks after Run All, {args.runs} plays each, "
-            f"{os.cpu_count()} CPUs, commsOverSubshells {args.comms}:\n\n"
+            f"{os.cpu_count()} CPUs, commsOverSubshells {args.comms}, kernel websocket {args.kernel_websocket}:\n\n"
             + _live_notebooks.report_notebooks(notebooks, one_view)
         )
         if args.json:

@@ -29,6 +29,11 @@ import time
 import urllib.request
 from pathlib import Path
 
+try:
+    from tpskin.labsettings import KERNEL_CONNECTION
+except ImportError:  # an older kit first on PYTHONPATH (a benchmark's "before"): tornado's default
+    KERNEL_CONNECTION = None
+
 REPO = Path(__file__).resolve().parents[1]
 #: The checkout whose tpskin, notebooks and assets the students run: this one, or ``$TPSKIN_HUB_KIT`` (e.g. an
 #: older commit's ``git archive``, to see the hub test fail where the views were not yet private).
@@ -203,7 +208,7 @@ c.Authenticator.allowed_users = set({users!r})
 c.JupyterHub.spawner_class = "jupyterhub.spawner.LocalProcessSpawner"
 c.Spawner.cmd = [{singleuser!r}]
 c.Spawner.default_url = "/lab"
-c.Spawner.args = ["--LabApp.expose_app_in_browser=True"]  # window.jupyterapp, which tests/labdriver.py reads
+c.Spawner.args = {server_args!r}
 c.Spawner.notebook_dir = "~"
 c.Spawner.start_timeout = 180
 c.Spawner.http_timeout = 180
@@ -239,6 +244,14 @@ class Hub:
     def url(self):
         return f"http://127.0.0.1:{self.port}"
 
+    def server_args(self):
+        """The single-user servers' arguments: ``window.jupyterapp``, which tests/labdriver.py reads, and
+        the kit's kernel websocket without Nagle's wait (docs/deploying.md), when the kit has it."""
+        args = ["--LabApp.expose_app_in_browser=True"]
+        if KERNEL_CONNECTION and (self.kit / "tpskin" / "labserver.py").exists():
+            args.append(f"--ServerApp.kernel_websocket_connection_class={KERNEL_CONNECTION}")
+        return args
+
     def __enter__(self):
         if self.state is None:
             self._tmp = tempfile.TemporaryDirectory(prefix="tpskin-hub-")
@@ -257,6 +270,7 @@ class Hub:
                 users=sorted(self.users),
                 singleuser=str(VENV / "bin" / "jupyterhub-singleuser"),
                 environment=self.environment,
+                server_args=self.server_args(),
             )
         )
         self.log_path = self.state / "jupyterhub.log"

@@ -21,6 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
+try:
+    from tpskin.labsettings import KERNEL_CONNECTION
+except ImportError:  # an older kit first on PYTHONPATH (a benchmark's "before"): tornado's default
+    KERNEL_CONNECTION = None
+
 CHROMIUM_FLAGS = [
     "--headless",
     "--no-sandbox",
@@ -52,11 +57,13 @@ class JupyterLab:
 
     ``comms`` is JupyterLab's ``commsOverSubshells``: ``"perCommTarget"`` (JupyterLab 4.6's default, widget
     messages on a kernel side thread) unless told, whatever the environment's overrides.json says;
-    ``"disabled"`` is what ``tpskin lab`` sets.
+    ``"disabled"`` is what ``tpskin lab`` sets. ``nodelay``: the kernel's websocket without Nagle's
+    algorithm, as ``tpskin lab`` starts the server (`tpskin.labserver`); False: tornado's default.
     """
 
-    def __init__(self, root, *, log_path=None, env=None, comms="perCommTarget"):
+    def __init__(self, root, *, log_path=None, env=None, comms="perCommTarget", nodelay=True):
         self.comms = comms
+        self.nodelay = nodelay
         self.root = Path(root)
         self.port = free_port()
         self.token = secrets.token_hex(12)
@@ -104,6 +111,11 @@ class JupyterLab:
                 f"--LabApp.user_settings_dir={settings}",
                 f"--LabApp.workspaces_dir={workspaces}",
                 "--ServerApp.open_browser=False",
+                *(
+                    [f"--ServerApp.kernel_websocket_connection_class={KERNEL_CONNECTION}"]
+                    if self.nodelay and KERNEL_CONNECTION
+                    else []
+                ),
             ],
             stdout=self._log,
             stderr=subprocess.STDOUT,

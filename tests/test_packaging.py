@@ -25,6 +25,8 @@ except ImportError:  # Python 3.10
 from packaging.requirements import Requirement
 from packaging.version import Version
 
+from tpskin.labsettings import KERNEL_CONNECTION
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -461,6 +463,9 @@ def test_binder_scripts_parse_and_open_the_student_edition():
         _run(["bash", "-n", BINDER / script], cwd=ROOT)
     assert "pip install --no-deps" in post_build and "\nrm -rf notebooks\n" in post_build
     assert '"default_url": "/lab/tree/work/00-start-here.ipynb"' in post_build
+    # the server Binder starts sends the kernel's messages without Nagle's wait, as `tpskin lab`'s does
+    config = json.loads(post_build.split("<<'JSON'\n")[1].split("\nJSON")[0])
+    assert config["ServerApp"]["kernel_websocket_connection_class"] == KERNEL_CONNECTION
     assert 'work="${TPSKIN_WORKDIR:-$HOME/work}"' in start and 'exec "$@"' in start
     readme = (ROOT / "README.md").read_text()
     assert "?urlpath=lab/tree/work/00-start-here.ipynb" in readme and "mybinder.org/badge" in readme

@@ -1,4 +1,5 @@
-"""The JupyterLab setting the kit relies on, where it lives, and writing it (`tpskin lab`, `tpskin doctor`).
+"""The JupyterLab setting the kit relies on, where it lives, and writing it (`tpskin lab`, `tpskin doctor`);
+the name of the Jupyter server's kernel connection `tpskin lab` starts the server with (`tpskin.labserver`).
 
 JupyterLab 4.6 handles widget messages on a kernel side thread ("comms over subshells"), where
 rendering VTK crashes the kernel. tpskin's viewer hands rendering to the main thread anyway; the setting
@@ -12,10 +13,19 @@ import json
 import sys
 from pathlib import Path
 
-__all__ = ["COMMS_SETTING", "jupyterlab_overrides_path", "configure_jupyterlab"]
+__all__ = [
+    "COMMS_SETTING",
+    "KERNEL_CONNECTION",
+    "jupyterlab_overrides_path",
+    "configure_jupyterlab",
+]
 
 #: The JupyterLab setting that would hand widget messages to a kernel side thread.
 COMMS_SETTING = ("@jupyterlab/apputils-extension:kernels-settings", "commsOverSubshells")
+
+#: The Jupyter server's kernel websocket connection that `tpskin lab` names
+#: (``--ServerApp.kernel_websocket_connection_class``): `tpskin.labserver`, which only the server imports.
+KERNEL_CONNECTION = "tpskin.labserver.NoDelayKernelConnection"
 
 
 def jupyterlab_overrides_path(prefix=None) -> Path:
