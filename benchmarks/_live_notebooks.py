@@ -341,14 +341,85 @@ async (handle, [seconds, sweep_s]) => {
 _ARRIVED = PLAYERS + "print(sum(sum(i.threads['arrived'].values()) for i in _bp))"
 
 
-def _pointer_drag(page, output, frame, seconds, sweep_s=1.5):
+# --round-trips: each widget message of a drag, timed. In the kernel, when the comm message's handler
+# started and ended, beside the date the page put in its header (one clock: the same machine); in the
+# page, when each kernel message reached JupyterLab's websocket handler, beside the date the kernel put
+# in its header. The next value's message leaves as the page handles the idle status of the one before.
+ROUND_TRIPS_KERNEL = """\
+import time as _rt_time
+_rt_kernel = get_ipython().kernel
+if not hasattr(_rt_kernel, "_bench_comm_msg"):
+    _rt_kernel._bench_comm_msg = _rt_kernel.shell_handlers["comm_msg"]
+    _rt_kernel._bench_comm_log = []
+
+    def _rt_comm_msg(*args, **kwargs):
+        started = _rt_time.time()
+        try:
+            return _rt_kernel._bench_comm_msg(*args, **kwargs)
+        finally:
+            sent = args[-1]["header"]["date"]
+            _rt_kernel._bench_comm_log.append([sent.timestamp(), started, _rt_time.time()])
+
+    _rt_kernel.shell_handlers["comm_msg"] = _rt_comm_msg
+_rt_kernel._bench_comm_log.clear()
+"""
+ROUND_TRIPS_PAGE = r"""() => {
+  window.__benchWire = [];
+  if (window.__benchWireHooked) return;
+  window.__benchWireHooked = true;
+  const now = () => performance.timeOrigin + performance.now();
+  const decoder = new TextDecoder();
+  const send = WebSocket.prototype.send;
+  WebSocket.prototype.send = function (data) {
+    if (!this.__benchHooked) {
+      this.__benchHooked = true;
+      this.addEventListener('message', (e) => {
+        const t = now();
+        const text = typeof e.data === 'string' ? e.data : decoder.decode(new Uint8Array(e.data));
+        const field = (re) => (text.match(re) || [])[1];
+        window.__benchWire.push([t, field(/"date":\s*"([^"]+)"/),
+          field(/"execution_state":\s*"([a-z]+)"/) || field(/"method":\s*"([a-z_]+)"/)]);
+      });
+    }
+    return send.call(this, data);
+  };
+}"""
+
+
+def _round_trips(page):
+    """Medians (ms) of one drag's widget messages (`ROUND_TRIPS_KERNEL`, `ROUND_TRIPS_PAGE`)."""
+    from datetime import datetime
+
+    log = sorted(_kernel_json(page, "import json; print(json.dumps(_rt_kernel._bench_comm_log))"))
+    wire = page.evaluate("() => window.__benchWire")
+
+    def kernel_ms(date):
+        return 1e3 * datetime.fromisoformat(date.replace("Z", "+00:00")).timestamp()
+
+    figures = {
+        "page_to_handler_ms": _median([1e3 * (b - a) for a, b, _ in log]),
+        "handler_ms": _median([1e3 * (c - b) for _, b, c in log]),
+        "period_ms": _median([1e3 * (b[0] - a[0]) for a, b in zip(log, log[1:], strict=False)]),
+    }
+    for kind in ("busy", "echo_update", "idle"):  # the kernel's date -> JupyterLab's handler
+        figures[f"{kind}_to_page_ms"] = _median(
+            [t - kernel_ms(date) for t, date, what in wire if date and what == kind]
+        )
+    return figures
+
+
+def _pointer_drag(page, output, frame, seconds, sweep_s=1.5, round_trips=False):
     """A mouse drag of the output's first slider (`POINTER_DRAG`): pictures per second, and counts.
 
     Pictures the view received per second and the new ones among them; from the kernel, the slider
     values that reached the players, their updates and the pictures sent during the drag (a notebook
-    without a Play control has no player: its values and updates stay at 0); CPU cores per process.
+    without a Play control has no player: its values and updates stay at 0); CPU cores per process;
+    with ``round_trips``, the widget messages' times (`_round_trips`).
     """
     handle = output.locator(".widget-slider .noUi-handle").first.element_handle()
+    if round_trips:
+        kernel_output(page, ROUND_TRIPS_KERNEL)
+        page.evaluate(ROUND_TRIPS_PAGE)
     arrived = int(kernel_output(page, _ARRIVED))
     procs_before, t_cpu = cpu_by_process(), time.monotonic()
     moves = handle.evaluate(POINTER_DRAG, [seconds, sweep_s])
@@ -368,7 +439,9 @@ def _pointer_drag(page, output, frame, seconds, sweep_s=1.5):
         + "import json; print(json.dumps([f for i in _bp for f in getattr(i, '_bench_frames', [])"
         f" if {t_start / 1e3} <= f[0] <= {t_last / 1e3}]))",
     )
+    timed = _round_trips(page) if round_trips else {}
     return {
+        **timed,
         # every picture the view received (each one of a new slider position: the kernel draws only
         # on a change), and those that differ from the one before (a clip that holds still over part
         # of its slider, 08's last quarter, draws the same picture at several positions)
@@ -492,7 +565,10 @@ def run_notebook(browser, workdir, notebook, args):
     nodelay = getattr(args, "kernel_websocket", "nodelay") == "nodelay"
     with JupyterLab(root, comms=args.comms, nodelay=nodelay) as lab:
         page = browser.new_page(viewport={"width": 1280, "height": 1000})
-        page.add_init_script(INIT_SCRIPT)
+        thumb = getattr(args, "picture_hash", "full") == "thumb"
+        page.add_init_script(
+            INIT_SCRIPT.replace("const THUMB = false;", f"const THUMB = {str(thumb).lower()};")
+        )
         try:
             open_notebook(page, lab, notebook)
             t0 = time.monotonic()
@@ -534,7 +610,13 @@ def run_notebook(browser, workdir, notebook, args):
             for _ in range(args.mouse_drags):
                 wait_quiet(frame, 1.0, 30)
                 result["mouse_drags"].append(
-                    _pointer_drag(page, output, frame, args.flow_drag_seconds)
+                    _pointer_drag(
+                        page,
+                        output,
+                        frame,
+                        args.flow_drag_seconds,
+                        round_trips=getattr(args, "round_trips", False),
+                    )
                 )
                 print(f"    {notebook}: mouse drag {result['mouse_drags'][-1]}", flush=True)
         finally:

@@ -134,8 +134,20 @@ INIT_SCRIPT = r"""
     ctx.drawImage(img, 0, 0);
     return ctx.getImageData(0, 0, w, h).data;
   }
+  // THUMB: a picture is told from the one before by a 96 x 64 copy of it (a few hundred microseconds),
+  // not all its pixels (a read back of the whole picture and 150 kB for the collector each time, in the
+  // process that draws the view: --picture-hash full, the rounds before the eighth)
+  const THUMB = false;
+  const small = document.createElement('canvas');
+  small.width = 96;
+  small.height = 64;
+  function thumbOf(img) {
+    const ctx = small.getContext('2d', {willReadFrequently: true});
+    ctx.drawImage(img, 0, 0, small.width, small.height);
+    return ctx.getImageData(0, 0, small.width, small.height).data;
+  }
   function hashOf(img) {
-    const d = new Uint32Array(pixelsOf(img).buffer);
+    const d = new Uint32Array((THUMB ? thumbOf(img) : pixelsOf(img)).buffer);
     let h = 0x811c9dc5;
     for (let i = 0; i < d.length; i++) { h ^= d[i]; h = Math.imul(h, 0x01000193) >>> 0; }
     return h.toString(16) + ':' + img.naturalWidth + 'x' + img.naturalHeight;
@@ -1217,6 +1229,18 @@ def main(argv=None):
         "a student's; perCommTarget: JupyterLab 4.6's own default, what the tests use)",
     )
     parser.add_argument(
+        "--round-trips",
+        action="store_true",
+        help="--parts notebooks: time each widget message of the mouse drags (kernel and page hooks)",
+    )
+    parser.add_argument(
+        "--picture-hash",
+        default="thumb",
+        choices=["thumb", "full"],
+        help="--parts notebooks: how the view's page tells a picture from the one before: a 96 x 64 copy "
+        "(thumb) or every pixel (full, the rounds before the eighth: a cost in the view's own process)",
+    )
+    parser.add_argument(
         "--kernel-websocket",
         default="nodelay",
         choices=["nodelay", "tornado"],
@@ -1295,7 +1319,8 @@ def main(argv=None):
                 one_view = _med_range_1([x["pictures_per_s"] for x in r["runs"]]) + " pictures/s"
         print(
             f"\nThe real notebooks after Run All, {args.runs} plays each, "
-            f"{os.cpu_count()} CPUs, commsOverSubshells {args.comms}, kernel websocket {args.kernel_websocket}:\n\n"
+            f"{os.cpu_count()} CPUs, commsOverSubshells {args.comms}, kernel websocket "
+            f"{args.kernel_websocket}, picture hash {args.picture_hash}:\n\n"
             + _live_notebooks.report_notebooks(notebooks, one_view)
         )
         if args.json:

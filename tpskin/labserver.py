@@ -4,8 +4,9 @@ A slider in JupyterLab sends its next value only once the kernel has said it is 
 (ipywidgets keeps one message in flight per widget), so a drag runs at one value per round trip.
 The Jupyter server writes the kernel's messages to the browser's websocket with Nagle's algorithm on
 (tornado's default): after a busy status, the slider's echo and the idle status wait for the browser to
-acknowledge the first, which its TCP stack delays by up to 40 ms. On these machines that was 50 ms of a
-66 ms round trip while dragging notebook 08's slider (`benchmarks/README.md`, the eighth round).
+acknowledge the first, which its TCP stack delays by up to 40 ms. Dragging notebook 08's slider on these
+machines, the idle reached the page 46-55 ms after the kernel sent it, and a value took 59-71 ms; without
+Nagle's wait, 25-28 and 47-50 ms (`benchmarks/README.md`, the eighth round).
 
 `NoDelayKernelConnection` turns Nagle off (``TCP_NODELAY``) on each kernel websocket. `tpskin lab`
 starts JupyterLab with it; elsewhere, name it in the server's configuration::
