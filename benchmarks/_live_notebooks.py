@@ -138,30 +138,6 @@ print(json.dumps({{"frames": [f for f in getattr(_bi, "_bench_frames", []) if {t
 """
 
 
-class _Screen(ScreenChanges):
-    """`labdriver.ScreenChanges` with the screencast at a chosen size (Chromium encodes each frame)."""
-
-    def __init__(self, page, locator, *, scale):
-        super().__init__(page, locator)
-        self._scale = scale
-
-    def start(self):
-        self._box = self._locator.bounding_box()
-        self._frames = []
-        self._recording = True
-        size = self._page.viewport_size
-        self._cdp.send(
-            "Page.startScreencast",
-            {
-                "format": "jpeg",
-                "quality": 70,
-                "everyNthFrame": 1,
-                "maxWidth": int(size["width"] * self._scale),
-                "maxHeight": int(size["height"] * self._scale),
-            },
-        )
-
-
 def _process_kind(cmdline):
     if "ipykernel_launcher" in cmdline:
         return "kernel"
@@ -562,10 +538,10 @@ def run_notebook(browser, workdir, notebook, args):
     root.mkdir(parents=True)
     shutil.copy(Path(args.notebooks_from or ROOT / "notebooks") / notebook, root / notebook)
     result = {"notebook": notebook, "load_before": os.getloadavg(), "plays": []}
-    nodelay = getattr(args, "kernel_websocket", "nodelay") == "nodelay"
+    nodelay = args.kernel_websocket == "nodelay"
     with JupyterLab(root, comms=args.comms, nodelay=nodelay) as lab:
         page = browser.new_page(viewport={"width": 1280, "height": 1000})
-        thumb = getattr(args, "picture_hash", "full") == "thumb"
+        thumb = args.picture_hash == "thumb"
         page.add_init_script(
             INIT_SCRIPT.replace("const THUMB = false;", f"const THUMB = {str(thumb).lower()};")
         )
@@ -592,7 +568,7 @@ def run_notebook(browser, workdir, notebook, args):
                 wait_quiet(frame, 1.5, 30)
             if players.count():
                 scale = {"full": 1.0, "half": 0.5, "off": None}[args.screen]
-                screen = None if scale is None else _Screen(page, view, scale=scale)
+                screen = None if scale is None else ScreenChanges(page, view, scale=scale)
                 try:
                     for _ in range(args.runs):
                         result["plays"].append(_one_play(page, output, frame, screen))
@@ -615,7 +591,7 @@ def run_notebook(browser, workdir, notebook, args):
                         output,
                         frame,
                         args.flow_drag_seconds,
-                        round_trips=getattr(args, "round_trips", False),
+                        round_trips=args.round_trips,
                     )
                 )
                 print(f"    {notebook}: mouse drag {result['mouse_drags'][-1]}", flush=True)

@@ -29,11 +29,6 @@ import time
 import urllib.request
 from pathlib import Path
 
-try:
-    from tpskin.labsettings import KERNEL_CONNECTION
-except ImportError:  # an older kit first on PYTHONPATH (a benchmark's "before"): tornado's default
-    KERNEL_CONNECTION = None
-
 REPO = Path(__file__).resolve().parents[1]
 #: The checkout whose tpskin, notebooks and assets the students run: this one, or ``$TPSKIN_HUB_KIT`` (e.g. an
 #: older commit's ``git archive``, to see the hub test fail where the views were not yet private).
@@ -247,9 +242,11 @@ class Hub:
     def server_args(self):
         """The single-user servers' arguments: ``window.jupyterapp``, which tests/labdriver.py reads, and
         the kit's kernel websocket without Nagle's wait (docs/deploying.md), when the kit has it."""
+        from labdriver import KERNEL_CONNECTION_ARGUMENT
+
         args = ["--LabApp.expose_app_in_browser=True"]
-        if KERNEL_CONNECTION and (self.kit / "tpskin" / "labserver.py").exists():
-            args.append(f"--ServerApp.kernel_websocket_connection_class={KERNEL_CONNECTION}")
+        if KERNEL_CONNECTION_ARGUMENT and (self.kit / "tpskin" / "labserver.py").exists():
+            args.append(KERNEL_CONNECTION_ARGUMENT)
         return args
 
     def __enter__(self):

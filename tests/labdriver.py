@@ -21,10 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-try:
-    from tpskin.labsettings import KERNEL_CONNECTION
+try:  # the server's argument for the kernel websocket without Nagle's wait (tpskin.labserver)
+    from tpskin.labsettings import KERNEL_CONNECTION_ARGUMENT
 except ImportError:  # an older kit first on PYTHONPATH (a benchmark's "before"): tornado's default
-    KERNEL_CONNECTION = None
+    KERNEL_CONNECTION_ARGUMENT = None
 
 CHROMIUM_FLAGS = [
     "--headless",
@@ -112,8 +112,8 @@ class JupyterLab:
                 f"--LabApp.workspaces_dir={workspaces}",
                 "--ServerApp.open_browser=False",
                 *(
-                    [f"--ServerApp.kernel_websocket_connection_class={KERNEL_CONNECTION}"]
-                    if self.nodelay and KERNEL_CONNECTION
+                    [KERNEL_CONNECTION_ARGUMENT]
+                    if self.nodelay and KERNEL_CONNECTION_ARGUMENT
                     else []
                 ),
             ],
@@ -394,11 +394,15 @@ class ScreenChanges:
     counts what the student sees, whichever way the element was drawn (an ``<img>`` load, a canvas).
     JPEG frames of identical content decode identically (the page does not scroll meanwhile), so any
     pixel that moves by more than ``threshold`` is a change.
+
+    Chromium encodes every frame of the screencast, which costs the machine: ``scale`` shrinks the
+    frames it sends (1: the page's size).
     """
 
-    def __init__(self, page, locator, *, threshold=16, min_pixels=20):
+    def __init__(self, page, locator, *, scale=1.0, threshold=16, min_pixels=20):
         self._page = page
         self._locator = locator
+        self._scale = scale
         self._threshold = threshold
         self._min_pixels = min_pixels
         self._cdp = page.context.new_cdp_session(page)
@@ -417,8 +421,16 @@ class ScreenChanges:
         self._box = self._locator.bounding_box()
         self._frames = []
         self._recording = True
+        size = self._page.viewport_size
         self._cdp.send(
-            "Page.startScreencast", {"format": "jpeg", "quality": 70, "everyNthFrame": 1}
+            "Page.startScreencast",
+            {
+                "format": "jpeg",
+                "quality": 70,
+                "everyNthFrame": 1,
+                "maxWidth": max(1, int(size["width"] * self._scale)),
+                "maxHeight": max(1, int(size["height"] * self._scale)),
+            },
         )
 
     def stop(self) -> list[float]:

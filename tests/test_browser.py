@@ -59,13 +59,16 @@ pytestmark = [pytest.mark.browser, pytest.mark.alone]
 
 VIEWPORT = {"width": 1280, "height": 1000}
 # Notebooks that more than one test drives after Run All (a Run All is 10-40 s): the first test to run
-# one hands its page on, kernel running, to the next (`_run_notebook`); the last closes it. 09 and 11
-# are played to their end (`test_a_play_control_plays_the_animation_to_its_last_time`), 10's brush
-# paints with the mouse, 11's sliders run a redefined pose_character, in that order (the file's).
+# one hands its page on, kernel running, to the next (`_run_notebook`); the last closes it. 06, 07, 08,
+# 09 and 11 are played to their end (`test_a_play_control_plays_the_animation_to_its_last_time`), 10's
+# brush paints with the mouse, 11's sliders run a redefined pose_character, in that order (the file's).
 BRUSH_NOTEBOOK = "10-beyond-skinning.ipynb"
 TP_NOTEBOOK = "11-tp-animate-the-character.ipynb"
 GOES_ON = {
     "test_notebook_runs_live_and_its_first_slider_moves_its_view": {
+        "06-smooth-skinning.ipynb",
+        "07-collapsing-elbow.ipynb",
+        "08-fixing-the-elbow.ipynb",
         "09-character-animation.ipynb",
         BRUSH_NOTEBOOK,
         TP_NOTEBOOK,
@@ -145,11 +148,21 @@ PICTURE_CLOCK = r"""
 # Notebooks that play an animation with a Play control: each is played to its end in the browser. A
 # name from NOTEBOOKS is run as it is; PLAYBACK_NOTEBOOK is written by the test (the kit's character).
 PLAYBACK_NOTEBOOK = "playback-character.ipynb"
-# (06, 07 and 08 are played for half their length by test_notebook_runs_live_and_its_first_slider_moves_
-# its_view, which prints both counts. Played to the end here too, their pages held open from that test,
-# six pages and kernels open at once, every Play here fell to 3.0-8.7 pictures a second at load average
-# 4.4-5.6 in a clean-clone run, against 10.7-21.1 with three: not looked into further.)
-PLAYBACK = [PLAYBACK_NOTEBOOK, "09-character-animation.ipynb", "11-tp-animate-the-character.ipynb"]
+PLAYBACK = [
+    PLAYBACK_NOTEBOOK,
+    "06-smooth-skinning.ipynb",
+    "07-collapsing-elbow.ipynb",
+    "08-fixing-the-elbow.ipynb",
+    "09-character-animation.ipynb",
+    "11-tp-animate-the-character.ipynb",
+]
+# What a Play shows is counted here by the pictures loaded into its view, with no screencast: the CDP
+# screencast that counts changes on screen makes Chromium copy and encode its every frame, and on these
+# 2 cores that starves the view (the Play test of the kit's character, 09 and 11, four runs alternating,
+# 2026-12-25: 25.7-29.2 pictures loaded a second without it, 4.1-24.1 with it at the page's size,
+# 10.9-29.8 at a quarter of it). The first test's half-length Play counts changes on screen, at a
+# quarter of the page's size, and says so.
+SCREENCAST_SCALE = 0.25
 # The last picture is told from one this long before the clip's end (s); a clip that holds its last
 # pose (the elbow bend of 07 and 08, over its last half second) needs more
 PLAY_REFERENCE_BEFORE = {"07-collapsing-elbow.ipynb": 0.75, "08-fixing-the-elbow.ipynb": 0.75}
@@ -368,10 +381,12 @@ def _play_then_pause(page, output, what):
     n_before = frame.evaluate("() => window.__tpskinPictures.length")
     first = readout.inner_text()
     play = clock + "; c.play.playing = {}"
-    screen = ScreenChanges(page, output.locator("iframe").first)
+    screen = ScreenChanges(page, output.locator("iframe").first, scale=SCREENCAST_SCALE)
     screen.start()
     kernel_output(page, play.format(True))  # as its button does
-    time.sleep(seconds)
+    # (not time.sleep: Playwright handles the screencast's frames, and acknowledges them, only while
+    # it is called)
+    page.wait_for_timeout(1e3 * seconds)
     paused = time.time() * 1e3
     kernel_output(page, play.format(False))
     time.sleep(0.3)  # the picture of the pause
@@ -390,8 +405,9 @@ def _play_then_pause(page, output, what):
     n_pictures = frame.evaluate("() => window.__tpskinPictures.length") - n_before
     shown, sent, drawn = _final_picture(page, output, final, paused, what)
     return (
-        f"Play: {n_pictures / seconds:.1f} pictures/s loaded into the view, "
-        f"{changes / seconds:.1f} changes/s on screen, pause -> final picture "
+        f"Play, screencast on at {SCREENCAST_SCALE:g} of the page: {n_pictures / seconds:.1f} "
+        f"pictures/s loaded into the view, {changes / seconds:.1f} changes/s on screen, "
+        "pause -> final picture "
         f"{_timing([(shown, sent, drawn)])} ms"
     )
 
@@ -521,7 +537,9 @@ def test_a_play_control_plays_the_animation_to_its_last_time(
 ):
     """Press play: the view shows new pictures while the kernel's clock runs, and the last is the end's.
 
-    Prints the new pictures per second the browser showed while playing (never asserted).
+    Prints the new pictures per second loaded into the view while playing (never asserted), with
+    nothing else watching: no screencast (`SCREENCAST_SCALE`), and the kernel asked nothing until the
+    clip's length has passed.
     """
     import nbformat
 
@@ -564,8 +582,6 @@ def test_a_play_control_plays_the_animation_to_its_last_time(
             "_starts = {id(i): i.clock.starts for i in _s._INTERACTIVES if i.play is not None}",
         )
         pictures_before = frame.evaluate("() => window.__tpskinPictures.length")
-        screen = ScreenChanges(page, view)
-        screen.start()
         pressed = time.time() * 1e3
         output.locator(".widget-play button").first.click()  # play
         started = (
@@ -580,9 +596,14 @@ def test_a_play_control_plays_the_animation_to_its_last_time(
             interval=0.05,
             what=f"{notebook}'s Play to start",
         )
-        fps, frames_before = json.loads(
-            kernel_output(page, "import json; print(json.dumps([1 / _c.dt, _frames[id(_i)]]))")
+        fps, frames_before, length = json.loads(
+            kernel_output(
+                page,
+                "import json; print(json.dumps([1 / _c.dt, _frames[id(_i)],"
+                " (_c.slider.max - _c.slider.min) / _c.speed]))",
+            )
         )
+        page.wait_for_timeout(1e3 * length)  # the clip's length, the kernel left alone
         wait_until(
             lambda: kernel_output(page, "print(_c.running)").strip() == "False",
             120,
@@ -591,8 +612,6 @@ def test_a_play_control_plays_the_animation_to_its_last_time(
         )
         ended = time.time() * 1e3
         time.sleep(0.3)  # the end's picture
-        changes = screen.stop()
-        screen.close()
         report = json.loads(kernel_output(page, "import json; print(json.dumps(_s.draw_report()))"))
         n_frames = json.loads(kernel_output(page, "print(_c.frames)")) - frames_before
         end = json.loads(kernel_output(page, "print(json.dumps(_c.slider.max))"))
@@ -607,8 +626,6 @@ def test_a_play_control_plays_the_animation_to_its_last_time(
         first = min(times)
         playing = [t for t in times if t <= drawn_at + shown]
         rate = (len(playing) - 1) / ((max(playing) - first) / 1e3) if len(playing) > 1 else 0.0
-        seen = [t for t in changes if first - 50 <= t <= max(playing) + 50]
-        seen_rate = (len(seen) - 1) / ((max(playing) - first) / 1e3) if len(seen) > 1 else 0.0
         assert len(playing) >= 5, f"{notebook}: only {len(playing)} pictures while playing"
         time.sleep(1.0)  # the anti-aliased picture of the end
         output.screenshot(path=str(ARTIFACTS / f"{stem}-played.png"))
@@ -625,7 +642,7 @@ def test_a_play_control_plays_the_animation_to_its_last_time(
         )
         line = (
             f"{stem}: Play at {fps:.0f} frames/s: {rate:.1f} pictures/s loaded into the view "
-            f"({len(playing)} pictures), {seen_rate:.1f} changes/s on screen ({len(seen)}; "
+            f"({len(playing)} pictures; no screencast; "
             f"the kernel drew {n_frames} frames in {(ended - pressed) / 1e3:.1f} s "
             f"from the click), the end drawn -> on screen {shown:.0f} ms; "
             f"load average {os.getloadavg()[0]:.1f}"

@@ -12,7 +12,7 @@ import textwrap
 import pytest
 
 from tpskin.cli import lab_command
-from tpskin.labsettings import KERNEL_CONNECTION
+from tpskin.labsettings import KERNEL_CONNECTION_ARGUMENT
 
 pytest.importorskip("jupyter_server")
 
@@ -75,7 +75,7 @@ def _server_socket(*args):
 
 
 def test_the_kernel_connection_tpskin_lab_names_sets_tcp_nodelay():
-    got = _server_socket(f"--ServerApp.kernel_websocket_connection_class={KERNEL_CONNECTION}")
+    got = _server_socket(KERNEL_CONNECTION_ARGUMENT)
     assert got == {"nodelay": True, "class": "NoDelayKernelConnection"}
 
 
@@ -91,7 +91,7 @@ def test_as_a_server_extension_it_replaces_the_default_connection():
 
 def test_tpskin_lab_names_it_unless_told_another(tmp_path):
     cmd, _, _ = lab_command(tmp_path, ["--no-browser"], as_root=False)
-    assert f"--ServerApp.kernel_websocket_connection_class={KERNEL_CONNECTION}" in cmd
+    assert KERNEL_CONNECTION_ARGUMENT in cmd
     other = "--ServerApp.kernel_websocket_connection_class=my.Connection"
     cmd, _, _ = lab_command(tmp_path, ["--no-browser", other], as_root=False)
     assert [a for a in cmd if "kernel_websocket_connection_class" in a] == [other]

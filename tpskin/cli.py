@@ -41,7 +41,11 @@ import os
 import sys
 from pathlib import Path
 
-from .labsettings import KERNEL_CONNECTION, configure_jupyterlab, jupyterlab_overrides_path
+from .labsettings import (
+    KERNEL_CONNECTION_ARGUMENT,
+    configure_jupyterlab,
+    jupyterlab_overrides_path,
+)
 
 __all__ = [
     "main",
@@ -151,7 +155,7 @@ def lab_command(workdir, extra, *, as_root=None):
     if "kernel_websocket_connection_class" not in " ".join(extra):
         # the kernel's messages reach the browser without Nagle's wait: a slider's next value goes as
         # soon as the kernel is done with the last (tpskin.labserver)
-        cmd.append(f"--ServerApp.kernel_websocket_connection_class={KERNEL_CONNECTION}")
+        cmd.append(KERNEL_CONNECTION_ARGUMENT)
     if as_root is None:
         as_root = hasattr(os, "geteuid") and os.geteuid() == 0
     if as_root and "--allow-root" not in extra:

@@ -16,6 +16,7 @@ from pathlib import Path
 __all__ = [
     "COMMS_SETTING",
     "KERNEL_CONNECTION",
+    "KERNEL_CONNECTION_ARGUMENT",
     "jupyterlab_overrides_path",
     "configure_jupyterlab",
 ]
@@ -26,6 +27,8 @@ COMMS_SETTING = ("@jupyterlab/apputils-extension:kernels-settings", "commsOverSu
 #: The Jupyter server's kernel websocket connection that `tpskin lab` names
 #: (``--ServerApp.kernel_websocket_connection_class``): `tpskin.labserver`, which only the server imports.
 KERNEL_CONNECTION = "tpskin.labserver.NoDelayKernelConnection"
+#: The Jupyter server's command-line argument that names it.
+KERNEL_CONNECTION_ARGUMENT = f"--ServerApp.kernel_websocket_connection_class={KERNEL_CONNECTION}"
 
 
 def jupyterlab_overrides_path(prefix=None) -> Path:
