@@ -184,6 +184,9 @@ def test_pictures_sent_while_updates_come_are_half_size_then_one_full_size(
     )
     sent, dpis = [], []
     monkeypatch.setattr(routes, "publish", sent.append)
+    # the sizes here must not depend on how fast this machine draws: no draw is over the budget
+    # (pictures drawn slowly get smaller: the next test)
+    monkeypatch.setattr(fig._live, "_budget", 1e9)
     rw = fig.plotter.render_window
     size, dpi = tuple(rw.GetSize()), rw.GetDPI()
     assert size == (240, 160)
