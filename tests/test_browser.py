@@ -383,6 +383,7 @@ def _play_then_pause(page, output, what):
     play = clock + "; c.play.playing = {}"
     screen = ScreenChanges(page, output.locator("iframe").first, scale=SCREENCAST_SCALE)
     screen.start()
+    played = time.time() * 1e3
     kernel_output(page, play.format(True))  # as its button does
     # (not time.sleep: Playwright handles the screencast's frames, and acknowledges them, only while
     # it is called)
@@ -390,7 +391,7 @@ def _play_then_pause(page, output, what):
     paused = time.time() * 1e3
     kernel_output(page, play.format(False))
     time.sleep(0.3)  # the picture of the pause
-    changes = len(screen.stop())
+    changes = [t for t in screen.stop() if played <= t <= paused]
     screen.close()
 
     seen = [None]
@@ -402,11 +403,14 @@ def _play_then_pause(page, output, what):
 
     final = float(wait_until(settled, 10, interval=0.3, what=f"{what}'s slider to settle"))
     assert readout.inner_text() != first, f"{what} did not move its slider"
-    n_pictures = frame.evaluate("() => window.__tpskinPictures.length") - n_before
+    pictures = [
+        t for t in frame.evaluate("() => window.__tpskinPictures")[n_before:] if t <= paused
+    ]
     shown, sent, drawn = _final_picture(page, output, final, paused, what)
+    span = (paused - played) / 1e3  # from the play's message to the pause's
     return (
-        f"Play, screencast on at {SCREENCAST_SCALE:g} of the page: {n_pictures / seconds:.1f} "
-        f"pictures/s loaded into the view, {changes / seconds:.1f} changes/s on screen, "
+        f"Play, screencast on at {SCREENCAST_SCALE:g} of the page: {len(pictures) / span:.1f} "
+        f"pictures/s loaded into the view, {len(changes) / span:.1f} changes/s on screen, "
         "pause -> final picture "
         f"{_timing([(shown, sent, drawn)])} ms"
     )
